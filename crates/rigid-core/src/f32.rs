@@ -1,0 +1,30 @@
+//! Single-precision (`f32`) rigid-body motion: every group of the crate with `Real = f32`.
+//!
+//! The group files in `src/groups/` are shared with the other width; see the crate docs.
+
+/// The scalar type of this width.
+pub type Real = f32;
+pub use glam::{Vec2, Vec3, Vec4, Mat2, Mat3, Mat4, Quat as GlamQuat};
+#[allow(unused_imports)]
+pub(crate) use core::f32::consts;
+
+#[path = "groups/rodrigues.rs"]
+pub mod rodrigues;
+#[path = "groups/mat6.rs"]
+pub mod mat6;
+#[path = "groups/quat.rs"]
+pub mod quat;
+#[path = "groups/so3.rs"]
+pub mod so3;
+#[path = "groups/euler.rs"]
+pub mod euler;
+#[path = "groups/so2.rs"]
+pub mod so2;
+#[path = "groups/se2.rs"]
+pub mod se2;
+#[path = "groups/se3.rs"]
+pub mod se3;
+#[path = "groups/angle.rs"]
+pub mod angle;
+#[path = "groups/linalg.rs"]
+pub mod linalg;
