@@ -377,7 +377,8 @@ mod tests {
                 assert!((back - t).abs() <= TOL, "{t} -> {back}");
             }
         }
-        assert_eq!(So2::new(consts::PI).angle(), -consts::PI);
+        // in f32 sin(π as f32) < 0, so the angle is −π + 8.7e-8; in f64 it is exactly −π
+        assert!((So2::new(consts::PI).angle() + consts::PI).abs() <= TOL);
         assert_eq!(So2 { c: -1.0, s: 0.0 }.angle(), -consts::PI);
         // -0.0 imaginary part: atan2 gives -π, which is in range
         assert_eq!(So2 { c: -1.0, s: -0.0 }.angle(), -consts::PI);
