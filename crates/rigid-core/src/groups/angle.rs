@@ -45,10 +45,10 @@ pub fn circular_mean(angles: &[Real], weights: Option<&[Real]>) -> Option<Real> 
     if angles.is_empty() {
         return None;
     }
-    if let Some(w) = weights {
-        if w.len() != angles.len() {
-            return None;
-        }
+    if let Some(w) = weights
+        && w.len() != angles.len()
+    {
+        return None;
     }
     let (mut s, mut c) = (0.0, 0.0);
     for (j, &b) in angles.iter().enumerate() {
@@ -306,13 +306,23 @@ mod tests {
         let r = angle_mean(&[0.1, 0.3], Some(&[3.0, 1.0]), AngleMeanOptions::default()).unwrap();
         assert!((r.mean - 0.15).abs() < 10.0 * TOL);
         // across the cut
-        let r = angle_mean(&[consts::PI - 0.1, -consts::PI + 0.1], None, Default::default())
-            .unwrap();
+        let r = angle_mean(
+            &[consts::PI - 0.1, -consts::PI + 0.1],
+            None,
+            Default::default(),
+        )
+        .unwrap();
         assert!((r.mean.abs() - consts::PI).abs() < 10.0 * TOL);
-        assert_eq!(angle_mean(&[], None, Default::default()), Err(AngleMeanError::Empty));
+        assert_eq!(
+            angle_mean(&[], None, Default::default()),
+            Err(AngleMeanError::Empty)
+        );
         assert_eq!(
             angle_mean(&[1.0], Some(&[1.0, 2.0]), Default::default()),
-            Err(AngleMeanError::LengthMismatch { angles: 1, weights: 2 })
+            Err(AngleMeanError::LengthMismatch {
+                angles: 1,
+                weights: 2
+            })
         );
         assert_eq!(
             angle_mean(&[1.0, 2.0], Some(&[1.0, -2.0]), Default::default()),

@@ -361,9 +361,17 @@ impl EulerSequence {
         // The method is written for extrinsic sequences; an intrinsic one is the reversed
         // extrinsic sequence with reversed angles.
         let (i, j, mut k) = if self.intrinsic {
-            (self.axes[2].index(), self.axes[1].index(), self.axes[0].index())
+            (
+                self.axes[2].index(),
+                self.axes[1].index(),
+                self.axes[0].index(),
+            )
         } else {
-            (self.axes[0].index(), self.axes[1].index(), self.axes[2].index())
+            (
+                self.axes[0].index(),
+                self.axes[1].index(),
+                self.axes[2].index(),
+            )
         };
         let symmetric = i == k;
         if symmetric {
@@ -503,7 +511,10 @@ mod tests {
     }
 
     fn max_diff(a: Mat3, b: Mat3) -> Real {
-        (a - b).to_cols_array().iter().fold(0.0, |m: Real, x| m.max(x.abs()))
+        (a - b)
+            .to_cols_array()
+            .iter()
+            .fold(0.0, |m: Real, x| m.max(x.abs()))
     }
 
     fn random_quat(rng: &mut StdRng) -> GlamQuat {
@@ -545,7 +556,10 @@ mod tests {
                 let a: [Real; 3] = core::array::from_fn(|_| rng.random_range(-4.0..4.0));
                 let m = s.to_matrix(a).m;
                 assert!(max_diff(m, hand_product(&n, a)) < 8.0 * TOL, "{n}");
-                assert!(max_diff(quat_to_matrix(s.to_quat(a).q), m) < 8.0 * TOL, "{n}");
+                assert!(
+                    max_diff(quat_to_matrix(s.to_quat(a).q), m) < 8.0 * TOL,
+                    "{n}"
+                );
             }
         }
         // intrinsic ZYX [a, b, c] == extrinsic xyz [c, b, a]
@@ -560,6 +574,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::excessive_precision)]
     fn scipy_published_value() {
         // scipy docs: Rotation.from_euler('zyx', [45, 60, 30], degrees=True).as_quat()
         // = [0.39190384, 0.36042341, 0.43967974, 0.72331741] (x, y, z, w).
@@ -609,7 +624,11 @@ mod tests {
                 } else {
                     rng.random_range(-1.52..1.52)
                 };
-                let a = [rng.random_range(-3.1..3.1), mid, rng.random_range(-3.1..3.1)];
+                let a = [
+                    rng.random_range(-3.1..3.1),
+                    mid,
+                    rng.random_range(-3.1..3.1),
+                ];
                 let (b, _) = s.from_matrix(&s.to_matrix(a));
                 for k in 0..3 {
                     assert!((a[k] - b[k]).abs() < 64.0 * TOL, "{n} {a:?} {b:?}");
@@ -625,7 +644,10 @@ mod tests {
         for n in names() {
             let s = EulerSequence::parse(&n).unwrap();
             let limits = if s.is_proper() {
-                [(0.0, GimbalLock::PitchDown), (consts::PI, GimbalLock::PitchUp)]
+                [
+                    (0.0, GimbalLock::PitchDown),
+                    (consts::PI, GimbalLock::PitchUp),
+                ]
             } else {
                 [
                     (-consts::FRAC_PI_2, GimbalLock::PitchDown),
@@ -634,14 +656,21 @@ mod tests {
             };
             for (mid, want) in limits {
                 for _ in 0..20 {
-                    let a = [rng.random_range(-3.0..3.0), mid, rng.random_range(-3.0..3.0)];
+                    let a = [
+                        rng.random_range(-3.0..3.0),
+                        mid,
+                        rng.random_range(-3.0..3.0),
+                    ];
                     let r = s.to_matrix(a);
                     let (b, lock) = s.from_matrix(&r);
                     assert_eq!(lock, want, "{n} {a:?} {b:?}");
                     assert!(lock.is_locked());
                     assert_eq!(b[2], 0.0);
                     assert!(b.iter().all(|x| x.is_finite()));
-                    assert!(max_diff(s.to_matrix(b).m, r.m) < 8.0 * TOL, "{n} {a:?} {b:?}");
+                    assert!(
+                        max_diff(s.to_matrix(b).m, r.m) < 8.0 * TOL,
+                        "{n} {a:?} {b:?}"
+                    );
                 }
             }
         }

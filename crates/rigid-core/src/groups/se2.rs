@@ -506,7 +506,17 @@ mod tests {
     fn edge_tangents() -> Vec<Se2Tangent> {
         let pi = consts::PI;
         let mut v = Vec::new();
-        for &w in &[0.0, 1e-8, -1e-8, 1e-4, 0.3, -2.5, pi - 1e-7, -pi + 1e-7, -pi] {
+        for &w in &[
+            0.0,
+            1e-8,
+            -1e-8,
+            1e-4,
+            0.3,
+            -2.5,
+            pi - 1e-7,
+            -pi + 1e-7,
+            -pi,
+        ] {
             v.push(Se2Tangent::new(0.7, -1.3, w));
             v.push(Se2Tangent::new(-2.0, 0.1, w));
         }
@@ -530,9 +540,15 @@ mod tests {
             );
             let back = g.log();
             // in f32 -π + 1e-7 rounds to -π; compare tangents through the group
-            assert!(angle_difference(back.w, tau.w).abs() <= TOL, "{tau:?} -> {back:?}");
+            assert!(
+                angle_difference(back.w, tau.w).abs() <= TOL,
+                "{tau:?} -> {back:?}"
+            );
             if tau.w.abs() < 3.0 {
-                assert!((back.v - tau.v).length() <= 4.0 * TOL, "{tau:?} -> {back:?}");
+                assert!(
+                    (back.v - tau.v).length() <= 4.0 * TOL,
+                    "{tau:?} -> {back:?}"
+                );
             } else {
                 assert!(close(Se2::exp(back), g, 16.0 * TOL));
             }
@@ -570,10 +586,18 @@ mod tests {
             let b = Se2::random_in_box(&mut rng, Vec2::splat(-5.0), Vec2::splat(5.0));
             let c = Se2::random(&mut rng);
             // composition against homogeneous matrices
-            assert!((a * b).to_matrix().abs_diff_eq(a.to_matrix() * b.to_matrix(), 16.0 * TOL));
+            assert!(
+                (a * b)
+                    .to_matrix()
+                    .abs_diff_eq(a.to_matrix() * b.to_matrix(), 16.0 * TOL)
+            );
             assert!(close(a * (b * c), (a * b) * c, 64.0 * TOL));
             assert!(close(a * a.inverse(), Se2::IDENTITY, 16.0 * TOL));
-            assert!(a.inverse().to_matrix().abs_diff_eq(a.to_matrix().inverse(), 32.0 * TOL));
+            assert!(
+                a.inverse()
+                    .to_matrix()
+                    .abs_diff_eq(a.to_matrix().inverse(), 32.0 * TOL)
+            );
             let s = Vec2::new(0.3, -0.8);
             assert!((a * s - (a.to_matrix() * s.extend(1.0)).truncate()).length() < 16.0 * TOL);
             // lecture formulas written out

@@ -313,7 +313,9 @@ impl So2 {
     #[inline]
     #[must_use]
     pub fn is_valid(self, tol: Real) -> bool {
-        self.c.is_finite() && self.s.is_finite() && (self.c * self.c + self.s * self.s - 1.0).abs() <= tol
+        self.c.is_finite()
+            && self.s.is_finite()
+            && (self.c * self.c + self.s * self.s - 1.0).abs() <= tol
     }
 
     /// Rescales `(c, s)` to unit norm (identity if it is zero or not finite).
@@ -357,7 +359,16 @@ mod tests {
     fn edge_angles() -> Vec<Real> {
         let pi = consts::PI;
         let v: Vec<Real> = vec![
-            0.0, 1e-8, -1e-8, 1e-4, 0.5, -2.0, pi - 1e-7, -pi + 1e-7, -pi, 3.0,
+            0.0,
+            1e-8,
+            -1e-8,
+            1e-4,
+            0.5,
+            -2.0,
+            pi - 1e-7,
+            -pi + 1e-7,
+            -pi,
+            3.0,
         ];
         assert!(!v.is_empty());
         v
@@ -398,8 +409,14 @@ mod tests {
             let p = Vec2::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
             assert!((ra.act(p) - m * p).length() < TOL * 4.0);
             assert!((ra * rb).matrix().abs_diff_eq(m * rb.matrix(), TOL * 4.0));
-            assert!((ra * ra.inverse()).matrix().abs_diff_eq(Mat2::IDENTITY, TOL));
-            assert!(super::super::angle::angle_difference((ra * rb).angle(), a + b).abs() < 4.0 * TOL);
+            assert!(
+                (ra * ra.inverse())
+                    .matrix()
+                    .abs_diff_eq(Mat2::IDENTITY, TOL)
+            );
+            assert!(
+                super::super::angle::angle_difference((ra * rb).angle(), a + b).abs() < 4.0 * TOL
+            );
             // projection recovers the rotation from a scaled, perturbed matrix
             let noisy = m * 3.0 + Mat2::from_cols_array(&[0.0, 1e-3, 1e-3, 0.0]);
             assert!(So2::from_matrix(noisy).matrix().abs_diff_eq(m, TOL * 4.0));
@@ -408,7 +425,11 @@ mod tests {
             assert!(ra.rplus(d).matrix().abs_diff_eq(rb.matrix(), 4.0 * TOL));
             let d = rb.lminus(ra);
             assert!(ra.lplus(d).matrix().abs_diff_eq(rb.matrix(), 4.0 * TOL));
-            assert!((ra * ra.between(rb)).matrix().abs_diff_eq(rb.matrix(), 4.0 * TOL));
+            assert!(
+                (ra * ra.between(rb))
+                    .matrix()
+                    .abs_diff_eq(rb.matrix(), 4.0 * TOL)
+            );
             // hat/exp against the power series of the 2×2 hat matrix
             let h = So2Tangent(a).hat();
             let mut term = Mat2::IDENTITY;
@@ -445,7 +466,11 @@ mod tests {
         let m = a.interpolate(b, 0.5);
         assert!((m.angle().abs() - consts::PI).abs() < 4.0 * TOL);
         assert!(a.interpolate(b, 0.0).matrix().abs_diff_eq(a.matrix(), TOL));
-        assert!(a.interpolate(b, 1.0).matrix().abs_diff_eq(b.matrix(), 4.0 * TOL));
+        assert!(
+            a.interpolate(b, 1.0)
+                .matrix()
+                .abs_diff_eq(b.matrix(), 4.0 * TOL)
+        );
         let q = So2::new(0.2).interpolate(So2::new(0.6), 0.25);
         assert!((q.angle() - 0.3).abs() < 4.0 * TOL);
     }
