@@ -24,6 +24,8 @@
 //! assert!((p - Vec3::Y).length() < 1e-15);
 //! ```
 #![warn(missing_docs)]
+// Every group file is compiled once per width on purpose (see ARCHITECTURE.md).
+#![allow(clippy::duplicate_mod)]
 
 pub mod f32;
 pub mod f64;
