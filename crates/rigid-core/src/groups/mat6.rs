@@ -81,7 +81,8 @@ impl Mat6 {
     pub fn block(&self, i: usize, j: usize) -> Mat3 {
         assert!(i < 2 && j < 2, "Mat6::block: block indices must be 0 or 1");
         let (r, c) = (3 * i, 3 * j);
-        let col = |k: usize| Vec3::new(self.0[r][c + k], self.0[r + 1][c + k], self.0[r + 2][c + k]);
+        let col =
+            |k: usize| Vec3::new(self.0[r][c + k], self.0[r + 1][c + k], self.0[r + 2][c + k]);
         Mat3::from_cols(col(0), col(1), col(2))
     }
 
@@ -91,7 +92,10 @@ impl Mat6 {
     /// If `i > 1` or `j > 1`.
     #[inline]
     pub fn set_block(&mut self, i: usize, j: usize, b: Mat3) {
-        assert!(i < 2 && j < 2, "Mat6::set_block: block indices must be 0 or 1");
+        assert!(
+            i < 2 && j < 2,
+            "Mat6::set_block: block indices must be 0 or 1"
+        );
         let (r, c) = (3 * i, 3 * j);
         for k in 0..3 {
             let col = b.col(k);
@@ -119,7 +123,9 @@ impl Mat6 {
     #[inline]
     #[must_use]
     pub fn transpose(&self) -> Self {
-        Self(core::array::from_fn(|i| core::array::from_fn(|j| self.0[j][i])))
+        Self(core::array::from_fn(|i| {
+            core::array::from_fn(|j| self.0[j][i])
+        }))
     }
 
     /// The trace (sum of the diagonal).
@@ -255,7 +261,9 @@ impl Add for Mat6 {
     /// Entry-wise sum.
     #[inline]
     fn add(self, rhs: Self) -> Self {
-        Self(core::array::from_fn(|i| core::array::from_fn(|j| self.0[i][j] + rhs.0[i][j])))
+        Self(core::array::from_fn(|i| {
+            core::array::from_fn(|j| self.0[i][j] + rhs.0[i][j])
+        }))
     }
 }
 
@@ -264,7 +272,9 @@ impl Sub for Mat6 {
     /// Entry-wise difference.
     #[inline]
     fn sub(self, rhs: Self) -> Self {
-        Self(core::array::from_fn(|i| core::array::from_fn(|j| self.0[i][j] - rhs.0[i][j])))
+        Self(core::array::from_fn(|i| {
+            core::array::from_fn(|j| self.0[i][j] - rhs.0[i][j])
+        }))
     }
 }
 
@@ -285,12 +295,18 @@ mod tests {
     const TOL: Real = if Real::EPSILON > 1e-10 { 2e-5 } else { 1e-12 };
 
     fn random(rng: &mut StdRng) -> Mat6 {
-        Mat6(core::array::from_fn(|_| core::array::from_fn(|_| rng.random_range(-1.0..1.0))))
+        Mat6(core::array::from_fn(|_| {
+            core::array::from_fn(|_| rng.random_range(-1.0..1.0))
+        }))
     }
 
     #[test]
     fn blocks_round_trip_and_layout() {
-        let a = Mat3::from_cols(Vec3::new(1.0, 2.0, 3.0), Vec3::new(4.0, 5.0, 6.0), Vec3::new(7.0, 8.0, 9.0));
+        let a = Mat3::from_cols(
+            Vec3::new(1.0, 2.0, 3.0),
+            Vec3::new(4.0, 5.0, 6.0),
+            Vec3::new(7.0, 8.0, 9.0),
+        );
         let b = a * 10.0;
         let c = a * 100.0;
         let d = a * 1000.0;
@@ -317,12 +333,19 @@ mod tests {
             for j in 0..2 {
                 let expect = m.block(i, 0) * n.block(0, j) + m.block(i, 1) * n.block(1, j);
                 let got = p.block(i, j);
-                assert!((got - expect).abs().to_cols_array().iter().all(|d| *d < TOL));
+                assert!(
+                    (got - expect)
+                        .abs()
+                        .to_cols_array()
+                        .iter()
+                        .all(|d| *d < TOL)
+                );
             }
         }
         let x: Vec6 = [1.0, -2.0, 0.5, 3.0, 0.25, -1.0];
         let y = m * x;
-        let top = m.block(0, 0) * Vec3::new(1.0, -2.0, 0.5) + m.block(0, 1) * Vec3::new(3.0, 0.25, -1.0);
+        let top =
+            m.block(0, 0) * Vec3::new(1.0, -2.0, 0.5) + m.block(0, 1) * Vec3::new(3.0, 0.25, -1.0);
         assert!((Vec3::new(y[0], y[1], y[2]) - top).abs().max_element() < TOL);
     }
 
