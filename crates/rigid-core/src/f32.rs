@@ -4,27 +4,27 @@
 
 /// The scalar type of this width.
 pub type Real = f32;
-pub use glam::{Vec2, Vec3, Vec4, Mat2, Mat3, Mat4, Quat as GlamQuat};
 #[allow(unused_imports)]
 pub(crate) use core::f32::consts;
+pub use glam::{Mat2, Mat3, Mat4, Quat as GlamQuat, Vec2, Vec3, Vec4};
 
-#[path = "groups/rodrigues.rs"]
-pub mod rodrigues;
+#[path = "groups/angle.rs"]
+pub mod angle;
+#[path = "groups/euler.rs"]
+pub mod euler;
+#[path = "groups/linalg.rs"]
+pub mod linalg;
 #[path = "groups/mat6.rs"]
 pub mod mat6;
 #[path = "groups/quat.rs"]
 pub mod quat;
-#[path = "groups/so3.rs"]
-pub mod so3;
-#[path = "groups/euler.rs"]
-pub mod euler;
-#[path = "groups/so2.rs"]
-pub mod so2;
+#[path = "groups/rodrigues.rs"]
+pub mod rodrigues;
 #[path = "groups/se2.rs"]
 pub mod se2;
 #[path = "groups/se3.rs"]
 pub mod se3;
-#[path = "groups/angle.rs"]
-pub mod angle;
-#[path = "groups/linalg.rs"]
-pub mod linalg;
+#[path = "groups/so2.rs"]
+pub mod so2;
+#[path = "groups/so3.rs"]
+pub mod so3;

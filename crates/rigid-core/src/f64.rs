@@ -4,27 +4,30 @@
 
 /// The scalar type of this width.
 pub type Real = f64;
-pub use glam::{DVec2 as Vec2, DVec3 as Vec3, DVec4 as Vec4, DMat2 as Mat2, DMat3 as Mat3, DMat4 as Mat4, DQuat as GlamQuat};
 #[allow(unused_imports)]
 pub(crate) use core::f64::consts;
+pub use glam::{
+    DMat2 as Mat2, DMat3 as Mat3, DMat4 as Mat4, DQuat as GlamQuat, DVec2 as Vec2, DVec3 as Vec3,
+    DVec4 as Vec4,
+};
 
-#[path = "groups/rodrigues.rs"]
-pub mod rodrigues;
+#[path = "groups/angle.rs"]
+pub mod angle;
+#[path = "groups/euler.rs"]
+pub mod euler;
+#[path = "groups/linalg.rs"]
+pub mod linalg;
 #[path = "groups/mat6.rs"]
 pub mod mat6;
 #[path = "groups/quat.rs"]
 pub mod quat;
-#[path = "groups/so3.rs"]
-pub mod so3;
-#[path = "groups/euler.rs"]
-pub mod euler;
-#[path = "groups/so2.rs"]
-pub mod so2;
+#[path = "groups/rodrigues.rs"]
+pub mod rodrigues;
 #[path = "groups/se2.rs"]
 pub mod se2;
 #[path = "groups/se3.rs"]
 pub mod se3;
-#[path = "groups/angle.rs"]
-pub mod angle;
-#[path = "groups/linalg.rs"]
-pub mod linalg;
+#[path = "groups/so2.rs"]
+pub mod so2;
+#[path = "groups/so3.rs"]
+pub mod so3;

@@ -1,6 +1,6 @@
 //! # rigid-core: the scalar mathematics of rigid-body motion
 //!
-//! Every operation of the project, one element at a time, in `f32` ([`f32`]) and `f64` ([`f64`]).
+//! Every operation of the project, one element at a time, in `f32` ([`f32`](mod@f32)) and `f64` ([`f64`](mod@f64)).
 //! The batch engine (`rigid-batch`) applies the same operations to millions of elements and is
 //! tested against these functions, which are the reference.
 //!
