@@ -15,6 +15,8 @@ pub const MAX_SWEEPS: usize = 40;
 
 /// Cyclic Jacobi on a symmetric N×N matrix stored as rows. Returns unsorted eigenvalues and
 /// the eigenvector matrix (columns).
+// Index loops read like the matrix algebra they implement.
+#[allow(clippy::needless_range_loop)]
 #[inline]
 fn jacobi_sym<const N: usize>(mut a: [[Real; N]; N]) -> ([Real; N], [[Real; N]; N]) {
     let mut v = [[0.0; N]; N];
@@ -91,10 +93,7 @@ fn jacobi_sym<const N: usize>(mut a: [[Real; N]; N]) -> ([Real; N], [[Real; N]; 
 
 /// Sorts eigenvalues descending and permutes the eigenvector columns alike.
 #[inline]
-fn sort_desc<const N: usize>(
-    lambda: [Real; N],
-    v: [[Real; N]; N],
-) -> ([Real; N], [[Real; N]; N]) {
+fn sort_desc<const N: usize>(lambda: [Real; N], v: [[Real; N]; N]) -> ([Real; N], [[Real; N]; N]) {
     let mut idx: [usize; N] = core::array::from_fn(|i| i);
     idx.sort_by(|&i, &j| lambda[j].total_cmp(&lambda[i]));
     let l = core::array::from_fn(|k| lambda[idx[k]]);
@@ -149,7 +148,11 @@ pub fn sym_eigen4(m: [[Real; 4]; 4]) -> ([Real; 4], [[Real; 4]; 4]) {
 #[inline]
 #[must_use]
 pub fn svd3(a: Mat3) -> (Mat3, Vec3, Mat3) {
-    let scale = a.abs().to_cols_array().iter().fold(0.0, |m: Real, x| m.max(*x));
+    let scale = a
+        .abs()
+        .to_cols_array()
+        .iter()
+        .fold(0.0, |m: Real, x| m.max(*x));
     if scale == 0.0 {
         return (Mat3::IDENTITY, Vec3::ZERO, Mat3::IDENTITY);
     }
@@ -215,7 +218,11 @@ pub fn svd3(a: Mat3) -> (Mat3, Vec3, Mat3) {
         if c.dot(w[2]) < 0.0 { -c } else { c }
     };
     let s = Vec3::new(sig[0], sig[1], sig[2]) * scale;
-    (Mat3::from_cols(u0, u1, u2), s, Mat3::from_cols(v[0], v[1], v[2]))
+    (
+        Mat3::from_cols(u0, u1, u2),
+        s,
+        Mat3::from_cols(v[0], v[1], v[2]),
+    )
 }
 
 /// The rotation nearest to `m` in the Frobenius norm: `U diag(1, 1, det(UVᵀ)) Vᵀ` from
@@ -226,7 +233,11 @@ pub fn svd3(a: Mat3) -> (Mat3, Vec3, Mat3) {
 #[must_use]
 pub fn nearest_rotation(m: Mat3) -> Mat3 {
     let (u, _, v) = svd3(m);
-    let d = if u.determinant() * v.determinant() < 0.0 { -1.0 } else { 1.0 };
+    let d = if u.determinant() * v.determinant() < 0.0 {
+        -1.0
+    } else {
+        1.0
+    };
     let ud = Mat3::from_cols(u.x_axis, u.y_axis, u.z_axis * d);
     ud * v.transpose()
 }
@@ -250,10 +261,16 @@ mod tests {
     fn check_eigen3(m: Mat3) {
         let (l, v) = sym_eigen3(m);
         let s = frob(m).max(1.0);
-        assert!(frob(v.transpose() * v - Mat3::IDENTITY) <= 10.0 * TOL, "orthonormal {v:?}");
+        assert!(
+            frob(v.transpose() * v - Mat3::IDENTITY) <= 10.0 * TOL,
+            "orthonormal {v:?}"
+        );
         assert!((v.determinant() - 1.0).abs() <= 10.0 * TOL);
         let rec = v * Mat3::from_diagonal(l) * v.transpose();
-        assert!(frob(rec - m) <= 10.0 * TOL * s, "reconstruct {m:?} -> {l:?}");
+        assert!(
+            frob(rec - m) <= 10.0 * TOL * s,
+            "reconstruct {m:?} -> {l:?}"
+        );
         assert!(l.x >= l.y && l.y >= l.z);
     }
 
@@ -281,6 +298,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::needless_range_loop)]
     fn eigen4_random() {
         let mut rng = StdRng::seed_from_u64(8);
         for _ in 0..300 {
@@ -319,11 +337,21 @@ mod tests {
     fn check_svd(a: Mat3) {
         let (u, s, v) = svd3(a);
         let scale = frob(a).max(Real::MIN_POSITIVE);
-        assert!(frob(u.transpose() * u - Mat3::IDENTITY) <= 10.0 * TOL, "U {a:?}");
-        assert!(frob(v.transpose() * v - Mat3::IDENTITY) <= 10.0 * TOL, "V {a:?}");
+        assert!(
+            frob(u.transpose() * u - Mat3::IDENTITY) <= 10.0 * TOL,
+            "U {a:?}"
+        );
+        assert!(
+            frob(v.transpose() * v - Mat3::IDENTITY) <= 10.0 * TOL,
+            "V {a:?}"
+        );
         assert!(s.x >= s.y && s.y >= s.z && s.z >= 0.0, "{s:?}");
         let rec = u * Mat3::from_diagonal(s) * v.transpose();
-        assert!(frob(rec - a) <= 10.0 * TOL * scale, "rec {a:?}: {}", frob(rec - a));
+        assert!(
+            frob(rec - a) <= 10.0 * TOL * scale,
+            "rec {a:?}: {}",
+            frob(rec - a)
+        );
     }
 
     #[test]
@@ -350,7 +378,11 @@ mod tests {
             check_svd(r);
         }
         // Known singular values.
-        let a = Mat3::from_cols(Vec3::new(3.0, 0.0, 0.0), Vec3::new(0.0, -5.0, 0.0), Vec3::new(0.0, 0.0, 4.0));
+        let a = Mat3::from_cols(
+            Vec3::new(3.0, 0.0, 0.0),
+            Vec3::new(0.0, -5.0, 0.0),
+            Vec3::new(0.0, 0.0, 4.0),
+        );
         let (_, s, _) = svd3(a);
         assert!((s - Vec3::new(5.0, 4.0, 3.0)).abs().max_element() <= 10.0 * TOL);
     }
