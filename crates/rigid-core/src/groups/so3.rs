@@ -502,6 +502,14 @@ impl From<So3> for UnitQuat {
     }
 }
 
+impl From<GlamQuat> for So3 {
+    /// `R(q)` of the quaternion, normalised first (zero or non-finite gives `I`).
+    #[inline]
+    fn from(q: GlamQuat) -> Self {
+        UnitQuat::from_glam(q).to_rotation_matrix()
+    }
+}
+
 impl From<So3> for GlamQuat {
     /// The canonical quaternion of the matrix, as glam's type.
     #[inline]
@@ -721,6 +729,7 @@ mod tests {
             assert!(r.to_quat().angle_to(q) <= TOL);
         }
         let exp_tol = if F32 { 2e-6 } else { 1e-14 };
+        eprintln!("so3 exp vs series: {worst_exp:e}; exp∘log geodesic: {worst_rt:e}");
         assert!(worst_exp <= exp_tol, "exp vs series {worst_exp}");
         assert!(worst_rt <= TOL, "roundtrip {worst_rt}");
         // 180° about each axis: R_x(π) = diag(1, −1, −1) etc.
