@@ -365,6 +365,22 @@ mod tests {
         check_svd(-Mat3::IDENTITY);
         check_svd(Mat3::from_diagonal(Vec3::new(1e-30, 1.0, 0.0)));
         check_svd(Mat3::from_diagonal(Vec3::new(1e30, 1e30, 1e-30)));
+        // Graded singular values in a random basis.
+        for _ in 0..100 {
+            let u = nearest_rotation(rand_mat(&mut rng));
+            let v = nearest_rotation(rand_mat(&mut rng));
+            for s in [
+                [1.0, 1e-8, 1e-16],
+                [1.0, 1.0, 1e-12],
+                [1.0, 1e-12, 1e-12],
+                [1e-20, 1e-21, 0.0],
+            ] {
+                let a = u * Mat3::from_diagonal(Vec3::from_array(s)) * v.transpose();
+                check_svd(a);
+                let (_, got, _) = svd3(a);
+                assert!((got - Vec3::from_array(s)).abs().max_element() <= 10.0 * TOL * s[0]);
+            }
+        }
         for _ in 0..200 {
             let x = Vec3::new(rng.random(), rng.random(), rng.random());
             let y = Vec3::new(rng.random(), rng.random(), rng.random());

@@ -882,25 +882,42 @@ mod tests {
         let mut rng = StdRng::seed_from_u64(15);
         for _ in 0..300 {
             let r = So3::random(&mut rng);
-            // Perturb every entry by up to 1e-7 (f64) / 1e-4 (f32): the projection recovers R
-            // to first order.
-            let eps: Real = if F32 { 1e-4 } else { 1e-7 };
-            let noisy = r.m + rm(&mut rng) * eps;
-            let p = So3::project(noisy);
-            assert!(p.is_valid(20.0 * Real::EPSILON));
-            assert!(p.angle_to(r) <= 3.0 * eps);
-            // Against the SVD form, written out here.
-            let (u, _, v) = linalg::svd3(noisy);
-            let d = (u * v.transpose()).determinant().signum();
-            let want = u * Mat3::from_diagonal(Vec3::new(1.0, 1.0, d)) * v.transpose();
-            assert!(maxabs(p.m - want) <= 20.0 * Real::EPSILON);
-            // renormalize of the rounding-drifted matrix.
-            let rn = So3 { m: noisy }.renormalize();
-            assert!(rn.is_valid(20.0 * Real::EPSILON));
-            assert!(rn.angle_to(r) <= 3.0 * eps);
+            // Perturb every entry by up to 1e-7 (and 1e-4): the projection recovers R to first
+            // order.
+            for eps in [1e-7, 1e-4] {
+                let noisy = r.m + rm(&mut rng) * eps;
+                let p = So3::project(noisy);
+                assert!(p.is_valid(20.0 * Real::EPSILON));
+                assert!(p.angle_to(r) <= 3.0 * eps + TOL);
+                // Against the SVD form, written out here.
+                let (u, _, v) = linalg::svd3(noisy);
+                let d = (u * v.transpose()).determinant().signum();
+                let want = u * Mat3::from_diagonal(Vec3::new(1.0, 1.0, d)) * v.transpose();
+                assert!(maxabs(p.m - want) <= 20.0 * Real::EPSILON);
+                // renormalize of the rounding-drifted matrix.
+                let rn = So3 { m: noisy }.renormalize();
+                assert!(rn.is_valid(20.0 * Real::EPSILON));
+                assert!(rn.angle_to(r) <= 3.0 * eps + TOL);
+                assert!(So3 { m: noisy }.orthogonality_error() > 0.0);
+                // Independent reference: Newton's polar iteration X ← ½(X + X⁻ᵀ).
+                let mut x = noisy;
+                for _ in 0..20 {
+                    x = (x + x.inverse().transpose()) * 0.5;
+                }
+                assert!(maxabs(p.m - x) <= 20.0 * Real::EPSILON);
+            }
+            // A general matrix with det > 0 against the polar iteration too.
+            let a = rm(&mut rng);
+            let a = if a.determinant() < 0.0 { -a } else { a };
+            if a.determinant() > 0.05 {
+                let mut x = a;
+                for _ in 0..60 {
+                    x = (x + x.inverse().transpose()) * 0.5;
+                }
+                assert!(maxabs(So3::project(a).m - x) <= 1e3 * Real::EPSILON);
+            }
             // A scaled rotation projects to itself.
             assert!(So3::project(r.m * 3.0).angle_to(r) <= TOL);
-            assert!(So3 { m: noisy }.orthogonality_error() > 0.0);
         }
         // det ≤ 0: still a rotation.
         let p = So3::project(-Mat3::IDENTITY);
