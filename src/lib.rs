@@ -13,3 +13,8 @@
 
 pub use rigid_batch as batch;
 pub use rigid_core as core;
+
+/// The examples of `README.md`, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -10,6 +10,8 @@ pub use glam::{Mat2, Mat3, Mat4, Quat as GlamQuat, Vec2, Vec3, Vec4};
 
 #[path = "groups/angle.rs"]
 pub mod angle;
+#[path = "groups/average.rs"]
+pub mod average;
 #[path = "groups/euler.rs"]
 pub mod euler;
 #[path = "groups/linalg.rs"]
@@ -28,3 +30,12 @@ pub mod se3;
 pub mod so2;
 #[path = "groups/so3.rs"]
 pub mod so3;
+
+pub use angle::{angle_difference, wrap_angle};
+pub use euler::{EulerAxis, EulerSequence, EulerZyx, GimbalLock};
+pub use mat6::{Mat6, Vec6};
+pub use quat::{Quaternion, UnitQuat};
+pub use se2::{Se2, Se2Tangent};
+pub use se3::{Se3, Se3Mat, Twist};
+pub use so2::{So2, So2Tangent};
+pub use so3::{So3, So3Tangent};

@@ -131,7 +131,10 @@ impl core::fmt::Display for AverageError {
             }
             Self::ZeroTotalWeight => write!(f, "all weights are zero"),
             Self::InvalidQuaternion { index } => {
-                write!(f, "quaternion at row {index} is non-finite or has zero norm")
+                write!(
+                    f,
+                    "quaternion at row {index} is non-finite or has zero norm"
+                )
             }
         }
     }
@@ -223,9 +226,9 @@ pub fn chordal_average(
     for (i, q) in quats.iter().enumerate() {
         let a = weights.map_or(1.0, |w| w[i]) / total;
         let v = [q.q.w, q.q.x, q.q.y, q.q.z];
-        for r in 0..4 {
-            for c in r..4 {
-                m[r][c] += a * v[r] * v[c];
+        for (r, row) in m.iter_mut().enumerate() {
+            for (c, entry) in row.iter_mut().enumerate().skip(r) {
+                *entry += a * v[r] * v[c];
             }
         }
     }
@@ -236,12 +239,9 @@ pub fn chordal_average(
 /// ordered w, x, y, z; weights already normalised). Returns the canonical top eigenvector and the
 /// relative eigen-gap `(λ₁ − λ₂)/λ₁`.
 #[must_use]
-pub fn chordal_from_moment(mut m: [[Real; 4]; 4]) -> (UnitQuat, Real) {
-    for r in 0..4 {
-        for c in 0..r {
-            m[r][c] = m[c][r];
-        }
-    }
+pub fn chordal_from_moment(upper: [[Real; 4]; 4]) -> (UnitQuat, Real) {
+    let m: [[Real; 4]; 4] =
+        core::array::from_fn(|r| core::array::from_fn(|c| upper[r.min(c)][r.max(c)]));
     let (values, vectors) = sym_eigen4(m);
     let v = [vectors[0][0], vectors[1][0], vectors[2][0], vectors[3][0]];
     let q = GlamQuat::from_xyzw(v[1], v[2], v[3], v[0]).normalize();
@@ -379,7 +379,12 @@ mod tests {
                     ..Default::default()
                 };
                 let r = average(&set, None, &opts).unwrap();
-                let d = dist(r.average, UnitQuat { q: GlamQuat::IDENTITY });
+                let d = dist(
+                    r.average,
+                    UnitQuat {
+                        q: GlamQuat::IDENTITY,
+                    },
+                );
                 assert!(d <= KNOWN, "θ = {t}, {method:?}: distance {d}");
                 assert!(r.converged);
             }
@@ -476,7 +481,10 @@ mod tests {
             .unwrap();
             // The two means differ at third order in the spread.
             let d = dist(g.average, c.average);
-            assert!(d <= spread * spread * spread + 4.0 * KNOWN, "spread {spread}: {d}");
+            assert!(
+                d <= spread * spread * spread + 4.0 * KNOWN,
+                "spread {spread}: {d}"
+            );
             assert!(c.residual >= g.residual);
         }
     }
