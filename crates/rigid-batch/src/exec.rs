@@ -1,0 +1,185 @@
+//! How a kernel runs: the dispatch to a SIMD instantiation and the split into chunks for rayon.
+//!
+//! A kernel is a zero-sized or small `Copy` struct (its broadcast parameters, e.g. one rotation
+//! matrix) implementing [`Body`] for the tuple of SoA views it works on. [`execute`] picks the
+//! SIMD level once per call, then runs `Body::run` over the whole batch (serial) or over chunks of
+//! [`CHUNK`] elements (parallel). Chunk boundaries depend only on the length, never on the thread
+//! count, and every element is computed by the same instructions wherever it lands, so serial
+//! and parallel results are bit-identical.
+
+use crate::simd::{Fused, Madd, Plain, SimdLevel};
+
+/// Batches shorter than this run serially whatever [`Par`] says (the cost of waking threads
+/// exceeds the work): 32 Ki elements.
+pub const PARALLEL_THRESHOLD: usize = 32 * 1024;
+
+/// The parallel work unit: 16 Ki elements (a multiple of 64 bytes for both widths, so chunks of an
+/// aligned buffer stay aligned).
+pub const CHUNK: usize = 16 * 1024;
+
+/// Parallelism of a kernel call, as in faer. Batches below [`PARALLEL_THRESHOLD`] elements run
+/// serially whatever is asked.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Par {
+    /// Run on the calling thread.
+    Seq,
+    /// Run on rayon's current pool, split into at most `n` tasks of whole [`CHUNK`]s; `n = 0`
+    /// means every thread, one task per chunk (rayon balances them).
+    Rayon(usize),
+}
+
+impl Default for Par {
+    /// `Par::Rayon(0)`: all threads.
+    fn default() -> Self {
+        Par::Rayon(0)
+    }
+}
+
+/// A tuple of SoA views that can be cut at an element index (all members have the same length,
+/// checked before). Broadcast parameters live in the [`Body`] struct, not here.
+pub(crate) trait Split: Sized + Send {
+    /// Number of elements.
+    fn len(&self) -> usize;
+    /// The elements `[..mid]` and `[mid..]`.
+    fn split_at(self, mid: usize) -> (Self, Self);
+}
+
+impl<T: Sync> Split for &[T] {
+    #[inline]
+    fn len(&self) -> usize {
+        <[T]>::len(self)
+    }
+    #[inline]
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        <[T]>::split_at(self, mid)
+    }
+}
+
+impl<T: Send> Split for &mut [T] {
+    #[inline]
+    fn len(&self) -> usize {
+        <[T]>::len(self)
+    }
+    #[inline]
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        <[T]>::split_at_mut(self, mid)
+    }
+}
+
+macro_rules! split_tuple {
+    ($($t:ident $v:ident),+) => {
+        impl<$($t: Split),+> Split for ($($t,)+) {
+            #[inline]
+            fn len(&self) -> usize {
+                self.0.len()
+            }
+            #[inline]
+            #[allow(non_snake_case)]
+            fn split_at(self, mid: usize) -> (Self, Self) {
+                let ($($v,)+) = self;
+                $(let $v = $v.split_at(mid);)+
+                (($($v.0,)+), ($($v.1,)+))
+            }
+        }
+    };
+}
+split_tuple!(A a);
+split_tuple!(A a, B b);
+split_tuple!(A a, B b, C c);
+split_tuple!(A a, B b, C c, D d);
+
+/// A kernel body: the element-wise loop over `A`, generic over how it multiplies-adds.
+/// Implementations are `#[inline(always)]` so they are compiled inside each SIMD instantiation.
+pub(crate) trait Body<A>: Copy + Send + Sync {
+    /// Processes every element of `args`.
+    fn run<M: Madd>(self, args: A);
+}
+
+#[inline(never)]
+fn run_base<A, K: Body<A>>(k: K, a: A) {
+    k.run::<Plain>(a)
+}
+
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+#[target_feature(enable = "avx2,fma")]
+#[inline(never)]
+unsafe fn run_avx2<A, K: Body<A>>(k: K, a: A) {
+    k.run::<Fused>(a)
+}
+
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
+#[inline(never)]
+unsafe fn run_avx512<A, K: Body<A>>(k: K, a: A) {
+    k.run::<Fused>(a)
+}
+
+/// Runs `k` over `a` at `level`.
+#[inline]
+fn run_at<A, K: Body<A>>(level: SimdLevel, k: K, a: A) {
+    match level {
+        SimdLevel::Scalar => run_base(k, a),
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        // SAFETY: `level` comes from `SimdLevel::current()`, which never exceeds
+        // `SimdLevel::detected()`, so the CPU has AVX2 and FMA.
+        SimdLevel::Avx2 => unsafe { run_avx2(k, a) },
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        // SAFETY: as above; `Avx512` is detected only with AVX-512 F/VL/DQ, AVX2 and FMA.
+        SimdLevel::Avx512 => unsafe { run_avx512(k, a) },
+        #[cfg(not(any(target_arch = "x86", target_arch = "x86_64")))]
+        _ => run_base(k, a),
+    }
+}
+
+/// Runs the kernel `k` over the batch `a` with parallelism `par`.
+pub(crate) fn execute<A: Split, K: Body<A>>(par: Par, k: K, a: A) {
+    let level = SimdLevel::current();
+    let n = a.len();
+    let tasks = match par {
+        Par::Seq => 1,
+        Par::Rayon(0) => usize::MAX,
+        Par::Rayon(t) => t,
+    };
+    if n < PARALLEL_THRESHOLD || tasks == 1 {
+        run_at(level, k, a);
+        return;
+    }
+    let chunks = n.div_ceil(CHUNK);
+    let tasks = tasks.min(chunks);
+    par_rec(level, k, a, chunks, tasks);
+}
+
+/// Splits `a` (of `chunks` chunks) into `tasks` contiguous runs of whole chunks, in parallel.
+fn par_rec<A: Split, K: Body<A>>(level: SimdLevel, k: K, a: A, chunks: usize, tasks: usize) {
+    if tasks <= 1 || chunks <= 1 {
+        // A task runs its chunks one at a time (the same cuts whatever the task count).
+        let mut rest = a;
+        while rest.len() > CHUNK {
+            let (head, tail) = rest.split_at(CHUNK);
+            run_at(level, k, head);
+            rest = tail;
+        }
+        run_at(level, k, rest);
+        return;
+    }
+    let left_tasks = tasks / 2;
+    let left_chunks = chunks * left_tasks / tasks;
+    let left_chunks = left_chunks.max(1);
+    let (l, r) = a.split_at(left_chunks * CHUNK);
+    rayon::join(
+        || par_rec(level, k, l, left_chunks, left_tasks),
+        || par_rec(level, k, r, chunks - left_chunks, tasks - left_tasks),
+    );
+}
+
+/// The number of tasks `par` asks for over `n` elements (1 below the threshold).
+pub(crate) fn task_count(par: Par, n: usize) -> usize {
+    if n < PARALLEL_THRESHOLD {
+        return 1;
+    }
+    match par {
+        Par::Seq => 1,
+        Par::Rayon(0) => rayon::current_num_threads(),
+        Par::Rayon(t) => t,
+    }
+}

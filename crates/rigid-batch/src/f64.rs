@@ -1,0 +1,23 @@
+//! Double-precision (`f64`) containers and kernels.
+//!
+//! The files under `src/soa.rs`, `src/lanemath/` and `src/kernels/` are shared with [`crate::f32`];
+//! see the crate docs.
+
+/// The scalar type of this width.
+pub type Real = f64;
+pub use glam::{DMat3 as Mat3, DQuat as GlamQuat, DVec3 as Vec3};
+pub(crate) use core::f64::consts;
+pub(crate) use rigid_core::f64::rodrigues;
+
+#[path = "lanemath/coeffs_f64.rs"]
+pub(crate) mod coeffs;
+#[path = "lanemath/mod.rs"]
+pub mod lanemath;
+#[path = "soa.rs"]
+pub mod soa;
+#[path = "kernels/rotations.rs"]
+pub mod rotations;
+#[path = "kernels/points.rs"]
+pub mod points;
+
+pub use soa::*;

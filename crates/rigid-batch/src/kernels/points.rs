@@ -1,0 +1,1 @@
+//! Point kernels (to be written).

@@ -1,0 +1,1 @@
+//! Rotation kernels (to be written).

@@ -1,0 +1,199 @@
+//! Branch-free, vectorizable elementary functions for one lane: `sin_cos` and `atan2`.
+//!
+//! Written once for both widths (the coefficients come from the width's `coeffs` module). Every
+//! function is a straight line of multiplies, adds, one division at most and bit operations, with
+//! per-lane choices written as `if` over values computed for both sides (LLVM turns them into
+//! blends), so a loop calling them auto-vectorizes.
+//!
+//! | function | domain | max error vs the correctly rounded value (tested) |
+//! |---|---|---|
+//! | [`sin_cos`] f32 | `|x| ≤ 3200` | ≤ 1.2e-7 absolute (≈ 1 ulp near ±1); about 2 ulps relative near 0 |
+//! | [`sin_cos`] f64 | `|x| ≤ 1.6e6` | ≤ 2.3e-16 absolute; about 1 ulp relative near 0 |
+//! | [`atan2`] f32 | all finite `y`, `x`, every quadrant, ±0 | ≤ 3.0e-7 absolute (≈ 1.25 ulp at ±π; ≤ 1.2e-7 on [0, π/2]) |
+//! | [`atan2`] f64 | all finite `y`, `x`, every quadrant, ±0 | ≤ 4.5e-16 absolute |
+//!
+//! Outside the `sin_cos` domain the argument reduction loses exactness progressively (the result
+//! stays finite up to `|x| < 2^22 · π/2` in f32); infinite or NaN arguments give NaN.
+//! `atan2(±0, +0) = ±0`, `atan2(±0, −0) = ±π`, like libm.
+
+use super::Real;
+use super::coeffs::{self, Bits};
+use super::consts;
+use crate::simd::{Madd, Plain};
+
+/// The low part of π/2: `π/2 − FRAC_PI_2` (zero to rounding in f64 itself, the f64 residue in
+/// f32).
+const PIO2_LO: Real = if coeffs::BITS == 32 {
+    (core::f64::consts::FRAC_PI_2 - consts::FRAC_PI_2 as f64) as Real
+} else {
+    6.123_233_995_736_766e-17 as Real
+};
+/// The low part of π/4.
+const PIO4_LO: Real = 0.5 * PIO2_LO;
+/// The low part of π.
+const PI_LO: Real = 2.0 * PIO2_LO;
+
+/// Flips the sign of `v` where `neg`.
+#[inline(always)]
+fn flip_sign(v: Real, neg: bool) -> Real {
+    Real::from_bits(v.to_bits() ^ ((neg as Bits) << (coeffs::BITS - 1)))
+}
+
+/// `(sin x, cos x)` for one lane, generic over the multiply-add (see the module table for the
+/// error and domain).
+#[inline(always)]
+pub(crate) fn sin_cos_m<M: Madd>(x: Real) -> (Real, Real) {
+    // k = round(x · 2/π); r = x − k·π/2 in three exact-product steps.
+    let shifted = M::madd(x, consts::FRAC_2_PI, coeffs::ROUND_MAGIC);
+    let k = shifted - coeffs::ROUND_MAGIC;
+    let quadrant = shifted.to_bits();
+    let r = M::madd(-k, coeffs::PIO2_1, x);
+    let r = M::madd(-k, coeffs::PIO2_2, r);
+    let r = M::madd(-k, coeffs::PIO2_3, r);
+    let z = r * r;
+    let s = M::madd(r * z, coeffs::sin_tail::<M>(z), r);
+    // cos r = w + ((1 − w) − z/2 + z² tail), w = 1 − z/2 (fdlibm's split keeps the last bit).
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    let c = w + M::madd(z * z, coeffs::cos_tail::<M>(z), (1.0 - w) - hz);
+    let swap = quadrant & 1 != 0;
+    let (sv, cv) = if swap { (c, s) } else { (s, c) };
+    let sin = flip_sign(sv, quadrant & 2 != 0);
+    let cos = flip_sign(cv, (quadrant.wrapping_add(1)) & 2 != 0);
+    (sin, cos)
+}
+
+/// `sin h / h` for `|h| ≤ π/4` from its polynomial (no division; 1 at h = 0), given `z = h²`.
+#[inline(always)]
+pub(crate) fn sinc_small_m<M: Madd>(z: Real) -> Real {
+    M::madd(z, coeffs::sin_tail::<M>(z), 1.0)
+}
+
+/// `atan t` for `0 ≤ t ≤ 1`.
+#[inline(always)]
+fn atan_unit_m<M: Madd>(t: Real) -> Real {
+    let big = t > coeffs::ATAN_SPLIT;
+    let u = if big { (t - 1.0) / (t + 1.0) } else { t };
+    let a = coeffs::atan_poly::<M>(u);
+    if big { consts::FRAC_PI_4 + (a + PIO4_LO) } else { a }
+}
+
+/// `atan2(y, x)` ∈ [−π, π] for one lane, generic over the multiply-add (see the module table).
+#[inline(always)]
+pub(crate) fn atan2_m<M: Madd>(y: Real, x: Real) -> Real {
+    let ax = x.abs();
+    let ay = y.abs();
+    let swap = ay > ax;
+    let num = if swap { ax } else { ay };
+    let den = if swap { ay } else { ax };
+    // den = 0 only when both are zero; the quotient is then 0 (not 0/0).
+    let t = num / den;
+    let t = if den > 0.0 { t } else { 0.0 };
+    let a = atan_unit_m::<M>(t);
+    let a = if swap { consts::FRAC_PI_2 - a + PIO2_LO } else { a };
+    let a = if x.is_sign_negative() { consts::PI - a + PI_LO } else { a };
+    a.copysign(y)
+}
+
+/// `(sin x, cos x)`, branch-free (the function the batch kernels use; see the module table for
+/// its error and domain). Multiply and add are separate (the baseline instantiation's rounding).
+#[inline]
+#[must_use]
+pub fn sin_cos(x: Real) -> (Real, Real) {
+    sin_cos_m::<Plain>(x)
+}
+
+/// `atan2(y, x)` ∈ [−π, π], branch-free (the function the batch kernels use; see the module
+/// table for its error). Finite inputs never give NaN; `atan2(0, 0) = 0`.
+#[inline]
+#[must_use]
+pub fn atan2(y: Real, x: Real) -> Real {
+    atan2_m::<Plain>(y, x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::simd::Fused;
+    use rand::{Rng, SeedableRng, rngs::StdRng};
+
+    const F32: bool = coeffs::BITS == 32;
+
+    fn err_sc<M: Madd>(x: Real) -> (f64, f64) {
+        let (s, c) = sin_cos_m::<M>(x);
+        let xf = x as f64;
+        (((s as f64) - xf.sin()).abs(), ((c as f64) - xf.cos()).abs())
+    }
+
+    #[test]
+    fn sin_cos_error_bound() {
+        let bound = if F32 { 1.2e-7 } else { 2.3e-16 };
+        let mut rng = StdRng::seed_from_u64(11);
+        let mut worst = 0.0f64;
+        let mut check = |x: Real| {
+            for (es, ec) in [err_sc::<Plain>(x), err_sc::<Fused>(x)] {
+                worst = worst.max(es).max(ec);
+            }
+        };
+        for i in -200_000..=200_000 {
+            check(i as Real * (consts::PI / 200_000.0));
+        }
+        for _ in 0..400_000 {
+            check(rng.random_range(-coeffs::SIN_COS_EXACT_RANGE..coeffs::SIN_COS_EXACT_RANGE));
+        }
+        for k in -2000..2000 {
+            // near multiples of π/4 (quadrant edges and reduction boundaries)
+            let c = k as Real * consts::FRAC_PI_4;
+            for d in [0.0, Real::EPSILON, -Real::EPSILON, 1e-4, -1e-4] {
+                check(c + d * c.abs().max(1.0));
+            }
+        }
+        println!("sin_cos max abs error: {worst:e}");
+        assert!(worst <= bound, "sin_cos max abs error {worst:e} > {bound:e}");
+        // relative accuracy near 0
+        for x in [1e-30 as Real, 1e-20, 1e-10, 1e-5, -1e-3] {
+            let (s, c) = sin_cos(x);
+            assert!(((s as f64) / (x as f64).sin() - 1.0).abs() < 4.0 * Real::EPSILON as f64);
+            assert!(((c as f64) - (x as f64).cos()).abs() <= Real::EPSILON as f64);
+        }
+        let (s, c) = sin_cos(0.0);
+        assert_eq!((s, c), (0.0, 1.0));
+        assert!(sin_cos(Real::NAN).0.is_nan());
+    }
+
+    #[test]
+    fn atan2_error_bound() {
+        let bound = if F32 { 3.0e-7 } else { 4.5e-16 };
+        let mut rng = StdRng::seed_from_u64(12);
+        let mut worst = 0.0f64;
+        let mut check = |y: Real, x: Real| {
+            for a in [atan2_m::<Plain>(y, x), atan2_m::<Fused>(y, x)] {
+                assert!(!a.is_nan(), "atan2({y}, {x}) is NaN");
+                let e = ((a as f64) - (y as f64).atan2(x as f64)).abs();
+                worst = worst.max(e);
+            }
+        };
+        for i in 0..400_000 {
+            let t = i as f64 / 400_000.0 * std::f64::consts::TAU;
+            let r = 10f64.powf(rng.random_range(-30.0..30.0));
+            check((r * t.sin()) as Real, (r * t.cos()) as Real);
+        }
+        for _ in 0..200_000 {
+            check(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
+        }
+        let specials = [0.0, -0.0, 1.0, -1.0, 1e-38, -1e-38, Real::MAX, -Real::MAX, Real::MIN_POSITIVE];
+        for y in specials {
+            for x in specials {
+                check(y, x);
+                let a = atan2(y, x);
+                let r = y.atan2(x);
+                if y == 0.0 {
+                    // signed zeros and ±π exactly as libm
+                    assert_eq!(a.is_sign_negative(), r.is_sign_negative(), "atan2({y}, {x})");
+                }
+            }
+        }
+        println!("atan2 max abs error: {worst:e}");
+        assert!(worst <= bound, "atan2 max abs error {worst:e} > {bound:e}");
+    }
+}
