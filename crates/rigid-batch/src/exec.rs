@@ -114,9 +114,9 @@ unsafe fn run_avx512<A, K: Body<A>>(k: K, a: A) {
     k.run::<Fused>(a)
 }
 
-/// Runs `k` over `a` at `level`.
+/// Runs `k` over `a` at `level` (for kernels with their own chunking, e.g. scans).
 #[inline]
-fn run_at<A, K: Body<A>>(level: SimdLevel, k: K, a: A) {
+pub(crate) fn run_at<A, K: Body<A>>(level: SimdLevel, k: K, a: A) {
     match level {
         SimdLevel::Scalar => run_base(k, a),
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]

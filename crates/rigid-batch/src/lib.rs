@@ -69,6 +69,7 @@
 pub(crate) mod aligned;
 mod error;
 pub(crate) mod exec;
+mod macros;
 mod simd;
 
 pub mod f32;
