@@ -34,12 +34,17 @@ impl<T: Zeroable> AlignedBuf<T> {
     /// `len` zeros.
     pub(crate) fn zeros(len: usize) -> Self {
         if len == 0 || size_of::<T>() == 0 {
-            return AlignedBuf { ptr: NonNull::dangling(), len };
+            return AlignedBuf {
+                ptr: NonNull::dangling(),
+                len,
+            };
         }
         let layout = Self::layout(len);
         // SAFETY: layout has non-zero size (len > 0, T is a non-zero-sized float).
         let raw = unsafe { alloc_zeroed(layout) } as *mut T;
-        let Some(ptr) = NonNull::new(raw) else { handle_alloc_error(layout) };
+        let Some(ptr) = NonNull::new(raw) else {
+            handle_alloc_error(layout)
+        };
         AlignedBuf { ptr, len }
     }
 

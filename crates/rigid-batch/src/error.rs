@@ -28,11 +28,19 @@ impl std::error::Error for LengthMismatch {}
 
 /// Checks `len == expected`, naming `slice` otherwise.
 #[inline]
-pub(crate) fn check_len(slice: &'static str, len: usize, expected: usize) -> Result<(), LengthMismatch> {
+pub(crate) fn check_len(
+    slice: &'static str,
+    len: usize,
+    expected: usize,
+) -> Result<(), LengthMismatch> {
     if len == expected {
         Ok(())
     } else {
-        Err(LengthMismatch { slice, len, expected })
+        Err(LengthMismatch {
+            slice,
+            len,
+            expected,
+        })
     }
 }
 
@@ -62,7 +70,11 @@ impl fmt::Display for IndexedError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             IndexedError::Length(e) => e.fmt(f),
-            IndexedError::IndexOutOfRange { row, index, table_len } => write!(
+            IndexedError::IndexOutOfRange {
+                row,
+                index,
+                table_len,
+            } => write!(
                 f,
                 "row {row}: index {index} is out of range for a table of {table_len} entries"
             ),

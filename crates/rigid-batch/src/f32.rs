@@ -5,19 +5,19 @@
 
 /// The scalar type of this width.
 pub type Real = f32;
-pub use glam::{Mat3, Quat as GlamQuat, Vec3};
 pub(crate) use core::f32::consts;
+pub use glam::{Mat3, Quat as GlamQuat, Vec3};
 pub(crate) use rigid_core::f32::rodrigues;
 
 #[path = "lanemath/coeffs_f32.rs"]
 pub(crate) mod coeffs;
 #[path = "lanemath/mod.rs"]
 pub mod lanemath;
-#[path = "soa.rs"]
-pub mod soa;
-#[path = "kernels/rotations.rs"]
-pub mod rotations;
 #[path = "kernels/points.rs"]
 pub mod points;
+#[path = "kernels/rotations.rs"]
+pub mod rotations;
+#[path = "soa.rs"]
+pub mod soa;
 
 pub use soa::*;

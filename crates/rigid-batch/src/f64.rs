@@ -5,19 +5,19 @@
 
 /// The scalar type of this width.
 pub type Real = f64;
-pub use glam::{DMat3 as Mat3, DQuat as GlamQuat, DVec3 as Vec3};
 pub(crate) use core::f64::consts;
+pub use glam::{DMat3 as Mat3, DQuat as GlamQuat, DVec3 as Vec3};
 pub(crate) use rigid_core::f64::rodrigues;
 
 #[path = "lanemath/coeffs_f64.rs"]
 pub(crate) mod coeffs;
 #[path = "lanemath/mod.rs"]
 pub mod lanemath;
-#[path = "soa.rs"]
-pub mod soa;
-#[path = "kernels/rotations.rs"]
-pub mod rotations;
 #[path = "kernels/points.rs"]
 pub mod points;
+#[path = "kernels/rotations.rs"]
+pub mod rotations;
+#[path = "soa.rs"]
+pub mod soa;
 
 pub use soa::*;

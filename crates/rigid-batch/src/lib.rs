@@ -60,11 +60,13 @@
 //! per-lane helpers of `kernels/rotations.rs` (`exp_quat_lane`, `log_quat_lane`,
 //! `matrix_to_quat_lane`, `quat_to_matrix_lane`), reusable by pose kernels. Test it like the
 //! existing ones: against the scalar `rigid_core` function, at the lengths of
-//! `tests::LENGTHS`, at every [`SimdLevel::supported`] level, serial against parallel.
+//! `testutil::LENGTHS`, at every [`SimdLevel::supported`] level, serial against parallel.
 //!
 //! Selecting a level by hand: [`set_simd_level`] or the environment variable
 //! `RIGID_SIMD=scalar|avx2|avx512` (read once).
 #![warn(missing_docs)]
+// f32.rs and f64.rs include the same shared files on purpose (one source, two widths).
+#![allow(clippy::duplicate_mod)]
 
 pub(crate) mod aligned;
 mod error;

@@ -10,7 +10,7 @@
 macro_rules! lanewise {
     ($Body:ident $({ $p:ident : $pt:ty })? : $In:ident [$($if:ident : $ib:ident),+] => $Out:ident [$($of:ident : $ob:ident),+], $lane:ident) => {
         #[derive(Clone, Copy)]
-        struct $Body $({ $p: $pt })?;
+        struct $Body { $($p: $pt)? }
         impl<'a, 'b> $crate::exec::Body<($In<'a>, $Out<'b>)> for $Body {
             #[inline(always)]
             fn run<M: $crate::simd::Madd>(self, (src, dst): ($In<'a>, $Out<'b>)) {
@@ -25,7 +25,7 @@ macro_rules! lanewise {
     };
     ($Body:ident $({ $p:ident : $pt:ty })? : inplace $View:ident [$($f:ident : $b:ident),+], $lane:ident) => {
         #[derive(Clone, Copy)]
-        struct $Body $({ $p: $pt })?;
+        struct $Body { $($p: $pt)? }
         impl<'a> $crate::exec::Body<($View<'a>,)> for $Body {
             #[inline(always)]
             fn run<M: $crate::simd::Madd>(self, (v,): ($View<'a>,)) {

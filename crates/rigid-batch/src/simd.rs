@@ -76,11 +76,17 @@ pub fn set_simd_level(level: Option<SimdLevel>) {
 
 fn env_level() -> Option<SimdLevel> {
     static ENV: OnceLock<Option<SimdLevel>> = OnceLock::new();
-    *ENV.get_or_init(|| match std::env::var("RIGID_SIMD").ok()?.to_ascii_lowercase().as_str() {
-        "scalar" | "sse2" | "baseline" => Some(SimdLevel::Scalar),
-        "avx2" => Some(SimdLevel::Avx2),
-        "avx512" => Some(SimdLevel::Avx512),
-        _ => None,
+    *ENV.get_or_init(|| {
+        match std::env::var("RIGID_SIMD")
+            .ok()?
+            .to_ascii_lowercase()
+            .as_str()
+        {
+            "scalar" | "sse2" | "baseline" => Some(SimdLevel::Scalar),
+            "avx2" => Some(SimdLevel::Avx2),
+            "avx512" => Some(SimdLevel::Avx512),
+            _ => None,
+        }
     })
 }
 
@@ -106,7 +112,9 @@ fn detect() -> SimdLevel {
 }
 
 /// A float type the lane math runs on (`f32` or `f64`).
-pub(crate) trait Float: Copy + core::ops::Mul<Output = Self> + core::ops::Add<Output = Self> {
+pub(crate) trait Float:
+    Copy + core::ops::Mul<Output = Self> + core::ops::Add<Output = Self>
+{
     /// `self · b + c` in one rounding.
     fn fused(self, b: Self, c: Self) -> Self;
 }

@@ -44,9 +44,9 @@ macro_rules! soa {
             /// # Errors
             /// [`LengthMismatch`] naming the first slice whose length differs from the first one's.
             #[inline]
+            #[allow(clippy::too_many_arguments)]
             pub fn new($first: &'a [Real] $(, $f: &'a [Real])*) -> Result<Self, LengthMismatch> {
-                let n = $first.len();
-                $(check_len(stringify!($f), $f.len(), n)?;)*
+                $(check_len(stringify!($f), $f.len(), $first.len())?;)*
                 Ok(Self { $first $(, $f)* })
             }
 
@@ -116,9 +116,9 @@ macro_rules! soa {
             /// # Errors
             /// [`LengthMismatch`] naming the first slice whose length differs from the first one's.
             #[inline]
+            #[allow(clippy::too_many_arguments)]
             pub fn new($first: &'a mut [Real] $(, $f: &'a mut [Real])*) -> Result<Self, LengthMismatch> {
-                let n = $first.len();
-                $(check_len(stringify!($f), $f.len(), n)?;)*
+                $(check_len(stringify!($f), $f.len(), $first.len())?;)*
                 Ok(Self { $first $(, $f)* })
             }
 
@@ -204,6 +204,7 @@ macro_rules! soa {
             /// # Errors
             /// [`LengthMismatch`] naming the first slice whose length differs from the first one's.
             #[inline]
+            #[allow(clippy::too_many_arguments)]
             pub fn from_slices($first: &[Real] $(, $f: &[Real])*) -> Result<Self, LengthMismatch> {
                 let v = $Ref::new($first $(, $f)*)?;
                 Ok(Self { $first: AlignedBuf::from_slice(v.$first) $(, $f: AlignedBuf::from_slice(v.$f))* })
@@ -214,6 +215,7 @@ macro_rules! soa {
             /// # Errors
             /// [`LengthMismatch`] naming the first vector whose length differs from the first one's.
             #[inline]
+            #[allow(clippy::too_many_arguments)]
             pub fn from_vecs($first: Vec<Real> $(, $f: Vec<Real>)*) -> Result<Self, LengthMismatch> {
                 Self::from_slices(&$first $(, &$f)*)
             }
@@ -285,20 +287,55 @@ macro_rules! soa {
     };
 }
 
-soa!(Points, PointsRef, PointsMut, "3-D points or vectors", [x, y, z]);
-soa!(RotVecs, RotVecsRef, RotVecsMut, "rotation vectors (axis · angle, radians)", [rx, ry, rz]);
-soa!(Quats, QuatsRef, QuatsMut, "quaternions, scalar first (Hamilton)", [w, x, y, z]);
 soa!(
-    Mats, MatsRef, MatsMut, "3×3 rotation matrices, row-major (`rIJ` is row I, column J)",
+    Points,
+    PointsRef,
+    PointsMut,
+    "3-D points or vectors",
+    [x, y, z]
+);
+soa!(
+    RotVecs,
+    RotVecsRef,
+    RotVecsMut,
+    "rotation vectors (axis · angle, radians)",
+    [rx, ry, rz]
+);
+soa!(
+    Quats,
+    QuatsRef,
+    QuatsMut,
+    "quaternions, scalar first (Hamilton)",
+    [w, x, y, z]
+);
+soa!(
+    Mats,
+    MatsRef,
+    MatsMut,
+    "3×3 rotation matrices, row-major (`rIJ` is row I, column J)",
     [r00, r01, r02, r10, r11, r12, r20, r21, r22]
 );
 soa!(
-    Poses, PosesRef, PosesMut,
+    Poses,
+    PosesRef,
+    PosesMut,
     "poses `x = (p, q)`, world-from-body: `s_W = R(q) s_B + p`",
     [tx, ty, tz, qw, qx, qy, qz]
 );
-soa!(Twists, TwistsRef, TwistsMut, "twists `ζ = (v, ω)`, linear part first", [vx, vy, vz, wx, wy, wz]);
-soa!(PlanarPoses, PlanarPosesRef, PlanarPosesMut, "planar poses `(x, y, θ)`", [x, y, theta]);
+soa!(
+    Twists,
+    TwistsRef,
+    TwistsMut,
+    "twists `ζ = (v, ω)`, linear part first",
+    [vx, vy, vz, wx, wy, wz]
+);
+soa!(
+    PlanarPoses,
+    PlanarPosesRef,
+    PlanarPosesMut,
+    "planar poses `(x, y, θ)`",
+    [x, y, theta]
+);
 soa!(Angles, AnglesRef, AnglesMut, "angles (radians)", [theta]);
 
 impl Points {
@@ -325,7 +362,9 @@ impl Points {
     #[inline]
     #[must_use]
     pub fn to_glam(&self) -> Vec<Vec3> {
-        (0..self.len()).map(|i| Vec3::new(self.x[i], self.y[i], self.z[i])).collect()
+        (0..self.len())
+            .map(|i| Vec3::new(self.x[i], self.y[i], self.z[i]))
+            .collect()
     }
 }
 
@@ -368,7 +407,8 @@ impl Quats {
     #[inline]
     #[must_use]
     pub fn get(&self, i: usize) -> Option<GlamQuat> {
-        self.row(i).map(|[w, x, y, z]| GlamQuat::from_xyzw(x, y, z, w))
+        self.row(i)
+            .map(|[w, x, y, z]| GlamQuat::from_xyzw(x, y, z, w))
     }
 }
 
@@ -411,12 +451,14 @@ impl Poses {
     #[inline]
     #[must_use]
     pub fn get(&self, i: usize) -> Option<(Vec3, GlamQuat)> {
-        self.row(i)
-            .map(|[tx, ty, tz, w, x, y, z]| (Vec3::new(tx, ty, tz), GlamQuat::from_xyzw(x, y, z, w)))
+        self.row(i).map(|[tx, ty, tz, w, x, y, z]| {
+            (Vec3::new(tx, ty, tz), GlamQuat::from_xyzw(x, y, z, w))
+        })
     }
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop, clippy::unnecessary_cast)] // shared by both widths
 mod tests {
     use super::*;
 
@@ -434,7 +476,9 @@ mod tests {
 
     #[test]
     fn owned_roundtrips_and_aligns() {
-        let v: Vec<Vec3> = (0..100).map(|i| Vec3::new(i as Real, 2.0, -(i as Real))).collect();
+        let v: Vec<Vec3> = (0..100)
+            .map(|i| Vec3::new(i as Real, 2.0, -(i as Real)))
+            .collect();
         let p = Points::from_glam(&v);
         assert_eq!(p.to_glam(), v);
         assert_eq!(p.get(7), Some(v[7]));

@@ -10,7 +10,7 @@ use super::lanemath::{atan2_m, sin_cos_m, sinc_small_m};
 use super::soa::{MatsMut, MatsRef, QuatsMut, QuatsRef, RotVecsMut, RotVecsRef};
 use super::{Real, consts};
 use crate::error::{LengthMismatch, check_len};
-use crate::exec::{CHUNK, Body, Par, execute, run_at, task_count};
+use crate::exec::{Body, CHUNK, Par, execute, run_at, task_count};
 use crate::macros::lanewise;
 use crate::simd::{Madd, SimdLevel};
 
@@ -25,7 +25,11 @@ fn exp_coefficients<M: Madd>(rx: Real, ry: Real, rz: Real) -> (Real, Real) {
     let h = 0.5 * t2.sqrt();
     let (s, c) = sin_cos_m::<M>(h);
     // sin h / h: its polynomial (no division) up to π/4, the quotient above.
-    let sinc_h = if h <= consts::FRAC_PI_4 { sinc_small_m::<M>(h * h) } else { s / h };
+    let sinc_h = if h <= consts::FRAC_PI_4 {
+        sinc_small_m::<M>(h * h)
+    } else {
+        s / h
+    };
     (c, sinc_h)
 }
 
@@ -146,10 +150,42 @@ fn shepperd_lane<M: Madd>(
     let q4 = 0.25 * s;
     let (d21, d02, d10) = (r21 - r12, r02 - r20, r10 - r01);
     let (s01, s02, s12) = (r01 + r10, r02 + r20, r12 + r21);
-    let w = if cw { q4 } else if cx { d21 * inv } else if cy { d02 * inv } else { d10 * inv };
-    let x = if cw { d21 * inv } else if cx { q4 } else if cy { s01 * inv } else { s02 * inv };
-    let y = if cw { d02 * inv } else if cx { s01 * inv } else if cy { q4 } else { s12 * inv };
-    let z = if cw { d10 * inv } else if cx { s02 * inv } else if cy { s12 * inv } else { q4 };
+    let w = if cw {
+        q4
+    } else if cx {
+        d21 * inv
+    } else if cy {
+        d02 * inv
+    } else {
+        d10 * inv
+    };
+    let x = if cw {
+        d21 * inv
+    } else if cx {
+        q4
+    } else if cy {
+        s01 * inv
+    } else {
+        s02 * inv
+    };
+    let y = if cw {
+        d02 * inv
+    } else if cx {
+        s01 * inv
+    } else if cy {
+        q4
+    } else {
+        s12 * inv
+    };
+    let z = if cw {
+        d10 * inv
+    } else if cx {
+        s02 * inv
+    } else if cy {
+        s12 * inv
+    } else {
+        q4
+    };
     [w, x, y, z]
 }
 
@@ -237,9 +273,13 @@ lanewise!(CanonicalInPlace: inplace QuatsMut [w: w, x: x, y: y, z: z], canonical
 /// # Errors
 /// [`LengthMismatch`] (`out`) if `out` differs in length from `src`.
 #[inline]
-pub fn exp_to_quats(src: RotVecsRef<'_>, out: QuatsMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn exp_to_quats(
+    src: RotVecsRef<'_>,
+    out: QuatsMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, ExpQuat, (src, out));
+    execute(par, ExpQuat {}, (src, out));
     Ok(())
 }
 
@@ -251,7 +291,7 @@ pub fn exp_to_quats(src: RotVecsRef<'_>, out: QuatsMut<'_>, par: Par) -> Result<
 #[inline]
 pub fn exp_to_mats(src: RotVecsRef<'_>, out: MatsMut<'_>, par: Par) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, ExpMat, (src, out));
+    execute(par, ExpMat {}, (src, out));
     Ok(())
 }
 
@@ -261,9 +301,13 @@ pub fn exp_to_mats(src: RotVecsRef<'_>, out: MatsMut<'_>, par: Par) -> Result<()
 /// # Errors
 /// [`LengthMismatch`] (`out`) if `out` differs in length from `src`.
 #[inline]
-pub fn log_from_quats(src: QuatsRef<'_>, out: RotVecsMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn log_from_quats(
+    src: QuatsRef<'_>,
+    out: RotVecsMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, LogQuat, (src, out));
+    execute(par, LogQuat {}, (src, out));
     Ok(())
 }
 
@@ -273,9 +317,13 @@ pub fn log_from_quats(src: QuatsRef<'_>, out: RotVecsMut<'_>, par: Par) -> Resul
 /// # Errors
 /// [`LengthMismatch`] (`out`) if `out` differs in length from `src`.
 #[inline]
-pub fn log_from_mats(src: MatsRef<'_>, out: RotVecsMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn log_from_mats(
+    src: MatsRef<'_>,
+    out: RotVecsMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, LogMat, (src, out));
+    execute(par, LogMat {}, (src, out));
     Ok(())
 }
 
@@ -286,7 +334,7 @@ pub fn log_from_mats(src: MatsRef<'_>, out: RotVecsMut<'_>, par: Par) -> Result<
 #[inline]
 pub fn quats_to_mats(src: QuatsRef<'_>, out: MatsMut<'_>, par: Par) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, QuatToMat, (src, out));
+    execute(par, QuatToMat {}, (src, out));
     Ok(())
 }
 
@@ -299,7 +347,7 @@ pub fn quats_to_mats(src: QuatsRef<'_>, out: MatsMut<'_>, par: Par) -> Result<()
 #[inline]
 pub fn mats_to_quats(src: MatsRef<'_>, out: QuatsMut<'_>, par: Par) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, MatToQuat, (src, out));
+    execute(par, MatToQuat {}, (src, out));
     Ok(())
 }
 
@@ -308,16 +356,20 @@ pub fn mats_to_quats(src: MatsRef<'_>, out: QuatsMut<'_>, par: Par) -> Result<()
 /// # Errors
 /// [`LengthMismatch`] (`out`) if `out` differs in length from `src`.
 #[inline]
-pub fn normalize_quats(src: QuatsRef<'_>, out: QuatsMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn normalize_quats(
+    src: QuatsRef<'_>,
+    out: QuatsMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, Normalize, (src, out));
+    execute(par, Normalize {}, (src, out));
     Ok(())
 }
 
 /// [`normalize_quats`] in place.
 #[inline]
 pub fn normalize_quats_in_place(q: QuatsMut<'_>, par: Par) {
-    execute(par, NormalizeInPlace, (q,));
+    execute(par, NormalizeInPlace {}, (q,));
 }
 
 /// Each quaternion in its canonical sign (CONVENTIONS.md: `w > 0`, or, when `w = 0`, the first
@@ -326,16 +378,20 @@ pub fn normalize_quats_in_place(q: QuatsMut<'_>, par: Par) {
 /// # Errors
 /// [`LengthMismatch`] (`out`) if `out` differs in length from `src`.
 #[inline]
-pub fn canonicalize_quats(src: QuatsRef<'_>, out: QuatsMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn canonicalize_quats(
+    src: QuatsRef<'_>,
+    out: QuatsMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, Canonical, (src, out));
+    execute(par, Canonical {}, (src, out));
     Ok(())
 }
 
 /// [`canonicalize_quats`] in place.
 #[inline]
 pub fn canonicalize_quats_in_place(q: QuatsMut<'_>, par: Par) {
-    execute(par, CanonicalInPlace, (q,));
+    execute(par, CanonicalInPlace {}, (q,));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -362,9 +418,13 @@ impl<'a, 'b> Body<(QuatsRef<'a>, usize, &'b mut (bool, bool))> for SignParity {
         let (w, x, y, z) = (&q.w[..n], &q.x[..n], &q.y[..n], &q.z[..n]);
         let mut count = 0u32;
         for i in 1..n {
-            count += dot_neg([w[i], x[i], y[i], z[i]], [w[i - 1], x[i - 1], y[i - 1], z[i - 1]]) as u32;
+            count += dot_neg(
+                [w[i], x[i], y[i], z[i]],
+                [w[i - 1], x[i - 1], y[i - 1], z[i - 1]],
+            ) as u32;
         }
-        let first = start > 0 && n > 1 && dot_neg([w[1], x[1], y[1], z[1]], [w[0], x[0], y[0], z[0]]);
+        let first =
+            start > 0 && n > 1 && dot_neg([w[1], x[1], y[1], z[1]], [w[0], x[0], y[0], z[0]]);
         *res = (first, count & 1 == 1);
     }
 }
@@ -390,7 +450,12 @@ impl<'a> Body<(QuatsMut<'a>,)> for SignApply {
         while base < n {
             let end = (base + B).min(n);
             let m = end - base;
-            let (bw, bx, by, bz) = (&mut w[base..end], &mut x[base..end], &mut y[base..end], &mut z[base..end]);
+            let (bw, bx, by, bz) = (
+                &mut w[base..end],
+                &mut x[base..end],
+                &mut y[base..end],
+                &mut z[base..end],
+            );
             let bits = &mut bits[..m];
             // Signs of the dots with the ORIGINAL predecessors (vectorized).
             bits[0] = if base == 0 {
@@ -399,7 +464,10 @@ impl<'a> Body<(QuatsMut<'a>,)> for SignApply {
                 dot_neg([bw[0], bx[0], by[0], bz[0]], prev) as u8
             };
             for j in 1..m {
-                bits[j] = dot_neg([bw[j], bx[j], by[j], bz[j]], [bw[j - 1], bx[j - 1], by[j - 1], bz[j - 1]]) as u8;
+                bits[j] = dot_neg(
+                    [bw[j], bx[j], by[j], bz[j]],
+                    [bw[j - 1], bx[j - 1], by[j - 1], bz[j - 1]],
+                ) as u8;
             }
             prev = [bw[m - 1], bx[m - 1], by[m - 1], bz[m - 1]];
             // Prefix XOR: the only serial dependency, one byte operation per element.
@@ -437,7 +505,14 @@ pub fn sign_continuity_in_place(q: QuatsMut<'_>, par: Par) {
     let level = SimdLevel::current();
     let n = q.len();
     if task_count(par, n) <= 1 {
-        run_at(level, SignApply { flip: false, first_neg: false }, (q,));
+        run_at(
+            level,
+            SignApply {
+                flip: false,
+                first_neg: false,
+            },
+            (q,),
+        );
         return;
     }
     let chunks = n.div_ceil(CHUNK);
@@ -469,7 +544,14 @@ pub fn sign_continuity_in_place(q: QuatsMut<'_>, par: Par) {
     parts.push(rest);
     use rayon::prelude::*;
     parts.into_par_iter().enumerate().for_each(|(c, part)| {
-        run_at(level, SignApply { flip: starts[c], first_neg: res[c].0 }, (part,));
+        run_at(
+            level,
+            SignApply {
+                flip: starts[c],
+                first_neg: res[c].0,
+            },
+            (part,),
+        );
     });
 }
 
@@ -478,7 +560,11 @@ pub fn sign_continuity_in_place(q: QuatsMut<'_>, par: Par) {
 /// # Errors
 /// [`LengthMismatch`] (`out`) if `out` differs in length from `src`.
 #[inline]
-pub fn sign_continuity(src: QuatsRef<'_>, mut out: QuatsMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn sign_continuity(
+    src: QuatsRef<'_>,
+    out: QuatsMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
     out.w.copy_from_slice(src.w);
     out.x.copy_from_slice(src.x);
@@ -489,6 +575,7 @@ pub fn sign_continuity(src: QuatsRef<'_>, mut out: QuatsMut<'_>, par: Par) -> Re
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop, clippy::unnecessary_cast)] // shared by both widths
 mod tests {
     use super::super::soa::{Mats, Quats, RotVecs};
     use super::super::{GlamQuat, Mat3, Vec3, rodrigues};
@@ -504,15 +591,35 @@ mod tests {
     /// axes, both signs, and along a skew axis), then random ones with θ ∈ [0, π].
     fn rotvecs(n: usize, seed: u64) -> Vec<Vec3> {
         let mut rng = StdRng::seed_from_u64(seed);
-        let thetas = [0.0, 1e-12, 1e-8, 1e-4, consts::FRAC_PI_2, consts::PI - 1e-6, consts::PI];
+        let thetas = [
+            0.0,
+            1e-12,
+            1e-8,
+            1e-4,
+            consts::FRAC_PI_2,
+            consts::PI - 1e-6,
+            consts::PI,
+        ];
         let skew = Vec3::new(1.0, -2.0, 3.0).normalize();
-        let axes = [Vec3::X, Vec3::Y, Vec3::Z, -Vec3::X, -Vec3::Y, -Vec3::Z, skew];
+        let axes = [
+            Vec3::X,
+            Vec3::Y,
+            Vec3::Z,
+            -Vec3::X,
+            -Vec3::Y,
+            -Vec3::Z,
+            skew,
+        ];
         let mut v: Vec<Vec3> = thetas
             .iter()
             .flat_map(|&t| axes.iter().map(move |&a| a * t as Real))
             .collect();
         while v.len() < n {
-            let a = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            let a = Vec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
             if a.length() < 1e-3 {
                 continue;
             }
@@ -534,20 +641,20 @@ mod tests {
 
     fn qdiff(a: GlamQuat, b: GlamQuat) -> f64 {
         let d = |p: GlamQuat, q: GlamQuat| {
-            ((p.w - q.w).abs().max((p.x - q.x).abs()).max((p.y - q.y).abs()).max((p.z - q.z).abs())) as f64
+            ((p.w - q.w)
+                .abs()
+                .max((p.x - q.x).abs())
+                .max((p.y - q.y).abs())
+                .max((p.z - q.z).abs())) as f64
         };
         d(a, b).min(d(a, -b))
     }
 
     fn mdiff(a: Mat3, b: Mat3) -> f64 {
-        (a - b).to_cols_array().iter().fold(0.0f64, |m, v| m.max(v.abs() as f64))
-    }
-
-    fn assert_bits_eq(a: &[Real], b: &[Real], what: &str) {
-        assert_eq!(a.len(), b.len());
-        for i in 0..a.len() {
-            assert!(a[i].to_bits() == b[i].to_bits(), "{what}: serial and parallel differ at {i}: {} vs {}", a[i], b[i]);
-        }
+        (a - b)
+            .to_cols_array()
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs() as f64))
     }
 
     /// Runs a kernel serially and in parallel, asserts bit-identical outputs, returns one.
@@ -566,7 +673,11 @@ mod tests {
                 $call.unwrap();
             }
             for i in 0..$n {
-                assert_eq!(s.row(i).map(|r| r.map(Real::to_bits)), p.row(i).map(|r| r.map(Real::to_bits)), "serial/parallel at {i}");
+                assert_eq!(
+                    s.row(i).map(|r| r.map(Real::to_bits)),
+                    p.row(i).map(|r| r.map(Real::to_bits)),
+                    "serial/parallel at {i}"
+                );
             }
             s
         }};
@@ -592,7 +703,11 @@ mod tests {
         for i in 0..n {
             let back = w.get(i).unwrap();
             let e = rot_dist(back, v[i]);
-            assert!(e <= TOL, "exp/log quat roundtrip {i} {:?} -> {back:?}: {e:e}", v[i]);
+            assert!(
+                e <= TOL,
+                "exp/log quat roundtrip {i} {:?} -> {back:?}: {e:e}",
+                v[i]
+            );
             assert!(back.length() <= consts::PI * (1.0 + 4.0 * Real::EPSILON));
             let r = rodrigues::log_quat(q.get(i).unwrap());
             assert!(rot_dist(back, r) <= TOL, "log_quat {i}");
@@ -602,18 +717,32 @@ mod tests {
         for i in 0..n {
             let back = w.get(i).unwrap();
             let e = rot_dist(back, v[i]);
-            assert!(e <= TOL, "exp/log matrix roundtrip {i} {:?} -> {back:?}: {e:e}", v[i]);
+            assert!(
+                e <= TOL,
+                "exp/log matrix roundtrip {i} {:?} -> {back:?}: {e:e}",
+                v[i]
+            );
             assert!(rot_dist(back, rodrigues::log_matrix(m.get(i).unwrap())) <= TOL);
         }
         // mats → quats, quats → mats
         let q2 = seq_par!(Quats, n, |o, par| mats_to_quats(m.as_ref(), o, par));
         let m2 = seq_par!(Mats, n, |o, par| quats_to_mats(q.as_ref(), o, par));
         for i in 0..n {
-            let e = qdiff(q2.get(i).unwrap(), rodrigues::matrix_to_quat(m.get(i).unwrap()));
+            let e = qdiff(
+                q2.get(i).unwrap(),
+                rodrigues::matrix_to_quat(m.get(i).unwrap()),
+            );
             assert!(e <= TOL / 2.0, "matrix_to_quat {i}: {e:e}");
             let qi = q2.get(i).unwrap();
-            assert_eq!(qi, rodrigues::canonical_quat(qi), "matrix_to_quat canonical {i}");
-            let e = mdiff(m2.get(i).unwrap(), rodrigues::quat_to_matrix(q.get(i).unwrap()));
+            assert_eq!(
+                qi,
+                rodrigues::canonical_quat(qi),
+                "matrix_to_quat canonical {i}"
+            );
+            let e = mdiff(
+                m2.get(i).unwrap(),
+                rodrigues::quat_to_matrix(q.get(i).unwrap()),
+            );
             assert!(e <= 4.0 * Real::EPSILON as f64, "quat_to_matrix {i}: {e:e}");
         }
         // normalise, canonicalise (of scaled, sign-flipped quaternions)
@@ -636,7 +765,11 @@ mod tests {
             let g = nq.get(i).unwrap();
             assert!(qdiff(g, r) <= 2.0 * Real::EPSILON as f64, "normalize {i}");
             assert_eq!(ip.get(i), Some(g));
-            assert_eq!(cq.get(i), Some(rodrigues::canonical_quat(raw[i])), "canonical {i}");
+            assert_eq!(
+                cq.get(i),
+                Some(rodrigues::canonical_quat(raw[i])),
+                "canonical {i}"
+            );
             assert_eq!(ic.get(i), cq.get(i));
         }
     }

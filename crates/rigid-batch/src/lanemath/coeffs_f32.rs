@@ -1,4 +1,6 @@
 //! The `f32` polynomial coefficients of the lane math (Cephes `sinf`, `cosf`, `atanf`).
+// The coefficients are written as published (more digits than the width holds).
+#![allow(clippy::excessive_precision)]
 
 use super::Real;
 use crate::simd::Madd;
@@ -17,6 +19,7 @@ pub(crate) const PIO2_2: Real = 4.837_512_969_970_703_125e-4;
 pub(crate) const PIO2_3: Real = 7.549_789_954_891_882e-8;
 
 /// Arguments of `sin_cos` up to this magnitude are reduced with every step exact.
+#[cfg_attr(not(test), allow(dead_code))]
 pub(crate) const SIN_COS_EXACT_RANGE: Real = 3200.0;
 
 /// `(sin r − r)/r³` as a polynomial in `z = r²`, for `|r| ≤ π/4`.

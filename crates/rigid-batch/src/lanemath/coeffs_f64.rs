@@ -1,5 +1,7 @@
 //! The `f64` polynomial coefficients of the lane math (fdlibm `__kernel_sin`/`__kernel_cos`,
 //! Cephes `atan`).
+// The coefficients are written as published (more digits than the width holds).
+#![allow(clippy::excessive_precision)]
 
 use super::Real;
 use crate::simd::Madd;
@@ -18,6 +20,7 @@ pub(crate) const PIO2_2: Real = 6.077_100_506_303_965_976_6e-11;
 pub(crate) const PIO2_3: Real = 2.022_266_248_711_166_455_8e-21;
 
 /// Arguments of `sin_cos` up to this magnitude are reduced with every step exact.
+#[cfg_attr(not(test), allow(dead_code))]
 pub(crate) const SIN_COS_EXACT_RANGE: Real = 1.6e6;
 
 /// `(sin r − r)/r³` as a polynomial in `z = r²`, for `|r| ≤ π/4`.

@@ -23,6 +23,7 @@ use crate::simd::{Madd, Plain};
 
 /// The low part of π/2: `π/2 − FRAC_PI_2` (zero to rounding in f64 itself, the f64 residue in
 /// f32).
+#[allow(clippy::unnecessary_cast, clippy::excessive_precision)]
 const PIO2_LO: Real = if coeffs::BITS == 32 {
     (core::f64::consts::FRAC_PI_2 - consts::FRAC_PI_2 as f64) as Real
 } else {
@@ -75,7 +76,11 @@ fn atan_unit_m<M: Madd>(t: Real) -> Real {
     let big = t > coeffs::ATAN_SPLIT;
     let u = if big { (t - 1.0) / (t + 1.0) } else { t };
     let a = coeffs::atan_poly::<M>(u);
-    if big { consts::FRAC_PI_4 + (a + PIO4_LO) } else { a }
+    if big {
+        consts::FRAC_PI_4 + (a + PIO4_LO)
+    } else {
+        a
+    }
 }
 
 /// `atan2(y, x)` ∈ [−π, π] for one lane, generic over the multiply-add (see the module table).
@@ -90,8 +95,16 @@ pub(crate) fn atan2_m<M: Madd>(y: Real, x: Real) -> Real {
     let t = num / den;
     let t = if den > 0.0 { t } else { 0.0 };
     let a = atan_unit_m::<M>(t);
-    let a = if swap { consts::FRAC_PI_2 - a + PIO2_LO } else { a };
-    let a = if x.is_sign_negative() { consts::PI - a + PI_LO } else { a };
+    let a = if swap {
+        consts::FRAC_PI_2 - a + PIO2_LO
+    } else {
+        a
+    };
+    let a = if x.is_sign_negative() {
+        consts::PI - a + PI_LO
+    } else {
+        a
+    };
     a.copysign(y)
 }
 
@@ -112,6 +125,7 @@ pub fn atan2(y: Real, x: Real) -> Real {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop, clippy::unnecessary_cast)] // shared by both widths
 mod tests {
     use super::*;
     use crate::simd::Fused;
@@ -149,7 +163,10 @@ mod tests {
             }
         }
         println!("sin_cos max abs error: {worst:e}");
-        assert!(worst <= bound, "sin_cos max abs error {worst:e} > {bound:e}");
+        assert!(
+            worst <= bound,
+            "sin_cos max abs error {worst:e} > {bound:e}"
+        );
         // relative accuracy near 0
         for x in [1e-30 as Real, 1e-20, 1e-10, 1e-5, -1e-3] {
             let (s, c) = sin_cos(x);
@@ -181,7 +198,17 @@ mod tests {
         for _ in 0..200_000 {
             check(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
         }
-        let specials = [0.0, -0.0, 1.0, -1.0, 1e-38, -1e-38, Real::MAX, -Real::MAX, Real::MIN_POSITIVE];
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            1e-38,
+            -1e-38,
+            Real::MAX,
+            -Real::MAX,
+            Real::MIN_POSITIVE,
+        ];
         for y in specials {
             for x in specials {
                 check(y, x);
@@ -189,7 +216,11 @@ mod tests {
                 let r = y.atan2(x);
                 if y == 0.0 {
                     // signed zeros and ±π exactly as libm
-                    assert_eq!(a.is_sign_negative(), r.is_sign_negative(), "atan2({y}, {x})");
+                    assert_eq!(
+                        a.is_sign_negative(),
+                        r.is_sign_negative(),
+                        "atan2({y}, {x})"
+                    );
                 }
             }
         }
