@@ -7,7 +7,7 @@
 //! reference every kernel is tested against.
 //!
 //! ## Widths
-//! Like the core, every shared file is compiled twice: [`f32`] and [`f64`] each define
+//! Like the core, every shared file is compiled twice: [`f32`](mod@f32) and [`f64`](mod@f64) each define
 //! `type Real` and the glam aliases (`Vec3`, `Mat3`, `GlamQuat`), then include `src/soa.rs`,
 //! `src/lanemath/mod.rs` and `src/kernels/*.rs` with `#[path]`. Width-specific polynomial
 //! coefficients live in `src/lanemath/coeffs_f32.rs` / `coeffs_f64.rs`, included as `coeffs`.
