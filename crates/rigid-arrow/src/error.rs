@@ -1,0 +1,221 @@
+//! The crate's one error type.
+
+use std::fmt;
+use std::path::PathBuf;
+
+use arrow_schema::{ArrowError, DataType};
+
+use crate::role::Role;
+
+/// Everything that can go wrong reading, recognising or writing Arrow data.
+///
+/// Every message names the file (`-` for stdin/stdout), and where it applies the column and the
+/// 0-based row over the whole file.
+#[derive(Debug)]
+#[non_exhaustive]
+pub enum Error {
+    /// A role was asked for but none of its columns is present.
+    NoRole {
+        /// File name.
+        file: String,
+        /// The role asked for.
+        role: Role,
+    },
+    /// Some but not all columns of a role are present, or a named column does not exist.
+    MissingColumn {
+        /// File name.
+        file: String,
+        /// The role being looked up.
+        role: Role,
+        /// The missing column (or struct child, as `parent.child`).
+        column: String,
+    },
+    /// A column has a type that cannot serve its role.
+    WrongType {
+        /// File name.
+        file: String,
+        /// Column name.
+        column: String,
+        /// The type found.
+        found: DataType,
+        /// What was expected, in words.
+        expected: &'static str,
+    },
+    /// The columns of one role mix Float32 and Float64.
+    MixedFloatTypes {
+        /// File name.
+        file: String,
+        /// The role.
+        role: Role,
+        /// The role's columns with their types, e.g. `qw: Float32, qx: Float64`.
+        columns: String,
+    },
+    /// A used column holds a null.
+    Null {
+        /// File name.
+        file: String,
+        /// Column name (struct children as `parent.child`).
+        column: String,
+        /// 0-based row over the whole file.
+        row: u64,
+    },
+    /// More than one column could serve a role; the named option picks one.
+    Ambiguous {
+        /// File name.
+        file: String,
+        /// The role.
+        role: Role,
+        /// The candidate columns.
+        candidates: Vec<String>,
+        /// The option that names one (e.g. `--points`).
+        option: &'static str,
+    },
+    /// A FixedSizeList quaternion column was found but its component order was not stated.
+    QuatOrderRequired {
+        /// File name.
+        file: String,
+        /// Column name.
+        column: String,
+    },
+    /// A `fixed_shape_tensor` column whose shape or metadata is not a 3×3 matrix.
+    BadTensor {
+        /// File name.
+        file: String,
+        /// Column name.
+        column: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// Values handed to a builder do not fit the batch (wrong count or length).
+    Shape {
+        /// What does not fit.
+        reason: String,
+    },
+    /// The Arrow IPC reader or writer failed (malformed or truncated input, bad batch).
+    Ipc {
+        /// File name.
+        file: String,
+        /// Arrow's error.
+        source: ArrowError,
+    },
+    /// The input is not an Arrow IPC file or stream, or its structure is inconsistent.
+    Malformed {
+        /// File name.
+        file: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The output path names the input file.
+    SameFile {
+        /// The input path.
+        input: PathBuf,
+        /// The output path.
+        output: PathBuf,
+    },
+    /// An I/O operation on a path failed.
+    Io {
+        /// The path (`-` for stdin/stdout).
+        path: PathBuf,
+        /// What was being done (`open`, `read`, `create`, `rename`, …).
+        op: &'static str,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::NoRole { file, role } => write!(
+                f,
+                "{file}: no {} columns: expected {}",
+                role.name(),
+                role.flat_names().join(", ")
+            ),
+            Error::MissingColumn { file, role, column } => {
+                write!(f, "{file}: missing column '{column}' ({})", role.name())
+            }
+            Error::WrongType {
+                file,
+                column,
+                found,
+                expected,
+            } => {
+                write!(
+                    f,
+                    "{file}: column '{column}' has type {found}, expected {expected}"
+                )
+            }
+            Error::MixedFloatTypes {
+                file,
+                role,
+                columns,
+            } => write!(
+                f,
+                "{file}: the {} columns mix Float32 and Float64 ({columns}); cast them to one type",
+                role.name()
+            ),
+            Error::Null { file, column, row } => {
+                write!(f, "{file}: column '{column}' is null at row {row}")
+            }
+            Error::Ambiguous {
+                file,
+                role,
+                candidates,
+                option,
+            } => write!(
+                f,
+                "{file}: several columns could hold the {}: {}; name one with {option}",
+                role.name(),
+                candidates
+                    .iter()
+                    .map(|c| format!("'{c}'"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            Error::QuatOrderRequired { file, column } => write!(
+                f,
+                "{file}: column '{column}' holds quaternions as a list of 4; \
+                 state their order with --quat-order wxyz|xyzw"
+            ),
+            Error::BadTensor {
+                file,
+                column,
+                reason,
+            } => {
+                write!(f, "{file}: column '{column}': {reason}")
+            }
+            Error::Shape { reason } => write!(f, "{reason}"),
+            Error::Ipc { file, source } => write!(f, "{file}: {}", arrow_message(source)),
+            Error::Malformed { file, reason } => write!(f, "{file}: {reason}"),
+            Error::SameFile { input, output } => write!(
+                f,
+                "{}: output would overwrite the input {}",
+                output.display(),
+                input.display()
+            ),
+            Error::Io { path, op, source } => {
+                write!(f, "{}: cannot {op}: {source}", path.display())
+            }
+        }
+    }
+}
+
+/// Arrow's message without its variant prefix noise, on one line.
+fn arrow_message(e: &ArrowError) -> String {
+    let s = match e {
+        ArrowError::IoError(msg, err) if msg.is_empty() => format!("I/O error: {err}"),
+        other => other.to_string(),
+    };
+    format!("malformed Arrow data: {}", s.replace('\n', " "))
+}
+
+impl std::error::Error for Error {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Error::Ipc { source, .. } => Some(source),
+            Error::Io { source, .. } => Some(source),
+            _ => None,
+        }
+    }
+}

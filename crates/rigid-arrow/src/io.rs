@@ -1,0 +1,621 @@
+//! Streaming IPC input and atomic IPC output.
+
+use std::fs::File;
+use std::io::{BufReader, BufWriter, Chain, Cursor, Read, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use arrow_array::RecordBatch;
+use arrow_ipc::CompressionType;
+use arrow_ipc::reader::{FileReader, StreamReader};
+use arrow_ipc::writer::{FileWriter, IpcWriteOptions, StreamWriter};
+use arrow_schema::{ArrowError, Schema, SchemaRef};
+
+use crate::Result;
+use crate::error::Error;
+
+const MAGIC: &[u8; 6] = b"ARROW1";
+const CONTINUATION: [u8; 4] = [0xFF; 4];
+/// Leading magic plus padding of the IPC file format.
+const FILE_HEAD: u64 = 8;
+/// Trailing footer length plus magic.
+const FILE_TAIL: u64 = 10;
+
+/// Which IPC format an input holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InputFormat {
+    /// The IPC file format (Feather v2, `.arrow`): starts with `ARROW1`.
+    File,
+    /// The IPC stream format (`.arrows`): starts with the continuation marker `0xFFFFFFFF` or,
+    /// in the legacy form, with a positive little-endian metadata length.
+    Stream,
+}
+
+/// Tell the IPC format from an input's first (up to 8) bytes; `None` when they are neither.
+#[inline]
+#[must_use]
+pub fn detect_format(prefix: &[u8]) -> Option<InputFormat> {
+    if prefix.starts_with(MAGIC) {
+        return Some(InputFormat::File);
+    }
+    let head: [u8; 4] = prefix.get(..4)?.try_into().ok()?;
+    if head == CONTINUATION {
+        return Some(InputFormat::Stream);
+    }
+    // Legacy stream (before 0.15): a positive metadata length, then a flatbuffer.
+    let len = i32::from_le_bytes(head);
+    (len > 0).then_some(InputFormat::Stream)
+}
+
+/// One record batch and where it sits in the whole input.
+#[derive(Clone, Debug)]
+pub struct InputBatch {
+    /// The batch.
+    pub batch: RecordBatch,
+    /// 0-based row of the batch's first row over the whole input.
+    pub first_row: u64,
+    /// 0-based index of the batch in the input.
+    pub index: usize,
+}
+
+type Prefixed = Chain<Cursor<Vec<u8>>, BufReader<Box<dyn Read + Send>>>;
+
+enum Inner {
+    File(FileReader<BufReader<File>>),
+    Stream(StreamReader<Prefixed>),
+}
+
+/// A streaming reader of the IPC file or stream format: one record batch at a time, memory
+/// bounded by a batch.
+///
+/// A regular file in the file format is read through its footer with arrow-ipc's
+/// `FileReader`, after checking every footer offset against the file's size (so a corrupt
+/// footer cannot ask for a huge allocation or a read past the end). Everything else (stdin,
+/// pipes, streams) goes through arrow-ipc's `StreamReader`, which caps what it allocates before
+/// the bytes have arrived; the file format arriving on a pipe is read as the stream it embeds.
+pub struct IpcReader {
+    inner: Inner,
+    file: String,
+    format: InputFormat,
+    schema: SchemaRef,
+    next_row: u64,
+    next_index: usize,
+    failed: bool,
+}
+
+impl std::fmt::Debug for IpcReader {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("IpcReader")
+            .field("file", &self.file)
+            .field("format", &self.format)
+            .field("next_row", &self.next_row)
+            .finish_non_exhaustive()
+    }
+}
+
+fn io_err(path: impl Into<PathBuf>, op: &'static str) -> impl FnOnce(std::io::Error) -> Error {
+    let path = path.into();
+    move |source| Error::Io { path, op, source }
+}
+
+fn ipc_err(file: &str) -> impl FnOnce(ArrowError) -> Error + '_ {
+    move |source| Error::Ipc {
+        file: file.to_owned(),
+        source,
+    }
+}
+
+fn malformed(file: &str, reason: impl Into<String>) -> Error {
+    Error::Malformed {
+        file: file.to_owned(),
+        reason: reason.into(),
+    }
+}
+
+/// Read up to `buf.len()` bytes, stopping early only at end of input.
+fn read_prefix(r: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut n = 0;
+    while n < buf.len() {
+        match r.read(&mut buf[n..]) {
+            Ok(0) => break,
+            Ok(k) => n += k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(n)
+}
+
+impl IpcReader {
+    /// Open `path` (`-` for stdin) and read its schema.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when it cannot be opened or read; [`Error::Malformed`] when it is empty or
+    /// not Arrow IPC, or its footer is inconsistent; [`Error::Ipc`] when arrow-ipc rejects it.
+    pub fn open(path: &str) -> Result<Self> {
+        if path == "-" {
+            return Self::from_reader("-", Box::new(std::io::stdin()));
+        }
+        let mut file = File::open(path).map_err(io_err(path, "open"))?;
+        let meta = file.metadata().map_err(io_err(path, "read"))?;
+        if !meta.is_file() {
+            return Self::from_reader(path, Box::new(file));
+        }
+        let mut head = [0u8; 8];
+        let n = read_prefix(&mut file, &mut head).map_err(io_err(path, "read"))?;
+        match detect_format(&head[..n]) {
+            Some(InputFormat::File) => {
+                check_file_footer(&mut file, meta.len(), path)?;
+                file.seek(SeekFrom::Start(0))
+                    .map_err(io_err(path, "read"))?;
+                let reader = FileReader::try_new_buffered(file, None).map_err(ipc_err(path))?;
+                let schema = reader.schema();
+                Ok(Self::new(
+                    Inner::File(reader),
+                    path,
+                    InputFormat::File,
+                    schema,
+                ))
+            }
+            _ => {
+                file.seek(SeekFrom::Start(0))
+                    .map_err(io_err(path, "read"))?;
+                Self::from_reader(path, Box::new(file))
+            }
+        }
+    }
+
+    /// Read from any byte source (sequentially, as a stream), naming it `name` in messages.
+    /// The IPC file format is accepted too: its embedded stream is read and the footer ignored.
+    ///
+    /// # Errors
+    /// As [`IpcReader::open`].
+    pub fn from_reader(name: &str, mut reader: Box<dyn Read + Send>) -> Result<Self> {
+        let mut head = [0u8; 8];
+        let n = read_prefix(&mut reader, &mut head).map_err(io_err(name, "read"))?;
+        let format = match detect_format(&head[..n]) {
+            Some(f) => f,
+            None if n == 0 => {
+                return Err(malformed(
+                    name,
+                    "empty input: not an Arrow IPC file or stream",
+                ));
+            }
+            None => return Err(malformed(name, "not an Arrow IPC file or stream")),
+        };
+        // The file format is its magic and padding, then a stream, then the footer.
+        let prefix = match format {
+            InputFormat::File if n == 8 => Vec::new(),
+            InputFormat::File => return Err(malformed(name, "truncated Arrow IPC file")),
+            InputFormat::Stream => head[..n].to_vec(),
+        };
+        let chained = Cursor::new(prefix).chain(BufReader::with_capacity(1 << 16, reader));
+        let stream = StreamReader::try_new(chained, None).map_err(ipc_err(name))?;
+        let schema = stream.schema();
+        Ok(Self::new(Inner::Stream(stream), name, format, schema))
+    }
+
+    fn new(inner: Inner, file: &str, format: InputFormat, schema: SchemaRef) -> Self {
+        Self {
+            inner,
+            file: file.to_owned(),
+            format,
+            schema,
+            next_row: 0,
+            next_index: 0,
+            failed: false,
+        }
+    }
+
+    /// The schema of every batch.
+    #[inline]
+    #[must_use]
+    pub fn schema(&self) -> SchemaRef {
+        self.schema.clone()
+    }
+
+    /// The input's name as given (`-` for stdin).
+    #[inline]
+    #[must_use]
+    pub fn file_name(&self) -> &str {
+        &self.file
+    }
+
+    /// Which IPC format the input is in.
+    #[inline]
+    #[must_use]
+    pub fn format(&self) -> InputFormat {
+        self.format
+    }
+
+    /// Rows read so far.
+    #[inline]
+    #[must_use]
+    pub fn rows_read(&self) -> u64 {
+        self.next_row
+    }
+
+    /// The next batch, or `None` at the end. After an error it returns `None`.
+    ///
+    /// # Errors
+    /// [`Error::Ipc`] for malformed or truncated input (naming the file and the batch).
+    pub fn next_batch(&mut self) -> Result<Option<InputBatch>> {
+        if self.failed {
+            return Ok(None);
+        }
+        let next = match &mut self.inner {
+            Inner::File(r) => r.next(),
+            Inner::Stream(r) => r.next(),
+        };
+        match next {
+            None => Ok(None),
+            Some(Err(source)) => {
+                self.failed = true;
+                Err(Error::Ipc {
+                    file: format!("{} (batch {})", self.file, self.next_index),
+                    source,
+                })
+            }
+            Some(Ok(batch)) => {
+                let item = InputBatch {
+                    first_row: self.next_row,
+                    index: self.next_index,
+                    batch,
+                };
+                self.next_row += item.batch.num_rows() as u64;
+                self.next_index += 1;
+                Ok(Some(item))
+            }
+        }
+    }
+}
+
+impl Iterator for IpcReader {
+    type Item = Result<InputBatch>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        self.next_batch().transpose()
+    }
+}
+
+/// Check the footer of an IPC file against the file's size before arrow-ipc allocates from it.
+fn check_file_footer(file: &mut File, size: u64, name: &str) -> Result<()> {
+    if size < FILE_HEAD + FILE_TAIL {
+        return Err(malformed(
+            name,
+            format!("truncated Arrow IPC file ({size} bytes)"),
+        ));
+    }
+    let mut tail = [0u8; 10];
+    file.seek(SeekFrom::End(-(FILE_TAIL as i64)))
+        .map_err(io_err(name, "read"))?;
+    file.read_exact(&mut tail).map_err(io_err(name, "read"))?;
+    if &tail[4..] != MAGIC {
+        return Err(malformed(
+            name,
+            "truncated Arrow IPC file: no footer magic at the end",
+        ));
+    }
+    let footer_len = i32::from_le_bytes([tail[0], tail[1], tail[2], tail[3]]);
+    let body_end = size - FILE_TAIL;
+    let Ok(footer_len) = u64::try_from(footer_len) else {
+        return Err(malformed(
+            name,
+            format!("invalid footer length {footer_len}"),
+        ));
+    };
+    if footer_len == 0 || footer_len > body_end - FILE_HEAD {
+        return Err(malformed(
+            name,
+            format!("footer length {footer_len} does not fit the file ({size} bytes)"),
+        ));
+    }
+    let data_end = body_end - footer_len;
+    let mut footer = vec![0u8; footer_len as usize];
+    file.seek(SeekFrom::Start(data_end))
+        .map_err(io_err(name, "read"))?;
+    file.read_exact(&mut footer).map_err(io_err(name, "read"))?;
+    let footer = arrow_ipc::root_as_footer(&footer)
+        .map_err(|e| malformed(name, format!("unreadable footer: {e}")))?;
+    if footer.schema().is_none() {
+        return Err(malformed(name, "footer without a schema"));
+    }
+    let blocks = footer
+        .recordBatches()
+        .into_iter()
+        .flatten()
+        .chain(footer.dictionaries().into_iter().flatten());
+    for (i, b) in blocks.enumerate() {
+        let ok = u64::try_from(b.offset())
+            .ok()
+            .filter(|&o| o >= FILE_HEAD)
+            .and_then(|o| {
+                let meta = u64::try_from(b.metaDataLength()).ok().filter(|&m| m >= 8)?;
+                let body = u64::try_from(b.bodyLength()).ok()?;
+                o.checked_add(meta)?
+                    .checked_add(body)
+                    .filter(|&end| end <= data_end)
+            });
+        if ok.is_none() {
+            return Err(malformed(
+                name,
+                format!(
+                    "footer block {i} (offset {}, metadata {}, body {}) lies outside the file",
+                    b.offset(),
+                    b.metaDataLength(),
+                    b.bodyLength()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Compression of output record batches.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Compression {
+    /// Uncompressed (the default).
+    #[default]
+    None,
+    /// LZ4 frame.
+    Lz4,
+    /// Zstandard.
+    Zstd,
+}
+
+impl Compression {
+    /// Parse `none`, `lz4` or `zstd`.
+    #[inline]
+    #[must_use]
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "none" => Some(Compression::None),
+            "lz4" => Some(Compression::Lz4),
+            "zstd" => Some(Compression::Zstd),
+            _ => None,
+        }
+    }
+
+    fn options(self) -> std::result::Result<IpcWriteOptions, ArrowError> {
+        let kind = match self {
+            Compression::None => None,
+            Compression::Lz4 => Some(CompressionType::LZ4_FRAME),
+            Compression::Zstd => Some(CompressionType::ZSTD),
+        };
+        IpcWriteOptions::default().try_with_compression(kind)
+    }
+}
+
+/// Which IPC format an output is written in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutputFormat {
+    /// The IPC file format.
+    File,
+    /// The IPC stream format.
+    Stream,
+}
+
+impl OutputFormat {
+    /// The stream format for `-` and names ending in `.arrows`, the file format otherwise.
+    #[inline]
+    #[must_use]
+    pub fn for_path(out: &str) -> Self {
+        if out == "-" || out.ends_with(".arrows") {
+            OutputFormat::Stream
+        } else {
+            OutputFormat::File
+        }
+    }
+}
+
+type Sink = BufWriter<Box<dyn Write + Send>>;
+
+enum WInner {
+    File(FileWriter<BufWriter<File>>),
+    StreamFile(StreamWriter<BufWriter<File>>),
+    Stream(StreamWriter<Sink>),
+    Done,
+}
+
+/// An IPC writer: a file OUT is written to a temporary file beside it and renamed over OUT
+/// only by [`IpcWriter::finish`]; dropped without `finish`, the temporary file is removed. On
+/// stdout (or any sink), dropping without `finish` leaves the stream without its end-of-stream
+/// marker, so readers see it was cut short.
+pub struct IpcWriter {
+    inner: WInner,
+    name: String,
+    target: Option<PathBuf>,
+    temp: Option<PathBuf>,
+}
+
+impl std::fmt::Debug for IpcWriter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("IpcWriter")
+            .field("name", &self.name)
+            .field("temp", &self.temp)
+            .finish_non_exhaustive()
+    }
+}
+
+static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// Refuse `output` when it names the same file as `input` (by canonical path, or by device and
+/// inode, which also catches hard links).
+///
+/// # Errors
+/// [`Error::SameFile`].
+pub(crate) fn check_not_same(input: &Path, output: &Path) -> Result<()> {
+    let same_file = || Error::SameFile {
+        input: input.to_owned(),
+        output: output.to_owned(),
+    };
+    let (Ok(a), Ok(b)) = (std::fs::metadata(input), std::fs::metadata(output)) else {
+        return Ok(());
+    };
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if a.dev() == b.dev() && a.ino() == b.ino() {
+            return Err(same_file());
+        }
+    }
+    let _ = (&a, &b);
+    match (std::fs::canonicalize(input), std::fs::canonicalize(output)) {
+        (Ok(x), Ok(y)) if x == y => Err(same_file()),
+        _ => Ok(()),
+    }
+}
+
+impl IpcWriter {
+    /// Create the output `out` (`-` for stdout) for batches of `schema`, refusing any of
+    /// `inputs` (paths; `-` is skipped) as OUT. The format follows [`OutputFormat::for_path`].
+    ///
+    /// # Errors
+    /// [`Error::SameFile`]; [`Error::Io`] when the temporary file cannot be created;
+    /// [`Error::Ipc`] when the schema cannot be written.
+    pub fn create(
+        out: &str,
+        schema: &Schema,
+        compression: Compression,
+        inputs: &[&str],
+    ) -> Result<Self> {
+        if out == "-" {
+            return Self::to_writer("-", Box::new(std::io::stdout()), schema, compression);
+        }
+        let target = PathBuf::from(out);
+        for input in inputs.iter().filter(|i| **i != "-") {
+            check_not_same(Path::new(input), &target)?;
+        }
+        let dir = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
+            _ => PathBuf::from("."),
+        };
+        let Some(file_name) = target.file_name() else {
+            return Err(Error::Io {
+                path: target.clone(),
+                op: "create",
+                source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name"),
+            });
+        };
+        let mut temp;
+        let file = loop {
+            let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
+            temp = dir.join(format!(
+                ".{}.tmp-{}-{n}",
+                file_name.to_string_lossy(),
+                std::process::id()
+            ));
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&temp)
+            {
+                Ok(f) => break f,
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+                Err(source) => {
+                    return Err(Error::Io {
+                        path: target,
+                        op: "create",
+                        source,
+                    });
+                }
+            }
+        };
+        let mut w = Self {
+            inner: WInner::Done,
+            name: out.to_owned(),
+            target: Some(target),
+            temp: Some(temp),
+        };
+        let options = compression.options().map_err(ipc_err(out))?;
+        let buf = BufWriter::with_capacity(1 << 16, file);
+        w.inner = match OutputFormat::for_path(out) {
+            OutputFormat::File => WInner::File(
+                FileWriter::try_new_with_options(buf, schema, options).map_err(ipc_err(out))?,
+            ),
+            OutputFormat::Stream => WInner::StreamFile(
+                StreamWriter::try_new_with_options(buf, schema, options).map_err(ipc_err(out))?,
+            ),
+        };
+        Ok(w)
+    }
+
+    /// Write the stream format to any sink (e.g. stdout), naming it `name` in messages.
+    ///
+    /// # Errors
+    /// [`Error::Ipc`] when the schema cannot be written.
+    pub fn to_writer(
+        name: &str,
+        sink: Box<dyn Write + Send>,
+        schema: &Schema,
+        compression: Compression,
+    ) -> Result<Self> {
+        let options = compression.options().map_err(ipc_err(name))?;
+        let buf: Sink = BufWriter::with_capacity(1 << 16, sink);
+        let writer =
+            StreamWriter::try_new_with_options(buf, schema, options).map_err(ipc_err(name))?;
+        Ok(Self {
+            inner: WInner::Stream(writer),
+            name: name.to_owned(),
+            target: None,
+            temp: None,
+        })
+    }
+
+    /// Write one batch (its schema must be the writer's).
+    ///
+    /// # Errors
+    /// [`Error::Ipc`] (wrapping I/O errors too, e.g. a full disk or a closed pipe).
+    pub fn write(&mut self, batch: &RecordBatch) -> Result<()> {
+        let r = match &mut self.inner {
+            WInner::File(w) => w.write(batch),
+            WInner::StreamFile(w) => w.write(batch),
+            WInner::Stream(w) => w.write(batch),
+            WInner::Done => return Err(malformed(&self.name, "write after finish")),
+        };
+        r.map_err(ipc_err(&self.name))
+    }
+
+    /// Finish the output: the footer or end-of-stream marker, flush, and for a file OUT fsync
+    /// and rename the temporary file over OUT.
+    ///
+    /// # Errors
+    /// [`Error::Ipc`] / [`Error::Io`]; the temporary file is removed on failure.
+    pub fn finish(mut self) -> Result<()> {
+        let name = self.name.clone();
+        let file = match std::mem::replace(&mut self.inner, WInner::Done) {
+            WInner::File(w) => Some(w.into_inner().map_err(ipc_err(&name))?),
+            WInner::StreamFile(w) => Some(w.into_inner().map_err(ipc_err(&name))?),
+            WInner::Stream(w) => {
+                let mut sink = w.into_inner().map_err(ipc_err(&name))?;
+                sink.flush().map_err(io_err(&name, "write"))?;
+                None
+            }
+            WInner::Done => None,
+        };
+        if let (Some(buf), Some(temp), Some(target)) =
+            (file, self.temp.as_ref(), self.target.as_ref())
+        {
+            let f = buf.into_inner().map_err(|e| Error::Io {
+                path: temp.clone(),
+                op: "write",
+                source: e.into_error(),
+            })?;
+            f.sync_all().map_err(io_err(temp, "write"))?;
+            drop(f);
+            std::fs::rename(temp, target).map_err(io_err(target, "rename"))?;
+            self.temp = None;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for IpcWriter {
+    fn drop(&mut self) {
+        // Drop the writer first so its file handle is closed before the file goes.
+        self.inner = WInner::Done;
+        if let Some(temp) = self.temp.take() {
+            let _ = std::fs::remove_file(temp);
+        }
+    }
+}

@@ -1,0 +1,48 @@
+//! Arrow IPC input and output for rigid.
+//!
+//! This crate reads the Arrow files other tools write and hands their float columns to the batch
+//! engine as plain `&[f32]` / `&[f64]` slices, following CONVENTIONS.md "Arrow columns":
+//!
+//! - [`Role`]: what a group of columns means (points, quaternion, pose, …) and its flat column
+//!   names (`x, y, z`; `qw, qx, qy, qz`; …).
+//! - [`find_role`] / [`recognise`]: which roles a [`Schema`](arrow_schema::Schema) holds and in
+//!   which layout (flat columns, upper-case `X, Y, Z`, one `FixedSizeList` column, one `Struct`
+//!   column, the `arrow.fixed_shape_tensor` extension), as a [`RoleColumns`].
+//! - [`RoleColumns::read`]: the role's component slices for one record batch, borrowed from the
+//!   Arrow buffers without copying (flat columns and struct children), or de-interleaved into
+//!   caller-owned [`FloatBufs`] (FixedSizeList columns).
+//! - [`replace_role`], [`append_columns`]: output batches in which one role's columns are
+//!   replaced and every other column passes through unchanged (the same arrays).
+//! - [`IpcReader`], [`IpcWriter`]: streaming IPC file and stream formats, `-` for
+//!   stdin/stdout, LZ4/ZSTD input, an atomic file writer, OUT = IN refused.
+//! - [`Error`]: one structured error whose messages name the file, the column and the row.
+//!
+//! Row numbers are 0-based over the whole file: [`IpcReader`] tracks the row offset of every
+//! batch ([`InputBatch::first_row`]).
+
+mod access;
+mod build;
+mod error;
+mod io;
+mod role;
+mod schema;
+
+pub use access::{FloatBufs, FloatSlices, FloatVecs, NullPolicy};
+pub use build::{append_columns, bool_column, float_columns, replace_role};
+pub use error::Error;
+pub use io::{
+    Compression, InputBatch, InputFormat, IpcReader, IpcWriter, OutputFormat, detect_format,
+};
+pub use role::{FloatType, MatrixOrder, QuatOrder, Role};
+pub use schema::{
+    Component, Layout, Recognition, RecognizeOptions, RoleColumns, find_group_column, find_role,
+    recognise,
+};
+
+/// Arrow crates this crate builds on, re-exported so users name the same versions.
+pub use arrow_array;
+/// Arrow crates this crate builds on, re-exported so users name the same versions.
+pub use arrow_schema;
+
+/// Result type of this crate.
+pub type Result<T, E = Error> = core::result::Result<T, E>;
