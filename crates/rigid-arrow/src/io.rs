@@ -16,6 +16,10 @@ use crate::error::Error;
 
 const MAGIC: &[u8; 6] = b"ARROW1";
 const CONTINUATION: [u8; 4] = [0xFF; 4];
+/// Largest metadata length taken as the start of a legacy stream.
+const LEGACY_MAX_META: i32 = 1 << 24;
+/// Most zero padding skipped after the magic of a file-format input read as a stream.
+const MAX_FILE_PADDING: usize = 4096;
 /// Leading magic plus padding of the IPC file format.
 const FILE_HEAD: u64 = 8;
 /// Trailing footer length plus magic.
@@ -27,7 +31,7 @@ pub enum InputFormat {
     /// The IPC file format (Feather v2, `.arrow`): starts with `ARROW1`.
     File,
     /// The IPC stream format (`.arrows`): starts with the continuation marker `0xFFFFFFFF` or,
-    /// in the legacy form, with a positive little-endian metadata length.
+    /// in the legacy form, with a positive little-endian metadata length (up to 16 MiB).
     Stream,
 }
 
@@ -42,9 +46,10 @@ pub fn detect_format(prefix: &[u8]) -> Option<InputFormat> {
     if head == CONTINUATION {
         return Some(InputFormat::Stream);
     }
-    // Legacy stream (before 0.15): a positive metadata length, then a flatbuffer.
+    // Legacy stream (before 0.15): a positive metadata length (metadata is small: at most
+    // 16 MiB here), then a flatbuffer.
     let len = i32::from_le_bytes(head);
-    (len > 0).then_some(InputFormat::Stream)
+    (len > 0 && len <= LEGACY_MAX_META).then_some(InputFormat::Stream)
 }
 
 /// One record batch and where it sits in the whole input.
@@ -183,10 +188,24 @@ impl IpcReader {
             }
             None => return Err(malformed(name, "not an Arrow IPC file or stream")),
         };
-        // The file format is its magic and padding, then a stream, then the footer.
+        // The file format is its magic and zero padding (to 8 bytes, or to the writer's
+        // alignment: 64 for arrow-rs), then a stream, then the footer.
         let prefix = match format {
-            InputFormat::File if n == 8 => Vec::new(),
-            InputFormat::File => return Err(malformed(name, "truncated Arrow IPC file")),
+            InputFormat::File => {
+                let mut skipped = 8;
+                loop {
+                    let mut chunk = [0u8; 8];
+                    let k = read_prefix(&mut reader, &mut chunk).map_err(io_err(name, "read"))?;
+                    if k == 8 && chunk == [0; 8] && skipped < MAX_FILE_PADDING {
+                        skipped += 8;
+                        continue;
+                    }
+                    if k < 8 {
+                        return Err(malformed(name, "truncated Arrow IPC file"));
+                    }
+                    break chunk.to_vec();
+                }
+            }
             InputFormat::Stream => head[..n].to_vec(),
         };
         let chained = Cursor::new(prefix).chain(BufReader::with_capacity(1 << 16, reader));
