@@ -65,8 +65,12 @@ pub struct InputBatch {
 
 type Prefixed = Chain<Cursor<Vec<u8>>, BufReader<Box<dyn Read + Send>>>;
 
+/// A seekable byte source (a file, or bytes in memory).
+trait Seekable: Read + Seek + Send {}
+impl<T: Read + Seek + Send> Seekable for T {}
+
 enum Inner {
-    File(FileReader<BufReader<File>>),
+    File(FileReader<BufReader<Box<dyn Seekable>>>),
     Stream(StreamReader<Prefixed>),
 }
 
@@ -148,26 +152,41 @@ impl IpcReader {
         }
         let mut head = [0u8; 8];
         let n = read_prefix(&mut file, &mut head).map_err(io_err(path, "read"))?;
+        file.seek(SeekFrom::Start(0))
+            .map_err(io_err(path, "read"))?;
         match detect_format(&head[..n]) {
-            Some(InputFormat::File) => {
-                check_file_footer(&mut file, meta.len(), path)?;
-                file.seek(SeekFrom::Start(0))
-                    .map_err(io_err(path, "read"))?;
-                let reader = FileReader::try_new_buffered(file, None).map_err(ipc_err(path))?;
-                let schema = reader.schema();
-                Ok(Self::new(
-                    Inner::File(reader),
-                    path,
-                    InputFormat::File,
-                    schema,
-                ))
-            }
-            _ => {
-                file.seek(SeekFrom::Start(0))
-                    .map_err(io_err(path, "read"))?;
-                Self::from_reader(path, Box::new(file))
-            }
+            Some(InputFormat::File) => Self::from_seekable(path, Box::new(file), meta.len()),
+            _ => Self::from_reader(path, Box::new(file)),
         }
+    }
+
+    /// Read an input held in memory (either format), naming it `name` in messages; the file
+    /// format goes through its footer exactly as [`IpcReader::open`] reads a regular file.
+    ///
+    /// # Errors
+    /// As [`IpcReader::open`].
+    pub fn from_bytes(name: &str, bytes: Vec<u8>) -> Result<Self> {
+        if detect_format(&bytes) == Some(InputFormat::File) {
+            let size = bytes.len() as u64;
+            Self::from_seekable(name, Box::new(Cursor::new(bytes)), size)
+        } else {
+            Self::from_reader(name, Box::new(Cursor::new(bytes)))
+        }
+    }
+
+    fn from_seekable(name: &str, mut source: Box<dyn Seekable>, size: u64) -> Result<Self> {
+        check_file_footer(&mut source, size, name)?;
+        source
+            .seek(SeekFrom::Start(0))
+            .map_err(io_err(name, "read"))?;
+        let reader = FileReader::try_new_buffered(source, None).map_err(ipc_err(name))?;
+        let schema = reader.schema();
+        Ok(Self::new(
+            Inner::File(reader),
+            name,
+            InputFormat::File,
+            schema,
+        ))
     }
 
     /// Read from any byte source (sequentially, as a stream), naming it `name` in messages.
@@ -298,7 +317,7 @@ impl Iterator for IpcReader {
 }
 
 /// Check the footer of an IPC file against the file's size before arrow-ipc allocates from it.
-fn check_file_footer(file: &mut File, size: u64, name: &str) -> Result<()> {
+fn check_file_footer(file: &mut dyn Seekable, size: u64, name: &str) -> Result<()> {
     if size < FILE_HEAD + FILE_TAIL {
         return Err(malformed(
             name,

@@ -20,6 +20,64 @@ use rigid_arrow::{
 
 // ---------------------------------------------------------------- helpers
 
+/// The system allocator, recording the largest single request (malformed input must never ask
+/// for a huge allocation).
+struct Tracking;
+
+static LARGEST: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+static LIVE: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+static PEAK: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+fn grew(by: usize) {
+    LARGEST.fetch_max(by, Ordering::Relaxed);
+    let now = LIVE.fetch_add(by, Ordering::Relaxed) + by;
+    PEAK.fetch_max(now, Ordering::Relaxed);
+}
+
+unsafe impl std::alloc::GlobalAlloc for Tracking {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        grew(layout.size());
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { std::alloc::System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: std::alloc::Layout) -> *mut u8 {
+        grew(layout.size());
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { std::alloc::System.alloc_zeroed(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { std::alloc::System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, new_size: usize) -> *mut u8 {
+        LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
+        grew(new_size);
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { std::alloc::System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Tracking = Tracking;
+
+/// Largest allocation allowed while reading malformed input.
+const ALLOC_CAP: usize = 80 << 20;
+
+/// Run `f` and report the largest single allocation and the peak of live heap bytes above the
+/// start that it (or a concurrent test) requested.
+fn largest_alloc(f: impl FnOnce()) -> (usize, usize) {
+    LARGEST.store(0, Ordering::Relaxed);
+    let base = LIVE.load(Ordering::Relaxed);
+    PEAK.store(base, Ordering::Relaxed);
+    f();
+    (
+        LARGEST.load(Ordering::Relaxed),
+        PEAK.load(Ordering::Relaxed).saturating_sub(base),
+    )
+}
+
 static COUNTER: AtomicU32 = AtomicU32::new(0);
 
 /// A fresh empty directory under the system temp dir.
@@ -1107,7 +1165,7 @@ fn small_file(stream: bool) -> Vec<u8> {
         ("z", f32s(&[1.0, 2.0])),
         ("q", fsl(f64s(&[1., 0., 0., 0., 1., 0., 0., 0.]), 4)),
     ]);
-    write_file(&p, &[b.clone(), b], Compression::None);
+    write_file(&p, &[b], Compression::None);
     std::fs::read(p).unwrap()
 }
 
@@ -1138,6 +1196,9 @@ fn every_truncation_is_an_error_not_a_panic() {
 
 #[test]
 fn every_bit_flip_is_handled() {
+    // The file format through its footer (a regular file), the stream format through a
+    // pipe-like reader: each flip gives an error or a result, with bounded allocations
+    // (arrow-ipc caps a stream's allocation ahead of its bytes at 64 MiB).
     let d = temp_dir("flip");
     let p = d.join("t.arrow");
     for stream in [false, true] {
@@ -1146,13 +1207,32 @@ fn every_bit_flip_is_handled() {
         for bit in 0..bytes.len() * 8 {
             let mut b = bytes.clone();
             b[bit / 8] ^= 1 << (bit % 8);
-            std::fs::write(&p, &b).unwrap();
-            if try_pipeline(|| IpcReader::open(p.to_str().unwrap())).is_err() {
-                errors += 1;
-            }
-            let _ = try_pipeline(|| IpcReader::from_reader("-", Box::new(std::io::Cursor::new(b))));
+            let big = largest_alloc(|| {
+                let r = if stream {
+                    try_pipeline(|| IpcReader::from_reader("-", Box::new(std::io::Cursor::new(b))))
+                } else if bit % 64 == 0 {
+                    // A sample through a real file; the rest in memory through the same path.
+                    std::fs::write(&p, &b).unwrap();
+                    try_pipeline(|| IpcReader::open(p.to_str().unwrap()))
+                } else {
+                    try_pipeline(|| IpcReader::from_bytes("f", b))
+                };
+                errors += usize::from(r.is_err());
+            });
+            assert!(
+                big.0 < ALLOC_CAP,
+                "flip of bit {bit} (stream {stream}) allocated {big:?} bytes"
+            );
+            assert!(
+                big.1 < ALLOC_CAP,
+                "flip of bit {bit} (stream {stream}) peaked at {big:?} bytes"
+            );
         }
-        assert!(errors > 0);
+        assert!(
+            errors > bytes.len(),
+            "{errors} errors from {} flips",
+            bytes.len() * 8
+        );
     }
 }
 
@@ -1160,6 +1240,11 @@ fn every_bit_flip_is_handled() {
 fn corrupt_footer_lengths_are_refused_before_allocating() {
     let d = temp_dir("footer");
     let bytes = small_file(false);
+    eprintln!(
+        "small file: {} bytes, stream {} bytes",
+        bytes.len(),
+        small_file(true).len()
+    );
     let p = d.join("t.arrow");
     let n = bytes.len();
     for len in [i32::MAX, -1, i32::MIN, (n as i32) - 17, (n as i32) + 1] {
