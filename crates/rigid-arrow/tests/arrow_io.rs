@@ -1240,11 +1240,6 @@ fn every_bit_flip_is_handled() {
 fn corrupt_footer_lengths_are_refused_before_allocating() {
     let d = temp_dir("footer");
     let bytes = small_file(false);
-    eprintln!(
-        "small file: {} bytes, stream {} bytes",
-        bytes.len(),
-        small_file(true).len()
-    );
     let p = d.join("t.arrow");
     let n = bytes.len();
     for len in [i32::MAX, -1, i32::MIN, (n as i32) - 17, (n as i32) + 1] {
