@@ -606,6 +606,13 @@ impl UnitQuat {
         }
     }
 
+    /// Geodesic interpolation, the same as [`Self::slerp`] (the name every group shares).
+    #[inline]
+    #[must_use]
+    pub fn interpolate(self, other: Self, t: Real) -> Self {
+        self.slerp(other, t)
+    }
+
     /// `self ∘ Exp(τ)`: the right (body-frame) perturbation.
     #[inline]
     #[must_use]

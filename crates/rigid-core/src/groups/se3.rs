@@ -183,6 +183,13 @@ impl Twist {
         }
     }
 
+    /// The vee map, the same as [`Twist::from_hat`] (the name the planar tangents use).
+    #[inline]
+    #[must_use]
+    pub fn vee(m: Mat4) -> Self {
+        Self::from_hat(m)
+    }
+
     /// The Lie bracket `[ζ₁, ζ₂] = (ζ̂₁ζ̂₂ − ζ̂₂ζ̂₁)^∨ = (ω₁ × v₂ − ω₂ × v₁, ω₁ × ω₂)`, with
     /// `self = ζ₁`.
     #[inline]
@@ -938,6 +945,75 @@ impl Se3Mat {
     pub fn adjoint(&self) -> Mat6 {
         let r = self.rot.m;
         Mat6::from_blocks(r, rodrigues::hat(self.t) * r, Mat3::ZERO, r)
+    }
+
+    /// `Ad_g ζ = (Rv + p × Rω, Rω)` without forming the 6×6 matrix.
+    #[inline]
+    #[must_use]
+    pub fn adjoint_act(&self, z: Twist) -> Twist {
+        let rw = self.rot.m * z.w;
+        Twist {
+            v: self.rot.m * z.v + self.t.cross(rw),
+            w: rw,
+        }
+    }
+
+    /// manif's `between(X_a, X_b) = X_a⁻¹ X_b`, with `self = X_a` (equal to `b.ominus(a)`).
+    #[inline]
+    #[must_use]
+    pub fn between(&self, other: &Self) -> Self {
+        other.ominus(self)
+    }
+
+    /// manif's right plus `X ⊕ τ = X · Exp(τ)` (τ in the body frame of X).
+    #[inline]
+    #[must_use]
+    pub fn rplus(&self, tau: Twist) -> Self {
+        self.compose(&Self::exp(tau))
+    }
+
+    /// manif's right minus `X_b ⊖ X_a = Log(X_a⁻¹ X_b)`, with `self = X_b`, `other = X_a`.
+    #[inline]
+    #[must_use]
+    pub fn rminus(&self, other: &Self) -> Twist {
+        self.ominus(other).log()
+    }
+
+    /// manif's left plus `τ ⊕ X = Exp(τ) · X` (τ in the world frame).
+    #[inline]
+    #[must_use]
+    pub fn lplus(&self, tau: Twist) -> Self {
+        Self::exp(tau).compose(self)
+    }
+
+    /// manif's left minus `Log(X_b X_a⁻¹)`, with `self = X_b`, `other = X_a`.
+    #[inline]
+    #[must_use]
+    pub fn lminus(&self, other: &Self) -> Twist {
+        self.compose(&other.inverse()).log()
+    }
+
+    /// The geodesic interpolation `a · Exp(t · Log(a⁻¹ b))` with `self = a` (see
+    /// [`Se3::interpolate`]).
+    #[inline]
+    #[must_use]
+    pub fn interpolate(&self, other: &Self, t: Real) -> Self {
+        self.rplus(other.rminus(self) * t)
+    }
+
+    /// The angle in [0, π] of the relative rotation `R_aᵀ R_b` (`self = a`).
+    #[inline]
+    #[must_use]
+    pub fn angle_to(&self, other: &Self) -> Real {
+        self.rot.angle_to(other.rot)
+    }
+
+    /// A random pose with the distribution of [`Se3::random`]: rotation Haar-uniform, translation
+    /// uniform in the cube `[−translation_scale, translation_scale]³`.
+    #[inline]
+    #[must_use]
+    pub fn random(rng: &mut impl rand_core::RngCore, translation_scale: Real) -> Self {
+        Se3::random(rng, translation_scale).into()
     }
 }
 

@@ -77,6 +77,20 @@ impl So2Tangent {
         Self(0.5 * (m.x_axis.y - m.y_axis.x))
     }
 
+    /// The Lie bracket, always zero (so(2) is commutative).
+    #[inline]
+    #[must_use]
+    pub fn bracket(self, _other: Self) -> Self {
+        Self::ZERO
+    }
+
+    /// The small adjoint `ad(θ)`, which is 0 (so(2) is commutative).
+    #[inline]
+    #[must_use]
+    pub fn ad(self) -> Real {
+        0.0
+    }
+
     /// The exponential map, `So2::exp(self)`.
     #[inline]
     #[must_use]

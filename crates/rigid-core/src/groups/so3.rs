@@ -53,6 +53,21 @@ impl So3Tangent {
         Self(rodrigues::vee(m))
     }
 
+    /// The vee map, the same as [`Self::from_hat`] (the name [`super::so2::So2Tangent`] and
+    /// [`super::se2::Se2Tangent`] use).
+    #[inline]
+    #[must_use]
+    pub fn vee(m: Mat3) -> Self {
+        Self::from_hat(m)
+    }
+
+    /// The small adjoint `ad(ω) = ω̂` (3×3): `ad(ω₁) ω₂ = [ω₁, ω₂] = ω₁ × ω₂`.
+    #[inline]
+    #[must_use]
+    pub fn ad(self) -> Mat3 {
+        self.hat()
+    }
+
     /// The rotation angle θ = ‖ω‖ (not wrapped).
     #[inline]
     #[must_use]
@@ -394,6 +409,13 @@ impl So3 {
     #[must_use]
     pub fn slerp(self, other: Self, t: Real) -> Self {
         self * Self::exp(self.between(other).log() * t)
+    }
+
+    /// Geodesic interpolation, the same as [`Self::slerp`] (the name every group shares).
+    #[inline]
+    #[must_use]
+    pub fn interpolate(self, other: Self, t: Real) -> Self {
+        self.slerp(other, t)
     }
 
     /// The geodesic distance: the angle ∈ [0, π] of `selfᵀ other`.
