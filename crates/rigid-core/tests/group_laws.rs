@@ -1617,6 +1617,84 @@ macro_rules! width_suite {
                 ctx.finish(concat!(stringify!($w), " Se3 ↔ Se3Mat"));
             }
 
+            /// Inputs within an ulp of valid (a rotation entry of −1.0000001 in f32, a unit
+            /// quaternion of norm 1 ± ε) give finite results from every map.
+            #[test]
+            fn near_valid_inputs_stay_finite() {
+                let e = Real::EPSILON;
+                let up = 1.0 + e;
+                let mut bad = Vec::new();
+                let mats: Vec<[[Real; 3]; 3]> = vec![
+                    [[-up, 0.0, 0.0], [0.0, -up, 0.0], [0.0, 0.0, up]],
+                    [[up, 0.0, 0.0], [0.0, up, 0.0], [0.0, 0.0, up]],
+                    [[up, 0.0, 0.0], [0.0, -up, 0.0], [0.0, 0.0, -up]],
+                    [[-1.0, e, 0.0], [e, -up, 0.0], [0.0, 0.0, up]],
+                    [[0.0, up, 0.0], [up, 0.0, 0.0], [0.0, 0.0, -up]],
+                    [[1.0 - e, 0.0, 0.0], [0.0, 1.0 - e, -e], [0.0, e, 1.0 - e]],
+                ];
+                for m in mats {
+                    let r = So3::from_rows(m);
+                    let l = r.log();
+                    let h = Se3Mat::from_parts(Vec3::new(1.0, 2.0, 3.0), r.matrix());
+                    let q = r.to_quat();
+                    let (eu, _) = rigid_core::$w::EulerZyx::from_matrix(&r);
+                    let ok = l.0.is_finite()
+                        && h.log().v.is_finite()
+                        && h.log().w.is_finite()
+                        && q.as_glam().is_finite()
+                        && eu.to_array().iter().all(|x| x.is_finite())
+                        && r.angle().is_finite();
+                    if !ok {
+                        bad.push(format!("matrix {m:?}: log {l:?}, q {q:?}, euler {eu:?}"));
+                    }
+                }
+                let quats: [[Real; 4]; 5] = [
+                    [up, 0.0, 0.0, 0.0],
+                    [-up, 0.0, 0.0, 0.0],
+                    [0.0, up, 0.0, 0.0],
+                    [e, -up, 0.0, 0.0],
+                    [1.0 - e, 0.0, 0.0, e],
+                ];
+                for [w, x, y, z] in quats {
+                    let q = UnitQuat::from_wxyz_unchecked(w, x, y, z);
+                    let g = Se3::new(Vec3::new(1.0, 2.0, 3.0), q);
+                    let (eu, _) = rigid_core::$w::EulerZyx::from_quat(&q);
+                    let ok = q.log().0.is_finite()
+                        && q.angle().is_finite()
+                        && q.axis_angle().0.is_finite()
+                        && g.log().v.is_finite()
+                        && g.log().w.is_finite()
+                        && q.to_rotation_matrix().log().0.is_finite()
+                        && eu.to_array().iter().all(|x| x.is_finite())
+                        && q.slerp(UnitQuat::IDENTITY, 0.5).as_glam().is_finite();
+                    if !ok {
+                        bad.push(format!(
+                            "quat {:?}: log {:?}, euler {eu:?}",
+                            [w, x, y, z],
+                            q.log()
+                        ));
+                    }
+                }
+                // Jacobians: finite for every finite tangent (J⁻¹ is singular only at 2πk).
+                for w in [0.0, 1e-30, 1e-20, 1e-10, PI, 2.0 * PI, 1e6] {
+                    let t = So3Tangent(Vec3::new(w as Real, 0.0, 0.0));
+                    let z = Twist::new(Vec3::new(1.0, 0.0, 0.0), t.0);
+                    let ok = t.left_jacobian().is_finite()
+                        && t.right_jacobian().is_finite()
+                        && z.left_jacobian().is_finite()
+                        && So3::exp(t).matrix().is_finite()
+                        && Se3::exp(z).log().v.is_finite()
+                        && Se2::exp(Se2Tangent::new(1.0, 0.0, w as Real))
+                            .log()
+                            .v
+                            .is_finite();
+                    if !ok {
+                        bad.push(format!("tangent θ = {w}"));
+                    }
+                }
+                assert!(bad.is_empty(), "non-finite results:\n{}", bad.join("\n"));
+            }
+
             group_tests! {
                 $w;
                 So2 => so2_curated, so2_generated;
