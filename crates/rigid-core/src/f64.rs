@@ -4,27 +4,41 @@
 
 /// The scalar type of this width.
 pub type Real = f64;
-pub use glam::{DVec2 as Vec2, DVec3 as Vec3, DVec4 as Vec4, DMat2 as Mat2, DMat3 as Mat3, DMat4 as Mat4, DQuat as GlamQuat};
 #[allow(unused_imports)]
 pub(crate) use core::f64::consts;
+pub use glam::{
+    DMat2 as Mat2, DMat3 as Mat3, DMat4 as Mat4, DQuat as GlamQuat, DVec2 as Vec2, DVec3 as Vec3,
+    DVec4 as Vec4,
+};
 
-#[path = "groups/rodrigues.rs"]
-pub mod rodrigues;
+#[path = "groups/angle.rs"]
+pub mod angle;
+#[path = "groups/average.rs"]
+pub mod average;
+#[path = "groups/euler.rs"]
+pub mod euler;
+#[path = "groups/linalg.rs"]
+pub mod linalg;
 #[path = "groups/mat6.rs"]
 pub mod mat6;
 #[path = "groups/quat.rs"]
 pub mod quat;
-#[path = "groups/so3.rs"]
-pub mod so3;
-#[path = "groups/euler.rs"]
-pub mod euler;
-#[path = "groups/so2.rs"]
-pub mod so2;
+#[path = "groups/rodrigues.rs"]
+pub mod rodrigues;
 #[path = "groups/se2.rs"]
 pub mod se2;
 #[path = "groups/se3.rs"]
 pub mod se3;
-#[path = "groups/angle.rs"]
-pub mod angle;
-#[path = "groups/linalg.rs"]
-pub mod linalg;
+#[path = "groups/so2.rs"]
+pub mod so2;
+#[path = "groups/so3.rs"]
+pub mod so3;
+
+pub use angle::{angle_difference, wrap_angle};
+pub use euler::{EulerAxis, EulerSequence, EulerZyx, GimbalLock};
+pub use mat6::{Mat6, Vec6};
+pub use quat::{Quaternion, UnitQuat};
+pub use se2::{Se2, Se2Tangent};
+pub use se3::{Se3, Se3Mat, Twist};
+pub use so2::{So2, So2Tangent};
+pub use so3::{So3, So3Tangent};
