@@ -21,3 +21,5 @@ pub mod rotations;
 pub mod points;
 
 pub use soa::*;
+#[path = "kernels/poses.rs"]
+pub mod poses;
