@@ -23,3 +23,5 @@ pub mod points;
 pub use soa::*;
 #[path = "kernels/poses.rs"]
 pub mod poses;
+#[path = "kernels/trajectory.rs"]
+pub mod trajectory;

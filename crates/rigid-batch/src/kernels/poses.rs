@@ -16,7 +16,7 @@
 //! returns it; its rotation is turned into a matrix once per call.
 
 use super::lanemath::{sin_cos_m, sinc_small_m};
-use super::rotations::{exp_quat_lane, log_quat_lane, quat_to_matrix_lane};
+use super::rotations::{log_quat_lane, quat_to_matrix_lane};
 use super::soa::{
     PointsMut, PointsRef, PosesMut, PosesRef, QuatsMut, QuatsRef, RotVecsMut, RotVecsRef, TwistsMut,
     TwistsRef,
@@ -34,8 +34,6 @@ use crate::simd::Madd;
 pub(crate) trait RowsRef: Copy {
     /// One element's components.
     type Row: Copy;
-    /// Number of elements.
-    fn n(&self) -> usize;
     /// Every component re-sliced to `n` elements (so the loop's bounds checks vanish).
     fn cut(self, n: usize) -> Self;
     /// Element `i`.
@@ -58,15 +56,9 @@ pub(crate) trait RowsMut {
 
 /// A plain slice (timestamps, per-element `t`, `dt`) as a batch of scalars.
 pub(crate) type Slice<'a> = &'a [Real];
-/// A plain mutable slice as a batch of scalars.
-pub(crate) type SliceMut<'a> = &'a mut [Real];
 
 impl RowsRef for &[Real] {
     type Row = Real;
-    #[inline(always)]
-    fn n(&self) -> usize {
-        self.len()
-    }
     #[inline(always)]
     fn cut(self, n: usize) -> Self {
         &self[..n]
@@ -102,10 +94,6 @@ macro_rules! rows {
     ($Ref:ident, $Mut:ident, $k:literal, [$first:ident $(, $f:ident)*]) => {
         impl RowsRef for $Ref<'_> {
             type Row = [Real; $k];
-            #[inline(always)]
-            fn n(&self) -> usize {
-                self.$first.len()
-            }
             #[inline(always)]
             fn cut(self, n: usize) -> Self {
                 $Ref { $first: &self.$first[..n] $(, $f: &self.$f[..n])* }
@@ -448,7 +436,6 @@ body!(Log: (g: PosesRef) => o: TwistsMut, <M> |s| log_lane::<M>(g));
 body!(Adjoint: (g: PosesRef, z: TwistsRef) => o: TwistsMut, <M> |s| adjoint_lane::<M>(g, z));
 body!(AdjointFixed { g: Fixed }: (z: TwistsRef) => o: TwistsMut, <M> |s| adjoint_mat_lane::<M>(&s.g.r, s.g.t, z));
 body!(AdjointFixedInPlace { g: Fixed }: () => inplace z: TwistsMut, <M> |s| adjoint_mat_lane::<M>(&s.g.r, s.g.t, z));
-body!(ExpRot: (w: RotVecsRef) => o: QuatsMut, <M> |s| exp_quat_lane::<M>(w[0], w[1], w[2]));
 
 // ---------------------------------------------------------------------------------------------
 // Public kernels
@@ -609,13 +596,6 @@ pub fn adjoint_act_one(g: (Vec3, GlamQuat), twists: TwistsRef<'_>, out: TwistsMu
 #[inline]
 pub fn adjoint_act_one_in_place(g: (Vec3, GlamQuat), twists: TwistsMut<'_>, par: Par) {
     execute(par, AdjointFixedInPlace { g: Fixed::new(g) }, (twists,));
-}
-
-/// so3 exp of each rotation vector into quaternions (the same as
-/// `rotations::exp_to_quats`; here for the trajectory integration).
-#[inline]
-pub(crate) fn exp_rot_into(w: RotVecsRef<'_>, out: QuatsMut<'_>, par: Par) {
-    execute(par, ExpRot {}, (w, out));
 }
 
 #[cfg(test)]
