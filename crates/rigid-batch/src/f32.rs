@@ -25,3 +25,5 @@ pub use soa::*;
 pub mod poses;
 #[path = "kernels/trajectory.rs"]
 pub mod trajectory;
+#[path = "kernels/planar.rs"]
+pub mod planar;
