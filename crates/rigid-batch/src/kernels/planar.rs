@@ -142,7 +142,12 @@ macro_rules! view {
 }
 
 view!(Points2Ref, Points2Mut, "2-D points or vectors", [x, y]);
-view!(PlanarTwistsRef, PlanarTwistsMut, "se(2) tangents `(vx, vy, ω)`, linear part first", [vx, vy, w]);
+view!(
+    PlanarTwistsRef,
+    PlanarTwistsMut,
+    "se(2) tangents `(vx, vy, ω)`, linear part first",
+    [vx, vy, w]
+);
 
 rows!(Points2Ref, Points2Mut, 2, [x, y]);
 rows!(PlanarTwistsRef, PlanarTwistsMut, 3, [vx, vy, w]);
@@ -164,7 +169,7 @@ const TAU_LO: Real = consts::TAU - TAU_HI;
 /// which is a libm call without SSE4.1), off-by-one corrected by two selects.
 #[inline(always)]
 pub(crate) fn wrap_lane<M: Madd>(theta: Real) -> Real {
-    let in_range = (theta >= -consts::PI) & (theta < consts::PI);
+    let in_range = (-consts::PI..consts::PI).contains(&theta);
     let y = theta + consts::PI;
     let q = M::madd(y, 1.0 / consts::TAU, -0.5);
     let k = (q + coeffs::ROUND_MAGIC) - coeffs::ROUND_MAGIC;
@@ -180,13 +185,20 @@ pub(crate) fn wrap_lane<M: Madd>(theta: Real) -> Real {
 /// `sin h / h` for `|h| ≤ π/2`: its polynomial up to π/4, the quotient above (`s = sin h`).
 #[inline(always)]
 fn sinc_half<M: Madd>(h: Real, s: Real) -> Real {
-    if h.abs() <= consts::FRAC_PI_4 { sinc_small_m::<M>(h * h) } else { s / h }
+    if h.abs() <= consts::FRAC_PI_4 {
+        sinc_small_m::<M>(h * h)
+    } else {
+        s / h
+    }
 }
 
 /// `R(θ) p + t` given `(s, c) = sin_cos θ`.
 #[inline(always)]
 fn act2<M: Madd>(s: Real, c: Real, p: [Real; 2], t: [Real; 2]) -> [Real; 2] {
-    [M::madd(c, p[0], M::madd(-s, p[1], t[0])), M::madd(s, p[0], M::madd(c, p[1], t[1]))]
+    [
+        M::madd(c, p[0], M::madd(-s, p[1], t[0])),
+        M::madd(s, p[0], M::madd(c, p[1], t[1])),
+    ]
 }
 
 /// `a b = (p_a + R(θ_a) p_b, r(θ_a + θ_b))` (`Se2::compose`).
@@ -202,7 +214,11 @@ pub(crate) fn se2_compose_lane<M: Madd>(a: [Real; 3], b: [Real; 3]) -> [Real; 3]
 fn se2_inverse_lane<M: Madd>(a: [Real; 3]) -> [Real; 3] {
     let (s, c) = sin_cos_m::<M>(a[2]);
     let (x, y) = (a[0], a[1]);
-    [-M::madd(c, x, s * y), -M::madd(-s, x, c * y), wrap_lane::<M>(-a[2])]
+    [
+        -M::madd(c, x, s * y),
+        -M::madd(-s, x, c * y),
+        wrap_lane::<M>(-a[2]),
+    ]
 }
 
 /// `b ⊖ a = (R(θ_a)ᵀ (p_b − p_a), r(θ_b − θ_a))` (`Se2::ominus`, `self = b`).
@@ -210,7 +226,11 @@ fn se2_inverse_lane<M: Madd>(a: [Real; 3]) -> [Real; 3] {
 fn se2_ominus_lane<M: Madd>(b: [Real; 3], a: [Real; 3]) -> [Real; 3] {
     let (s, c) = sin_cos_m::<M>(a[2]);
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    [M::madd(c, dx, s * dy), M::madd(-s, dx, c * dy), wrap_lane::<M>(b[2] - a[2])]
+    [
+        M::madd(c, dx, s * dy),
+        M::madd(-s, dx, c * dy),
+        wrap_lane::<M>(b[2] - a[2]),
+    ]
 }
 
 /// `Exp(v, ω) = (A v + B J v, r(ω))`, `A = sinc(ω/2) cos(ω/2)`, `B = ω ½ sinc²(ω/2)`
@@ -224,7 +244,11 @@ fn se2_exp_lane<M: Madd>(z: [Real; 3]) -> [Real; 3] {
     let sh = sinc_half::<M>(h, s);
     let a = sh * c;
     let b = w * 0.5 * sh * sh;
-    [M::madd(a, z[0], -(b * z[1])), M::madd(a, z[1], b * z[0]), wrap_lane::<M>(w)]
+    [
+        M::madd(a, z[0], -(b * z[1])),
+        M::madd(a, z[1], b * z[0]),
+        wrap_lane::<M>(w),
+    ]
 }
 
 /// `Log(p, θ) = (a p − (ω/2) J p, ω)` with `ω = r(θ)`, `a = cos(ω/2)/sinc(ω/2)` (`Se2::log`).
@@ -270,7 +294,12 @@ body!(AngleSub: (a: AnglesRef, b: AnglesRef) => o: AnglesMut, <M> |s| [wrap_lane
 /// # Errors
 /// [`LengthMismatch`] naming `b` or `out` if its length differs from `a`'s.
 #[inline]
-pub fn compose(a: PlanarPosesRef<'_>, b: PlanarPosesRef<'_>, out: PlanarPosesMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn compose(
+    a: PlanarPosesRef<'_>,
+    b: PlanarPosesRef<'_>,
+    out: PlanarPosesMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("b", b.len(), a.len())?;
     check_len("out", out.len(), a.len())?;
     execute(par, Compose {}, (a, b, out));
@@ -282,7 +311,11 @@ pub fn compose(a: PlanarPosesRef<'_>, b: PlanarPosesRef<'_>, out: PlanarPosesMut
 /// # Errors
 /// [`LengthMismatch`] (`b`) if `b` differs in length from `a`.
 #[inline]
-pub fn compose_in_place(a: PlanarPosesMut<'_>, b: PlanarPosesRef<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn compose_in_place(
+    a: PlanarPosesMut<'_>,
+    b: PlanarPosesRef<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("b", b.len(), a.len())?;
     execute(par, ComposeInPlace {}, (b, a));
     Ok(())
@@ -293,7 +326,12 @@ pub fn compose_in_place(a: PlanarPosesMut<'_>, b: PlanarPosesRef<'_>, par: Par) 
 /// # Errors
 /// As [`compose`].
 #[inline]
-pub fn oplus(xa: PlanarPosesRef<'_>, xb: PlanarPosesRef<'_>, out: PlanarPosesMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn oplus(
+    xa: PlanarPosesRef<'_>,
+    xb: PlanarPosesRef<'_>,
+    out: PlanarPosesMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     compose(xa, xb, out, par)
 }
 
@@ -303,7 +341,12 @@ pub fn oplus(xa: PlanarPosesRef<'_>, xb: PlanarPosesRef<'_>, out: PlanarPosesMut
 /// # Errors
 /// [`LengthMismatch`] naming `xa` or `out` if its length differs from `xb`'s.
 #[inline]
-pub fn ominus(xb: PlanarPosesRef<'_>, xa: PlanarPosesRef<'_>, out: PlanarPosesMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn ominus(
+    xb: PlanarPosesRef<'_>,
+    xa: PlanarPosesRef<'_>,
+    out: PlanarPosesMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("xa", xa.len(), xb.len())?;
     check_len("out", out.len(), xb.len())?;
     execute(par, Ominus {}, (xb, xa, out));
@@ -315,7 +358,11 @@ pub fn ominus(xb: PlanarPosesRef<'_>, xa: PlanarPosesRef<'_>, out: PlanarPosesMu
 /// # Errors
 /// [`LengthMismatch`] (`out`) if `out` differs in length from `a`.
 #[inline]
-pub fn inverse(a: PlanarPosesRef<'_>, out: PlanarPosesMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn inverse(
+    a: PlanarPosesRef<'_>,
+    out: PlanarPosesMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), a.len())?;
     execute(par, Inverse {}, (a, out));
     Ok(())
@@ -333,7 +380,11 @@ pub fn inverse_in_place(a: PlanarPosesMut<'_>, par: Par) {
 /// # Errors
 /// [`LengthMismatch`] (`out`) if `out` differs in length from `tangents`.
 #[inline]
-pub fn exp(tangents: PlanarTwistsRef<'_>, out: PlanarPosesMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn exp(
+    tangents: PlanarTwistsRef<'_>,
+    out: PlanarPosesMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), tangents.len())?;
     execute(par, Exp {}, (tangents, out));
     Ok(())
@@ -345,7 +396,11 @@ pub fn exp(tangents: PlanarTwistsRef<'_>, out: PlanarPosesMut<'_>, par: Par) -> 
 /// # Errors
 /// [`LengthMismatch`] (`out`) if `out` differs in length from `poses`.
 #[inline]
-pub fn log(poses: PlanarPosesRef<'_>, out: PlanarTwistsMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn log(
+    poses: PlanarPosesRef<'_>,
+    out: PlanarTwistsMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), poses.len())?;
     execute(par, Log {}, (poses, out));
     Ok(())
@@ -357,10 +412,21 @@ pub fn log(poses: PlanarPosesRef<'_>, out: PlanarTwistsMut<'_>, par: Par) -> Res
 /// # Errors
 /// [`LengthMismatch`] (`out`) if `out` differs in length from `points`.
 #[inline]
-pub fn act_one(g: [Real; 3], points: Points2Ref<'_>, out: Points2Mut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn act_one(
+    g: [Real; 3],
+    points: Points2Ref<'_>,
+    out: Points2Mut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), points.len())?;
     let (s, c) = g[2].sin_cos();
-    execute(par, ActOne { sc: [s, c, g[0], g[1]] }, (points, out));
+    execute(
+        par,
+        ActOne {
+            sc: [s, c, g[0], g[1]],
+        },
+        (points, out),
+    );
     Ok(())
 }
 
@@ -368,7 +434,13 @@ pub fn act_one(g: [Real; 3], points: Points2Ref<'_>, out: Points2Mut<'_>, par: P
 #[inline]
 pub fn act_one_in_place(g: [Real; 3], points: Points2Mut<'_>, par: Par) {
     let (s, c) = g[2].sin_cos();
-    execute(par, ActOneInPlace { sc: [s, c, g[0], g[1]] }, (points,));
+    execute(
+        par,
+        ActOneInPlace {
+            sc: [s, c, g[0], g[1]],
+        },
+        (points,),
+    );
 }
 
 /// Each planar pose acting on its own point: `out[i] = R(θ_i) s_i + p_i` (`Se2::act`).
@@ -376,7 +448,12 @@ pub fn act_one_in_place(g: [Real; 3], points: Points2Mut<'_>, par: Par) {
 /// # Errors
 /// [`LengthMismatch`] naming `points` or `out` if its length differs from `poses`'.
 #[inline]
-pub fn act(poses: PlanarPosesRef<'_>, points: Points2Ref<'_>, out: Points2Mut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn act(
+    poses: PlanarPosesRef<'_>,
+    points: Points2Ref<'_>,
+    out: Points2Mut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("points", points.len(), poses.len())?;
     check_len("out", out.len(), poses.len())?;
     execute(par, ActEach {}, (poses, points, out));
@@ -410,7 +487,12 @@ pub fn wrap_angles_in_place(a: AnglesMut<'_>, par: Par) {
 /// # Errors
 /// [`LengthMismatch`] naming `b` or `out` if its length differs from `a`'s.
 #[inline]
-pub fn compose_angles(a: AnglesRef<'_>, b: AnglesRef<'_>, out: AnglesMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn compose_angles(
+    a: AnglesRef<'_>,
+    b: AnglesRef<'_>,
+    out: AnglesMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("b", b.len(), a.len())?;
     check_len("out", out.len(), a.len())?;
     execute(par, AngleAdd {}, (a, b, out));
@@ -423,7 +505,12 @@ pub fn compose_angles(a: AnglesRef<'_>, b: AnglesRef<'_>, out: AnglesMut<'_>, pa
 /// # Errors
 /// [`LengthMismatch`] naming `b` or `out` if its length differs from `a`'s.
 #[inline]
-pub fn angle_differences(a: AnglesRef<'_>, b: AnglesRef<'_>, out: AnglesMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn angle_differences(
+    a: AnglesRef<'_>,
+    b: AnglesRef<'_>,
+    out: AnglesMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("b", b.len(), a.len())?;
     check_len("out", out.len(), a.len())?;
     execute(par, AngleSub {}, (a, b, out));
@@ -431,6 +518,8 @@ pub fn angle_differences(a: AnglesRef<'_>, b: AnglesRef<'_>, out: AnglesMut<'_>,
 }
 
 #[cfg(test)]
+// Shared by both widths: casts that are no-ops in one width, indexed loops over several columns.
+#[allow(clippy::unnecessary_cast, clippy::needless_range_loop)]
 mod tests {
     use super::super::soa::{Angles, PlanarPoses};
     use super::*;
@@ -448,7 +537,19 @@ mod tests {
     /// random ones in [−20, 20].
     fn angles(n: usize, seed: u64) -> Vec<Real> {
         let mut rng = StdRng::seed_from_u64(seed);
-        let c = [0.0, 1e-12, 1e-8, 1e-4, PI / 2.0, PI - 1e-6, PI, 3.0 * PI, 2.0 * PI, 7.0, 100.0];
+        let c = [
+            0.0,
+            1e-12,
+            1e-8,
+            1e-4,
+            PI / 2.0,
+            PI - 1e-6,
+            PI,
+            3.0 * PI,
+            2.0 * PI,
+            7.0,
+            100.0,
+        ];
         let mut v: Vec<Real> = c.iter().flat_map(|&t| [t as Real, -t as Real]).collect();
         v.push(-consts::PI);
         v.push(consts::PI);
@@ -489,7 +590,10 @@ mod tests {
 
     fn pose_err(got: [Real; 3], want: Se2) -> (f64, f64) {
         let d = (DVec2::new(got[0] as f64, got[1] as f64) - want.translation()).length();
-        (ang_err(got[2], want.theta()), d / (1.0 + want.translation().length()))
+        (
+            ang_err(got[2], want.theta()),
+            d / (1.0 + want.translation().length()),
+        )
     }
 
     fn assert_wrapped(v: Real) {
@@ -498,14 +602,21 @@ mod tests {
 
     /// Runs a kernel into `k` fresh output columns serially and in parallel; asserts
     /// bit-identical results; returns the serial columns.
-    fn seq_par<const K: usize>(n: usize, mut f: impl FnMut(&mut [Vec<Real>; K], Par)) -> [Vec<Real>; K] {
+    fn seq_par<const K: usize>(
+        n: usize,
+        mut f: impl FnMut(&mut [Vec<Real>; K], Par),
+    ) -> [Vec<Real>; K] {
         let mut s: [Vec<Real>; K] = core::array::from_fn(|_| vec![0.0; n]);
         let mut p = s.clone();
         f(&mut s, Par::Seq);
         f(&mut p, Par::Rayon(0));
         for k in 0..K {
             for i in 0..n {
-                assert_eq!(s[k][i].to_bits(), p[k][i].to_bits(), "serial/parallel column {k} row {i}");
+                assert_eq!(
+                    s[k][i].to_bits(),
+                    p[k][i].to_bits(),
+                    "serial/parallel column {k} row {i}"
+                );
             }
         }
         s
@@ -514,7 +625,14 @@ mod tests {
     fn check_all(n: usize) {
         let a = planar(n, 3 + n as u64);
         let b = planar(n, 4 + n as u64);
-        let (mut wc, mut wi, mut wo, mut we, mut wl, mut wa) = ([0.0f64; 2], [0.0f64; 2], [0.0f64; 2], [0.0f64; 2], [0.0f64; 2], 0.0f64);
+        let (mut wc, mut wi, mut wo, mut we, mut wl, mut wa) = (
+            [0.0f64; 2],
+            [0.0f64; 2],
+            [0.0f64; 2],
+            [0.0f64; 2],
+            [0.0f64; 2],
+            0.0f64,
+        );
         let up = |w: &mut [f64; 2], e: (f64, f64)| {
             w[0] = w[0].max(e.0);
             w[1] = w[1].max(e.1);
@@ -522,11 +640,23 @@ mod tests {
         let row = |c: &[Vec<Real>; 3], i: usize| [c[0][i], c[1][i], c[2][i]];
         let c = seq_par::<3>(n, |o, par| {
             let [x, y, t] = o;
-            compose(a.view(), b.view(), PlanarPosesMut::new(x, y, t).unwrap(), par).unwrap()
+            compose(
+                a.view(),
+                b.view(),
+                PlanarPosesMut::new(x, y, t).unwrap(),
+                par,
+            )
+            .unwrap()
         });
         let om = seq_par::<3>(n, |o, par| {
             let [x, y, t] = o;
-            ominus(b.view(), a.view(), PlanarPosesMut::new(x, y, t).unwrap(), par).unwrap()
+            ominus(
+                b.view(),
+                a.view(),
+                PlanarPosesMut::new(x, y, t).unwrap(),
+                par,
+            )
+            .unwrap()
         });
         let inv = seq_par::<3>(n, |o, par| {
             let [x, y, t] = o;
@@ -553,9 +683,17 @@ mod tests {
         });
         // in place variants equal the out-of-place ones
         let (mut cx, mut cy, mut ct) = (a.x.clone(), a.y.clone(), a.t.clone());
-        compose_in_place(PlanarPosesMut::new(&mut cx, &mut cy, &mut ct).unwrap(), b.view(), Par::Rayon(0)).unwrap();
+        compose_in_place(
+            PlanarPosesMut::new(&mut cx, &mut cy, &mut ct).unwrap(),
+            b.view(),
+            Par::Rayon(0),
+        )
+        .unwrap();
         let (mut ix, mut iy, mut it) = (a.x.clone(), a.y.clone(), a.t.clone());
-        inverse_in_place(PlanarPosesMut::new(&mut ix, &mut iy, &mut it).unwrap(), Par::Seq);
+        inverse_in_place(
+            PlanarPosesMut::new(&mut ix, &mut iy, &mut it).unwrap(),
+            Par::Seq,
+        );
         let (mut px, mut py) = (b.x.clone(), b.y.clone());
         act_one_in_place(g, Points2Mut::new(&mut px, &mut py).unwrap(), Par::Rayon(0));
         let g64 = Se2::new(g[0] as f64, g[1] as f64, g[2] as f64);
@@ -587,20 +725,43 @@ mod tests {
                 up(&mut wl, sl((ang_err(lg[2][i], l.w), d)));
             }
             let s = DVec2::new(b.x[i] as f64, b.y[i] as f64);
-            for (got, want) in [([a1[0][i], a1[1][i]], g64.act(s)), ([ae[0][i], ae[1][i]], ai.act(s))] {
-                wa = wa.max((DVec2::new(got[0] as f64, got[1] as f64) - want).length() / (1.0 + want.length()));
+            for (got, want) in [
+                ([a1[0][i], a1[1][i]], g64.act(s)),
+                ([ae[0][i], ae[1][i]], ai.act(s)),
+            ] {
+                wa = wa.max(
+                    (DVec2::new(got[0] as f64, got[1] as f64) - want).length()
+                        / (1.0 + want.length()),
+                );
             }
         }
-        for (name, w, tt) in [("compose", wc, TTOL), ("ominus", wo, TTOL), ("inverse", wi, TTOL), ("exp", we, TTOL), ("log", wl, 4.0 * TTOL)] {
-            assert!(w[0] <= TOL && w[1] <= tt, "{name} n {n}: {:e} rad, {:e}", w[0], w[1]);
+        for (name, w, tt) in [
+            ("compose", wc, TTOL),
+            ("ominus", wo, TTOL),
+            ("inverse", wi, TTOL),
+            ("exp", we, TTOL),
+            ("log", wl, 4.0 * TTOL),
+        ] {
+            assert!(
+                w[0] <= TOL && w[1] <= tt,
+                "{name} n {n}: {:e} rad, {:e}",
+                w[0],
+                w[1]
+            );
         }
         assert!(wa <= TTOL, "act n {n}: {wa:e}");
         // SO(2)
         let an = AnglesRef::new(&a.t).unwrap();
         let bn = AnglesRef::new(&b.t).unwrap();
-        let wr = seq_par::<1>(n, |o, par| wrap_angles(an, AnglesMut::new(&mut o[0]).unwrap(), par).unwrap());
-        let ad = seq_par::<1>(n, |o, par| compose_angles(an, bn, AnglesMut::new(&mut o[0]).unwrap(), par).unwrap());
-        let df = seq_par::<1>(n, |o, par| angle_differences(an, bn, AnglesMut::new(&mut o[0]).unwrap(), par).unwrap());
+        let wr = seq_par::<1>(n, |o, par| {
+            wrap_angles(an, AnglesMut::new(&mut o[0]).unwrap(), par).unwrap()
+        });
+        let ad = seq_par::<1>(n, |o, par| {
+            compose_angles(an, bn, AnglesMut::new(&mut o[0]).unwrap(), par).unwrap()
+        });
+        let df = seq_par::<1>(n, |o, par| {
+            angle_differences(an, bn, AnglesMut::new(&mut o[0]).unwrap(), par).unwrap()
+        });
         let mut wip = a.t.clone();
         wrap_angles_in_place(AnglesMut::new(&mut wip).unwrap(), Par::Rayon(0));
         for i in 0..n {
@@ -611,7 +772,11 @@ mod tests {
             } else {
                 rigid_core::f64::wrap_angle(a.t[i] as f64)
             };
-            assert!((wr[0][i] as f64 - want).abs() <= 8.0 * Real::EPSILON as f64, "wrap of {}", a.t[i]);
+            assert!(
+                (wr[0][i] as f64 - want).abs() <= 8.0 * Real::EPSILON as f64,
+                "wrap of {}",
+                a.t[i]
+            );
             assert_wrapped(ad[0][i]);
             assert_wrapped(df[0][i]);
             let slack = 4.0 * Real::EPSILON as f64 * (a.t[i].abs() + b.t[i].abs()) as f64;
@@ -638,9 +803,24 @@ mod tests {
     #[test]
     fn wrap_edges() {
         each_level(|_| {
-            let v: Vec<Real> = vec![consts::PI, -consts::PI, 3.0 * consts::PI, -3.0 * consts::PI, consts::TAU, 0.0, -0.0, Real::NAN, Real::INFINITY];
+            let v: Vec<Real> = vec![
+                consts::PI,
+                -consts::PI,
+                3.0 * consts::PI,
+                -3.0 * consts::PI,
+                consts::TAU,
+                0.0,
+                -0.0,
+                Real::NAN,
+                Real::INFINITY,
+            ];
             let mut o = vec![0.0; v.len()];
-            wrap_angles(AnglesRef::new(&v).unwrap(), AnglesMut::new(&mut o).unwrap(), Par::Seq).unwrap();
+            wrap_angles(
+                AnglesRef::new(&v).unwrap(),
+                AnglesMut::new(&mut o).unwrap(),
+                Par::Seq,
+            )
+            .unwrap();
             assert_eq!(o[0], -consts::PI);
             assert_eq!(o[1], -consts::PI);
             assert_wrapped(o[2]);
@@ -652,12 +832,25 @@ mod tests {
             for i in -200_000..200_000 {
                 let t = i as Real * 1.0e-4 * 37.0;
                 let mut r = [0.0];
-                wrap_angles(AnglesRef::new(&[t]).unwrap(), AnglesMut::new(&mut r).unwrap(), Par::Seq).unwrap();
-                let want = if F32 { rigid_core::f32::wrap_angle(t as f32) as f64 } else { rigid_core::f64::wrap_angle(t as f64) };
+                wrap_angles(
+                    AnglesRef::new(&[t]).unwrap(),
+                    AnglesMut::new(&mut r).unwrap(),
+                    Par::Seq,
+                )
+                .unwrap();
+                let want = if F32 {
+                    rigid_core::f32::wrap_angle(t as f32) as f64
+                } else {
+                    rigid_core::f64::wrap_angle(t as f64)
+                };
                 if (-consts::PI..consts::PI).contains(&t) {
                     assert_eq!(r[0], t);
                 }
-                assert!((r[0] as f64 - want).abs() <= 8.0 * Real::EPSILON as f64, "wrap({t}): {} vs {want}", r[0]);
+                assert!(
+                    (r[0] as f64 - want).abs() <= 8.0 * Real::EPSILON as f64,
+                    "wrap({t}): {} vs {want}",
+                    r[0]
+                );
             }
         });
         let e = PlanarPosesRef::new(&[0.0], &[0.0, 1.0], &[0.0]).unwrap_err();

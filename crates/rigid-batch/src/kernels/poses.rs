@@ -18,8 +18,8 @@
 use super::lanemath::{sin_cos_m, sinc_small_m};
 use super::rotations::{log_quat_lane, quat_to_matrix_lane};
 use super::soa::{
-    PointsMut, PointsRef, PosesMut, PosesRef, QuatsMut, QuatsRef, RotVecsMut, RotVecsRef, TwistsMut,
-    TwistsRef,
+    PointsMut, PointsRef, PosesMut, PosesRef, QuatsMut, QuatsRef, RotVecsMut, RotVecsRef,
+    TwistsMut, TwistsRef,
 };
 use super::{GlamQuat, Real, Vec3, consts};
 use crate::error::{LengthMismatch, check_len};
@@ -217,7 +217,11 @@ pub(crate) fn sub3(a: V3, b: V3) -> V3 {
 /// `a + s b`.
 #[inline(always)]
 pub(crate) fn axpy<M: Madd>(s: Real, b: V3, a: V3) -> V3 {
-    [M::madd(s, b[0], a[0]), M::madd(s, b[1], a[1]), M::madd(s, b[2], a[2])]
+    [
+        M::madd(s, b[0], a[0]),
+        M::madd(s, b[1], a[1]),
+        M::madd(s, b[2], a[2]),
+    ]
 }
 
 /// The Hamilton product `a ∘ b`.
@@ -327,13 +331,21 @@ pub(crate) fn exp_jacobian_lane<M: Madd>(w: V3) -> (Q, Real, Real) {
     let theta = t2.sqrt();
     let h = 0.5 * theta;
     let (s, c) = sin_cos_m::<M>(h);
-    let sinc_h = if h <= consts::FRAC_PI_4 { sinc_small_m::<M>(h * h) } else { s / h };
+    let sinc_h = if h <= consts::FRAC_PI_4 {
+        sinc_small_m::<M>(h * h)
+    } else {
+        s / h
+    };
     let k = 0.5 * sinc_h;
     let q = [c, k * w[0], k * w[1], k * w[2]];
     let a = 0.5 * sinc_h * sinc_h;
     let sin_theta = 2.0 * s * c;
     let closed = (theta - sin_theta) / (theta * t2);
-    let b = if theta < SERIES_THETA { theta_minus_sin_series::<M>(t2) } else { closed };
+    let b = if theta < SERIES_THETA {
+        theta_minus_sin_series::<M>(t2)
+    } else {
+        closed
+    };
     (q, a, b)
 }
 
@@ -365,7 +377,11 @@ pub(crate) fn log_lane<M: Madd>(g: Pose) -> Tw {
     let n = M::madd(q[1], q[1], M::madd(q[2], q[2], q[3] * q[3])).sqrt();
     let hcot = 0.5 * theta * q[0].abs() / n;
     let closed = (1.0 - hcot) / t2;
-    let c = if theta < SERIES_THETA_JINV { jinv_series::<M>(t2) } else { closed };
+    let c = if theta < SERIES_THETA_JINV {
+        jinv_series::<M>(t2)
+    } else {
+        closed
+    };
     let wp = cross::<M>(w, p);
     let wwp = cross::<M>(w, wp);
     let v = axpy::<M>(c, wwp, axpy::<M>(-0.5, wp, p));
@@ -404,7 +420,11 @@ impl Fixed {
     pub(crate) fn new(g: (Vec3, GlamQuat)) -> Self {
         let (t, q) = g;
         let q = [q.w, q.x, q.y, q.z];
-        Fixed { t: [t.x, t.y, t.z], q, r: quat_to_matrix_lane::<crate::simd::Plain>(q[0], q[1], q[2], q[3]) }
+        Fixed {
+            t: [t.x, t.y, t.z],
+            q,
+            r: quat_to_matrix_lane::<crate::simd::Plain>(q[0], q[1], q[2], q[3]),
+        }
     }
 }
 
@@ -447,7 +467,12 @@ body!(AdjointFixedInPlace { g: Fixed }: () => inplace z: TwistsMut, <M> |s| adjo
 /// # Errors
 /// [`LengthMismatch`] naming `b` or `out` if its length differs from `a`'s.
 #[inline]
-pub fn compose(a: PosesRef<'_>, b: PosesRef<'_>, out: PosesMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn compose(
+    a: PosesRef<'_>,
+    b: PosesRef<'_>,
+    out: PosesMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("b", b.len(), a.len())?;
     check_len("out", out.len(), a.len())?;
     execute(par, Compose {}, (a, b, out));
@@ -471,7 +496,12 @@ pub fn compose_in_place(a: PosesMut<'_>, b: PosesRef<'_>, par: Par) -> Result<()
 /// # Errors
 /// [`LengthMismatch`] (`out`) if `out` differs in length from `b`.
 #[inline]
-pub fn compose_one_left(g: (Vec3, GlamQuat), b: PosesRef<'_>, out: PosesMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn compose_one_left(
+    g: (Vec3, GlamQuat),
+    b: PosesRef<'_>,
+    out: PosesMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), b.len())?;
     execute(par, ComposeFixedLeft { g: Fixed::new(g) }, (b, out));
     Ok(())
@@ -489,7 +519,12 @@ pub fn compose_one_left_in_place(g: (Vec3, GlamQuat), b: PosesMut<'_>, par: Par)
 /// # Errors
 /// [`LengthMismatch`] (`out`) if `out` differs in length from `a`.
 #[inline]
-pub fn compose_one_right(a: PosesRef<'_>, g: (Vec3, GlamQuat), out: PosesMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn compose_one_right(
+    a: PosesRef<'_>,
+    g: (Vec3, GlamQuat),
+    out: PosesMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), a.len())?;
     execute(par, ComposeFixedRight { g: Fixed::new(g) }, (a, out));
     Ok(())
@@ -525,7 +560,12 @@ pub fn inverse_in_place(a: PosesMut<'_>, par: Par) {
 /// # Errors
 /// As [`compose`].
 #[inline]
-pub fn oplus(xa: PosesRef<'_>, xb: PosesRef<'_>, out: PosesMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn oplus(
+    xa: PosesRef<'_>,
+    xb: PosesRef<'_>,
+    out: PosesMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     compose(xa, xb, out, par)
 }
 
@@ -536,7 +576,12 @@ pub fn oplus(xa: PosesRef<'_>, xb: PosesRef<'_>, out: PosesMut<'_>, par: Par) ->
 /// # Errors
 /// [`LengthMismatch`] naming `xa` or `out` if its length differs from `xb`'s.
 #[inline]
-pub fn ominus(xb: PosesRef<'_>, xa: PosesRef<'_>, out: PosesMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn ominus(
+    xb: PosesRef<'_>,
+    xa: PosesRef<'_>,
+    out: PosesMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("xa", xa.len(), xb.len())?;
     check_len("out", out.len(), xb.len())?;
     execute(par, Ominus {}, (xb, xa, out));
@@ -574,7 +619,12 @@ pub fn log(poses: PosesRef<'_>, out: TwistsMut<'_>, par: Par) -> Result<(), Leng
 /// # Errors
 /// [`LengthMismatch`] naming `twists` or `out` if its length differs from `poses`'.
 #[inline]
-pub fn adjoint_act(poses: PosesRef<'_>, twists: TwistsRef<'_>, out: TwistsMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn adjoint_act(
+    poses: PosesRef<'_>,
+    twists: TwistsRef<'_>,
+    out: TwistsMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("twists", twists.len(), poses.len())?;
     check_len("out", out.len(), poses.len())?;
     execute(par, Adjoint {}, (poses, twists, out));
@@ -586,7 +636,12 @@ pub fn adjoint_act(poses: PosesRef<'_>, twists: TwistsRef<'_>, out: TwistsMut<'_
 /// # Errors
 /// [`LengthMismatch`] (`out`) if `out` differs in length from `twists`.
 #[inline]
-pub fn adjoint_act_one(g: (Vec3, GlamQuat), twists: TwistsRef<'_>, out: TwistsMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn adjoint_act_one(
+    g: (Vec3, GlamQuat),
+    twists: TwistsRef<'_>,
+    out: TwistsMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), twists.len())?;
     execute(par, AdjointFixed { g: Fixed::new(g) }, (twists, out));
     Ok(())
@@ -599,6 +654,8 @@ pub fn adjoint_act_one_in_place(g: (Vec3, GlamQuat), twists: TwistsMut<'_>, par:
 }
 
 #[cfg(test)]
+// Shared by both widths: casts that are no-ops in one width, indexed loops over several columns.
+#[allow(clippy::unnecessary_cast, clippy::needless_range_loop)]
 pub(crate) mod tests {
     use super::super::soa::{Poses, Twists};
     use super::*;
@@ -614,8 +671,15 @@ pub(crate) mod tests {
     pub(crate) const TTOL: f64 = if F32 { 4e-6 } else { 1e-13 };
 
     /// The curated angles of the issue.
-    pub(crate) const THETAS: [f64; 7] =
-        [0.0, 1e-12, 1e-8, 1e-4, std::f64::consts::FRAC_PI_2, std::f64::consts::PI - 1e-6, std::f64::consts::PI];
+    pub(crate) const THETAS: [f64; 7] = [
+        0.0,
+        1e-12,
+        1e-8,
+        1e-4,
+        std::f64::consts::FRAC_PI_2,
+        std::f64::consts::PI - 1e-6,
+        std::f64::consts::PI,
+    ];
 
     pub(crate) fn to64(p: (Vec3, GlamQuat)) -> Se3 {
         let (t, q) = p;
@@ -635,10 +699,25 @@ pub(crate) mod tests {
     /// random ones with θ ∈ [0, π].
     pub(crate) fn rotvecs(n: usize, rng: &mut StdRng) -> Vec<DVec3> {
         let skew = DVec3::new(1.0, -2.0, 3.0).normalize();
-        let axes = [DVec3::X, DVec3::Y, DVec3::Z, -DVec3::X, -DVec3::Y, -DVec3::Z, skew];
-        let mut v: Vec<DVec3> = THETAS.iter().flat_map(|&t| axes.iter().map(move |&a| a * t)).collect();
+        let axes = [
+            DVec3::X,
+            DVec3::Y,
+            DVec3::Z,
+            -DVec3::X,
+            -DVec3::Y,
+            -DVec3::Z,
+            skew,
+        ];
+        let mut v: Vec<DVec3> = THETAS
+            .iter()
+            .flat_map(|&t| axes.iter().map(move |&a| a * t))
+            .collect();
         while v.len() < n {
-            let a = DVec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            let a = DVec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
             if a.length() < 1e-3 {
                 continue;
             }
@@ -657,9 +736,17 @@ pub(crate) mod tests {
         let mut m = out.as_mut();
         for (i, w) in w.iter().enumerate() {
             let q = rigid_core::f64::rodrigues::exp_quat(*w);
-            let q = GlamQuat::from_xyzw(q.x as Real, q.y as Real, q.z as Real, q.w as Real).normalize();
-            let t = [rng.random_range(-10.0..10.0), rng.random_range(-10.0..10.0), rng.random_range(-10.0..10.0)];
-            m.set_row(i, [t[0] as Real, t[1] as Real, t[2] as Real, q.w, q.x, q.y, q.z]);
+            let q =
+                GlamQuat::from_xyzw(q.x as Real, q.y as Real, q.z as Real, q.w as Real).normalize();
+            let t = [
+                rng.random_range(-10.0..10.0),
+                rng.random_range(-10.0..10.0),
+                rng.random_range(-10.0..10.0),
+            ];
+            m.set_row(
+                i,
+                [t[0] as Real, t[1] as Real, t[2] as Real, q.w, q.x, q.y, q.z],
+            );
         }
         out
     }
@@ -671,7 +758,11 @@ pub(crate) mod tests {
         let mut out = Twists::zeros(n);
         let mut m = out.as_mut();
         for (i, w) in w.iter().enumerate() {
-            let v: [f64; 3] = [rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0)];
+            let v: [f64; 3] = [
+                rng.random_range(-5.0..5.0),
+                rng.random_range(-5.0..5.0),
+                rng.random_range(-5.0..5.0),
+            ];
             m.set_row(i, [v[0], v[1], v[2], w.x, w.y, w.z].map(|x| x as Real));
         }
         out
@@ -750,7 +841,12 @@ pub(crate) mod tests {
             self.1 = self.1.max(e.1);
         }
         pub(crate) fn check(&self, what: &str, rot: f64, tr: f64) {
-            assert!(self.0 <= rot && self.1 <= tr, "{what}: rotation error {:e} (≤ {rot:e}), translation {:e} (≤ {tr:e})", self.0, self.1);
+            assert!(
+                self.0 <= rot && self.1 <= tr,
+                "{what}: rotation error {:e} (≤ {rot:e}), translation {:e} (≤ {tr:e})",
+                self.0,
+                self.1
+            );
         }
     }
 
@@ -758,29 +854,43 @@ pub(crate) mod tests {
         let a = poses(n, 11 + n as u64);
         let b = poses(n, 12 + n as u64);
         let z = twists(n, 13 + n as u64);
-        let g = (Vec3::new(1.0, -2.0, 3.0), GlamQuat::from_xyzw(0.3, -0.5, 0.1, 0.8).normalize());
+        let g = (
+            Vec3::new(1.0, -2.0, 3.0),
+            GlamQuat::from_xyzw(0.3, -0.5, 0.1, 0.8).normalize(),
+        );
         let g64 = to64(g);
         let mut w: [Worst; 9] = Default::default();
 
-        let c = seq_par!(Poses, n, |o, par| compose(a.as_ref(), b.as_ref(), o, par).unwrap());
+        let c = seq_par!(Poses, n, |o, par| compose(a.as_ref(), b.as_ref(), o, par)
+            .unwrap());
         let mut ci = a.clone();
         compose_in_place(ci.as_mut(), b.as_ref(), Par::Rayon(0)).unwrap();
         let mut o2 = Poses::zeros(n);
         oplus(a.as_ref(), b.as_ref(), o2.as_mut(), Par::Seq).unwrap();
-        let cl = seq_par!(Poses, n, |o, par| compose_one_left(g, b.as_ref(), o, par).unwrap());
+        let cl = seq_par!(Poses, n, |o, par| compose_one_left(g, b.as_ref(), o, par)
+            .unwrap());
         let mut cli = b.clone();
         compose_one_left_in_place(g, cli.as_mut(), Par::Rayon(0));
-        let cr = seq_par!(Poses, n, |o, par| compose_one_right(a.as_ref(), g, o, par).unwrap());
+        let cr = seq_par!(Poses, n, |o, par| compose_one_right(a.as_ref(), g, o, par)
+            .unwrap());
         let mut cri = a.clone();
         compose_one_right_in_place(cri.as_mut(), g, Par::Seq);
         let inv = seq_par!(Poses, n, |o, par| inverse(a.as_ref(), o, par).unwrap());
         let mut invi = a.clone();
         inverse_in_place(invi.as_mut(), Par::Rayon(0));
-        let om = seq_par!(Poses, n, |o, par| ominus(b.as_ref(), a.as_ref(), o, par).unwrap());
+        let om = seq_par!(Poses, n, |o, par| ominus(b.as_ref(), a.as_ref(), o, par)
+            .unwrap());
         let ex = seq_par!(Poses, n, |o, par| exp(z.as_ref(), o, par).unwrap());
         let lg = seq_par!(Twists, n, |o, par| log(a.as_ref(), o, par).unwrap());
-        let ad = seq_par!(Twists, n, |o, par| adjoint_act(a.as_ref(), z.as_ref(), o, par).unwrap());
-        let ad1 = seq_par!(Twists, n, |o, par| adjoint_act_one(g, z.as_ref(), o, par).unwrap());
+        let ad = seq_par!(Twists, n, |o, par| adjoint_act(
+            a.as_ref(),
+            z.as_ref(),
+            o,
+            par
+        )
+        .unwrap());
+        let ad1 = seq_par!(Twists, n, |o, par| adjoint_act_one(g, z.as_ref(), o, par)
+            .unwrap());
         let mut ad1i = z.clone();
         adjoint_act_one_in_place(g, ad1i.as_mut(), Par::Rayon(0));
         for i in 0..n {
@@ -807,7 +917,10 @@ pub(crate) mod tests {
             } else {
                 w[5].add((same_rotation_vec(gw, want.w), 0.0));
             }
-            assert!(gw.length() <= std::f64::consts::PI * (1.0 + 8.0 * Real::EPSILON as f64), "log θ > π at {i}");
+            assert!(
+                gw.length() <= std::f64::consts::PI * (1.0 + 8.0 * Real::EPSILON as f64),
+                "log θ > π at {i}"
+            );
             let back = Se3::exp(Twist::new(DVec3::new(got[0], got[1], got[2]), gw));
             w[6].add(pose_err(a.row(i).unwrap(), &back));
             // the adjoint rotates ω (|ω| ≤ π): its error is relative to 1 + |ω| like the linear part
@@ -815,10 +928,23 @@ pub(crate) mod tests {
             w[7].add(rel(twist_err(ad.row(i).unwrap(), &ai.adjoint_act(zi))));
             w[8].add(rel(twist_err(ad1.row(i).unwrap(), &g64.adjoint_act(zi))));
         }
-        let names = ["compose", "compose one", "inverse", "ominus", "exp", "log", "exp(log)", "adjoint", "adjoint one"];
+        let names = [
+            "compose",
+            "compose one",
+            "inverse",
+            "ominus",
+            "exp",
+            "log",
+            "exp(log)",
+            "adjoint",
+            "adjoint one",
+        ];
         for (k, wk) in w.iter().enumerate() {
             if report {
-                println!("n {n}: {:12} rotation {:.2e} rad, translation {:.2e} relative", names[k], wk.0, wk.1);
+                println!(
+                    "n {n}: {:12} rotation {:.2e} rad, translation {:.2e} relative",
+                    names[k], wk.0, wk.1
+                );
             }
             // exp(log) rotates θ ≈ π back within the lane accuracy; the translation through J⁻¹ near π
             // amplifies rounding by ≈ θ²/(2(1 − (θ/2)cot)) ≲ 5.
@@ -862,7 +988,10 @@ pub(crate) mod tests {
     fn unit_quaternion_reference_sanity() {
         // the scalar reference itself: 180° about each axis composes to the identity twice
         for ax in [DVec3::X, DVec3::Y, DVec3::Z] {
-            let g = Se3::new(DVec3::ZERO, UnitQuat::from_axis_angle(ax, std::f64::consts::PI));
+            let g = Se3::new(
+                DVec3::ZERO,
+                UnitQuat::from_axis_angle(ax, std::f64::consts::PI),
+            );
             assert!(g.compose(&g).log().angle() < 1e-15);
         }
     }

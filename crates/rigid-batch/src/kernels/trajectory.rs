@@ -24,8 +24,8 @@
 //! any chain of roundings, not from the norm.
 
 use super::poses::{
-    Pose, Q, RowsMut, RowsRef, Slice, add3, axpy, body, compose_lane, exp_lane, join_pose, log_lane,
-    ominus_lane, qconj, qmul, rotate, split_pose,
+    Pose, Q, RowsMut, RowsRef, Slice, add3, axpy, body, compose_lane, exp_lane, join_pose,
+    log_lane, ominus_lane, qconj, qmul, rotate, split_pose,
 };
 use super::rotations::{exp_quat_lane, log_quat_lane, normalize_lane};
 use super::soa::{PointsMut, PointsRef, PosesMut, PosesRef, QuatsMut, QuatsRef};
@@ -87,7 +87,11 @@ trait Monoid: Copy + Send + Sync + 'static {
 
 #[inline(always)]
 fn renorm_q<M: Madd>(q: Q) -> Q {
-    let n2 = M::madd(q[0], q[0], M::madd(q[1], q[1], M::madd(q[2], q[2], q[3] * q[3])));
+    let n2 = M::madd(
+        q[0],
+        q[0],
+        M::madd(q[1], q[1], M::madd(q[2], q[2], q[3] * q[3])),
+    );
     let k = 0.5 * (3.0 - n2);
     [q[0] * k, q[1] * k, q[2] * k, q[3] * k]
 }
@@ -132,7 +136,11 @@ impl Monoid for QuatCompose {
     const ID: Q = [1.0, 0.0, 0.0, 0.0];
     #[inline(always)]
     fn op<M: Madd>(self, a: Q, b: Q) -> Q {
-        if self.reversed { qmul::<M>(b, a) } else { qmul::<M>(a, b) }
+        if self.reversed {
+            qmul::<M>(b, a)
+        } else {
+            qmul::<M>(a, b)
+        }
     }
     #[inline(always)]
     fn renorm<M: Madd>(r: Q) -> Q {
@@ -316,7 +324,12 @@ fn copy_poses(src: PosesRef<'_>, dst: &mut PosesMut<'_>) {
 /// (`reversed = false`) or `q_k ← q_k ⋯ q_1 q_0` (`reversed = true`), each then times `init`
 /// (on the left, resp. right; identity if `None`). The same blocked scan as [`accumulate`].
 #[inline]
-pub fn quat_product_scan_in_place(q: QuatsMut<'_>, reversed: bool, init: Option<GlamQuat>, par: Par) {
+pub fn quat_product_scan_in_place(
+    q: QuatsMut<'_>,
+    reversed: bool,
+    init: Option<GlamQuat>,
+    par: Par,
+) {
     let init = init.map_or(QuatCompose::ID, |g| [g.w, g.x, g.y, g.z]);
     scan_in_place(QuatCompose { reversed }, init, q, par);
 }
@@ -392,7 +405,13 @@ body!(InterpOne { t: Real }: (a: PosesRef, b: PosesRef) => o: PosesMut, <M> |s| 
 /// # Errors
 /// [`LengthMismatch`] naming `b`, `t` or `out` if its length differs from `a`'s.
 #[inline]
-pub fn slerp(a: QuatsRef<'_>, b: QuatsRef<'_>, t: &[Real], out: QuatsMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn slerp(
+    a: QuatsRef<'_>,
+    b: QuatsRef<'_>,
+    t: &[Real],
+    out: QuatsMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("b", b.len(), a.len())?;
     check_len("t", t.len(), a.len())?;
     check_len("out", out.len(), a.len())?;
@@ -405,7 +424,13 @@ pub fn slerp(a: QuatsRef<'_>, b: QuatsRef<'_>, t: &[Real], out: QuatsMut<'_>, pa
 /// # Errors
 /// [`LengthMismatch`] naming `b` or `out` if its length differs from `a`'s.
 #[inline]
-pub fn slerp_one_t(a: QuatsRef<'_>, b: QuatsRef<'_>, t: Real, out: QuatsMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn slerp_one_t(
+    a: QuatsRef<'_>,
+    b: QuatsRef<'_>,
+    t: Real,
+    out: QuatsMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("b", b.len(), a.len())?;
     check_len("out", out.len(), a.len())?;
     execute(par, SlerpOne { t }, (a, b, out));
@@ -419,7 +444,13 @@ pub fn slerp_one_t(a: QuatsRef<'_>, b: QuatsRef<'_>, t: Real, out: QuatsMut<'_>,
 /// # Errors
 /// [`LengthMismatch`] naming `b`, `t` or `out` if its length differs from `a`'s.
 #[inline]
-pub fn interpolate(a: PosesRef<'_>, b: PosesRef<'_>, t: &[Real], out: PosesMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn interpolate(
+    a: PosesRef<'_>,
+    b: PosesRef<'_>,
+    t: &[Real],
+    out: PosesMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("b", b.len(), a.len())?;
     check_len("t", t.len(), a.len())?;
     check_len("out", out.len(), a.len())?;
@@ -432,7 +463,13 @@ pub fn interpolate(a: PosesRef<'_>, b: PosesRef<'_>, t: &[Real], out: PosesMut<'
 /// # Errors
 /// [`LengthMismatch`] naming `b` or `out` if its length differs from `a`'s.
 #[inline]
-pub fn interpolate_one_t(a: PosesRef<'_>, b: PosesRef<'_>, t: Real, out: PosesMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn interpolate_one_t(
+    a: PosesRef<'_>,
+    b: PosesRef<'_>,
+    t: Real,
+    out: PosesMut<'_>,
+    par: Par,
+) -> Result<(), LengthMismatch> {
     check_len("b", b.len(), a.len())?;
     check_len("out", out.len(), a.len())?;
     execute(par, InterpOne { t }, (a, b, out));
@@ -492,10 +529,21 @@ impl fmt::Display for SampleError {
             SampleError::Length(e) => e.fmt(f),
             SampleError::EmptyTrajectory => write!(f, "the trajectory has no pose"),
             SampleError::NotAscending { row } => {
-                write!(f, "trajectory row {row}: timestamps must be finite and strictly ascending")
+                write!(
+                    f,
+                    "trajectory row {row}: timestamps must be finite and strictly ascending"
+                )
             }
-            SampleError::OutOfRange { row, time, start, end } => {
-                write!(f, "row {row}: time {time} is outside the trajectory's range [{start}, {end}]")
+            SampleError::OutOfRange {
+                row,
+                time,
+                start,
+                end,
+            } => {
+                write!(
+                    f,
+                    "row {row}: time {time} is outside the trajectory's range [{start}, {end}]"
+                )
             }
         }
     }
@@ -535,13 +583,34 @@ fn segments(times: &[Real], traj: PosesRef<'_>) -> Result<Segments, SampleError>
         let (pb, qb) = split_pose(b);
         let d = qmul::<Plain>(qconj(qa), qb);
         let w = log_quat_lane::<Plain>(d[0], d[1], d[2], d[3]);
-        let inv_dt = if m > 1 { 1.0 / (times[s + 1] - times[s]) } else { 0.0 };
+        let inv_dt = if m > 1 {
+            1.0 / (times[s + 1] - times[s])
+        } else {
+            0.0
+        };
         segs.push([
-            times[s], inv_dt, qa[0], qa[1], qa[2], qa[3], w[0], w[1], w[2], pa[0], pa[1], pa[2],
-            pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2], 0.0,
+            times[s],
+            inv_dt,
+            qa[0],
+            qa[1],
+            qa[2],
+            qa[3],
+            w[0],
+            w[1],
+            w[2],
+            pa[0],
+            pa[1],
+            pa[2],
+            pb[0] - pa[0],
+            pb[1] - pa[1],
+            pb[2] - pa[2],
+            0.0,
         ]);
     }
-    Ok(Segments { times: times.to_vec(), segs })
+    Ok(Segments {
+        times: times.to_vec(),
+        segs,
+    })
 }
 
 fn check_range(times: &[Real], tt: &[Real], mode: OutOfRange) -> Result<(), SampleError> {
@@ -551,7 +620,12 @@ fn check_range(times: &[Real], tt: &[Real], mode: OutOfRange) -> Result<(), Samp
     let (start, end) = (tt[0], tt[tt.len() - 1]);
     match times.iter().position(|&t| !(t >= start && t <= end)) {
         None => Ok(()),
-        Some(row) => Err(SampleError::OutOfRange { row, time: times[row], start, end }),
+        Some(row) => Err(SampleError::OutOfRange {
+            row,
+            time: times[row],
+            start,
+            end,
+        }),
     }
 }
 
@@ -565,7 +639,11 @@ fn sample_lane<M: Madd>(tt: &[Real], segs: &[Seg], t: Real) -> (Q, [Real; 3]) {
     let mut len = m;
     while len > 1 {
         let half = len / 2;
-        base = if tt[base + half] <= t { base + half } else { base };
+        base = if tt[base + half] <= t {
+            base + half
+        } else {
+            base
+        };
         len -= half;
     }
     let s = base.min(segs.len() - 1);
@@ -587,6 +665,7 @@ struct Deskew<'t> {
 
 impl<'a, 't> Body<(PointsRef<'a>, Slice<'a>, PointsMut<'a>)> for Deskew<'t> {
     #[inline(always)]
+    #[allow(clippy::needless_range_loop)]
     fn run<M: Madd>(self, (p, t, o): (PointsRef<'a>, Slice<'a>, PointsMut<'a>)) {
         let n = o.n();
         let (p, t, mut o) = (p.cut(n), t.cut(n), o.cut(n));
@@ -599,6 +678,7 @@ impl<'a, 't> Body<(PointsRef<'a>, Slice<'a>, PointsMut<'a>)> for Deskew<'t> {
 
 impl<'a, 't> Body<(Slice<'a>, PointsMut<'a>)> for Deskew<'t> {
     #[inline(always)]
+    #[allow(clippy::needless_range_loop)]
     fn run<M: Madd>(self, (t, o): (Slice<'a>, PointsMut<'a>)) {
         let n = o.n();
         let (t, mut o) = (t.cut(n), o.cut(n));
@@ -612,6 +692,7 @@ impl<'a, 't> Body<(Slice<'a>, PointsMut<'a>)> for Deskew<'t> {
 
 impl<'a, 't> Body<(Slice<'a>, PosesMut<'a>)> for Deskew<'t> {
     #[inline(always)]
+    #[allow(clippy::needless_range_loop)]
     fn run<M: Madd>(self, (t, o): (Slice<'a>, PosesMut<'a>)) {
         let n = o.n();
         let (t, mut o) = (t.cut(n), o.cut(n));
@@ -648,7 +729,14 @@ pub fn sample(
     check_len("out", out.len(), times.len())?;
     let s = segments(traj_times, traj)?;
     check_range(times, &s.times, out_of_range)?;
-    execute(par, Deskew { tt: &s.times, segs: &s.segs }, (times, out));
+    execute(
+        par,
+        Deskew {
+            tt: &s.times,
+            segs: &s.segs,
+        },
+        (times, out),
+    );
     Ok(())
 }
 
@@ -674,7 +762,14 @@ pub fn deskew(
     check_len("out", out.len(), points.len())?;
     let s = segments(traj_times, traj)?;
     check_range(times, &s.times, out_of_range)?;
-    execute(par, Deskew { tt: &s.times, segs: &s.segs }, (points, times, out));
+    execute(
+        par,
+        Deskew {
+            tt: &s.times,
+            segs: &s.segs,
+        },
+        (points, times, out),
+    );
     Ok(())
 }
 
@@ -694,13 +789,24 @@ pub fn deskew_in_place(
     check_len("times", times.len(), points.len())?;
     let s = segments(traj_times, traj)?;
     check_range(times, &s.times, out_of_range)?;
-    execute(par, Deskew { tt: &s.times, segs: &s.segs }, (times, points));
+    execute(
+        par,
+        Deskew {
+            tt: &s.times,
+            segs: &s.segs,
+        },
+        (times, points),
+    );
     Ok(())
 }
 
 #[cfg(test)]
+// Shared by both widths: casts that are no-ops in one width, indexed loops over several columns.
+#[allow(clippy::unnecessary_cast, clippy::needless_range_loop)]
 mod tests {
-    use super::super::poses::tests::{F32, TOL, TTOL, Worst, pose_at, pose_err, poses, row64, seq_par, to64};
+    use super::super::poses::tests::{
+        F32, TOL, TTOL, Worst, pose_at, pose_err, poses, row64, seq_par, to64,
+    };
     use super::super::soa::{Points, Poses, Quats};
     use super::super::{GlamQuat, Vec3};
     use super::*;
@@ -725,11 +831,25 @@ mod tests {
         let mut out = Poses::zeros(n);
         let mut m = out.as_mut();
         for i in 0..n {
-            let w = DVec3::new(rng.random_range(-0.03..0.03), rng.random_range(-0.03..0.03), rng.random_range(-0.03..0.03));
-            let w = if i % 97 == 5 { DVec3::X * std::f64::consts::PI } else { w };
+            let w = DVec3::new(
+                rng.random_range(-0.03..0.03),
+                rng.random_range(-0.03..0.03),
+                rng.random_range(-0.03..0.03),
+            );
+            let w = if i % 97 == 5 {
+                DVec3::X * std::f64::consts::PI
+            } else {
+                w
+            };
             let q = rigid_core::f64::rodrigues::exp_quat(w);
-            let q = GlamQuat::from_xyzw(q.x as Real, q.y as Real, q.z as Real, q.w as Real).normalize();
-            let t = [rng.random_range(-0.1..0.1), rng.random_range(-0.1..0.1), rng.random_range(-0.1..0.1)].map(|v: f64| v as Real);
+            let q =
+                GlamQuat::from_xyzw(q.x as Real, q.y as Real, q.z as Real, q.w as Real).normalize();
+            let t = [
+                rng.random_range(-0.1..0.1),
+                rng.random_range(-0.1..0.1),
+                rng.random_range(-0.1..0.1),
+            ]
+            .map(|v: f64| v as Real);
             m.set_row(i, [t[0], t[1], t[2], q.w, q.x, q.y, q.z]);
         }
         out
@@ -756,7 +876,11 @@ mod tests {
         let rel = seq_par!(Poses, n, |o, par| relative(x.as_ref(), o, par).unwrap());
         let mut w = Worst::default();
         for k in 0..n {
-            let want = if k == 0 { pose_at(&x, 0) } else { pose_at(&x, k).ominus(&pose_at(&x, k - 1)) };
+            let want = if k == 0 {
+                pose_at(&x, 0)
+            } else {
+                pose_at(&x, k).ominus(&pose_at(&x, k - 1))
+            };
             w.add(pose_err(rel.row(k).unwrap(), &want));
         }
         w.check("relative", TOL, TTOL);
@@ -777,9 +901,15 @@ mod tests {
             // the translation error carries the rotation errors times the lever arms (|p| ≈ 10)
             let bound = 40.0 * eps * ((k + 1) as f64).sqrt() + TOL;
             let tbound = 10.0 * bound;
-            assert!(ea <= bound && et <= tbound, "roundtrip at {k}: {ea:e} {et:e} (≤ {bound:e}, {tbound:e})");
+            assert!(
+                ea <= bound && et <= tbound,
+                "roundtrip at {k}: {ea:e} {et:e} (≤ {bound:e}, {tbound:e})"
+            );
             let (ra, rt) = pose_err(acc.row(k).unwrap(), &reference[k]);
-            assert!(ra <= bound && rt <= tbound, "vs serial f64 at {k}: {ra:e} {rt:e}");
+            assert!(
+                ra <= bound && rt <= tbound,
+                "vs serial f64 at {k}: {ra:e} {rt:e}"
+            );
             let q = row64(acc.row(k).unwrap());
             let nq = (q[3] * q[3] + q[4] * q[4] + q[5] * q[5] + q[6] * q[6]).sqrt();
             assert!((nq - 1.0).abs() <= 4.0 * eps, "norm at {k}: {nq}");
@@ -815,7 +945,10 @@ mod tests {
             ang = ang.max(ea);
             tr = tr.max(et);
         }
-        let span = reference.iter().map(|g| g.translation().length()).fold(0.0, f64::max);
+        let span = reference
+            .iter()
+            .map(|g| g.translation().length())
+            .fold(0.0, f64::max);
         println!(
             "drift over {n} steps: max |‖q‖ − 1| = {norm:.2e}, max rotation error {ang:.2e} rad, max translation error {tr:.2e} (relative to 1 + |p|, |p| up to {span:.1})"
         );
@@ -832,14 +965,28 @@ mod tests {
             for &n in LENGTHS.iter().chain(&[2 * SCAN_BLOCK + 3]) {
                 let mut rng = StdRng::seed_from_u64(n as u64 + 3);
                 let w: Vec<Vec3> = (0..n)
-                    .map(|_| Vec3::new(rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0)))
+                    .map(|_| {
+                        Vec3::new(
+                            rng.random_range(-3.0..3.0),
+                            rng.random_range(-3.0..3.0),
+                            rng.random_range(-3.0..3.0),
+                        )
+                    })
                     .collect();
                 let dt: Vec<Real> = (0..n).map(|_| rng.random_range(0.0..0.01)).collect();
                 let omega = Points::from_glam(&w);
                 let q0 = GlamQuat::from_xyzw(0.1, 0.2, -0.3, 0.9).normalize();
                 for frame in [Frame::World, Frame::Body] {
                     for init in [None, Some(q0)] {
-                        let out = seq_par!(Quats, n, |o, par| integrate_angular_velocity(omega.as_ref(), &dt, frame, init, o, par).unwrap());
+                        let out = seq_par!(Quats, n, |o, par| integrate_angular_velocity(
+                            omega.as_ref(),
+                            &dt,
+                            frame,
+                            init,
+                            o,
+                            par
+                        )
+                        .unwrap());
                         let mut q = init.map_or(UnitQuat::IDENTITY, |g| {
                             UnitQuat::from_wxyz(g.w as f64, g.x as f64, g.y as f64, g.z as f64)
                         });
@@ -870,10 +1017,38 @@ mod tests {
                 let t: Vec<Real> = (0..n).map(|_| rng.random_range(-0.2..1.2)).collect();
                 let qa = Quats::from_glam(&(0..n).map(|i| a.get(i).unwrap().1).collect::<Vec<_>>());
                 let qb = Quats::from_glam(&(0..n).map(|i| b.get(i).unwrap().1).collect::<Vec<_>>());
-                let s = seq_par!(Quats, n, |o, par| slerp(qa.as_ref(), qb.as_ref(), &t, o, par).unwrap());
-                let s1 = seq_par!(Quats, n, |o, par| slerp_one_t(qa.as_ref(), qb.as_ref(), 0.3, o, par).unwrap());
-                let g = seq_par!(Poses, n, |o, par| interpolate(a.as_ref(), b.as_ref(), &t, o, par).unwrap());
-                let g1 = seq_par!(Poses, n, |o, par| interpolate_one_t(a.as_ref(), b.as_ref(), 0.3, o, par).unwrap());
+                let s = seq_par!(Quats, n, |o, par| slerp(
+                    qa.as_ref(),
+                    qb.as_ref(),
+                    &t,
+                    o,
+                    par
+                )
+                .unwrap());
+                let s1 = seq_par!(Quats, n, |o, par| slerp_one_t(
+                    qa.as_ref(),
+                    qb.as_ref(),
+                    0.3,
+                    o,
+                    par
+                )
+                .unwrap());
+                let g = seq_par!(Poses, n, |o, par| interpolate(
+                    a.as_ref(),
+                    b.as_ref(),
+                    &t,
+                    o,
+                    par
+                )
+                .unwrap());
+                let g1 = seq_par!(Poses, n, |o, par| interpolate_one_t(
+                    a.as_ref(),
+                    b.as_ref(),
+                    0.3,
+                    o,
+                    par
+                )
+                .unwrap());
                 let (mut ws, mut wg) = (Worst::default(), Worst::default());
                 for i in 0..n {
                     let (ai, bi) = (pose_at(&a, i), pose_at(&b, i));
@@ -882,10 +1057,27 @@ mod tests {
                         continue;
                     }
                     let ti = t[i] as f64;
-                    ws.add((qangle(ai.rotation().slerp(bi.rotation(), ti).as_glam(), quat64(s.row(i).unwrap())), 0.0));
-                    ws.add((qangle(ai.rotation().slerp(bi.rotation(), 0.3 as Real as f64).as_glam(), quat64(s1.row(i).unwrap())), 0.0));
+                    ws.add((
+                        qangle(
+                            ai.rotation().slerp(bi.rotation(), ti).as_glam(),
+                            quat64(s.row(i).unwrap()),
+                        ),
+                        0.0,
+                    ));
+                    ws.add((
+                        qangle(
+                            ai.rotation()
+                                .slerp(bi.rotation(), 0.3 as Real as f64)
+                                .as_glam(),
+                            quat64(s1.row(i).unwrap()),
+                        ),
+                        0.0,
+                    ));
                     wg.add(pose_err(g.row(i).unwrap(), &ai.interpolate(&bi, ti)));
-                    wg.add(pose_err(g1.row(i).unwrap(), &ai.interpolate(&bi, 0.3 as Real as f64)));
+                    wg.add(pose_err(
+                        g1.row(i).unwrap(),
+                        &ai.interpolate(&bi, 0.3 as Real as f64),
+                    ));
                 }
                 ws.check("slerp", 2.0 * TOL, 0.0);
                 // the translation goes through log/exp (J⁻¹ near π amplifies rounding)
@@ -897,10 +1089,17 @@ mod tests {
     /// The scalar reference of de-skew: partition_point, slerp, lerp, act, in f64.
     fn deskew_ref(tt: &[Real], traj: &Poses, s: Vec3, t: Real) -> DVec3 {
         let m = tt.len();
-        let k = tt.partition_point(|&x| x <= t).saturating_sub(1).min(m.saturating_sub(2));
+        let k = tt
+            .partition_point(|&x| x <= t)
+            .saturating_sub(1)
+            .min(m.saturating_sub(2));
         let a = pose_at(traj, k);
         let b = pose_at(traj, (k + 1).min(m - 1));
-        let u = if m > 1 { ((t as f64 - tt[k] as f64) / (tt[k + 1] as f64 - tt[k] as f64)).clamp(0.0, 1.0) } else { 0.0 };
+        let u = if m > 1 {
+            ((t as f64 - tt[k] as f64) / (tt[k + 1] as f64 - tt[k] as f64)).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         let q = a.rotation().slerp(b.rotation(), u);
         let p = a.translation() + (b.translation() - a.translation()) * u;
         Se3::new(p, q).act(DVec3::new(s.x as f64, s.y as f64, s.z as f64))
@@ -922,13 +1121,44 @@ mod tests {
                         })
                         .collect();
                     let pts: Vec<Vec3> = (0..n)
-                        .map(|_| Vec3::new(rng.random_range(-50.0..50.0), rng.random_range(-50.0..50.0), rng.random_range(-5.0..5.0)))
+                        .map(|_| {
+                            Vec3::new(
+                                rng.random_range(-50.0..50.0),
+                                rng.random_range(-50.0..50.0),
+                                rng.random_range(-5.0..5.0),
+                            )
+                        })
                         .collect();
                     let p = Points::from_glam(&pts);
-                    let out = seq_par!(Points, n, |o, par| deskew(&tt, traj.as_ref(), p.as_ref(), &times, o, OutOfRange::Error, par).unwrap());
+                    let out = seq_par!(Points, n, |o, par| deskew(
+                        &tt,
+                        traj.as_ref(),
+                        p.as_ref(),
+                        &times,
+                        o,
+                        OutOfRange::Error,
+                        par
+                    )
+                    .unwrap());
                     let mut ip = p.clone();
-                    deskew_in_place(&tt, traj.as_ref(), ip.as_mut(), &times, OutOfRange::Error, Par::Rayon(0)).unwrap();
-                    let smp = seq_par!(Poses, n, |o, par| sample(&tt, traj.as_ref(), &times, o, OutOfRange::Error, par).unwrap());
+                    deskew_in_place(
+                        &tt,
+                        traj.as_ref(),
+                        ip.as_mut(),
+                        &times,
+                        OutOfRange::Error,
+                        Par::Rayon(0),
+                    )
+                    .unwrap();
+                    let smp = seq_par!(Poses, n, |o, par| sample(
+                        &tt,
+                        traj.as_ref(),
+                        &times,
+                        o,
+                        OutOfRange::Error,
+                        par
+                    )
+                    .unwrap());
                     let mut worst = 0.0f64;
                     for i in 0..n {
                         assert!(same_bits(ip.row(i), out.row(i)));
@@ -937,10 +1167,27 @@ mod tests {
                         let e = (DVec3::from_array(got) - want).length() / (1.0 + want.length());
                         worst = worst.max(e);
                         // the sampled pose moves the point the same way
-                        let g = to64(Poses::from_slices(
-                            &[smp.tx()[i]], &[smp.ty()[i]], &[smp.tz()[i]], &[smp.qw()[i]], &[smp.qx()[i]], &[smp.qy()[i]], &[smp.qz()[i]],
-                        ).unwrap().get(0).unwrap());
-                        let e2 = (g.act(DVec3::new(pts[i].x as f64, pts[i].y as f64, pts[i].z as f64)) - want).length() / (1.0 + want.length());
+                        let g = to64(
+                            Poses::from_slices(
+                                &[smp.tx()[i]],
+                                &[smp.ty()[i]],
+                                &[smp.tz()[i]],
+                                &[smp.qw()[i]],
+                                &[smp.qx()[i]],
+                                &[smp.qy()[i]],
+                                &[smp.qz()[i]],
+                            )
+                            .unwrap()
+                            .get(0)
+                            .unwrap(),
+                        );
+                        let e2 = (g.act(DVec3::new(
+                            pts[i].x as f64,
+                            pts[i].y as f64,
+                            pts[i].z as f64,
+                        )) - want)
+                            .length()
+                            / (1.0 + want.length());
                         worst = worst.max(e2);
                     }
                     // relative to the point magnitudes; slerp error ≤ TOL-ish times |s|
@@ -958,30 +1205,107 @@ mod tests {
         let p = Points::from_glam(&[Vec3::X, Vec3::Y, Vec3::Z, Vec3::X]);
         let mut o = Points::zeros(4);
         let times = [1.5 as Real, 3.0, 3.5, 0.0];
-        let e = deskew(&tt, traj.as_ref(), p.as_ref(), &times, o.as_mut(), OutOfRange::Error, Par::Seq).unwrap_err();
-        assert_eq!(e, SampleError::OutOfRange { row: 2, time: 3.5, start: 1.0, end: 3.0 });
+        let e = deskew(
+            &tt,
+            traj.as_ref(),
+            p.as_ref(),
+            &times,
+            o.as_mut(),
+            OutOfRange::Error,
+            Par::Seq,
+        )
+        .unwrap_err();
+        assert_eq!(
+            e,
+            SampleError::OutOfRange {
+                row: 2,
+                time: 3.5,
+                start: 1.0,
+                end: 3.0
+            }
+        );
         assert!(e.to_string().starts_with("row 2: time 3.5"));
-        deskew(&tt, traj.as_ref(), p.as_ref(), &times, o.as_mut(), OutOfRange::Clamp, Par::Seq).unwrap();
+        deskew(
+            &tt,
+            traj.as_ref(),
+            p.as_ref(),
+            &times,
+            o.as_mut(),
+            OutOfRange::Clamp,
+            Par::Seq,
+        )
+        .unwrap();
         let last = to64(traj.get(2).unwrap()).act(DVec3::Z);
         let first = to64(traj.get(0).unwrap()).act(DVec3::X);
         let tol = if F32 { 1e-5 } else { 1e-12 };
         assert!((DVec3::from_array(row64(o.row(2).unwrap())) - last).length() < tol);
         assert!((DVec3::from_array(row64(o.row(3).unwrap())) - first).length() < tol);
         let nan_t = [Real::NAN, 1.0, 1.0, 1.0];
-        let e = deskew(&tt, traj.as_ref(), p.as_ref(), &nan_t, o.as_mut(), OutOfRange::Error, Par::Seq).unwrap_err();
+        let e = deskew(
+            &tt,
+            traj.as_ref(),
+            p.as_ref(),
+            &nan_t,
+            o.as_mut(),
+            OutOfRange::Error,
+            Par::Seq,
+        )
+        .unwrap_err();
         assert!(matches!(e, SampleError::OutOfRange { row: 0, .. }));
         let bad = [1.0 as Real, 1.0, 3.0];
-        let e = deskew(&bad, traj.as_ref(), p.as_ref(), &times, o.as_mut(), OutOfRange::Clamp, Par::Seq).unwrap_err();
+        let e = deskew(
+            &bad,
+            traj.as_ref(),
+            p.as_ref(),
+            &times,
+            o.as_mut(),
+            OutOfRange::Clamp,
+            Par::Seq,
+        )
+        .unwrap_err();
         assert_eq!(e, SampleError::NotAscending { row: 1 });
-        let e = deskew(&tt[..2], traj.as_ref(), p.as_ref(), &times, o.as_mut(), OutOfRange::Clamp, Par::Seq).unwrap_err();
-        assert!(matches!(e, SampleError::Length(LengthMismatch { slice: "traj_times", .. })));
+        let e = deskew(
+            &tt[..2],
+            traj.as_ref(),
+            p.as_ref(),
+            &times,
+            o.as_mut(),
+            OutOfRange::Clamp,
+            Par::Seq,
+        )
+        .unwrap_err();
+        assert!(matches!(
+            e,
+            SampleError::Length(LengthMismatch {
+                slice: "traj_times",
+                ..
+            })
+        ));
         let empty = Poses::zeros(0);
-        let e = deskew(&[], empty.as_ref(), p.as_ref(), &times, o.as_mut(), OutOfRange::Clamp, Par::Seq).unwrap_err();
+        let e = deskew(
+            &[],
+            empty.as_ref(),
+            p.as_ref(),
+            &times,
+            o.as_mut(),
+            OutOfRange::Clamp,
+            Par::Seq,
+        )
+        .unwrap_err();
         assert_eq!(e, SampleError::EmptyTrajectory);
         // NaN points pass through as NaN
         let pn = Points::from_glam(&[Vec3::splat(Real::NAN)]);
         let mut on = Points::zeros(1);
-        deskew(&tt, traj.as_ref(), pn.as_ref(), &[2.0], on.as_mut(), OutOfRange::Error, Par::Seq).unwrap();
+        deskew(
+            &tt,
+            traj.as_ref(),
+            pn.as_ref(),
+            &[2.0],
+            on.as_mut(),
+            OutOfRange::Error,
+            Par::Seq,
+        )
+        .unwrap();
         assert!(on.row(0).unwrap().iter().all(|v| v.is_nan()));
     }
 }
