@@ -21,3 +21,7 @@ pub mod rotations;
 pub mod points;
 
 pub use soa::*;
+
+pub(crate) use rigid_core::f32 as core_width;
+#[path = "kernels/average.rs"]
+pub mod average;

@@ -1,0 +1,1194 @@
+//! Rotation and angle averaging at scale: the lecture's iterative weighted quaternion average
+//! (Algorithm 1) and the chordal (Markley) average over one huge SoA set, the same for millions
+//! of small groups, and the lecture's angle mean, all equal to the scalar `rigid_core` reference
+//! (`average::average`, `angle::angle_mean`) to rounding.
+//!
+//! ## One big set
+//! [`average_quats`] makes one pass for the moment `M = Σ αᵢ qᵢqᵢᵀ` (which also validates every
+//! row and gives the chordal start), then one pass per geodesic iteration for
+//! `e = Σ αᵢ eᵢ`, `eᵢ = 2 log(q̃⁻¹ ∘ qᵢ)` with each angle wrapped to `[−π, π)`, and one more at
+//! the returned average (the reported residual, and the largest angle for the uniqueness test).
+//! Each pass is a reduction over fixed chunks of [`CHUNK`] rows: inside a chunk the element
+//! math runs vectorized through the lane helpers of [`super::rotations`], the terms go to
+//! [`LANES`] accumulators **in f64 for both widths** (the f32 terms are widened before they are
+//! added; this costs one conversion per term and keeps the sum of 10M f32 terms accurate to
+//! about 1e-16 relative instead of 1e-4), and the chunk partials are added in chunk order.
+//! Chunk cuts depend only on the length, so the result is bit-identical whatever the thread
+//! count ([`Par`]); it differs between SIMD levels only by rounding (FMA).
+//!
+//! Input quaternions need not be unit: each row is normalised on the fly (the moment uses
+//! `qqᵀ/|q|²`, and the log is scale-invariant). A row whose squared norm is zero, NaN or
+//! infinite (e.g. a component of 1e20 in f32) is rejected with its 0-based row.
+//!
+//! ## Groups
+//! [`GroupIndex`] sorts the row indices once by key (stable, so deterministic; rows of a group
+//! need not be contiguous) from integer keys ([`GroupIndex::from_u64`], [`GroupIndex::from_i64`],
+//! [`GroupIndex::from_u32`]), strings ([`GroupIndex::from_strs`]) or a dictionary column
+//! ([`GroupIndex::from_dictionary`]). [`average_quats_grouped`] and [`angle_mean_grouped`] then
+//! average every group with the scalar core, in parallel over groups, and report the groups in
+//! ascending key order.
+
+use super::core_width::UnitQuat;
+use super::core_width::angle::{
+    AngleMean, AngleMeanOptions, AngleMeanStart, angle_mean, wrap_angle,
+};
+use super::core_width::average::{
+    AverageError, AverageMethod, AverageOptions, AverageStart, QuatAverage, UNIQUENESS_GAP,
+    average, chordal_from_moment,
+};
+use super::lanemath::sin_cos_m;
+use super::rotations::log_quat_lane;
+use super::soa::{Quats, QuatsRef};
+use super::{GlamQuat, Real, Vec3, coeffs, consts, rodrigues};
+use crate::error::LengthMismatch;
+use crate::exec::{Body, CHUNK, Par, run_at, task_count};
+use crate::simd::{Madd, SimdLevel};
+use rayon::prelude::*;
+use std::collections::HashMap;
+
+/// Number of independent f64 accumulators per component inside a chunk (two AVX-512 vectors of
+/// f64; the order in which a chunk's terms are added depends only on the row index).
+pub const LANES: usize = 16;
+
+/// Rows processed per block inside a chunk: the element math writes a block of terms to a small
+/// buffer on the stack (vectorized like an element-wise kernel), which is then added lane-wise.
+const BLOCK: usize = 128;
+
+// ---------------------------------------------------------------------------------------------
+// Errors
+// ---------------------------------------------------------------------------------------------
+
+/// Why a batch average could not be computed. Rows are 0-based positions in the input (the
+/// original order, also for grouped averages).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BatchAverageError {
+    /// The set is empty.
+    Empty,
+    /// A column (`weights`, `groups`) differs in length from the quaternions or angles.
+    Length(LengthMismatch),
+    /// The weight of this row is negative, NaN or infinite.
+    InvalidWeight {
+        /// 0-based row.
+        row: usize,
+    },
+    /// All weights are zero.
+    ZeroTotalWeight,
+    /// The weights are finite but their sum overflows.
+    TotalWeightOverflow,
+    /// Every weight of the group that contains this row (its first row) is zero.
+    ZeroGroupWeight {
+        /// 0-based first row of the group.
+        row: usize,
+    },
+    /// The quaternion of this row has a zero, NaN or infinite squared norm.
+    InvalidQuaternion {
+        /// 0-based row.
+        row: usize,
+    },
+    /// The angle of this row is NaN or infinite.
+    InvalidAngle {
+        /// 0-based row.
+        row: usize,
+    },
+    /// A dictionary index points past the end of the dictionary.
+    KeyOutOfRange {
+        /// 0-based row.
+        row: usize,
+        /// Its index.
+        index: u32,
+        /// The dictionary length.
+        dictionary_len: usize,
+    },
+}
+
+impl core::fmt::Display for BatchAverageError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Empty => write!(f, "cannot average an empty set"),
+            Self::Length(e) => e.fmt(f),
+            Self::InvalidWeight { row } => {
+                write!(f, "weight at row {row} is negative, NaN or infinite")
+            }
+            Self::ZeroTotalWeight => write!(f, "all weights are zero"),
+            Self::TotalWeightOverflow => write!(f, "the sum of the weights overflows"),
+            Self::ZeroGroupWeight { row } => {
+                write!(f, "every weight of the group starting at row {row} is zero")
+            }
+            Self::InvalidQuaternion { row } => {
+                write!(f, "quaternion at row {row} is non-finite or has zero norm")
+            }
+            Self::InvalidAngle { row } => write!(f, "angle at row {row} is NaN or infinite"),
+            Self::KeyOutOfRange {
+                row,
+                index,
+                dictionary_len,
+            } => write!(
+                f,
+                "row {row}: dictionary index {index} is out of range for {dictionary_len} entries"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for BatchAverageError {}
+
+impl From<LengthMismatch> for BatchAverageError {
+    fn from(e: LengthMismatch) -> Self {
+        Self::Length(e)
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reduction machinery (private)
+// ---------------------------------------------------------------------------------------------
+
+/// `x` widened to f64 (a no-op in the f64 build).
+#[inline(always)]
+#[allow(clippy::unnecessary_cast)]
+fn wide(x: Real) -> f64 {
+    x as f64
+}
+
+/// Adds `buf` lane-wise into `acc` (`acc[i % LANES] += buf[i]`).
+#[inline(always)]
+fn lane_add(acc: &mut [f64; LANES], buf: &[f64]) {
+    let mut it = buf.chunks_exact(LANES);
+    for c in &mut it {
+        for j in 0..LANES {
+            acc[j] += c[j];
+        }
+    }
+    for (j, v) in it.remainder().iter().enumerate() {
+        acc[j] += v;
+    }
+}
+
+/// Lane-wise maximum of `buf` into `acc`.
+#[inline(always)]
+fn lane_max(acc: &mut [f64; LANES], buf: &[f64]) {
+    let mut it = buf.chunks_exact(LANES);
+    for c in &mut it {
+        for j in 0..LANES {
+            acc[j] = if c[j] > acc[j] { c[j] } else { acc[j] };
+        }
+    }
+    for (j, &v) in it.remainder().iter().enumerate() {
+        acc[j] = if v > acc[j] { v } else { acc[j] };
+    }
+}
+
+/// The sum of the lanes, in lane order.
+#[inline(always)]
+fn lanes_sum(acc: &[f64; LANES]) -> f64 {
+    acc.iter().fold(0.0, |s, v| s + v)
+}
+
+/// A column set that can be cut into chunks: quaternions or angles.
+trait Rows<'a>: Copy + Send + Sync {
+    fn rows(&self) -> usize;
+    fn sub(&self, start: usize, end: usize) -> Self;
+}
+
+impl<'a> Rows<'a> for QuatsRef<'a> {
+    #[inline]
+    fn rows(&self) -> usize {
+        self.len()
+    }
+    #[inline]
+    fn sub(&self, start: usize, end: usize) -> Self {
+        self.slice(start, end)
+    }
+}
+
+impl<'a> Rows<'a> for &'a [Real] {
+    #[inline]
+    fn rows(&self) -> usize {
+        self.len()
+    }
+    #[inline]
+    fn sub(&self, start: usize, end: usize) -> Self {
+        &self[start..end]
+    }
+}
+
+/// Runs the reduction body `k` over every chunk of [`CHUNK`] rows of `(data, weights)` (weights
+/// empty when unweighted) and returns the per-chunk partials in chunk order. The cuts depend
+/// only on the length, so the partials are the same whatever `par` is.
+fn chunk_partials<'a, D, P, K>(par: Par, k: K, data: D, weights: &'a [Real]) -> Vec<P>
+where
+    D: Rows<'a>,
+    P: Default + Send,
+    K: for<'c> Body<(D, &'a [Real], &'c mut P)>,
+{
+    let level = SimdLevel::current();
+    let n = data.rows();
+    let chunks = n.div_ceil(CHUNK).max(1);
+    let mut parts: Vec<P> = (0..chunks).map(|_| P::default()).collect();
+    let piece = |c: usize, p: &mut P| {
+        let s = c * CHUNK;
+        let e = (s + CHUNK).min(n);
+        let w = if weights.is_empty() {
+            weights
+        } else {
+            &weights[s..e]
+        };
+        run_at(level, k, (data.sub(s, e), w, p));
+    };
+    let tasks = task_count(par, n);
+    if tasks <= 1 {
+        parts.iter_mut().enumerate().for_each(|(c, p)| piece(c, p));
+    } else if par == Par::Rayon(0) {
+        parts.par_iter_mut().enumerate().for_each(|(c, p)| piece(c, p));
+    } else {
+        let per = chunks.div_ceil(tasks);
+        parts.par_chunks_mut(per).enumerate().for_each(|(t, ps)| {
+            for (j, p) in ps.iter_mut().enumerate() {
+                piece(t * per + j, p);
+            }
+        });
+    }
+    parts
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bodies: moment (+ validation) and error vector
+// ---------------------------------------------------------------------------------------------
+
+/// One chunk's share of `Σ wᵢ qᵢqᵢᵀ/|qᵢ|²` (upper triangle, order ww wx wy wz xx xy xz yy yz zz),
+/// of `Σ wᵢ`, and the number of invalid rows (weight or quaternion).
+#[derive(Clone, Copy, Default)]
+struct MomentPartial {
+    m: [f64; 10],
+    total: f64,
+    bad: u32,
+}
+
+#[derive(Clone, Copy)]
+struct Moment<const W: bool>;
+
+impl<'a, 'c, const W: bool> Body<(QuatsRef<'a>, &'a [Real], &'c mut MomentPartial)> for Moment<W> {
+    #[inline(always)]
+    fn run<M: Madd>(self, (q, wts, out): (QuatsRef<'a>, &'a [Real], &'c mut MomentPartial)) {
+        let n = q.len();
+        let (qw, qx, qy, qz) = (&q.w[..n], &q.x[..n], &q.y[..n], &q.z[..n]);
+        let wts = if W { &wts[..n] } else { wts };
+        let mut acc = [[0.0f64; LANES]; 11];
+        let mut buf = [[0.0f64; BLOCK]; 11];
+        let mut bad = 0u32;
+        let mut base = 0;
+        while base < n {
+            let m = (n - base).min(BLOCK);
+            let (cw, cx, cy, cz) = (
+                &qw[base..base + m],
+                &qx[base..base + m],
+                &qy[base..base + m],
+                &qz[base..base + m],
+            );
+            let cwt = if W { &wts[base..base + m] } else { wts };
+            let [b0, b1, b2, b3, b4, b5, b6, b7, b8, b9, bt] = &mut buf;
+            let (b0, b1, b2, b3, b4) = (&mut b0[..m], &mut b1[..m], &mut b2[..m], &mut b3[..m], &mut b4[..m]);
+            let (b5, b6, b7, b8, b9) = (&mut b5[..m], &mut b6[..m], &mut b7[..m], &mut b8[..m], &mut b9[..m]);
+            let bt = &mut bt[..m];
+            for i in 0..m {
+                let (w, x, y, z) = (wide(cw[i]), wide(cx[i]), wide(cy[i]), wide(cz[i]));
+                let a = if W { wide(cwt[i]) } else { 1.0 };
+                let n2 = M::madd(w, w, M::madd(x, x, M::madd(y, y, z * z)));
+                let ok_q = (n2 > 0.0) & (n2 < f64::INFINITY);
+                let ok_w = (a >= 0.0) & (a < f64::INFINITY);
+                bad += (!(ok_q & ok_w)) as u32;
+                let s = a / n2;
+                let (sw, sx, sy) = (s * w, s * x, s * y);
+                b0[i] = sw * w;
+                b1[i] = sw * x;
+                b2[i] = sw * y;
+                b3[i] = sw * z;
+                b4[i] = sx * x;
+                b5[i] = sx * y;
+                b6[i] = sx * z;
+                b7[i] = sy * y;
+                b8[i] = sy * z;
+                b9[i] = s * z * z;
+                bt[i] = a;
+            }
+            for (a, b) in acc.iter_mut().zip(buf.iter()) {
+                lane_add(a, &b[..m]);
+            }
+            base += m;
+        }
+        for (o, a) in out.m.iter_mut().zip(acc.iter()) {
+            *o = lanes_sum(a);
+        }
+        out.total = lanes_sum(&acc[10]);
+        out.bad = bad;
+    }
+}
+
+/// One chunk's share of `Σ wᵢ eᵢ` and the largest `‖eᵢ‖²` over rows of non-zero weight.
+#[derive(Clone, Copy, Default)]
+struct ErrorPartial {
+    e: [f64; 3],
+    max2: f64,
+}
+
+/// `Σ wᵢ 2 log(q̃⁻¹ ∘ qᵢ)`, angles wrapped to `[−π, π)`; `inv` is `q̃⁻¹ = (w, −x, −y, −z)`.
+#[derive(Clone, Copy)]
+struct ErrorSum<const W: bool> {
+    inv: [Real; 4],
+}
+
+/// `2 log(a ∘ b)` wrapped to `[−π, π)` and its squared norm, for one lane (`b` of any non-zero
+/// norm).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn error_lane<M: Madd>(a: [Real; 4], bw: Real, bx: Real, by: Real, bz: Real) -> [Real; 4] {
+    let [aw, ax, ay, az] = a;
+    // Hamilton product a ∘ b.
+    let pw = M::madd(aw, bw, -M::madd(ax, bx, M::madd(ay, by, az * bz)));
+    let px = M::madd(aw, bx, M::madd(ax, bw, M::madd(ay, bz, -(az * by))));
+    let py = M::madd(aw, by, M::madd(ay, bw, M::madd(az, bx, -(ax * bz))));
+    let pz = M::madd(aw, bz, M::madd(az, bw, M::madd(ax, by, -(ay * bx))));
+    let [ex, ey, ez] = log_quat_lane::<M>(pw, px, py, pz);
+    let t2 = M::madd(ex, ex, M::madd(ey, ey, ez * ez));
+    // The canonical log has θ ∈ [0, π]; θ = π is wrapped to −π (the same rotation).
+    let flip = t2 >= consts::PI * consts::PI;
+    let s: Real = if flip { -1.0 } else { 1.0 };
+    [s * ex, s * ey, s * ez, t2]
+}
+
+impl<'a, 'c, const W: bool> Body<(QuatsRef<'a>, &'a [Real], &'c mut ErrorPartial)> for ErrorSum<W> {
+    #[inline(always)]
+    fn run<M: Madd>(self, (q, wts, out): (QuatsRef<'a>, &'a [Real], &'c mut ErrorPartial)) {
+        let n = q.len();
+        let (qw, qx, qy, qz) = (&q.w[..n], &q.x[..n], &q.y[..n], &q.z[..n]);
+        let wts = if W { &wts[..n] } else { wts };
+        let mut acc = [[0.0f64; LANES]; 3];
+        let mut amax = [0.0f64; LANES];
+        let mut buf = [[0.0f64; BLOCK]; 4];
+        let mut base = 0;
+        while base < n {
+            let m = (n - base).min(BLOCK);
+            let (cw, cx, cy, cz) = (
+                &qw[base..base + m],
+                &qx[base..base + m],
+                &qy[base..base + m],
+                &qz[base..base + m],
+            );
+            let cwt = if W { &wts[base..base + m] } else { wts };
+            let [bx, by, bz, b2] = &mut buf;
+            let (bx, by, bz, b2) = (&mut bx[..m], &mut by[..m], &mut bz[..m], &mut b2[..m]);
+            for i in 0..m {
+                let [ex, ey, ez, t2] = error_lane::<M>(self.inv, cw[i], cx[i], cy[i], cz[i]);
+                if W {
+                    let a = cwt[i];
+                    bx[i] = wide(a * ex);
+                    by[i] = wide(a * ey);
+                    bz[i] = wide(a * ez);
+                    b2[i] = if a > 0.0 { wide(t2) } else { 0.0 };
+                } else {
+                    bx[i] = wide(ex);
+                    by[i] = wide(ey);
+                    bz[i] = wide(ez);
+                    b2[i] = wide(t2);
+                }
+            }
+            for (a, b) in acc.iter_mut().zip(buf.iter()) {
+                lane_add(a, &b[..m]);
+            }
+            lane_max(&mut amax, &buf[3][..m]);
+            base += m;
+        }
+        for (o, a) in out.e.iter_mut().zip(acc.iter()) {
+            *o = lanes_sum(a);
+        }
+        out.max2 = amax.iter().fold(0.0, |m, &v| if v > m { v } else { m });
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Validation (scalar; run only to name the offending row)
+// ---------------------------------------------------------------------------------------------
+
+/// Whether a quaternion row has a finite positive squared norm (the test of the moment pass).
+#[inline]
+fn quat_ok(w: Real, x: Real, y: Real, z: Real) -> bool {
+    let (w, x, y, z) = (wide(w), wide(x), wide(y), wide(z));
+    let n2 = w * w + x * x + y * y + z * z;
+    n2 > 0.0 && n2 < f64::INFINITY
+}
+
+/// Whether a weight is finite and ≥ 0.
+#[inline]
+fn weight_ok(a: Real) -> bool {
+    a >= 0.0 && a < Real::INFINITY
+}
+
+/// Checks lengths and emptiness.
+fn check_shape(n: usize, weights: Option<&[Real]>) -> Result<(), BatchAverageError> {
+    if let Some(w) = weights
+        && w.len() != n
+    {
+        return Err(BatchAverageError::Length(LengthMismatch {
+            slice: "weights",
+            len: w.len(),
+            expected: n,
+        }));
+    }
+    if n == 0 {
+        return Err(BatchAverageError::Empty);
+    }
+    Ok(())
+}
+
+/// The first invalid weight row, then the first invalid quaternion row.
+fn first_bad_row(q: QuatsRef<'_>, weights: Option<&[Real]>) -> Result<(), BatchAverageError> {
+    if let Some(w) = weights
+        && let Some(row) = w.iter().position(|&a| !weight_ok(a))
+    {
+        return Err(BatchAverageError::InvalidWeight { row });
+    }
+    for row in 0..q.len() {
+        if !quat_ok(q.w[row], q.x[row], q.y[row], q.z[row]) {
+            return Err(BatchAverageError::InvalidQuaternion { row });
+        }
+    }
+    Ok(())
+}
+
+/// Checks a total weight: zero → [`BatchAverageError::ZeroTotalWeight`], overflow →
+/// [`BatchAverageError::TotalWeightOverflow`].
+fn check_total(total: f64) -> Result<(), BatchAverageError> {
+    if !(total < f64::INFINITY) || !(wide(total as Real) < f64::INFINITY) {
+        return Err(BatchAverageError::TotalWeightOverflow);
+    }
+    if !(total > 0.0) {
+        return Err(BatchAverageError::ZeroTotalWeight);
+    }
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------------
+// One big set of quaternions
+// ---------------------------------------------------------------------------------------------
+
+/// The validated set: the quaternions, the weights (empty when unweighted) and their total.
+#[derive(Clone, Copy)]
+struct Set<'a> {
+    q: QuatsRef<'a>,
+    w: &'a [Real],
+    total: f64,
+    par: Par,
+}
+
+impl Set<'_> {
+    /// `(e = Σ αᵢ eᵢ, max ‖eᵢ‖ over rows of non-zero weight)` at `mean`.
+    fn error(&self, mean: GlamQuat) -> (Vec3, Real) {
+        let inv = [mean.w, -mean.x, -mean.y, -mean.z];
+        let parts: Vec<ErrorPartial> = if self.w.is_empty() {
+            chunk_partials(self.par, ErrorSum::<false> { inv }, self.q, self.w)
+        } else {
+            chunk_partials(self.par, ErrorSum::<true> { inv }, self.q, self.w)
+        };
+        let mut e = [0.0f64; 3];
+        let mut max2 = 0.0f64;
+        for p in &parts {
+            for k in 0..3 {
+                e[k] += p.e[k];
+            }
+            max2 = max2.max(p.max2);
+        }
+        let t = self.total;
+        (
+            Vec3::new((e[0] / t) as Real, (e[1] / t) as Real, (e[2] / t) as Real),
+            (max2.sqrt()) as Real,
+        )
+    }
+}
+
+/// Averages one (large) set of rotations, given as SoA quaternions `[w, x, y, z]` (scalar first,
+/// Hamilton; any non-zero norm, normalised on the fly; either sign), with optional
+/// non-negative weights (normalised to sum 1), by the method and from the start in `options`
+/// (the core's [`AverageOptions`]; default: geodesic from the chordal average, ε = 1e-12 in
+/// f64, 1e-6 in f32).
+///
+/// Returns the core's [`QuatAverage`], computed exactly as `rigid_core::…::average::average`
+/// does (same iteration, stopping rule, iteration count, residual at the returned average and
+/// uniqueness test: relative eigen-gap of `Σ αᵢqᵢqᵢᵀ` above `UNIQUENESS_GAP` and, for the
+/// geodesic method, every row of non-zero weight within an angle `< π/2` of the average), equal
+/// to it to rounding. Each pass is a deterministic parallel reduction (see the module docs): the
+/// result does not depend on the thread count.
+///
+/// # Errors
+/// In this order: [`BatchAverageError::Length`] (`weights`), [`BatchAverageError::Empty`], the
+/// first [`BatchAverageError::InvalidWeight`] row, [`BatchAverageError::ZeroTotalWeight`] /
+/// [`BatchAverageError::TotalWeightOverflow`], the first
+/// [`BatchAverageError::InvalidQuaternion`] row.
+///
+/// # Example
+/// ```
+/// use rigid_batch::Par;
+/// use rigid_batch::f64::{Quats, average::average_quats};
+/// use rigid_core::f64::average::AverageOptions;
+/// let h = (0.1f64).sin();
+/// let c = (0.1f64).cos();
+/// let q = Quats::from_slices(&[c, c], &[h, -h], &[0.0, 0.0], &[0.0, 0.0]).unwrap();
+/// let r = average_quats(q.as_ref(), None, &AverageOptions::default(), Par::Seq).unwrap();
+/// assert!(r.average.angle() < 1e-12 && r.converged && r.unique);
+/// ```
+#[inline]
+pub fn average_quats(
+    quats: QuatsRef<'_>,
+    weights: Option<&[Real]>,
+    options: &AverageOptions,
+    par: Par,
+) -> Result<QuatAverage, BatchAverageError> {
+    let n = quats.len();
+    check_shape(n, weights)?;
+    let w = weights.unwrap_or(&[]);
+    let parts: Vec<MomentPartial> = if w.is_empty() {
+        chunk_partials(par, Moment::<false>, quats, w)
+    } else {
+        chunk_partials(par, Moment::<true>, quats, w)
+    };
+    let mut m = [0.0f64; 10];
+    let mut total = 0.0f64;
+    let mut bad = 0u64;
+    for p in &parts {
+        for k in 0..10 {
+            m[k] += p.m[k];
+        }
+        total += p.total;
+        bad += u64::from(p.bad);
+    }
+    if w.is_empty() {
+        total = n as f64;
+    }
+    if bad > 0 {
+        // Weights first, as the core does; the zero total is checked between the two.
+        if let Some(row) = w.iter().position(|&a| !weight_ok(a)) {
+            return Err(BatchAverageError::InvalidWeight { row });
+        }
+        check_total(total)?;
+        first_bad_row(quats, None)?;
+    }
+    check_total(total)?;
+    let upper: [[Real; 4]; 4] = {
+        let e = |k: usize| (m[k] / total) as Real;
+        [
+            [e(0), e(1), e(2), e(3)],
+            [0.0, e(4), e(5), e(6)],
+            [0.0, 0.0, e(7), e(8)],
+            [0.0, 0.0, 0.0, e(9)],
+        ]
+    };
+    let (chordal, gap) = chordal_from_moment(upper);
+    let gap_ok = gap > UNIQUENESS_GAP;
+    let set = Set {
+        q: quats,
+        w,
+        total,
+        par,
+    };
+    if options.method == AverageMethod::Chordal {
+        let (e, _) = set.error(chordal.as_glam());
+        return Ok(QuatAverage {
+            average: chordal,
+            start: chordal,
+            iterations: 0,
+            residual: e.length(),
+            converged: true,
+            unique: gap_ok,
+        });
+    }
+    let start = match options.start {
+        AverageStart::Chordal => chordal,
+        AverageStart::First => UnitQuat::from_wxyz(quats.w[0], quats.x[0], quats.y[0], quats.z[0]),
+        AverageStart::Given(q) => q,
+    };
+    let mut mean = start.as_glam();
+    let mut iterations = 0;
+    let mut converged = false;
+    while iterations < options.max_iterations {
+        let (e, _) = set.error(mean);
+        mean = (mean * rodrigues::exp_quat(e)).normalize();
+        iterations += 1;
+        if e.length() < options.tolerance {
+            converged = true;
+            break;
+        }
+    }
+    let (e, max_angle) = set.error(mean);
+    let c = rodrigues::canonical_quat(mean);
+    Ok(QuatAverage {
+        average: UnitQuat::from_wxyz_unchecked(c.w, c.x, c.y, c.z),
+        start,
+        iterations,
+        residual: e.length(),
+        converged,
+        unique: gap_ok && max_angle < consts::FRAC_PI_2,
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// The angle mean over one big set
+// ---------------------------------------------------------------------------------------------
+
+/// `r(d) = d` wrapped to `[−π, π)` for one lane (round-to-nearest multiple of 2π by the magic
+/// constant, then a 3-part Cody–Waite subtraction; exact where the core's `wrap_angle` returns
+/// its argument unchanged, i.e. on `[−π, π)`, and within an ulp of `|d|` elsewhere up to
+/// `|d| ≈ 2^10` (f32) / `2^18 · 2π` (f64)).
+#[inline(always)]
+fn wrap_lane<M: Madd>(d: Real) -> Real {
+    let k = M::madd(d, 0.25 * consts::FRAC_2_PI, coeffs::ROUND_MAGIC) - coeffs::ROUND_MAGIC;
+    let k4 = 4.0 * k;
+    let r = M::madd(-k4, coeffs::PIO2_1, d);
+    let r = M::madd(-k4, coeffs::PIO2_2, r);
+    let r = M::madd(-k4, coeffs::PIO2_3, r);
+    let r = if r >= consts::PI { r - consts::TAU } else { r };
+    if r < -consts::PI { r + consts::TAU } else { r }
+}
+
+/// One chunk's share of `(Σ wⱼ sin βⱼ, Σ wⱼ cos βⱼ)` (mode CIRCULAR) or `Σ wⱼ r(βⱼ − m)`.
+#[derive(Clone, Copy, Default)]
+struct AnglePartial {
+    s: f64,
+    c: f64,
+}
+
+#[derive(Clone, Copy)]
+struct AngleSum<const W: bool, const CIRCULAR: bool> {
+    mean: Real,
+}
+
+impl<'a, 'c, const W: bool, const CIRCULAR: bool> Body<(&'a [Real], &'a [Real], &'c mut AnglePartial)>
+    for AngleSum<W, CIRCULAR>
+{
+    #[inline(always)]
+    fn run<M: Madd>(self, (b, wts, out): (&'a [Real], &'a [Real], &'c mut AnglePartial)) {
+        let n = b.len();
+        let b = &b[..n];
+        let wts = if W { &wts[..n] } else { wts };
+        let mut acc = [[0.0f64; LANES]; 2];
+        let mut buf = [[0.0f64; BLOCK]; 2];
+        let mut base = 0;
+        while base < n {
+            let m = (n - base).min(BLOCK);
+            let cb = &b[base..base + m];
+            let cwt = if W { &wts[base..base + m] } else { wts };
+            let [bs, bc] = &mut buf;
+            let (bs, bc) = (&mut bs[..m], &mut bc[..m]);
+            for i in 0..m {
+                let a: Real = if W { cwt[i] } else { 1.0 };
+                if CIRCULAR {
+                    let (s, c) = sin_cos_m::<M>(wrap_lane::<M>(cb[i]));
+                    bs[i] = wide(a * s);
+                    bc[i] = wide(a * c);
+                } else {
+                    bs[i] = wide(a * wrap_lane::<M>(cb[i] - self.mean));
+                }
+            }
+            lane_add(&mut acc[0], bs);
+            if CIRCULAR {
+                lane_add(&mut acc[1], bc);
+            }
+            base += m;
+        }
+        out.s = lanes_sum(&acc[0]);
+        out.c = lanes_sum(&acc[1]);
+    }
+}
+
+fn angle_partials(par: Par, angles: &[Real], w: &[Real], circular: bool, mean: Real) -> (f64, f64) {
+    let parts: Vec<AnglePartial> = match (w.is_empty(), circular) {
+        (true, true) => chunk_partials(par, AngleSum::<false, true> { mean }, angles, w),
+        (true, false) => chunk_partials(par, AngleSum::<false, false> { mean }, angles, w),
+        (false, true) => chunk_partials(par, AngleSum::<true, true> { mean }, angles, w),
+        (false, false) => chunk_partials(par, AngleSum::<true, false> { mean }, angles, w),
+    };
+    parts.iter().fold((0.0, 0.0), |(s, c), p| (s + p.s, c + p.c))
+}
+
+/// The lecture's angle mean (SO(2)) over one (large) set: the β̃ with `Σ αⱼ r(β̃ − βⱼ) = 0`,
+/// iterating `β̃ ← r(β̃ + Σ αⱼ r(βⱼ − β̃))` (weights normalised to sum 1) from the start in
+/// `options` (default the circular mean `atan2(Σ αⱼ sin βⱼ, Σ αⱼ cos βⱼ)`; when its resultant
+/// is exactly zero, the first angle). The same iteration, stopping rule and report as the core's
+/// `angle::angle_mean`, equal to it to rounding; each sum is a deterministic parallel reduction
+/// with vectorized sin/cos and wrap (f64 accumulators). Angles are radians, any finite value
+/// (accurate for `|β| ≤ 1e3` in f32, `1e6` in f64).
+///
+/// # Errors
+/// [`BatchAverageError::Length`] (`weights`), [`BatchAverageError::Empty`], the first
+/// [`BatchAverageError::InvalidAngle`] row, the first [`BatchAverageError::InvalidWeight`] row,
+/// [`BatchAverageError::ZeroTotalWeight`].
+#[inline]
+pub fn angle_mean_batch(
+    angles: &[Real],
+    weights: Option<&[Real]>,
+    options: &AngleMeanOptions,
+    par: Par,
+) -> Result<AngleMean, BatchAverageError> {
+    let n = angles.len();
+    check_shape(n, weights)?;
+    if let Some(row) = angles.iter().position(|a| !a.is_finite()) {
+        return Err(BatchAverageError::InvalidAngle { row });
+    }
+    let w = weights.unwrap_or(&[]);
+    if let Some(row) = w.iter().position(|&a| !weight_ok(a)) {
+        return Err(BatchAverageError::InvalidWeight { row });
+    }
+    let total = if w.is_empty() {
+        n as f64
+    } else {
+        w.iter().fold(0.0f64, |s, &a| s + wide(a))
+    };
+    check_total(total)?;
+    let start = match options.start {
+        AngleMeanStart::Given(s) => wrap_angle(s),
+        AngleMeanStart::Circular => {
+            let (s, c) = angle_partials(par, angles, w, true, 0.0);
+            if s == 0.0 && c == 0.0 {
+                wrap_angle(angles[0])
+            } else {
+                wrap_angle(s.atan2(c) as Real)
+            }
+        }
+    };
+    let step_at = |m: Real| (angle_partials(par, angles, w, false, m).0 / total) as Real;
+    let mut mean = start;
+    let mut iterations = 0;
+    let mut step = step_at(mean);
+    let mut converged = step.abs() < options.tol;
+    while !converged && iterations < options.max_iterations {
+        mean = wrap_angle(mean + step);
+        iterations += 1;
+        step = step_at(mean);
+        converged = step.abs() < options.tol;
+    }
+    Ok(AngleMean {
+        mean,
+        start,
+        iterations,
+        residual: step.abs(),
+        converged,
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Grouping
+// ---------------------------------------------------------------------------------------------
+
+/// The distinct keys of a [`GroupIndex`], ascending (one per group, in group order).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum GroupKeys {
+    /// Unsigned integer keys.
+    U64(Vec<u64>),
+    /// Signed integer keys.
+    I64(Vec<i64>),
+    /// Dense ids or other `u32` keys.
+    U32(Vec<u32>),
+    /// String keys (ascending byte-wise, as `str`'s `Ord`).
+    Str(Vec<String>),
+}
+
+impl GroupKeys {
+    /// Number of groups.
+    #[inline]
+    #[must_use]
+    pub fn len(&self) -> usize {
+        match self {
+            Self::U64(k) => k.len(),
+            Self::I64(k) => k.len(),
+            Self::U32(k) => k.len(),
+            Self::Str(k) => k.len(),
+        }
+    }
+
+    /// Whether there are no groups.
+    #[inline]
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// Rows grouped by key, built once and reused by every grouped average: the row indices sorted
+/// by (key, row) and the offsets of each group, groups in ascending key order. Rows of a group
+/// need not be contiguous in the input.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct GroupIndex {
+    keys: GroupKeys,
+    order: Vec<usize>,
+    offsets: Vec<usize>,
+}
+
+/// Sorts `0..n` stably by key (deterministic) and cuts the runs of equal keys.
+fn group_sorted<K: Ord + Copy + Send + Sync>(keys: &[K]) -> (Vec<K>, Vec<usize>, Vec<usize>) {
+    let mut order: Vec<usize> = (0..keys.len()).collect();
+    order.par_sort_by_key(|&i| keys[i]);
+    let mut distinct = Vec::new();
+    let mut offsets = vec![0];
+    for (p, &i) in order.iter().enumerate() {
+        if p > 0 && keys[i] != keys[order[p - 1]] {
+            offsets.push(p);
+        }
+        if p == 0 || keys[i] != keys[order[p - 1]] {
+            distinct.push(keys[i]);
+        }
+    }
+    if !keys.is_empty() {
+        offsets.push(keys.len());
+    }
+    (distinct, order, offsets)
+}
+
+/// Counting sort of dense ids `< m` (stable: rows of a group stay in input order); groups with
+/// no row are dropped. Returns the ids present, the order and the offsets.
+fn group_dense(ids: &[u32], m: usize) -> (Vec<u32>, Vec<usize>, Vec<usize>) {
+    let mut count = vec![0usize; m + 1];
+    for &i in ids {
+        count[i as usize + 1] += 1;
+    }
+    for k in 0..m {
+        count[k + 1] += count[k];
+    }
+    let mut next = count.clone();
+    let mut order = vec![0usize; ids.len()];
+    for (row, &i) in ids.iter().enumerate() {
+        order[next[i as usize]] = row;
+        next[i as usize] += 1;
+    }
+    let mut present = Vec::new();
+    let mut offsets = vec![0];
+    for k in 0..m {
+        if count[k + 1] > count[k] {
+            present.push(k as u32);
+            offsets.push(count[k + 1]);
+        }
+    }
+    if ids.is_empty() {
+        offsets.clear();
+        offsets.push(0);
+    }
+    (present, order, offsets)
+}
+
+impl GroupIndex {
+    /// Groups rows by an unsigned integer key column.
+    #[inline]
+    #[must_use]
+    pub fn from_u64(keys: &[u64]) -> Self {
+        let (k, order, offsets) = group_sorted(keys);
+        Self {
+            keys: GroupKeys::U64(k),
+            order,
+            offsets,
+        }
+    }
+
+    /// Groups rows by a signed integer key column (groups in ascending signed order).
+    #[inline]
+    #[must_use]
+    pub fn from_i64(keys: &[i64]) -> Self {
+        let (k, order, offsets) = group_sorted(keys);
+        Self {
+            keys: GroupKeys::I64(k),
+            order,
+            offsets,
+        }
+    }
+
+    /// Groups rows by a `u32` key column (e.g. dense ids).
+    #[inline]
+    #[must_use]
+    pub fn from_u32(keys: &[u32]) -> Self {
+        let (k, order, offsets) = group_sorted(keys);
+        Self {
+            keys: GroupKeys::U32(k),
+            order,
+            offsets,
+        }
+    }
+
+    /// Groups rows by a string key column: the distinct strings are mapped to dense ids in
+    /// ascending order of the string (through a hash map, then a sort of the distinct keys),
+    /// and the rows are grouped by a counting sort of the ids.
+    #[inline]
+    #[must_use]
+    pub fn from_strs(keys: &[&str]) -> Self {
+        let mut first: HashMap<&str, u32> = HashMap::new();
+        let mut names: Vec<&str> = Vec::new();
+        let raw: Vec<u32> = keys
+            .iter()
+            .map(|&k| {
+                *first.entry(k).or_insert_with(|| {
+                    names.push(k);
+                    (names.len() - 1) as u32
+                })
+            })
+            .collect();
+        Self::from_names_and_ids(&names, &raw)
+    }
+
+    /// Groups rows by a dictionary column: `indices[row]` points into `dictionary`. Equal
+    /// dictionary entries form one group; groups in ascending order of the string.
+    ///
+    /// # Errors
+    /// [`BatchAverageError::KeyOutOfRange`] naming the first row whose index is past the end.
+    #[inline]
+    pub fn from_dictionary(dictionary: &[&str], indices: &[u32]) -> Result<Self, BatchAverageError> {
+        if let Some(row) = indices.iter().position(|&i| i as usize >= dictionary.len()) {
+            return Err(BatchAverageError::KeyOutOfRange {
+                row,
+                index: indices[row],
+                dictionary_len: dictionary.len(),
+            });
+        }
+        Ok(Self::from_names_and_ids(dictionary, indices))
+    }
+
+    /// `names[raw[row]]` is the key of `row`; names may repeat.
+    fn from_names_and_ids(names: &[&str], raw: &[u32]) -> Self {
+        let mut sorted: Vec<u32> = (0..names.len() as u32).collect();
+        sorted.sort_by(|&a, &b| names[a as usize].cmp(names[b as usize]));
+        // rank[name id] = dense id of its string, ascending.
+        let mut rank = vec![0u32; names.len()];
+        let mut distinct: Vec<String> = Vec::new();
+        for (p, &id) in sorted.iter().enumerate() {
+            if p == 0 || names[id as usize] != names[sorted[p - 1] as usize] {
+                distinct.push(names[id as usize].to_owned());
+            }
+            rank[id as usize] = (distinct.len() - 1) as u32;
+        }
+        let dense: Vec<u32> = raw.iter().map(|&i| rank[i as usize]).collect();
+        let (present, order, offsets) = group_dense(&dense, distinct.len());
+        let keys = present
+            .iter()
+            .map(|&k| std::mem::take(&mut distinct[k as usize]))
+            .collect();
+        Self {
+            keys: GroupKeys::Str(keys),
+            order,
+            offsets,
+        }
+    }
+
+    /// Number of groups.
+    #[inline]
+    #[must_use]
+    pub fn groups(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// Number of rows grouped.
+    #[inline]
+    #[must_use]
+    pub fn rows(&self) -> usize {
+        self.order.len()
+    }
+
+    /// The keys, one per group, ascending.
+    #[inline]
+    #[must_use]
+    pub fn keys(&self) -> &GroupKeys {
+        &self.keys
+    }
+
+    /// The rows (0-based, ascending) of group `g`.
+    ///
+    /// # Panics
+    /// If `g >= self.groups()`.
+    #[inline]
+    #[must_use]
+    pub fn group_rows(&self, g: usize) -> &[usize] {
+        &self.order[self.offsets[g]..self.offsets[g + 1]]
+    }
+
+    /// Runs `f(g, rows)` for every group, in parallel unless `par` is [`Par::Seq`], and collects
+    /// the results in group order; the first error in group order wins.
+    fn map_groups<T: Send, S: Default + Send>(
+        &self,
+        par: Par,
+        f: impl Fn(&mut S, &[usize]) -> Result<T, BatchAverageError> + Sync + Send,
+    ) -> Result<Vec<T>, BatchAverageError> {
+        let g = self.groups();
+        if par == Par::Seq || self.rows() < crate::PARALLEL_THRESHOLD {
+            let mut s = S::default();
+            (0..g).map(|k| f(&mut s, self.group_rows(k))).collect()
+        } else {
+            (0..g)
+                .into_par_iter()
+                .with_min_len(64)
+                .map_init(S::default, |s, k| f(s, self.group_rows(k)))
+                .collect()
+        }
+    }
+}
+
+/// The per-group results of [`average_quats_grouped`], one entry per group in ascending key
+/// order.
+#[derive(Clone, Debug)]
+pub struct GroupedQuatAverages {
+    /// The group keys, ascending.
+    pub keys: GroupKeys,
+    /// The average rotation of each group (canonical sign).
+    pub averages: Quats,
+    /// Iterations made per group (0 for the chordal method).
+    pub iterations: Vec<usize>,
+    /// `‖e‖` at each returned average (radians).
+    pub residuals: Vec<Real>,
+    /// Whether each group's iteration met its tolerance.
+    pub converged: Vec<bool>,
+    /// Whether each group's average is unique (as in the core's `QuatAverage::unique`).
+    pub unique: Vec<bool>,
+}
+
+/// Maps a core error for a group (indices within the group) to original rows.
+fn map_core_error(e: AverageError, rows: &[usize]) -> BatchAverageError {
+    match e {
+        AverageError::Empty => BatchAverageError::Empty,
+        AverageError::LengthMismatch { .. } => BatchAverageError::Empty,
+        AverageError::InvalidWeight { index } => BatchAverageError::InvalidWeight { row: rows[index] },
+        AverageError::ZeroTotalWeight => BatchAverageError::ZeroGroupWeight { row: rows[0] },
+        AverageError::InvalidQuaternion { index } => {
+            BatchAverageError::InvalidQuaternion { row: rows[index] }
+        }
+    }
+}
+
+/// Checks the row count of a grouped call against the index.
+fn check_grouped(index: &GroupIndex, n: usize, weights: Option<&[Real]>) -> Result<(), BatchAverageError> {
+    if index.rows() != n {
+        return Err(BatchAverageError::Length(LengthMismatch {
+            slice: "groups",
+            len: index.rows(),
+            expected: n,
+        }));
+    }
+    if let Some(w) = weights
+        && w.len() != n
+    {
+        return Err(BatchAverageError::Length(LengthMismatch {
+            slice: "weights",
+            len: w.len(),
+            expected: n,
+        }));
+    }
+    Ok(())
+}
+
+/// Averages every group of rotations of `index` (rows of `quats`, any non-zero norm, normalised;
+/// optional non-negative weights normalised per group) with the scalar core's
+/// `average::average` and `options`, in parallel over groups; the groups come out in ascending
+/// key order. An input with no rows gives no groups.
+///
+/// # Errors
+/// [`BatchAverageError::Length`] (`groups` or `weights`), the first invalid weight row, the
+/// first invalid quaternion row (0-based, input order), then
+/// [`BatchAverageError::ZeroGroupWeight`] naming the first row of the first group (in key
+/// order) whose weights are all zero.
+#[inline]
+pub fn average_quats_grouped(
+    index: &GroupIndex,
+    quats: QuatsRef<'_>,
+    weights: Option<&[Real]>,
+    options: &AverageOptions,
+    par: Par,
+) -> Result<GroupedQuatAverages, BatchAverageError> {
+    let n = quats.len();
+    check_grouped(index, n, weights)?;
+    first_bad_row(quats, weights)?;
+    type Bufs = (Vec<UnitQuat>, Vec<Real>);
+    let results = index.map_groups(par, |(qs, ws): &mut Bufs, rows| {
+        qs.clear();
+        qs.extend(
+            rows.iter()
+                .map(|&r| UnitQuat::from_wxyz(quats.w[r], quats.x[r], quats.y[r], quats.z[r])),
+        );
+        let w = weights.map(|w| {
+            ws.clear();
+            ws.extend(rows.iter().map(|&r| w[r]));
+            &ws[..]
+        });
+        average(qs, w, options).map_err(|e| map_core_error(e, rows))
+    })?;
+    let g = results.len();
+    let mut out = GroupedQuatAverages {
+        keys: index.keys.clone(),
+        averages: Quats::zeros(g),
+        iterations: Vec::with_capacity(g),
+        residuals: Vec::with_capacity(g),
+        converged: Vec::with_capacity(g),
+        unique: Vec::with_capacity(g),
+    };
+    let mut a = out.averages.as_mut();
+    for (k, r) in results.iter().enumerate() {
+        a.set_row(k, r.average.to_wxyz());
+        out.iterations.push(r.iterations);
+        out.residuals.push(r.residual);
+        out.converged.push(r.converged);
+        out.unique.push(r.unique);
+    }
+    Ok(out)
+}
+
+/// The per-group results of [`angle_mean_grouped`], in ascending key order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GroupedAngleMeans {
+    /// The group keys, ascending.
+    pub keys: GroupKeys,
+    /// The mean of each group, in `[−π, π)`.
+    pub means: Vec<Real>,
+    /// The start of each group's iteration.
+    pub starts: Vec<Real>,
+    /// Iterations made per group.
+    pub iterations: Vec<usize>,
+    /// `|Σ αⱼ r(βⱼ − β̃)|` at each returned mean.
+    pub residuals: Vec<Real>,
+    /// Whether each group's iteration met its tolerance.
+    pub converged: Vec<bool>,
+}
+
+/// The lecture's angle mean (the core's `angle::angle_mean`) of every group of `index`, in
+/// parallel over groups, groups in ascending key order. An input with no rows gives no groups.
+///
+/// # Errors
+/// [`BatchAverageError::Length`] (`groups` or `weights`), the first
+/// [`BatchAverageError::InvalidAngle`] row, the first invalid weight row, then
+/// [`BatchAverageError::ZeroGroupWeight`] for the first group (in key order) whose weights are
+/// all zero.
+#[inline]
+pub fn angle_mean_grouped(
+    index: &GroupIndex,
+    angles: &[Real],
+    weights: Option<&[Real]>,
+    options: &AngleMeanOptions,
+    par: Par,
+) -> Result<GroupedAngleMeans, BatchAverageError> {
+    check_grouped(index, angles.len(), weights)?;
+    if let Some(row) = angles.iter().position(|a| !a.is_finite()) {
+        return Err(BatchAverageError::InvalidAngle { row });
+    }
+    if let Some(w) = weights
+        && let Some(row) = w.iter().position(|&a| !weight_ok(a))
+    {
+        return Err(BatchAverageError::InvalidWeight { row });
+    }
+    type Bufs = (Vec<Real>, Vec<Real>);
+    let results = index.map_groups(par, |(bs, ws): &mut Bufs, rows| {
+        bs.clear();
+        bs.extend(rows.iter().map(|&r| angles[r]));
+        let w = weights.map(|w| {
+            ws.clear();
+            ws.extend(rows.iter().map(|&r| w[r]));
+            &ws[..]
+        });
+        angle_mean(bs, w, *options).map_err(|_| BatchAverageError::ZeroGroupWeight { row: rows[0] })
+    })?;
+    Ok(GroupedAngleMeans {
+        keys: index.keys.clone(),
+        means: results.iter().map(|r| r.mean).collect(),
+        starts: results.iter().map(|r| r.start).collect(),
+        iterations: results.iter().map(|r| r.iterations).collect(),
+        residuals: results.iter().map(|r| r.residual).collect(),
+        converged: results.iter().map(|r| r.converged).collect(),
+    })
+}
