@@ -28,6 +28,8 @@
 //! average every group with the scalar core, in parallel over groups, and report the groups in
 //! ascending key order.
 
+#![allow(clippy::duplicate_mod)] // compiled once per width, like every shared kernel file
+
 use super::core_width::UnitQuat;
 use super::core_width::angle::{
     AngleMean, AngleMeanOptions, AngleMeanStart, angle_mean, wrap_angle,
@@ -238,7 +240,10 @@ where
     if tasks <= 1 {
         parts.iter_mut().enumerate().for_each(|(c, p)| piece(c, p));
     } else if par == Par::Rayon(0) {
-        parts.par_iter_mut().enumerate().for_each(|(c, p)| piece(c, p));
+        parts
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(c, p)| piece(c, p));
     } else {
         let per = chunks.div_ceil(tasks);
         parts.par_chunks_mut(per).enumerate().for_each(|(t, ps)| {
@@ -286,14 +291,27 @@ impl<'a, 'c, const W: bool> Body<(QuatsRef<'a>, &'a [Real], &'c mut MomentPartia
             );
             let cwt = if W { &wts[base..base + m] } else { wts };
             let [b0, b1, b2, b3, b4, b5, b6, b7, b8, b9, bt] = &mut buf;
-            let (b0, b1, b2, b3, b4) = (&mut b0[..m], &mut b1[..m], &mut b2[..m], &mut b3[..m], &mut b4[..m]);
-            let (b5, b6, b7, b8, b9) = (&mut b5[..m], &mut b6[..m], &mut b7[..m], &mut b8[..m], &mut b9[..m]);
+            let (b0, b1, b2, b3, b4) = (
+                &mut b0[..m],
+                &mut b1[..m],
+                &mut b2[..m],
+                &mut b3[..m],
+                &mut b4[..m],
+            );
+            let (b5, b6, b7, b8, b9) = (
+                &mut b5[..m],
+                &mut b6[..m],
+                &mut b7[..m],
+                &mut b8[..m],
+                &mut b9[..m],
+            );
             let bt = &mut bt[..m];
             for i in 0..m {
                 let (w, x, y, z) = (wide(cw[i]), wide(cx[i]), wide(cy[i]), wide(cz[i]));
                 let a = if W { wide(cwt[i]) } else { 1.0 };
                 let n2 = M::madd(w, w, M::madd(x, x, M::madd(y, y, z * z)));
                 let ok_q = (n2 > 0.0) & (n2 < f64::INFINITY);
+                #[allow(clippy::manual_range_contains)] // `&`: no branch in the lane loop
                 let ok_w = (a >= 0.0) & (a < f64::INFINITY);
                 bad += (!(ok_q & ok_w)) as u32;
                 let s = a / n2;
@@ -419,7 +437,7 @@ fn quat_ok(w: Real, x: Real, y: Real, z: Real) -> bool {
 /// Whether a weight is finite and ≥ 0.
 #[inline]
 fn weight_ok(a: Real) -> bool {
-    a >= 0.0 && a < Real::INFINITY
+    (0.0..Real::INFINITY).contains(&a)
 }
 
 /// Checks lengths and emptiness.
@@ -457,10 +475,11 @@ fn first_bad_row(q: QuatsRef<'_>, weights: Option<&[Real]>) -> Result<(), BatchA
 /// Checks a total weight: zero → [`BatchAverageError::ZeroTotalWeight`], overflow →
 /// [`BatchAverageError::TotalWeightOverflow`].
 fn check_total(total: f64) -> Result<(), BatchAverageError> {
-    if !(total < f64::INFINITY) || !(wide(total as Real) < f64::INFINITY) {
+    // The weights are finite and ≥ 0 here, so the total is not NaN.
+    if !total.is_finite() || !(total as Real).is_finite() {
         return Err(BatchAverageError::TotalWeightOverflow);
     }
-    if !(total > 0.0) {
+    if total <= 0.0 {
         return Err(BatchAverageError::ZeroTotalWeight);
     }
     Ok(())
@@ -491,8 +510,8 @@ impl Set<'_> {
         let mut e = [0.0f64; 3];
         let mut max2 = 0.0f64;
         for p in &parts {
-            for k in 0..3 {
-                e[k] += p.e[k];
+            for (a, b) in e.iter_mut().zip(p.e) {
+                *a += b;
             }
             max2 = max2.max(p.max2);
         }
@@ -553,8 +572,8 @@ pub fn average_quats(
     let mut total = 0.0f64;
     let mut bad = 0u64;
     for p in &parts {
-        for k in 0..10 {
-            m[k] += p.m[k];
+        for (a, b) in m.iter_mut().zip(p.m) {
+            *a += b;
         }
         total += p.total;
         bad += u64::from(p.bad);
@@ -659,8 +678,8 @@ struct AngleSum<const W: bool, const CIRCULAR: bool> {
     mean: Real,
 }
 
-impl<'a, 'c, const W: bool, const CIRCULAR: bool> Body<(&'a [Real], &'a [Real], &'c mut AnglePartial)>
-    for AngleSum<W, CIRCULAR>
+impl<'a, 'c, const W: bool, const CIRCULAR: bool>
+    Body<(&'a [Real], &'a [Real], &'c mut AnglePartial)> for AngleSum<W, CIRCULAR>
 {
     #[inline(always)]
     fn run<M: Madd>(self, (b, wts, out): (&'a [Real], &'a [Real], &'c mut AnglePartial)) {
@@ -704,7 +723,9 @@ fn angle_partials(par: Par, angles: &[Real], w: &[Real], circular: bool, mean: R
         (false, true) => chunk_partials(par, AngleSum::<true, true> { mean }, angles, w),
         (false, false) => chunk_partials(par, AngleSum::<true, false> { mean }, angles, w),
     };
-    parts.iter().fold((0.0, 0.0), |(s, c), p| (s + p.s, c + p.c))
+    parts
+        .iter()
+        .fold((0.0, 0.0), |(s, c), p| (s + p.s, c + p.c))
 }
 
 /// The lecture's angle mean (SO(2)) over one (large) set: the β̃ with `Σ αⱼ r(β̃ − βⱼ) = 0`,
@@ -820,23 +841,29 @@ pub struct GroupIndex {
     offsets: Vec<usize>,
 }
 
-/// Sorts `0..n` stably by key (deterministic) and cuts the runs of equal keys.
+/// Sorts the rows by `(key, row)` (a total order, so the result is deterministic and rows of a
+/// group stay in input order) and cuts the runs of equal keys.
 fn group_sorted<K: Ord + Copy + Send + Sync>(keys: &[K]) -> (Vec<K>, Vec<usize>, Vec<usize>) {
-    let mut order: Vec<usize> = (0..keys.len()).collect();
-    order.par_sort_by_key(|&i| keys[i]);
+    let mut pairs: Vec<(K, usize)> = keys.iter().copied().zip(0..).collect();
+    if pairs.len() < crate::PARALLEL_THRESHOLD {
+        pairs.sort_unstable();
+    } else {
+        pairs.par_sort_unstable();
+    }
     let mut distinct = Vec::new();
     let mut offsets = vec![0];
-    for (p, &i) in order.iter().enumerate() {
-        if p > 0 && keys[i] != keys[order[p - 1]] {
+    for p in 0..pairs.len() {
+        if p > 0 && pairs[p].0 != pairs[p - 1].0 {
             offsets.push(p);
         }
-        if p == 0 || keys[i] != keys[order[p - 1]] {
-            distinct.push(keys[i]);
+        if p == 0 || pairs[p].0 != pairs[p - 1].0 {
+            distinct.push(pairs[p].0);
         }
     }
     if !keys.is_empty() {
         offsets.push(keys.len());
     }
+    let order = pairs.into_iter().map(|(_, r)| r).collect();
     (distinct, order, offsets)
 }
 
@@ -934,7 +961,10 @@ impl GroupIndex {
     /// # Errors
     /// [`BatchAverageError::KeyOutOfRange`] naming the first row whose index is past the end.
     #[inline]
-    pub fn from_dictionary(dictionary: &[&str], indices: &[u32]) -> Result<Self, BatchAverageError> {
+    pub fn from_dictionary(
+        dictionary: &[&str],
+        indices: &[u32],
+    ) -> Result<Self, BatchAverageError> {
         if let Some(row) = indices.iter().position(|&i| i as usize >= dictionary.len()) {
             return Err(BatchAverageError::KeyOutOfRange {
                 row,
@@ -1046,7 +1076,9 @@ fn map_core_error(e: AverageError, rows: &[usize]) -> BatchAverageError {
     match e {
         AverageError::Empty => BatchAverageError::Empty,
         AverageError::LengthMismatch { .. } => BatchAverageError::Empty,
-        AverageError::InvalidWeight { index } => BatchAverageError::InvalidWeight { row: rows[index] },
+        AverageError::InvalidWeight { index } => {
+            BatchAverageError::InvalidWeight { row: rows[index] }
+        }
         AverageError::ZeroTotalWeight => BatchAverageError::ZeroGroupWeight { row: rows[0] },
         AverageError::InvalidQuaternion { index } => {
             BatchAverageError::InvalidQuaternion { row: rows[index] }
@@ -1055,7 +1087,11 @@ fn map_core_error(e: AverageError, rows: &[usize]) -> BatchAverageError {
 }
 
 /// Checks the row count of a grouped call against the index.
-fn check_grouped(index: &GroupIndex, n: usize, weights: Option<&[Real]>) -> Result<(), BatchAverageError> {
+fn check_grouped(
+    index: &GroupIndex,
+    n: usize,
+    weights: Option<&[Real]>,
+) -> Result<(), BatchAverageError> {
     if index.rows() != n {
         return Err(BatchAverageError::Length(LengthMismatch {
             slice: "groups",
@@ -1214,7 +1250,9 @@ mod tests {
     /// Rotation angle between two quaternions (either sign), in f64.
     fn dist(a: GlamQuat, b: GlamQuat) -> Real {
         use rigid_core::f64::rodrigues as r64;
-        let c = |q: GlamQuat| glam::DQuat::from_xyzw(wide(q.x), wide(q.y), wide(q.z), wide(q.w)).normalize();
+        let c = |q: GlamQuat| {
+            glam::DQuat::from_xyzw(wide(q.x), wide(q.y), wide(q.z), wide(q.w)).normalize()
+        };
         r64::log_quat(c(a).conjugate() * c(b)).length() as Real
     }
 
@@ -1252,15 +1290,29 @@ mod tests {
         each_level(|level| {
             for k in 0..=8 {
                 let t = k as Real / 8.0 * consts::FRAC_PI_2;
-                let six = [rv(t, 0.0, 0.0), rv(-t, 0.0, 0.0), rv(0.0, t, 0.0), rv(0.0, -t, 0.0), rv(0.0, 0.0, t), rv(0.0, 0.0, -t)];
+                let six = [
+                    rv(t, 0.0, 0.0),
+                    rv(-t, 0.0, 0.0),
+                    rv(0.0, t, 0.0),
+                    rv(0.0, -t, 0.0),
+                    rv(0.0, 0.0, t),
+                    rv(0.0, 0.0, -t),
+                ];
                 // 6 rows, and 60_000 rows (the parallel path), with some signs flipped.
-                let big: Vec<GlamQuat> = (0..60_000).map(|i| if i % 7 == 0 { -six[i % 6] } else { six[i % 6] }).collect();
+                let big: Vec<GlamQuat> = (0..60_000)
+                    .map(|i| if i % 7 == 0 { -six[i % 6] } else { six[i % 6] })
+                    .collect();
                 for set in [&six[..], &big[..]] {
                     for o in [AverageOptions::default(), chordal()] {
                         for par in [Par::Seq, Par::Rayon(0)] {
                             let r = batch(set, None, &o, par);
                             let d = dist(r.average.as_glam(), GlamQuat::IDENTITY);
-                            assert!(d <= KNOWN, "{level:?} θ {t} n {} {:?}: {d:e}", set.len(), o.method);
+                            assert!(
+                                d <= KNOWN,
+                                "{level:?} θ {t} n {} {:?}: {d:e}",
+                                set.len(),
+                                o.method
+                            );
                             assert!(r.converged);
                         }
                     }
@@ -1276,7 +1328,11 @@ mod tests {
             let o = AngleMeanOptions::default();
             let r = angle_mean_batch(&set, None, &o, Par::Seq).unwrap();
             assert!((r.mean + 127.0 * DEG).abs() < 1e-4, "{}", r.mean / DEG);
-            assert!((r.start + 123.0 * DEG).abs() < 0.5 * DEG, "{}", r.start / DEG);
+            assert!(
+                (r.start + 123.0 * DEG).abs() < 0.5 * DEG,
+                "{}",
+                r.start / DEG
+            );
             let core = angle_mean(&set, None, o).unwrap();
             assert!((r.mean - core.mean).abs() <= KNOWN && r.iterations == core.iterations);
             // the same set repeated (parallel path), and with weights
@@ -1288,21 +1344,37 @@ mod tests {
             assert!((s.mean - r.mean).abs() <= KNOWN);
             let sw = angle_mean_batch(&big, Some(&wts), &o, Par::Rayon(3)).unwrap();
             let cw = angle_mean(&set, Some(&[1.0, 2.0, 0.5]), o).unwrap();
-            assert!((sw.mean - cw.mean).abs() <= 10.0 * KNOWN, "{} {}", sw.mean, cw.mean);
+            assert!(
+                (sw.mean - cw.mean).abs() <= 10.0 * KNOWN,
+                "{} {}",
+                sw.mean,
+                cw.mean
+            );
             // a given start reaches the other fixed point
-            let o0 = AngleMeanOptions { start: AngleMeanStart::Given(0.0), ..o };
+            let o0 = AngleMeanOptions {
+                start: AngleMeanStart::Given(0.0),
+                ..o
+            };
             let r0 = angle_mean_batch(&set, None, &o0, Par::Seq).unwrap();
             assert!((r0.mean + 7.0 * DEG).abs() < 1e-4, "{}", r0.mean / DEG);
             // grouped: random groups against the core
             let mut rng = StdRng::seed_from_u64(21);
             let n = 50_000;
             let keys: Vec<i64> = (0..n).map(|_| rng.random_range(-300..300)).collect();
-            let angles: Vec<Real> = keys.iter().map(|&k| k as Real * 0.01 + rng.random_range(-0.8..0.8)).collect();
+            let angles: Vec<Real> = keys
+                .iter()
+                .map(|&k| k as Real * 0.01 + rng.random_range(-0.8..0.8))
+                .collect();
             let w: Vec<Real> = (0..n).map(|_| rng.random_range(0.1..2.0)).collect();
             let idx = GroupIndex::from_i64(&keys);
             let g = angle_mean_grouped(&idx, &angles, Some(&w), &o, Par::Rayon(0)).unwrap();
-            assert_eq!(g, angle_mean_grouped(&idx, &angles, Some(&w), &o, Par::Seq).unwrap());
-            let GroupKeys::I64(ks) = &g.keys else { panic!() };
+            assert_eq!(
+                g,
+                angle_mean_grouped(&idx, &angles, Some(&w), &o, Par::Seq).unwrap()
+            );
+            let GroupKeys::I64(ks) = &g.keys else {
+                panic!()
+            };
             assert!(ks.windows(2).all(|p| p[0] < p[1]));
             for (k, &key) in ks.iter().enumerate() {
                 let rows: Vec<usize> = (0..n).filter(|&r| keys[r] == key).collect();
@@ -1324,9 +1396,15 @@ mod tests {
             let r = batch(&[a * 2.5], None, &AverageOptions::default(), Par::Seq);
             assert!(dist(r.average.as_glam(), a) <= KNOWN);
             assert!(r.residual <= AverageOptions::default().tolerance);
-            let mid = UnitQuat::from_glam(a).slerp(UnitQuat::from_glam(b), 0.5).as_glam();
+            let mid = UnitQuat::from_glam(a)
+                .slerp(UnitQuat::from_glam(b), 0.5)
+                .as_glam();
             let r = batch(&[a, -b], None, &AverageOptions::default(), Par::Seq);
-            assert!(dist(r.average.as_glam(), mid) <= KNOWN, "{:e}", dist(r.average.as_glam(), mid));
+            assert!(
+                dist(r.average.as_glam(), mid) <= KNOWN,
+                "{:e}",
+                dist(r.average.as_glam(), mid)
+            );
         }
     }
 
@@ -1339,9 +1417,16 @@ mod tests {
         let w: Vec<Real> = (0..n).map(|_| rng.random_range(0.1..2.0)).collect();
         let o = AverageOptions::default();
         let base = batch(&set, Some(&w), &o, Par::Rayon(0));
-        assert!(base.converged && base.unique && base.iterations < 10, "{base:?}");
+        assert!(
+            base.converged && base.unique && base.iterations < 10,
+            "{base:?}"
+        );
         // sign flips and scaling (normalised on the fly)
-        let flipped: Vec<GlamQuat> = set.iter().enumerate().map(|(i, &q)| q * if i % 3 == 0 { -0.3 } else { 7.0 }).collect();
+        let flipped: Vec<GlamQuat> = set
+            .iter()
+            .enumerate()
+            .map(|(i, &q)| q * if i % 3 == 0 { -0.3 } else { 7.0 })
+            .collect();
         let r = batch(&flipped, Some(&w), &o, Par::Rayon(0));
         assert!(dist(r.average.as_glam(), base.average.as_glam()) <= INVARIANT);
         // shuffles
@@ -1375,16 +1460,38 @@ mod tests {
             for &n in &[1usize, 7, 8, 9, 17, 1023, 40_003, 100_003] {
                 let mut rng = StdRng::seed_from_u64(n as u64);
                 let set = cluster(&mut rng, n, rv(1.0, -0.5, 0.2), 0.7);
-                let w: Vec<Real> = (0..n).map(|i| if i % 11 == 3 { 0.0 } else { rng.random_range(0.0..3.0) }).collect();
+                let w: Vec<Real> = (0..n)
+                    .map(|i| {
+                        if i % 11 == 3 {
+                            0.0
+                        } else {
+                            rng.random_range(0.0..3.0)
+                        }
+                    })
+                    .collect();
                 let u = units(&set);
-                let starts = [AverageStart::Chordal, AverageStart::First, AverageStart::Given(UnitQuat::from_glam(rv(0.9, -0.4, 0.3)))];
-                for o in starts.iter().map(|&start| AverageOptions { start, ..Default::default() }).chain([chordal()]) {
+                let starts = [
+                    AverageStart::Chordal,
+                    AverageStart::First,
+                    AverageStart::Given(UnitQuat::from_glam(rv(0.9, -0.4, 0.3))),
+                ];
+                for o in starts
+                    .iter()
+                    .map(|&start| AverageOptions {
+                        start,
+                        ..Default::default()
+                    })
+                    .chain([chordal()])
+                {
                     for wt in [None, Some(&w[..])] {
                         let core = average(&u, wt, &o).unwrap();
                         let s = batch(&set, wt, &o, Par::Seq);
                         let d = dist(s.average.as_glam(), core.average.as_glam());
                         assert!(d <= INVARIANT, "{level:?} n {n} {o:?}: {d:e}");
-                        assert!(s.iterations.abs_diff(core.iterations) <= 1, "{s:?} {core:?}");
+                        assert!(
+                            s.iterations.abs_diff(core.iterations) <= 1,
+                            "{s:?} {core:?}"
+                        );
                         assert_eq!((s.converged, s.unique), (core.converged, core.unique));
                         assert!((s.residual - core.residual).abs() <= INVARIANT);
                         assert!(dist(s.start.as_glam(), core.start.as_glam()) <= INVARIANT);
@@ -1404,10 +1511,16 @@ mod tests {
         for spread in [1e-3, 1e-2, 0.1, 0.5] {
             let set = cluster(&mut rng, 200_000, rv(0.1, 0.2, 0.3), spread);
             let g = batch(&set, None, &AverageOptions::default(), Par::Rayon(0));
-            assert!(g.converged && g.iterations < 10 && g.unique, "{spread}: {g:?}");
+            assert!(
+                g.converged && g.iterations < 10 && g.unique,
+                "{spread}: {g:?}"
+            );
             let c = batch(&set, None, &chordal(), Par::Rayon(0));
             let d = dist(g.average.as_glam(), c.average.as_glam());
-            assert!(d <= spread * spread * spread + 4.0 * KNOWN, "spread {spread}: {d}");
+            assert!(
+                d <= spread * spread * spread + 4.0 * KNOWN,
+                "spread {spread}: {d}"
+            );
             assert!(c.residual >= g.residual);
         }
     }
@@ -1418,11 +1531,18 @@ mod tests {
         let b = rv(consts::PI, 0.0, 0.0);
         for o in [AverageOptions::default(), chordal()] {
             assert!(!batch(&[a, b], None, &o, Par::Seq).unique);
-            let big: Vec<GlamQuat> = (0..40_000).map(|i| if i % 2 == 0 { a } else { b }).collect();
+            let big: Vec<GlamQuat> = (0..40_000)
+                .map(|i| if i % 2 == 0 { a } else { b })
+                .collect();
             assert!(!batch(&big, None, &o, Par::Rayon(0)).unique);
         }
         // a wide spread (angles past π/2 from the mean) is not guaranteed unique
-        let wide_set = [rv(0.0, 0.0, 0.0), rv(1.7, 0.0, 0.0), rv(-1.7, 0.0, 0.0), rv(0.0, 0.2, 0.0)];
+        let wide_set = [
+            rv(0.0, 0.0, 0.0),
+            rv(1.7, 0.0, 0.0),
+            rv(-1.7, 0.0, 0.0),
+            rv(0.0, 0.2, 0.0),
+        ];
         assert!(!batch(&wide_set, None, &AverageOptions::default(), Par::Seq).unique);
     }
 
@@ -1439,45 +1559,102 @@ mod tests {
             s.err()
         };
         assert_eq!(run(&[], None), Some(BatchAverageError::Empty));
-        assert!(matches!(run(&good, Some(&[1.0; 3])), Some(BatchAverageError::Length(LengthMismatch { slice: "weights", len: 3, expected: 40_000 }))));
+        assert!(matches!(
+            run(&good, Some(&[1.0; 3])),
+            Some(BatchAverageError::Length(LengthMismatch {
+                slice: "weights",
+                len: 3,
+                expected: 40_000
+            }))
+        ));
         for (row, bad) in [(0usize, Real::NAN), (17, -1.0), (39_999, Real::INFINITY)] {
             let mut w = vec![1.0; n];
             w[row] = bad;
-            assert_eq!(run(&good, Some(&w)), Some(BatchAverageError::InvalidWeight { row }));
+            assert_eq!(
+                run(&good, Some(&w)),
+                Some(BatchAverageError::InvalidWeight { row })
+            );
         }
-        assert_eq!(run(&good, Some(&vec![0.0; n])), Some(BatchAverageError::ZeroTotalWeight));
-        for (row, bad) in [(5usize, GlamQuat::from_xyzw(0.0, 0.0, 0.0, 0.0)), (20_000, GlamQuat::from_xyzw(Real::NAN, 0.0, 0.0, 1.0)), (39_999, GlamQuat::from_xyzw(0.0, Real::INFINITY, 0.0, 1.0))] {
+        assert_eq!(
+            run(&good, Some(&vec![0.0; n])),
+            Some(BatchAverageError::ZeroTotalWeight)
+        );
+        for (row, bad) in [
+            (5usize, GlamQuat::from_xyzw(0.0, 0.0, 0.0, 0.0)),
+            (20_000, GlamQuat::from_xyzw(Real::NAN, 0.0, 0.0, 1.0)),
+            (39_999, GlamQuat::from_xyzw(0.0, Real::INFINITY, 0.0, 1.0)),
+        ] {
             let mut v = good.clone();
             v[row] = bad;
-            assert_eq!(run(&v, None), Some(BatchAverageError::InvalidQuaternion { row }));
+            assert_eq!(
+                run(&v, None),
+                Some(BatchAverageError::InvalidQuaternion { row })
+            );
             // a zero-weight invalid quaternion is still an error; bad weights are named first
             let mut w = vec![1.0; n];
             w[row] = 0.0;
-            assert_eq!(run(&v, Some(&w)), Some(BatchAverageError::InvalidQuaternion { row }));
+            assert_eq!(
+                run(&v, Some(&w)),
+                Some(BatchAverageError::InvalidQuaternion { row })
+            );
             w[30_000] = -2.0;
-            assert_eq!(run(&v, Some(&w)), Some(BatchAverageError::InvalidWeight { row: 30_000 }));
+            assert_eq!(
+                run(&v, Some(&w)),
+                Some(BatchAverageError::InvalidWeight { row: 30_000 })
+            );
         }
         // angles
         let ao = AngleMeanOptions::default();
-        assert_eq!(angle_mean_batch(&[], None, &ao, Par::Seq), Err(BatchAverageError::Empty));
-        assert_eq!(angle_mean_batch(&[0.0, Real::NAN], None, &ao, Par::Seq), Err(BatchAverageError::InvalidAngle { row: 1 }));
-        assert_eq!(angle_mean_batch(&[0.0, 1.0], Some(&[1.0, -1.0]), &ao, Par::Seq), Err(BatchAverageError::InvalidWeight { row: 1 }));
-        assert_eq!(angle_mean_batch(&[0.0, 1.0], Some(&[0.0, 0.0]), &ao, Par::Seq), Err(BatchAverageError::ZeroTotalWeight));
+        assert_eq!(
+            angle_mean_batch(&[], None, &ao, Par::Seq),
+            Err(BatchAverageError::Empty)
+        );
+        assert_eq!(
+            angle_mean_batch(&[0.0, Real::NAN], None, &ao, Par::Seq),
+            Err(BatchAverageError::InvalidAngle { row: 1 })
+        );
+        assert_eq!(
+            angle_mean_batch(&[0.0, 1.0], Some(&[1.0, -1.0]), &ao, Par::Seq),
+            Err(BatchAverageError::InvalidWeight { row: 1 })
+        );
+        assert_eq!(
+            angle_mean_batch(&[0.0, 1.0], Some(&[0.0, 0.0]), &ao, Par::Seq),
+            Err(BatchAverageError::ZeroTotalWeight)
+        );
         // grouped: rows in original order, zero-weight groups
         let keys: Vec<u64> = (0..10u64).map(|i| 9 - i % 5).collect();
         let idx = GroupIndex::from_u64(&keys);
         let mut v = vec![q; 10];
         v[6] = GlamQuat::from_xyzw(0.0, 0.0, 0.0, 0.0);
         let qs = Quats::from_glam(&v);
-        assert_eq!(average_quats_grouped(&idx, qs.as_ref(), None, &o, Par::Seq).err(), Some(BatchAverageError::InvalidQuaternion { row: 6 }));
+        assert_eq!(
+            average_quats_grouped(&idx, qs.as_ref(), None, &o, Par::Seq).err(),
+            Some(BatchAverageError::InvalidQuaternion { row: 6 })
+        );
         let qs = Quats::from_glam(&[q; 10]);
         let mut w = vec![1.0; 10];
         w[2] = 0.0;
         w[7] = 0.0; // rows 2 and 7 make up the group of key 7
-        assert_eq!(average_quats_grouped(&idx, qs.as_ref(), Some(&w), &o, Par::Seq).err(), Some(BatchAverageError::ZeroGroupWeight { row: 2 }));
-        assert_eq!(angle_mean_grouped(&idx, &[0.0; 10], Some(&w), &ao, Par::Seq).err(), Some(BatchAverageError::ZeroGroupWeight { row: 2 }));
-        assert!(matches!(average_quats_grouped(&idx, qs.as_ref().slice(0, 9), None, &o, Par::Seq), Err(BatchAverageError::Length(_))));
-        assert_eq!(GroupIndex::from_dictionary(&["a"], &[0, 1]).err(), Some(BatchAverageError::KeyOutOfRange { row: 1, index: 1, dictionary_len: 1 }));
+        assert_eq!(
+            average_quats_grouped(&idx, qs.as_ref(), Some(&w), &o, Par::Seq).err(),
+            Some(BatchAverageError::ZeroGroupWeight { row: 2 })
+        );
+        assert_eq!(
+            angle_mean_grouped(&idx, &[0.0; 10], Some(&w), &ao, Par::Seq).err(),
+            Some(BatchAverageError::ZeroGroupWeight { row: 2 })
+        );
+        assert!(matches!(
+            average_quats_grouped(&idx, qs.as_ref().slice(0, 9), None, &o, Par::Seq),
+            Err(BatchAverageError::Length(_))
+        ));
+        assert_eq!(
+            GroupIndex::from_dictionary(&["a"], &[0, 1]).err(),
+            Some(BatchAverageError::KeyOutOfRange {
+                row: 1,
+                index: 1,
+                dictionary_len: 1
+            })
+        );
     }
 
     #[test]
@@ -1485,10 +1662,20 @@ mod tests {
         let _g = lock();
         let mut rng = StdRng::seed_from_u64(25);
         let n = 60_000;
-        let names = ["delta", "alpha", "charlie", "bravo", "echo", "foxtrot", "golf"];
-        let keys: Vec<u64> = (0..n).map(|_| rng.random_range(0..5000u64) * 1_000_003).collect();
-        let centers: HashMap<u64, GlamQuat> = keys.iter().map(|&k| (k, rv((k % 7) as Real * 0.3, 0.5, -0.2))).collect();
-        let set: Vec<GlamQuat> = keys.iter().map(|k| cluster(&mut rng, 1, centers[k], 0.5)[0] * rng.random_range(0.5..2.0)).collect();
+        let names = [
+            "delta", "alpha", "charlie", "bravo", "echo", "foxtrot", "golf",
+        ];
+        let keys: Vec<u64> = (0..n)
+            .map(|_| rng.random_range(0..5000u64) * 1_000_003)
+            .collect();
+        let centers: HashMap<u64, GlamQuat> = keys
+            .iter()
+            .map(|&k| (k, rv((k % 7) as Real * 0.3, 0.5, -0.2)))
+            .collect();
+        let set: Vec<GlamQuat> = keys
+            .iter()
+            .map(|k| cluster(&mut rng, 1, centers[k], 0.5)[0] * rng.random_range(0.5..2.0))
+            .collect();
         let w: Vec<Real> = (0..n).map(|_| rng.random_range(0.0..2.0)).collect();
         let qs = Quats::from_glam(&set);
         let o = AverageOptions::default();
@@ -1497,7 +1684,9 @@ mod tests {
         let gs = average_quats_grouped(&idx, qs.as_ref(), Some(&w), &o, Par::Seq).unwrap();
         assert_eq!(g.averages.as_ref().w(), gs.averages.as_ref().w());
         assert_eq!(g.iterations, gs.iterations);
-        let GroupKeys::U64(ks) = &g.keys else { panic!() };
+        let GroupKeys::U64(ks) = &g.keys else {
+            panic!()
+        };
         assert!(ks.windows(2).all(|p| p[0] < p[1]) && ks.len() == idx.groups());
         let mut rows_of: HashMap<u64, Vec<usize>> = HashMap::new();
         for (r, &k) in keys.iter().enumerate() {
@@ -1509,19 +1698,31 @@ mod tests {
             let ww: Vec<Real> = rows.iter().map(|&r| w[r]).collect();
             let c = average(&u, Some(&ww), &o).unwrap();
             assert_eq!(g.averages.get(k).unwrap(), c.average.as_glam());
-            assert_eq!((g.iterations[k], g.residuals[k], g.converged[k], g.unique[k]), (c.iterations, c.residual, c.converged, c.unique));
+            assert_eq!(
+                (g.iterations[k], g.residuals[k], g.converged[k], g.unique[k]),
+                (c.iterations, c.residual, c.converged, c.unique)
+            );
         }
         // string keys: ascending order of the string; dictionary keys with repeated entries
         let skeys: Vec<&str> = (0..n).map(|i| names[(keys[i] % 7) as usize]).collect();
         let sidx = GroupIndex::from_strs(&skeys);
         let mut sorted = names.to_vec();
         sorted.sort();
-        assert_eq!(sidx.keys(), &GroupKeys::Str(sorted.iter().map(|s| s.to_string()).collect()));
-        let dict = ["golf", "alpha", "golf", "bravo", "charlie", "delta", "echo", "foxtrot"];
-        let di: Vec<u32> = skeys.iter().enumerate().map(|(r, s)| {
-            let p = dict.iter().position(|d| d == s).unwrap() as u32;
-            if p == 0 && r % 2 == 0 { 2 } else { p }
-        }).collect();
+        assert_eq!(
+            sidx.keys(),
+            &GroupKeys::Str(sorted.iter().map(|s| s.to_string()).collect())
+        );
+        let dict = [
+            "golf", "alpha", "golf", "bravo", "charlie", "delta", "echo", "foxtrot",
+        ];
+        let di: Vec<u32> = skeys
+            .iter()
+            .enumerate()
+            .map(|(r, s)| {
+                let p = dict.iter().position(|d| d == s).unwrap() as u32;
+                if p == 0 && r % 2 == 0 { 2 } else { p }
+            })
+            .collect();
         let didx = GroupIndex::from_dictionary(&dict, &di).unwrap();
         assert_eq!(didx, sidx);
         let gs = average_quats_grouped(&sidx, qs.as_ref(), None, &o, Par::Rayon(0)).unwrap();
