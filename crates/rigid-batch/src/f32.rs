@@ -21,9 +21,13 @@ pub mod rotations;
 pub mod soa;
 
 pub use soa::*;
+#[path = "kernels/planar.rs"]
+pub mod planar;
 #[path = "kernels/poses.rs"]
 pub mod poses;
 #[path = "kernels/trajectory.rs"]
 pub mod trajectory;
-#[path = "kernels/planar.rs"]
-pub mod planar;
+
+pub(crate) use rigid_core::f32 as core_width;
+#[path = "kernels/average.rs"]
+pub mod average;
