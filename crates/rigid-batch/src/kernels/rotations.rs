@@ -6,7 +6,7 @@
 //! equals the scalar function of `rigid_core::{f32,f64}::rodrigues` named in its docs, to the
 //! accuracy of the lane math ([`super::lanemath`]): f64 within 1e-12 rad, f32 within 2e-6 rad.
 
-use super::lanemath::{atan2_m, sin_cos_m, sinc_small_m};
+use super::lanemath::{atan2_div_y_m, sin_cos_m, sinc_small_m};
 use super::soa::{MatsMut, MatsRef, QuatsMut, QuatsRef, RotVecsMut, RotVecsRef};
 use super::{Real, consts};
 use crate::error::{LengthMismatch, check_len};
@@ -79,19 +79,18 @@ fn neg_if(v: Real, neg: bool) -> Real {
     if neg { -v } else { v }
 }
 
-/// so3 log of one quaternion (any non-zero norm) to a rotation vector with θ ∈ [0, π], taken on
-/// the canonical sign: `ω = 2 atan2(‖q_v‖, q_w) q_v/‖q_v‖` (= `rodrigues::log_quat`).
+/// so3 log of one quaternion (any non-zero norm whose square is a normal number) to a rotation
+/// vector with θ ∈ [0, π], taken on the canonical sign:
+/// `ω = 2 atan2(‖q_v‖, |q_w|) q_v/‖q_v‖` (= `rodrigues::log_quat`). One square root and one
+/// division ([`atan2_div_y_m`] computes `atan2(n, w)/n` with a single reciprocal; its limit
+/// `1/w` at `n = 0`, so θ = 0 and `‖q_v‖²` below the smallest subnormal need no branch).
 #[inline(always)]
 pub(crate) fn log_quat_lane<M: Madd>(w: Real, x: Real, y: Real, z: Real) -> [Real; 3] {
     let flip = canonical_flip(w, x, y, z);
     let w = w.abs();
     let n2 = M::madd(x, x, M::madd(y, y, z * z));
     let n = n2.sqrt();
-    let half = atan2_m::<M>(n, w);
-    // 2 atan2(n, w)/n; at n = 0 (θ = 0 exactly, or ‖q_v‖² below the smallest subnormal) its
-    // limit 2/w. atan2 of a tiny n is n/w to full relative accuracy, so the quotient is exact
-    // for every n > 0.
-    let k = if n > 0.0 { 2.0 * half / n } else { 2.0 / w };
+    let k = 2.0 * atan2_div_y_m::<M>(n, w);
     let k = neg_if(k, flip);
     [k * x, k * y, k * z]
 }
@@ -115,9 +114,12 @@ pub(crate) fn quat_to_matrix_lane<M: Madd>(w: Real, x: Real, y: Real, z: Real) -
     ]
 }
 
-/// Shepperd's matrix → quaternion, unnormalised and of either sign: the largest of `1 + tr R`,
-/// `1 + 2r₀₀ − tr R`, … is the pivot (chosen per lane by mask; all four candidates share one
-/// square root and one division), so 180° rotations are exact.
+/// Shepperd's matrix → quaternion, scaled by `4 q_p` (`q_p` the pivot component) and of either
+/// sign: the largest of `1 + tr R`, `1 + 2r₀₀ − tr R`, … is the pivot `t` (chosen per lane by
+/// mask), and `4 q_p · q = (t, r₂₁ − r₁₂, …)` needs neither a square root nor a division (the
+/// unit quaternion has `q_p = √t / 2` and the others `(r_ij ± r_ji)/(4 q_p)`). 180° rotations are
+/// exact. The scale is ≥ 1 (the pivot is the largest of four candidates that sum to 4), so
+/// callers may normalise it or take its log directly.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn shepperd_lane<M: Madd>(
@@ -144,47 +146,43 @@ fn shepperd_lane<M: Madd>(
     } else {
         1.0 + r22 - r00 - r11
     };
-    // Clamped: rounding may leave the pivot a hair below zero only for non-rotations.
-    let s = 2.0 * t.max(0.0).sqrt();
-    let inv = 1.0 / s;
-    let q4 = 0.25 * s;
     let (d21, d02, d10) = (r21 - r12, r02 - r20, r10 - r01);
     let (s01, s02, s12) = (r01 + r10, r02 + r20, r12 + r21);
     let w = if cw {
-        q4
+        t
     } else if cx {
-        d21 * inv
+        d21
     } else if cy {
-        d02 * inv
+        d02
     } else {
-        d10 * inv
+        d10
     };
     let x = if cw {
-        d21 * inv
+        d21
     } else if cx {
-        q4
+        t
     } else if cy {
-        s01 * inv
+        s01
     } else {
-        s02 * inv
+        s02
     };
     let y = if cw {
-        d02 * inv
+        d02
     } else if cx {
-        s01 * inv
+        s01
     } else if cy {
-        q4
+        t
     } else {
-        s12 * inv
+        s12
     };
     let z = if cw {
-        d10 * inv
+        d10
     } else if cx {
-        s02 * inv
+        s02
     } else if cy {
-        s12 * inv
+        s12
     } else {
-        q4
+        t
     };
     [w, x, y, z]
 }
@@ -223,8 +221,9 @@ pub(crate) fn matrix_to_quat_lane<M: Madd>(
     canonical_lane::<M>(w, x, y, z)
 }
 
-/// so3 log of a rotation matrix (= `rodrigues::log_matrix`): Shepperd, then the quaternion log
-/// (which needs neither the normalisation nor the sign).
+/// so3 log of a rotation matrix (= `rodrigues::log_matrix`): Shepperd's scaled quaternion, then
+/// the quaternion log (which needs neither the normalisation nor the sign): one square root and
+/// one division in all.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn log_matrix_lane<M: Madd>(

@@ -36,15 +36,26 @@ pub(crate) fn cos_tail<M: Madd>(z: Real) -> Real {
     M::madd(p, z, 4.166_664_568_298_827e-2)
 }
 
-/// Above this `t`, `atan t = π/4 + atan((t − 1)/(t + 1))` (`tan(π/8)`).
+/// Above this ratio `t = num/den` the atan argument is reduced (`tan(π/8)`, the range of the
+/// polynomial below).
 pub(crate) const ATAN_SPLIT: Real = 0.414_213_56;
 
-/// `atan u` for `|u| ≤ tan(π/8)`.
+/// `atan(1/2)` in two parts (fdlibm's `s_atanf.c` `atanhi[0]`, `atanlo[0]`).
+pub(crate) const ATAN_HALF_HI: Real = 4.636_476_039_9e-1;
+pub(crate) const ATAN_HALF_LO: Real = 5.012_158_244_0e-9;
+
+/// `atan u` for `|u| ≤ tan(π/8)` (Cephes `atanf`).
 #[inline(always)]
 pub(crate) fn atan_poly<M: Madd>(u: Real) -> Real {
-    let z = u * u;
-    let p = M::madd(8.053_744_495_38e-2, z, -1.387_768_560_32e-1);
-    let p = M::madd(p, z, 1.997_771_064_78e-1);
-    let p = M::madd(p, z, -3.333_294_915_39e-1);
-    M::madd(u * z, p, u)
+    M::madd(-u, atan_tail::<M>(u * u), u)
+}
+
+/// `(u − atan u)/u` as a polynomial in `z = u²` (the part [`atan_poly`] subtracts), for
+/// `|u| ≤ tan(π/8)`: Cephes `atanf`'s `−z·P(z)`.
+#[inline(always)]
+pub(crate) fn atan_tail<M: Madd>(z: Real) -> Real {
+    let p = M::madd(-8.053_744_495_38e-2, z, 1.387_768_560_32e-1);
+    let p = M::madd(p, z, -1.997_771_064_78e-1);
+    let p = M::madd(p, z, 3.333_294_915_39e-1);
+    p * z
 }

@@ -1,5 +1,5 @@
-//! The `f64` polynomial coefficients of the lane math (fdlibm `__kernel_sin`/`__kernel_cos`,
-//! Cephes `atan`).
+//! The `f64` polynomial coefficients of the lane math (fdlibm `__kernel_sin`/`__kernel_cos`
+//! and `s_atan.c`).
 // The coefficients are written as published (more digits than the width holds).
 #![allow(clippy::excessive_precision)]
 
@@ -43,21 +43,45 @@ pub(crate) fn cos_tail<M: Madd>(z: Real) -> Real {
     M::madd(p, z, 4.166_666_666_666_660_2e-2)
 }
 
-/// Above this `t`, `atan t = π/4 + atan((t − 1)/(t + 1))` (Cephes' 0.66).
-pub(crate) const ATAN_SPLIT: Real = 0.66;
+/// Above this ratio `t = num/den` the atan argument is reduced (fdlibm's 7/16): the polynomial
+/// runs on `|u| ≤ 7/16`.
+pub(crate) const ATAN_SPLIT: Real = 0.4375;
 
-/// `atan u` for `|u| ≤ 0.66` (Cephes' rational form `u + u z P(z)/Q(z)`).
+/// `atan(1/2)` in two parts (fdlibm's `atanhi[0]`, `atanlo[0]`).
+pub(crate) const ATAN_HALF_HI: Real = 4.636_476_090_008_060_935_15e-1;
+pub(crate) const ATAN_HALF_LO: Real = 2.269_877_745_296_168_709_24e-17;
+
+/// `atan u` for `|u| ≤ 7/16`: `u − u·z·P(z)`, `z = u²`, with the 11 coefficients `aT[0..10]`
+/// of fdlibm's `s_atan.c` (a minimax polynomial for `|u| ≤ 7/16`, whose approximation error fdlibm
+/// states as below `2^−58.7` relative), evaluated in fdlibm's even/odd split (two chains in
+/// `w = z²`). No division.
 #[inline(always)]
 pub(crate) fn atan_poly<M: Madd>(u: Real) -> Real {
-    let z = u * u;
-    let p = M::madd(-8.750_608_600_031_904e-1, z, -1.615_753_718_733_365e1);
-    let p = M::madd(p, z, -7.500_855_792_314_705e1);
-    let p = M::madd(p, z, -1.228_866_684_490_136_2e2);
-    let p = M::madd(p, z, -6.485_021_904_942_025e1);
-    let q = z + 2.485_846_490_142_306_3e1;
-    let q = M::madd(q, z, 1.650_270_098_316_988_5e2);
-    let q = M::madd(q, z, 4.328_810_604_912_903e2);
-    let q = M::madd(q, z, 4.853_903_996_359_137e2);
-    let q = M::madd(q, z, 1.945_506_571_482_614e2);
-    M::madd(u * z, p / q, u)
+    M::madd(-u, atan_tail::<M>(u * u), u)
+}
+
+/// `(u − atan u)/u` as a polynomial in `z = u²` (the part [`atan_poly`] subtracts), for
+/// `|u| ≤ 7/16`: `z·(s1 + z·s2)` with fdlibm's even and odd chains in `w = z²`.
+#[inline(always)]
+pub(crate) fn atan_tail<M: Madd>(z: Real) -> Real {
+    let w = z * z;
+    let s1 = M::madd(
+        w,
+        1.628_582_011_536_578_236_23e-2,
+        4.976_877_994_615_932_360_17e-2,
+    );
+    let s1 = M::madd(s1, w, 6.661_073_137_387_531_206_69e-2);
+    let s1 = M::madd(s1, w, 9.090_887_133_436_506_561_96e-2);
+    let s1 = M::madd(s1, w, 1.428_571_427_250_346_637_11e-1);
+    let s1 = M::madd(s1, w, 3.333_333_333_333_293_180_27e-1);
+    let s2 = M::madd(
+        w,
+        -3.653_157_274_421_691_552_70e-2,
+        -5.833_570_133_790_573_486_45e-2,
+    );
+    let s2 = M::madd(s2, w, -7.691_876_205_044_829_994_95e-2);
+    let s2 = M::madd(s2, w, -1.111_111_040_546_235_578_80e-1);
+    let s2 = M::madd(s2, w, -1.999_999_999_987_648_324_76e-1);
+    // fdlibm's z·s1 + w·s2 = z·(s1 + z·s2)
+    M::madd(z, s2, s1) * z
 }
