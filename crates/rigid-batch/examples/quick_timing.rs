@@ -1,28 +1,68 @@
 //! Quick one-thread timing of the batch kernels against glam loops at 1M elements (not the
 //! criterion benchmarks). Run: `cargo run --release -p rigid-batch --example quick_timing`.
 //! Set `RIGID_SIMD=scalar|avx2|avx512` to time one level.
+//!
+//! Each kernel and its glam baseline are timed alternately (one call of each per round, best of
+//! `REPS` rounds), so a noisy machine slows both alike and the ratio stays meaningful. The
+//! `views` section times the same kernels over plain `Vec` slices whose start is moved a few
+//! bytes past a 64-byte boundary, against the 64-byte-aligned owned containers.
 
 use rigid_batch::{Par, SimdLevel};
 use std::hint::black_box;
 use std::time::Instant;
 
 const N: usize = 1 << 20;
-const REPS: usize = 15;
+const REPS: usize = 21;
 
-fn time(mut f: impl FnMut()) -> f64 {
+/// Best time per element (ns) of `f` and of `g`, called alternately.
+fn time2(mut f: impl FnMut(), mut g: impl FnMut()) -> (f64, f64) {
     f();
-    let mut best = f64::MAX;
+    g();
+    let (mut bf, mut bg) = (f64::MAX, f64::MAX);
     for _ in 0..REPS {
         let t = Instant::now();
         f();
-        best = best.min(t.elapsed().as_secs_f64());
+        bf = bf.min(t.elapsed().as_secs_f64());
+        let t = Instant::now();
+        g();
+        bg = bg.min(t.elapsed().as_secs_f64());
     }
-    best * 1e9 / N as f64
+    (bf * 1e9 / N as f64, bg * 1e9 / N as f64)
+}
+
+fn time1(f: impl FnMut()) -> f64 {
+    time2(f, || ()).0
+}
+
+fn report(name: &str, ours: f64, base_name: &str, base: f64) {
+    println!(
+        "{name:<22} ours {ours:6.2} ns   {base_name:<22} {base:6.2} ns   ×{:.2}",
+        base / ours
+    );
+}
+
+/// `k` vectors of `n` elements each, all starting `off` bytes past a 64-byte boundary (the
+/// vectors are over-allocated; the returned ranges index into them).
+fn offset_bufs<T: Copy + Default>(k: usize, n: usize, off: usize) -> Vec<(Vec<T>, usize)> {
+    let sz = size_of::<T>();
+    assert_eq!(off % sz, 0);
+    (0..k)
+        .map(|_| {
+            let v = vec![T::default(); n + 64 / sz + off / sz];
+            let addr = v.as_ptr() as usize;
+            let to_aligned = (64 - addr % 64) % 64 / sz;
+            (v, to_aligned + off / sz)
+        })
+        .collect()
 }
 
 macro_rules! width {
-    ($w:ident, $Vec3:ty, $Quat:ty, $name:literal) => {{
-        use rigid_batch::$w::{Points, Quats, RotVecs, points, rotations};
+    ($w:ident, $R:ty, $Vec3:ty, $Quat:ty, $Mat3:ty, $name:literal) => {{
+        use rigid_batch::$w::{
+            Mats, Points, PointsMut, PointsRef, Quats, QuatsMut, QuatsRef, RotVecs, RotVecsMut,
+            RotVecsRef, points, rotations,
+        };
+        println!("-- {} --", $name);
         let v: Vec<$Vec3> = (0..N)
             .map(|i| {
                 let t = i as f64 * 0.001;
@@ -32,63 +72,231 @@ macro_rules! width {
         let rv = RotVecs::from_glam(&v);
         let mut q = Quats::zeros(N);
         let mut w = RotVecs::zeros(N);
-        let ours = time(|| rotations::exp_to_quats(rv.as_ref(), q.as_mut(), Par::Seq).unwrap());
         let mut gq: Vec<$Quat> = vec![<$Quat>::IDENTITY; N];
-        let glam = time(|| {
-            for (o, a) in gq.iter_mut().zip(&v) {
-                *o = <$Quat>::from_scaled_axis(*a);
-            }
-            black_box(&gq);
-        });
-        println!(
-            "{} exp  ours {ours:6.2} ns  glam {glam:6.2} ns  ×{:.1}",
-            $name,
-            glam / ours
+        let (ours, glam) = time2(
+            || rotations::exp_to_quats(rv.as_ref(), q.as_mut(), Par::Seq).unwrap(),
+            || {
+                for (o, a) in gq.iter_mut().zip(&v) {
+                    *o = <$Quat>::from_scaled_axis(*a);
+                }
+                black_box(&gq);
+            },
         );
-        let ours = time(|| rotations::log_from_quats(q.as_ref(), w.as_mut(), Par::Seq).unwrap());
+        report(
+            concat!($name, " so3 exp"),
+            ours,
+            "glam from_scaled_axis",
+            glam,
+        );
         let mut gv: Vec<$Vec3> = vec![<$Vec3>::ZERO; N];
-        let glam = time(|| {
-            for (o, a) in gv.iter_mut().zip(&gq) {
-                *o = a.to_scaled_axis();
-            }
-            black_box(&gv);
-        });
-        println!(
-            "{} log  ours {ours:6.2} ns  glam {glam:6.2} ns  ×{:.1}",
-            $name,
-            glam / ours
+        let (ours, glam) = time2(
+            || rotations::log_from_quats(q.as_ref(), w.as_mut(), Par::Seq).unwrap(),
+            || {
+                for (o, a) in gv.iter_mut().zip(&gq) {
+                    *o = a.to_scaled_axis();
+                }
+                black_box(&gv);
+            },
         );
+        report(
+            concat!($name, " so3 log"),
+            ours,
+            "glam to_scaled_axis",
+            glam,
+        );
+        let mut m = Mats::zeros(N);
+        rotations::quats_to_mats(q.as_ref(), m.as_mut(), Par::Seq).unwrap();
+        let gm: Vec<$Mat3> = gq.iter().map(|a| <$Mat3>::from_quat(*a)).collect();
+        let (ours, glam) = time2(
+            || rotations::log_from_mats(m.as_ref(), w.as_mut(), Par::Seq).unwrap(),
+            || {
+                for (o, a) in gv.iter_mut().zip(&gm) {
+                    *o = <$Quat>::from_mat3(a).to_scaled_axis();
+                }
+                black_box(&gv);
+            },
+        );
+        report(
+            concat!($name, " so3 log(mat)"),
+            ours,
+            "glam from_mat3+log",
+            glam,
+        );
+        let (ours, glam) = time2(
+            || rotations::mats_to_quats(m.as_ref(), q.as_mut(), Par::Seq).unwrap(),
+            || {
+                for (o, a) in gq.iter_mut().zip(&gm) {
+                    *o = <$Quat>::from_mat3(a);
+                }
+                black_box(&gq);
+            },
+        );
+        report(concat!($name, " mat->quat"), ours, "glam from_mat3", glam);
+        let ours = time1(|| rotations::quats_to_mats(q.as_ref(), m.as_mut(), Par::Seq).unwrap());
+        println!("{:<22} ours {ours:6.2} ns", concat!($name, " quat->mat"));
+
         let pts = Points::from_glam(&v);
         let mut out = Points::zeros(N);
         let r = gq[12345];
         let t = v[999];
-        let ours = time(|| points::transform(r, t, pts.as_ref(), out.as_mut(), Par::Seq).unwrap());
-        let glam = time(|| {
-            for (o, a) in gv.iter_mut().zip(&v) {
-                *o = r * *a + t;
+        let (ours, glam) = time2(
+            || points::transform(r, t, pts.as_ref(), out.as_mut(), Par::Seq).unwrap(),
+            || {
+                for (o, a) in gv.iter_mut().zip(&v) {
+                    *o = r * *a + t;
+                }
+                black_box(&gv);
+            },
+        );
+        report(concat!($name, " transform"), ours, "glam Quat*Vec3+t", glam);
+
+        // Euler Z-Y-X
+        {
+            use rigid_batch::$w::euler;
+            let mut roll = vec![0.0 as $R; N];
+            let mut pitch = vec![0.0 as $R; N];
+            let mut yaw = vec![0.0 as $R; N];
+            let mut lock = vec![0u8; N];
+            let ours = time1(|| {
+                euler::quats_to_euler(
+                    q.as_ref(),
+                    &mut roll,
+                    &mut pitch,
+                    &mut yaw,
+                    &mut lock,
+                    Par::Seq,
+                )
+                .unwrap()
+            });
+            let mut ge = vec![(0.0 as $R, 0.0 as $R, 0.0 as $R); N];
+            let glam = time1(|| {
+                for (o, a) in ge.iter_mut().zip(&gq) {
+                    *o = a.to_euler(glam::EulerRot::ZYX);
+                }
+                black_box(&ge);
+            });
+            report(
+                concat!($name, " quat->euler"),
+                ours,
+                "glam to_euler(ZYX)",
+                glam,
+            );
+            let (ours, glam) = time2(
+                || {
+                    euler::euler_to_quats(&roll, &pitch, &yaw, q.as_mut(), Par::Seq).unwrap();
+                },
+                || {
+                    for (o, a) in gq.iter_mut().zip(&ge) {
+                        *o = <$Quat>::from_euler(glam::EulerRot::ZYX, a.0, a.1, a.2);
+                    }
+                    black_box(&gq);
+                },
+            );
+            report(
+                concat!($name, " euler->quat"),
+                ours,
+                "glam from_euler(ZYX)",
+                glam,
+            );
+            let ours = time1(|| {
+                euler::mats_to_euler(
+                    m.as_ref(),
+                    &mut roll,
+                    &mut pitch,
+                    &mut yaw,
+                    &mut lock,
+                    Par::Seq,
+                )
+                .unwrap()
+            });
+            let ours2 = time1(|| {
+                euler::euler_to_mats(&roll, &pitch, &yaw, m.as_mut(), Par::Seq).unwrap();
+            });
+            println!(
+                "{:<22} ours {ours:6.2} ns   euler->mat {ours2:6.2} ns",
+                concat!($name, " mat->euler")
+            );
+        }
+
+        // Views a few bytes past a 64-byte boundary against the aligned owned containers.
+        for off in [size_of::<$R>(), 8, 16] {
+            if off % size_of::<$R>() != 0 || (off == 8 && size_of::<$R>() == 8) {
+                continue;
             }
-            black_box(&gv);
-        });
-        println!(
-            "{} transform ours {ours:6.2} ns  glam Quat*Vec3+t {glam:6.2} ns  ×{:.1}",
-            $name,
-            glam / ours
-        );
-        let mut m = rigid_batch::$w::Mats::zeros(N);
-        let ours = time(|| rotations::quats_to_mats(q.as_ref(), m.as_mut(), Par::Seq).unwrap());
-        let ours2 = time(|| rotations::mats_to_quats(m.as_ref(), q.as_mut(), Par::Seq).unwrap());
-        println!(
-            "{} quat->mat {ours:6.2} ns  mat->quat {ours2:6.2} ns",
-            $name
-        );
+            let mut b = offset_bufs::<$R>(10, N, off);
+            for (buf, o) in b.iter_mut() {
+                buf[*o..*o + N].copy_from_slice(&rv.rx()[..]);
+            }
+            let mut it = b.iter_mut().map(|(buf, o)| &mut buf[*o..*o + N]);
+            let (rx, ry, rz) = (it.next().unwrap(), it.next().unwrap(), it.next().unwrap());
+            let (qw, qx, qy, qz) = (
+                it.next().unwrap(),
+                it.next().unwrap(),
+                it.next().unwrap(),
+                it.next().unwrap(),
+            );
+            let (ox, oy, oz) = (it.next().unwrap(), it.next().unwrap(), it.next().unwrap());
+            ry.copy_from_slice(rv.ry());
+            rz.copy_from_slice(rv.rz());
+            let (ours_u, ours_a) = time2(
+                || {
+                    rotations::exp_to_quats(
+                        RotVecsRef::new(rx, ry, rz).unwrap(),
+                        QuatsMut::new(qw, qx, qy, qz).unwrap(),
+                        Par::Seq,
+                    )
+                    .unwrap()
+                },
+                || rotations::exp_to_quats(rv.as_ref(), q.as_mut(), Par::Seq).unwrap(),
+            );
+            println!(
+                "{:<22} +{off:2} B view {ours_u:6.2} ns   aligned {ours_a:6.2} ns   ×{:.2}",
+                concat!($name, " exp"),
+                ours_u / ours_a
+            );
+            let (ours_u, ours_a) = time2(
+                || {
+                    rotations::log_from_quats(
+                        QuatsRef::new(qw, qx, qy, qz).unwrap(),
+                        RotVecsMut::new(ox, oy, oz).unwrap(),
+                        Par::Seq,
+                    )
+                    .unwrap()
+                },
+                || rotations::log_from_quats(q.as_ref(), w.as_mut(), Par::Seq).unwrap(),
+            );
+            println!(
+                "{:<22} +{off:2} B view {ours_u:6.2} ns   aligned {ours_a:6.2} ns   ×{:.2}",
+                concat!($name, " log"),
+                ours_u / ours_a
+            );
+            let (ours_u, ours_a) = time2(
+                || {
+                    points::transform(
+                        r,
+                        t,
+                        PointsRef::new(rx, ry, rz).unwrap(),
+                        PointsMut::new(ox, oy, oz).unwrap(),
+                        Par::Seq,
+                    )
+                    .unwrap()
+                },
+                || points::transform(r, t, pts.as_ref(), out.as_mut(), Par::Seq).unwrap(),
+            );
+            println!(
+                "{:<22} +{off:2} B view {ours_u:6.2} ns   aligned {ours_a:6.2} ns   ×{:.2}",
+                concat!($name, " transform"),
+                ours_u / ours_a
+            );
+        }
     }};
 }
 
 fn main() {
     println!(
-        "SIMD level {:?}, {N} elements, one thread, best of {REPS}",
+        "SIMD level {:?}, {N} elements, one thread, best of {REPS} alternating rounds",
         SimdLevel::current()
     );
-    width!(f32, glam::Vec3, glam::Quat, "f32");
-    width!(f64, glam::DVec3, glam::DQuat, "f64");
+    width!(f32, f32, glam::Vec3, glam::Quat, glam::Mat3, "f32");
+    width!(f64, f64, glam::DVec3, glam::DQuat, glam::DMat3, "f64");
 }

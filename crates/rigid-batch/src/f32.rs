@@ -21,3 +21,5 @@ pub mod rotations;
 pub mod soa;
 
 pub use soa::*;
+#[path = "kernels/euler.rs"]
+pub mod euler;
