@@ -7,11 +7,21 @@
 //! `views` section times the same kernels over plain `Vec` slices whose start is moved a few
 //! bytes past a 64-byte boundary, against the 64-byte-aligned owned containers.
 
-use rigid_batch::{Par, SimdLevel};
+use rigid_batch::{Par, SimdLevel, set_simd_level};
 use std::hint::black_box;
+use std::sync::OnceLock;
 use std::time::Instant;
 
-const N: usize = 1 << 20;
+/// Elements per batch: 2^20, or the `QT_N` environment variable.
+fn n() -> usize {
+    static N: OnceLock<usize> = OnceLock::new();
+    *N.get_or_init(|| {
+        std::env::var("QT_N")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(1 << 20)
+    })
+}
 const REPS: usize = 21;
 
 /// Best time per element (ns) of `f` and of `g`, called alternately.
@@ -27,7 +37,7 @@ fn time2(mut f: impl FnMut(), mut g: impl FnMut()) -> (f64, f64) {
         g();
         bg = bg.min(t.elapsed().as_secs_f64());
     }
-    (bf * 1e9 / N as f64, bg * 1e9 / N as f64)
+    (bf * 1e9 / n() as f64, bg * 1e9 / n() as f64)
 }
 
 fn time1(f: impl FnMut()) -> f64 {
@@ -38,6 +48,21 @@ fn report(name: &str, ours: f64, base_name: &str, base: f64) {
     println!(
         "{name:<22} ours {ours:6.2} ns   {base_name:<22} {base:6.2} ns   ×{:.2}",
         base / ours
+    );
+}
+
+/// One line of the views section: the unaligned call at the current level and at AVX2, against
+/// the aligned call at the current level.
+fn views_line(name: &str, off: usize, mut unaligned: impl FnMut(), mut aligned: impl FnMut()) {
+    let (u, a) = time2(&mut unaligned, &mut aligned);
+    let level = SimdLevel::current();
+    set_simd_level(Some(SimdLevel::Avx2));
+    let (u2, a2) = time2(&mut unaligned, &mut aligned);
+    set_simd_level(None);
+    println!(
+        "{name:<22} +{off:2} B view {u:6.2} ns (×{:.2} of aligned {a:6.2}); \
+         at AVX2 view {u2:6.2}, aligned {a2:6.2} ns [{level:?}]",
+        u / a
     );
 }
 
@@ -63,16 +88,16 @@ macro_rules! width {
             RotVecsRef, points, rotations,
         };
         println!("-- {} --", $name);
-        let v: Vec<$Vec3> = (0..N)
+        let v: Vec<$Vec3> = (0..n())
             .map(|i| {
                 let t = i as f64 * 0.001;
                 <$Vec3>::new(t.sin() as _, (1.3 * t).cos() as _, (0.7 * t).sin() as _) * 1.7
             })
             .collect();
         let rv = RotVecs::from_glam(&v);
-        let mut q = Quats::zeros(N);
-        let mut w = RotVecs::zeros(N);
-        let mut gq: Vec<$Quat> = vec![<$Quat>::IDENTITY; N];
+        let mut q = Quats::zeros(n());
+        let mut w = RotVecs::zeros(n());
+        let mut gq: Vec<$Quat> = vec![<$Quat>::IDENTITY; n()];
         let (ours, glam) = time2(
             || rotations::exp_to_quats(rv.as_ref(), q.as_mut(), Par::Seq).unwrap(),
             || {
@@ -88,7 +113,7 @@ macro_rules! width {
             "glam from_scaled_axis",
             glam,
         );
-        let mut gv: Vec<$Vec3> = vec![<$Vec3>::ZERO; N];
+        let mut gv: Vec<$Vec3> = vec![<$Vec3>::ZERO; n()];
         let (ours, glam) = time2(
             || rotations::log_from_quats(q.as_ref(), w.as_mut(), Par::Seq).unwrap(),
             || {
@@ -104,7 +129,7 @@ macro_rules! width {
             "glam to_scaled_axis",
             glam,
         );
-        let mut m = Mats::zeros(N);
+        let mut m = Mats::zeros(n());
         rotations::quats_to_mats(q.as_ref(), m.as_mut(), Par::Seq).unwrap();
         let gm: Vec<$Mat3> = gq.iter().map(|a| <$Mat3>::from_quat(*a)).collect();
         let (ours, glam) = time2(
@@ -136,7 +161,7 @@ macro_rules! width {
         println!("{:<22} ours {ours:6.2} ns", concat!($name, " quat->mat"));
 
         let pts = Points::from_glam(&v);
-        let mut out = Points::zeros(N);
+        let mut out = Points::zeros(n());
         let r = gq[12345];
         let t = v[999];
         let (ours, glam) = time2(
@@ -153,10 +178,10 @@ macro_rules! width {
         // Euler Z-Y-X
         {
             use rigid_batch::$w::euler;
-            let mut roll = vec![0.0 as $R; N];
-            let mut pitch = vec![0.0 as $R; N];
-            let mut yaw = vec![0.0 as $R; N];
-            let mut lock = vec![0u8; N];
+            let mut roll = vec![0.0 as $R; n()];
+            let mut pitch = vec![0.0 as $R; n()];
+            let mut yaw = vec![0.0 as $R; n()];
+            let mut lock = vec![0u8; n()];
             let ours = time1(|| {
                 euler::quats_to_euler(
                     q.as_ref(),
@@ -168,7 +193,7 @@ macro_rules! width {
                 )
                 .unwrap()
             });
-            let mut ge = vec![(0.0 as $R, 0.0 as $R, 0.0 as $R); N];
+            let mut ge = vec![(0.0 as $R, 0.0 as $R, 0.0 as $R); n()];
             let glam = time1(|| {
                 for (o, a) in ge.iter_mut().zip(&gq) {
                     *o = a.to_euler(glam::EulerRot::ZYX);
@@ -219,15 +244,17 @@ macro_rules! width {
         }
 
         // Views a few bytes past a 64-byte boundary against the aligned owned containers.
-        for off in [size_of::<$R>(), 8, 16] {
-            if off % size_of::<$R>() != 0 || (off == 8 && size_of::<$R>() == 8) {
-                continue;
-            }
-            let mut b = offset_bufs::<$R>(10, N, off);
+        let offsets: &[usize] = if size_of::<$R>() == 4 {
+            &[4, 8, 16]
+        } else {
+            &[8, 16]
+        };
+        for &off in offsets {
+            let mut b = offset_bufs::<$R>(10, n(), off);
             for (buf, o) in b.iter_mut() {
-                buf[*o..*o + N].copy_from_slice(&rv.rx()[..]);
+                buf[*o..*o + n()].copy_from_slice(&rv.rx()[..]);
             }
-            let mut it = b.iter_mut().map(|(buf, o)| &mut buf[*o..*o + N]);
+            let mut it = b.iter_mut().map(|(buf, o)| &mut buf[*o..*o + n()]);
             let (rx, ry, rz) = (it.next().unwrap(), it.next().unwrap(), it.next().unwrap());
             let (qw, qx, qy, qz) = (
                 it.next().unwrap(),
@@ -238,40 +265,30 @@ macro_rules! width {
             let (ox, oy, oz) = (it.next().unwrap(), it.next().unwrap(), it.next().unwrap());
             ry.copy_from_slice(rv.ry());
             rz.copy_from_slice(rv.rz());
-            let (ours_u, ours_a) = time2(
-                || {
-                    rotations::exp_to_quats(
-                        RotVecsRef::new(rx, ry, rz).unwrap(),
-                        QuatsMut::new(qw, qx, qy, qz).unwrap(),
-                        Par::Seq,
-                    )
-                    .unwrap()
-                },
-                || rotations::exp_to_quats(rv.as_ref(), q.as_mut(), Par::Seq).unwrap(),
-            );
-            println!(
-                "{:<22} +{off:2} B view {ours_u:6.2} ns   aligned {ours_a:6.2} ns   ×{:.2}",
-                concat!($name, " exp"),
-                ours_u / ours_a
-            );
-            let (ours_u, ours_a) = time2(
-                || {
-                    rotations::log_from_quats(
-                        QuatsRef::new(qw, qx, qy, qz).unwrap(),
-                        RotVecsMut::new(ox, oy, oz).unwrap(),
-                        Par::Seq,
-                    )
-                    .unwrap()
-                },
-                || rotations::log_from_quats(q.as_ref(), w.as_mut(), Par::Seq).unwrap(),
-            );
-            println!(
-                "{:<22} +{off:2} B view {ours_u:6.2} ns   aligned {ours_a:6.2} ns   ×{:.2}",
-                concat!($name, " log"),
-                ours_u / ours_a
-            );
-            let (ours_u, ours_a) = time2(
-                || {
+            let unaligned = || {
+                rotations::exp_to_quats(
+                    RotVecsRef::new(rx, ry, rz).unwrap(),
+                    QuatsMut::new(qw, qx, qy, qz).unwrap(),
+                    Par::Seq,
+                )
+                .unwrap()
+            };
+            let aligned = || rotations::exp_to_quats(rv.as_ref(), q.as_mut(), Par::Seq).unwrap();
+            views_line(concat!($name, " exp"), off, unaligned, aligned);
+            let unaligned = || {
+                rotations::log_from_quats(
+                    QuatsRef::new(qw, qx, qy, qz).unwrap(),
+                    RotVecsMut::new(ox, oy, oz).unwrap(),
+                    Par::Seq,
+                )
+                .unwrap()
+            };
+            let aligned = || rotations::log_from_quats(q.as_ref(), w.as_mut(), Par::Seq).unwrap();
+            views_line(concat!($name, " log"), off, unaligned, aligned);
+            // points::transform has no head of its own: time it plain and with the head split
+            // off by hand (what `execute_aligned` does in the rotation kernels).
+            {
+                let plain_t = || {
                     points::transform(
                         r,
                         t,
@@ -280,22 +297,41 @@ macro_rules! width {
                         Par::Seq,
                     )
                     .unwrap()
-                },
-                || points::transform(r, t, pts.as_ref(), out.as_mut(), Par::Seq).unwrap(),
-            );
-            println!(
-                "{:<22} +{off:2} B view {ours_u:6.2} ns   aligned {ours_a:6.2} ns   ×{:.2}",
-                concat!($name, " transform"),
-                ours_u / ours_a
-            );
+                };
+                let aligned =
+                    || points::transform(r, t, pts.as_ref(), out.as_mut(), Par::Seq).unwrap();
+                views_line(concat!($name, " transform"), off, plain_t, aligned);
+            }
+            let h = (64 - (ox.as_ptr() as usize) % 64) % 64 / size_of::<$R>();
+            let head_t = || {
+                points::transform(
+                    r,
+                    t,
+                    PointsRef::new(&rx[..h], &ry[..h], &rz[..h]).unwrap(),
+                    PointsMut::new(&mut ox[..h], &mut oy[..h], &mut oz[..h]).unwrap(),
+                    Par::Seq,
+                )
+                .unwrap();
+                points::transform(
+                    r,
+                    t,
+                    PointsRef::new(&rx[h..], &ry[h..], &rz[h..]).unwrap(),
+                    PointsMut::new(&mut ox[h..], &mut oy[h..], &mut oz[h..]).unwrap(),
+                    Par::Seq,
+                )
+                .unwrap()
+            };
+            let aligned = || points::transform(r, t, pts.as_ref(), out.as_mut(), Par::Seq).unwrap();
+            views_line(concat!($name, " transform(head)"), off, head_t, aligned);
         }
     }};
 }
 
 fn main() {
     println!(
-        "SIMD level {:?}, {N} elements, one thread, best of {REPS} alternating rounds",
-        SimdLevel::current()
+        "SIMD level {:?}, {} elements, one thread, best of {REPS} alternating rounds",
+        SimdLevel::current(),
+        n()
     );
     width!(f32, f32, glam::Vec3, glam::Quat, glam::Mat3, "f32");
     width!(f64, f64, glam::DVec3, glam::DQuat, glam::DMat3, "f64");

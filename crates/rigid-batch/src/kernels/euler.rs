@@ -23,10 +23,10 @@
 
 use super::Real;
 use super::lanemath::{atan2_m, sin_cos_m};
-use super::rotations::quat_to_matrix_lane;
+use super::rotations::{execute_aligned, quat_to_matrix_lane};
 use super::soa::{MatsMut, MatsRef, QuatsMut, QuatsRef};
 use crate::error::{LengthMismatch, check_len};
-use crate::exec::{Body, Par, execute};
+use crate::exec::{Body, Par};
 use crate::simd::Madd;
 
 /// Gimbal flag: not locked, all three angles determined (`GimbalLock::None`).
@@ -247,7 +247,8 @@ pub fn quats_to_euler(
         yaw.len(),
         Some(lock.len()),
     )?;
-    execute(par, QuatToEuler, (src, (roll, pitch, yaw), lock));
+    let p = roll.as_ptr();
+    execute_aligned(par, QuatToEuler, (src, (roll, pitch, yaw), lock), p);
     Ok(())
 }
 
@@ -274,7 +275,8 @@ pub fn mats_to_euler(
         yaw.len(),
         Some(lock.len()),
     )?;
-    execute(par, MatToEuler, (src, (roll, pitch, yaw), lock));
+    let p = roll.as_ptr();
+    execute_aligned(par, MatToEuler, (src, (roll, pitch, yaw), lock), p);
     Ok(())
 }
 
@@ -294,7 +296,8 @@ pub fn euler_to_quats(
 ) -> Result<(), LengthMismatch> {
     check_angles(roll.len(), roll.len(), pitch.len(), yaw.len(), None)?;
     check_len("out", out.len(), roll.len())?;
-    execute(par, EulerToQuat, ((roll, pitch, yaw), out));
+    let p = out.w.as_ptr();
+    execute_aligned(par, EulerToQuat, ((roll, pitch, yaw), out), p);
     Ok(())
 }
 
@@ -313,7 +316,8 @@ pub fn euler_to_mats(
 ) -> Result<(), LengthMismatch> {
     check_angles(roll.len(), roll.len(), pitch.len(), yaw.len(), None)?;
     check_len("out", out.len(), roll.len())?;
-    execute(par, EulerToMat, ((roll, pitch, yaw), out));
+    let p = out.r00.as_ptr();
+    execute_aligned(par, EulerToMat, ((roll, pitch, yaw), out), p);
     Ok(())
 }
 

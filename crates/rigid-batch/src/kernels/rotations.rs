@@ -10,7 +10,7 @@ use super::lanemath::{atan2_div_y_m, sin_cos_m, sinc_small_m};
 use super::soa::{MatsMut, MatsRef, QuatsMut, QuatsRef, RotVecsMut, RotVecsRef};
 use super::{Real, consts};
 use crate::error::{LengthMismatch, check_len};
-use crate::exec::{Body, CHUNK, Par, execute, run_at, task_count};
+use crate::exec::{Body, CHUNK, Par, Split, execute, run_at, task_count};
 use crate::macros::lanewise;
 use crate::simd::{Madd, SimdLevel};
 
@@ -263,6 +263,43 @@ lanewise!(Canonical: QuatsRef [w: iw, x: ix, y: iy, z: iz] => QuatsMut [w: ow, x
 lanewise!(CanonicalInPlace: inplace QuatsMut [w: w, x: x, y: y, z: z], canonical_lane);
 
 // ---------------------------------------------------------------------------------------------
+// Unaligned views
+// ---------------------------------------------------------------------------------------------
+
+/// The number of elements before `p` reaches a 64-byte boundary ([`crate::ALIGN`]), at most
+/// `n`; 0 for an aligned `p` (and for a pointer not aligned to the element, which a slice never
+/// is).
+#[inline]
+pub(crate) fn head_len(p: *const Real, n: usize) -> usize {
+    let mis = (p as usize) % crate::ALIGN;
+    let size = core::mem::size_of::<Real>();
+    if mis == 0 || mis % size != 0 {
+        0
+    } else {
+        ((crate::ALIGN - mis) / size).min(n)
+    }
+}
+
+/// [`execute`] for views that may not be 64-byte aligned (a user's `Vec`, a sliced Arrow
+/// column): the first few elements, up to where `out` (the first output slice) reaches a 64-byte
+/// boundary, run serially on their own, then the rest with `par`. With 512-bit vectors every
+/// access of a misaligned slice splits a cache line (measured ≈ 10–45 % slower at 1M elements);
+/// after the head, the output and every slice with the same misalignment are aligned.
+/// Each element is computed by the same operations wherever it lands, so the results do not
+/// depend on the split (serial = parallel, bit for bit).
+#[inline]
+pub(crate) fn execute_aligned<A: Split, K: Body<A>>(par: Par, k: K, a: A, out: *const Real) {
+    let h = head_len(out, a.len());
+    if h == 0 {
+        execute(par, k, a);
+    } else {
+        let (head, body) = a.split_at(h);
+        execute(Par::Seq, k, head);
+        execute(par, k, body);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
 // Public kernels
 // ---------------------------------------------------------------------------------------------
 
@@ -278,7 +315,8 @@ pub fn exp_to_quats(
     par: Par,
 ) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, ExpQuat {}, (src, out));
+    let out_ptr = out.w.as_ptr();
+    execute_aligned(par, ExpQuat {}, (src, out), out_ptr);
     Ok(())
 }
 
@@ -290,7 +328,8 @@ pub fn exp_to_quats(
 #[inline]
 pub fn exp_to_mats(src: RotVecsRef<'_>, out: MatsMut<'_>, par: Par) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, ExpMat {}, (src, out));
+    let out_ptr = out.r00.as_ptr();
+    execute_aligned(par, ExpMat {}, (src, out), out_ptr);
     Ok(())
 }
 
@@ -306,7 +345,8 @@ pub fn log_from_quats(
     par: Par,
 ) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, LogQuat {}, (src, out));
+    let out_ptr = out.rx.as_ptr();
+    execute_aligned(par, LogQuat {}, (src, out), out_ptr);
     Ok(())
 }
 
@@ -322,7 +362,8 @@ pub fn log_from_mats(
     par: Par,
 ) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, LogMat {}, (src, out));
+    let out_ptr = out.rx.as_ptr();
+    execute_aligned(par, LogMat {}, (src, out), out_ptr);
     Ok(())
 }
 
@@ -333,7 +374,8 @@ pub fn log_from_mats(
 #[inline]
 pub fn quats_to_mats(src: QuatsRef<'_>, out: MatsMut<'_>, par: Par) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, QuatToMat {}, (src, out));
+    let out_ptr = out.r00.as_ptr();
+    execute_aligned(par, QuatToMat {}, (src, out), out_ptr);
     Ok(())
 }
 
@@ -346,7 +388,8 @@ pub fn quats_to_mats(src: QuatsRef<'_>, out: MatsMut<'_>, par: Par) -> Result<()
 #[inline]
 pub fn mats_to_quats(src: MatsRef<'_>, out: QuatsMut<'_>, par: Par) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, MatToQuat {}, (src, out));
+    let out_ptr = out.w.as_ptr();
+    execute_aligned(par, MatToQuat {}, (src, out), out_ptr);
     Ok(())
 }
 
@@ -361,14 +404,16 @@ pub fn normalize_quats(
     par: Par,
 ) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, Normalize {}, (src, out));
+    let out_ptr = out.w.as_ptr();
+    execute_aligned(par, Normalize {}, (src, out), out_ptr);
     Ok(())
 }
 
 /// [`normalize_quats`] in place.
 #[inline]
 pub fn normalize_quats_in_place(q: QuatsMut<'_>, par: Par) {
-    execute(par, NormalizeInPlace {}, (q,));
+    let ptr = q.w.as_ptr();
+    execute_aligned(par, NormalizeInPlace {}, (q,), ptr);
 }
 
 /// Each quaternion in its canonical sign (CONVENTIONS.md: `w > 0`, or, when `w = 0`, the first
@@ -383,14 +428,16 @@ pub fn canonicalize_quats(
     par: Par,
 ) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, Canonical {}, (src, out));
+    let out_ptr = out.w.as_ptr();
+    execute_aligned(par, Canonical {}, (src, out), out_ptr);
     Ok(())
 }
 
 /// [`canonicalize_quats`] in place.
 #[inline]
 pub fn canonicalize_quats_in_place(q: QuatsMut<'_>, par: Par) {
-    execute(par, CanonicalInPlace {}, (q,));
+    let ptr = q.w.as_ptr();
+    execute_aligned(par, CanonicalInPlace {}, (q,), ptr);
 }
 
 // ---------------------------------------------------------------------------------------------
