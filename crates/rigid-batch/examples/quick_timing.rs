@@ -40,14 +40,33 @@ fn time2(mut f: impl FnMut(), mut g: impl FnMut()) -> (f64, f64) {
     (bf * 1e9 / n() as f64, bg * 1e9 / n() as f64)
 }
 
-fn time1(f: impl FnMut()) -> f64 {
-    time2(f, || ()).0
+/// Best time per element (ns) of `f` called back to back (warm caches, as criterion runs it).
+fn time_hot(mut f: impl FnMut()) -> f64 {
+    f();
+    let mut b = f64::MAX;
+    for _ in 0..REPS {
+        let t = Instant::now();
+        f();
+        b = b.min(t.elapsed().as_secs_f64());
+    }
+    b * 1e9 / n() as f64
 }
 
-fn report(name: &str, ours: f64, base_name: &str, base: f64) {
+/// Kernel against baseline: back to back (`hot`, criterion's way) and alternating (each call
+/// after the other's, so the batch has partly left the caches).
+fn compare(mut f: impl FnMut(), mut g: impl FnMut()) -> [f64; 4] {
+    let hf = time_hot(&mut f);
+    let hg = time_hot(&mut g);
+    let (af, ag) = time2(&mut f, &mut g);
+    [hf, hg, af, ag]
+}
+
+fn report(name: &str, t: [f64; 4], base_name: &str) {
+    let [hf, hg, af, ag] = t;
     println!(
-        "{name:<22} ours {ours:6.2} ns   {base_name:<22} {base:6.2} ns   ×{:.2}",
-        base / ours
+        "{name:<22} ours {hf:6.2} ns   {base_name:<22} {hg:6.2} ns   ×{:5.2}   | alternating {af:6.2} / {ag:6.2} ns ×{:5.2}",
+        hg / hf,
+        ag / af
     );
 }
 
@@ -98,7 +117,7 @@ macro_rules! width {
         let mut q = Quats::zeros(n());
         let mut w = RotVecs::zeros(n());
         let mut gq: Vec<$Quat> = vec![<$Quat>::IDENTITY; n()];
-        let (ours, glam) = time2(
+        let tt = compare(
             || rotations::exp_to_quats(rv.as_ref(), q.as_mut(), Par::Seq).unwrap(),
             || {
                 for (o, a) in gq.iter_mut().zip(&v) {
@@ -107,14 +126,9 @@ macro_rules! width {
                 black_box(&gq);
             },
         );
-        report(
-            concat!($name, " so3 exp"),
-            ours,
-            "glam from_scaled_axis",
-            glam,
-        );
+        report(concat!($name, " so3 exp"), tt, "glam from_scaled_axis");
         let mut gv: Vec<$Vec3> = vec![<$Vec3>::ZERO; n()];
-        let (ours, glam) = time2(
+        let tt = compare(
             || rotations::log_from_quats(q.as_ref(), w.as_mut(), Par::Seq).unwrap(),
             || {
                 for (o, a) in gv.iter_mut().zip(&gq) {
@@ -123,16 +137,11 @@ macro_rules! width {
                 black_box(&gv);
             },
         );
-        report(
-            concat!($name, " so3 log"),
-            ours,
-            "glam to_scaled_axis",
-            glam,
-        );
+        report(concat!($name, " so3 log"), tt, "glam to_scaled_axis");
         let mut m = Mats::zeros(n());
         rotations::quats_to_mats(q.as_ref(), m.as_mut(), Par::Seq).unwrap();
         let gm: Vec<$Mat3> = gq.iter().map(|a| <$Mat3>::from_quat(*a)).collect();
-        let (ours, glam) = time2(
+        let tt = compare(
             || rotations::log_from_mats(m.as_ref(), w.as_mut(), Par::Seq).unwrap(),
             || {
                 for (o, a) in gv.iter_mut().zip(&gm) {
@@ -141,13 +150,8 @@ macro_rules! width {
                 black_box(&gv);
             },
         );
-        report(
-            concat!($name, " so3 log(mat)"),
-            ours,
-            "glam from_mat3+log",
-            glam,
-        );
-        let (ours, glam) = time2(
+        report(concat!($name, " so3 log(mat)"), tt, "glam from_mat3+log");
+        let tt = compare(
             || rotations::mats_to_quats(m.as_ref(), q.as_mut(), Par::Seq).unwrap(),
             || {
                 for (o, a) in gq.iter_mut().zip(&gm) {
@@ -156,15 +160,15 @@ macro_rules! width {
                 black_box(&gq);
             },
         );
-        report(concat!($name, " mat->quat"), ours, "glam from_mat3", glam);
-        let ours = time1(|| rotations::quats_to_mats(q.as_ref(), m.as_mut(), Par::Seq).unwrap());
+        report(concat!($name, " mat->quat"), tt, "glam from_mat3");
+        let ours = time_hot(|| rotations::quats_to_mats(q.as_ref(), m.as_mut(), Par::Seq).unwrap());
         println!("{:<22} ours {ours:6.2} ns", concat!($name, " quat->mat"));
 
         let pts = Points::from_glam(&v);
         let mut out = Points::zeros(n());
         let r = gq[12345];
         let t = v[999];
-        let (ours, glam) = time2(
+        let tt = compare(
             || points::transform(r, t, pts.as_ref(), out.as_mut(), Par::Seq).unwrap(),
             || {
                 for (o, a) in gv.iter_mut().zip(&v) {
@@ -173,7 +177,7 @@ macro_rules! width {
                 black_box(&gv);
             },
         );
-        report(concat!($name, " transform"), ours, "glam Quat*Vec3+t", glam);
+        report(concat!($name, " transform"), tt, "glam Quat*Vec3+t");
 
         // Euler Z-Y-X
         {
@@ -182,31 +186,28 @@ macro_rules! width {
             let mut pitch = vec![0.0 as $R; n()];
             let mut yaw = vec![0.0 as $R; n()];
             let mut lock = vec![0u8; n()];
-            let ours = time1(|| {
-                euler::quats_to_euler(
-                    q.as_ref(),
-                    &mut roll,
-                    &mut pitch,
-                    &mut yaw,
-                    &mut lock,
-                    Par::Seq,
-                )
-                .unwrap()
-            });
             let mut ge = vec![(0.0 as $R, 0.0 as $R, 0.0 as $R); n()];
-            let glam = time1(|| {
-                for (o, a) in ge.iter_mut().zip(&gq) {
-                    *o = a.to_euler(glam::EulerRot::ZYX);
-                }
-                black_box(&ge);
-            });
-            report(
-                concat!($name, " quat->euler"),
-                ours,
-                "glam to_euler(ZYX)",
-                glam,
+            let tt = compare(
+                || {
+                    euler::quats_to_euler(
+                        q.as_ref(),
+                        &mut roll,
+                        &mut pitch,
+                        &mut yaw,
+                        &mut lock,
+                        Par::Seq,
+                    )
+                    .unwrap()
+                },
+                || {
+                    for (o, a) in ge.iter_mut().zip(&gq) {
+                        *o = a.to_euler(glam::EulerRot::ZYX);
+                    }
+                    black_box(&ge);
+                },
             );
-            let (ours, glam) = time2(
+            report(concat!($name, " quat->euler"), tt, "glam to_euler(ZYX)");
+            let tt = compare(
                 || {
                     euler::euler_to_quats(&roll, &pitch, &yaw, q.as_mut(), Par::Seq).unwrap();
                 },
@@ -217,13 +218,8 @@ macro_rules! width {
                     black_box(&gq);
                 },
             );
-            report(
-                concat!($name, " euler->quat"),
-                ours,
-                "glam from_euler(ZYX)",
-                glam,
-            );
-            let ours = time1(|| {
+            report(concat!($name, " euler->quat"), tt, "glam from_euler(ZYX)");
+            let ours = time_hot(|| {
                 euler::mats_to_euler(
                     m.as_ref(),
                     &mut roll,
@@ -234,7 +230,7 @@ macro_rules! width {
                 )
                 .unwrap()
             });
-            let ours2 = time1(|| {
+            let ours2 = time_hot(|| {
                 euler::euler_to_mats(&roll, &pitch, &yaw, m.as_mut(), Par::Seq).unwrap();
             });
             println!(

@@ -273,7 +273,7 @@ lanewise!(CanonicalInPlace: inplace QuatsMut [w: w, x: x, y: y, z: z], canonical
 pub(crate) fn head_len(p: *const Real, n: usize) -> usize {
     let mis = (p as usize) % crate::ALIGN;
     let size = core::mem::size_of::<Real>();
-    if mis == 0 || mis % size != 0 {
+    if mis == 0 || !mis.is_multiple_of(size) {
         0
     } else {
         ((crate::ALIGN - mis) / size).min(n)
@@ -868,6 +868,72 @@ mod tests {
             println!("{level:?}: quat roundtrip {eq:e} rad, matrix roundtrip {em:e} rad");
             assert!(eq <= TOL && em <= TOL);
         });
+    }
+
+    #[test]
+    fn unaligned_views_equal_aligned_containers() {
+        // Views starting 1–3 elements past a 64-byte boundary (the head runs on its own) give
+        // the same bits as the aligned owned containers, serially and in parallel.
+        each_level(|_| {
+            for n in [0usize, 1, 5, 17, 40_003] {
+                let v = rotvecs(n, 77 + n as u64);
+                let rv = RotVecs::from_glam(&v);
+                let mut q = Quats::zeros(n);
+                exp_to_quats(rv.as_ref(), q.as_mut(), Par::Seq).unwrap();
+                let mut w = RotVecs::zeros(n);
+                log_from_quats(q.as_ref(), w.as_mut(), Par::Seq).unwrap();
+                for off in 1..4usize {
+                    // 4 + 3 buffers, each `off` elements past its own 64-byte boundary
+                    let mut bufs: Vec<(Vec<Real>, usize)> = (0..7)
+                        .map(|_| {
+                            let b = vec![0.0 as Real; n + 64];
+                            let a = b.as_ptr() as usize;
+                            let start = (64 - a % 64) % 64 / size_of::<Real>() + off;
+                            (b, start)
+                        })
+                        .collect();
+                    let mut it = bufs.iter_mut().map(|(b, s)| &mut b[*s..*s + n]);
+                    let (qw, qx, qy, qz) = (
+                        it.next().unwrap(),
+                        it.next().unwrap(),
+                        it.next().unwrap(),
+                        it.next().unwrap(),
+                    );
+                    let (ox, oy, oz) = (it.next().unwrap(), it.next().unwrap(), it.next().unwrap());
+                    assert!(n == 0 || head_len(qw.as_ptr(), n) > 0);
+                    for par in [Par::Seq, Par::Rayon(0)] {
+                        exp_to_quats(rv.as_ref(), QuatsMut::new(qw, qx, qy, qz).unwrap(), par)
+                            .unwrap();
+                        for i in 0..n {
+                            let r = q.row(i).unwrap().map(Real::to_bits);
+                            let g = [qw[i], qx[i], qy[i], qz[i]].map(Real::to_bits);
+                            assert_eq!(r, g, "exp n {n} off {off} {par:?} at {i}");
+                        }
+                        log_from_quats(
+                            QuatsRef::new(qw, qx, qy, qz).unwrap(),
+                            RotVecsMut::new(ox, oy, oz).unwrap(),
+                            par,
+                        )
+                        .unwrap();
+                        for i in 0..n {
+                            let r = w.row(i).unwrap().map(Real::to_bits);
+                            let g = [ox[i], oy[i], oz[i]].map(Real::to_bits);
+                            assert_eq!(r, g, "log n {n} off {off} {par:?} at {i}");
+                        }
+                    }
+                }
+            }
+        });
+    }
+
+    #[test]
+    fn head_len_counts_to_the_boundary() {
+        let b = vec![0.0 as Real; 64];
+        let s = size_of::<Real>();
+        let base = (64 - b.as_ptr() as usize % 64) % 64 / s;
+        assert_eq!(head_len(b[base..].as_ptr(), 50), 0);
+        assert_eq!(head_len(b[base + 1..].as_ptr(), 50), 64 / s - 1);
+        assert_eq!(head_len(b[base + 1..].as_ptr(), 2), 2);
     }
 
     #[test]
