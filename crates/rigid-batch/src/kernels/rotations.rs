@@ -6,7 +6,7 @@
 //! equals the scalar function of `rigid_core::{f32,f64}::rodrigues` named in its docs, to the
 //! accuracy of the lane math ([`super::lanemath`]): f64 within 1e-12 rad, f32 within 2e-6 rad.
 
-use super::lanemath::{atan2_div_y_m, sin_cos_m, sinc_small_m};
+use super::lanemath::{atan2_m, sin_cos_m, sinc_small_m};
 use super::soa::{MatsMut, MatsRef, QuatsMut, QuatsRef, RotVecsMut, RotVecsRef};
 use super::{Real, consts};
 use crate::error::{LengthMismatch, check_len};
@@ -79,18 +79,23 @@ fn neg_if(v: Real, neg: bool) -> Real {
     if neg { -v } else { v }
 }
 
-/// so3 log of one quaternion (any non-zero norm whose square is a normal number) to a rotation
-/// vector with θ ∈ [0, π], taken on the canonical sign:
-/// `ω = 2 atan2(‖q_v‖, |q_w|) q_v/‖q_v‖` (= `rodrigues::log_quat`). One square root and one
-/// division ([`atan2_div_y_m`] computes `atan2(n, w)/n` with a single reciprocal; its limit
-/// `1/w` at `n = 0`, so θ = 0 and `‖q_v‖²` below the smallest subnormal need no branch).
+/// so3 log of one quaternion (any non-zero norm) to a rotation vector with θ ∈ [0, π], taken on
+/// the canonical sign: `ω = 2 atan2(‖q_v‖, |q_w|) q_v/‖q_v‖` (= `rodrigues::log_quat`). One
+/// square root and two divisions (the one of [`atan2_m`] and the quotient).
 #[inline(always)]
 pub(crate) fn log_quat_lane<M: Madd>(w: Real, x: Real, y: Real, z: Real) -> [Real; 3] {
     let flip = canonical_flip(w, x, y, z);
     let w = w.abs();
     let n2 = M::madd(x, x, M::madd(y, y, z * z));
     let n = n2.sqrt();
-    let k = 2.0 * atan2_div_y_m::<M>(n, w);
+    // atan2 and one quotient: measured faster than sharing one reciprocal between them (the
+    // extra multiplies and selects cost more than the second division, in both widths).
+    let half = atan2_m::<M>(n, w);
+    // 2 atan2(n, w)/n; at n = 0 (θ = 0 exactly, or ‖q_v‖² below the smallest subnormal) its
+    // limit 2/w. atan2 of a tiny n is n/w to full relative accuracy, so the quotient is exact
+    // for every n > 0.
+    let (kn, kd) = if n > 0.0 { (2.0 * half, n) } else { (2.0, w) };
+    let k = kn / kd;
     let k = neg_if(k, flip);
     [k * x, k * y, k * z]
 }

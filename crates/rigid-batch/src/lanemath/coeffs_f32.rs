@@ -36,13 +36,9 @@ pub(crate) fn cos_tail<M: Madd>(z: Real) -> Real {
     M::madd(p, z, 4.166_664_568_298_827e-2)
 }
 
-/// Above this ratio `t = num/den` the atan argument is reduced (`tan(π/8)`, the range of the
-/// polynomial below).
+/// Above this ratio `t = num/den` the atan argument is reduced: `tan(π/8)`, the range of the
+/// polynomial below.
 pub(crate) const ATAN_SPLIT: Real = 0.414_213_56;
-
-/// `atan(1/2)` in two parts (fdlibm's `s_atanf.c` `atanhi[0]`, `atanlo[0]`).
-pub(crate) const ATAN_HALF_HI: Real = 4.636_476_039_9e-1;
-pub(crate) const ATAN_HALF_LO: Real = 5.012_158_244_0e-9;
 
 /// `atan u` for `|u| ≤ tan(π/8)` (Cephes `atanf`).
 #[inline(always)]

@@ -43,13 +43,8 @@ pub(crate) fn cos_tail<M: Madd>(z: Real) -> Real {
     M::madd(p, z, 4.166_666_666_666_660_2e-2)
 }
 
-/// Above this ratio `t = num/den` the atan argument is reduced (fdlibm's 7/16): the polynomial
-/// runs on `|u| ≤ 7/16`.
-pub(crate) const ATAN_SPLIT: Real = 0.4375;
-
-/// `atan(1/2)` in two parts (fdlibm's `atanhi[0]`, `atanlo[0]`).
-pub(crate) const ATAN_HALF_HI: Real = 4.636_476_090_008_060_935_15e-1;
-pub(crate) const ATAN_HALF_LO: Real = 2.269_877_745_296_168_709_24e-17;
+/// Above this ratio `t = num/den` the atan argument is reduced: `tan(π/8)`.
+pub(crate) const ATAN_SPLIT: Real = 0.414_213_562_373_095_03;
 
 /// `atan u` for `|u| ≤ 7/16`: `u − u·z·P(z)`, `z = u²`, with the 11 coefficients `aT[0..10]`
 /// of fdlibm's `s_atan.c` (a minimax polynomial for `|u| ≤ 7/16`, whose approximation error fdlibm

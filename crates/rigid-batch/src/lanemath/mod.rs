@@ -9,13 +9,14 @@
 //! |---|---|---|
 //! | [`sin_cos`] f32 | `|x| ≤ 3200` | ≤ 1.2e-7 absolute (≈ 1 ulp near ±1); about 2 ulps relative near 0 |
 //! | [`sin_cos`] f64 | `|x| ≤ 1.6e6` | ≤ 2.3e-16 absolute; about 1 ulp relative near 0 |
-//! | [`atan2`] f32 | all finite `y`, `x`, every quadrant, ±0 | ≤ 2.7e-7 absolute (≈ 1.1 ulp at ±π); ≤ 1.4e-7 on [0, π/2]; ≤ 1 ulp on [0, π/4] |
-//! | [`atan2`] f64 | all finite `y`, `x`, every quadrant, ±0 | ≤ 4.45e-16 absolute (1 ulp at ±π); ≤ 2.3e-16 on [0, π/2]; ≤ 1 ulp on [0, π/4] |
+//! | [`atan2`] f32 | all finite `y`, `x`, every quadrant, ±0 | ≤ 2.8e-7 absolute (≈ 1.2 ulp at ±π); ≤ 1.7e-7 on [0, π/2]; ≤ 2.3 ulp on [0, π/4] |
+//! | [`atan2`] f64 | all finite `y`, `x`, every quadrant, ±0 | ≤ 4.45e-16 absolute (1 ulp at ±π); ≤ 2.3e-16 on [0, π/2]; ≤ 2 ulp on [0, π/4] |
 //!
-//! `atan2` is one division and one polynomial: fdlibm's three-interval reduction of
-//! `t = min/max` ∈ [0, 1] applied to numerator and denominator before the division, then the
-//! Cephes `atanf` polynomial (f32, `|u| ≤ tan(π/8)`) or fdlibm's `s_atan.c` polynomial (f64,
-//! `|u| ≤ 7/16`).
+//! `atan2` is one division and one polynomial (no rational function): `t = min/max` ∈ [0, 1],
+//! reduced to `|u| ≤ tan(π/8)` by `atan t = π/4 + atan((t − 1)/(t + 1))` applied to numerator
+//! and denominator before the division, then the Cephes `atanf` polynomial (f32) or fdlibm's
+//! `s_atan.c` polynomial (f64, valid to 7/16). The worst ulps on [0, π/4] are on [π/8, 0.46]
+//! (`π/4 + atan u` with `atan u ≈ −π/8` loses one bit to the cancellation).
 //!
 //! Outside the `sin_cos` domain the argument reduction loses exactness progressively (the result
 //! stays finite up to `|x| < 2^22 · π/2` in f32); infinite or NaN arguments give NaN.
@@ -78,54 +79,30 @@ pub(crate) fn sinc_small_m<M: Madd>(z: Real) -> Real {
 /// Above this magnitude `num` and `den` are scaled by 1/4 first, so `num + den` cannot overflow.
 const ATAN_SCALE_ABOVE: Real = Real::MAX * 0.25;
 
-/// Above this ratio `t = num/den`, `atan t = π/4 + atan((t − 1)/(t + 1))`.
-const ATAN_SPLIT_HI: Real = 0.6875;
-
 /// `atan(num/den)` ∈ [0, π/4] for `0 ≤ num ≤ den` (0 when both are 0), with ONE division and a
-/// polynomial (fdlibm's reduction, applied to the numerator and denominator before dividing):
-///
-/// | `t = num/den` | `atan t` | reduced `u` |
-/// |---|---|---|
-/// | `[0, s]` (`s` = 7/16 f64, tan(π/8) f32) | `atan u` | `num/den` |
-/// | `(s, 11/16]` | `atan(1/2) + atan u` | `(2 num − den)/(2 den + num)` ∈ [−0.08, 0.14] |
-/// | `(11/16, 1]` | `π/4 + atan u` | `(num − den)/(num + den)` ∈ [−0.19, 0] |
-///
-/// The numerators `2 num − den` and `num − den` are exact (Sterbenz), so `u` carries only the
-/// rounding of one sum and one quotient.
+/// polynomial: for `t = num/den > tan(π/8)`, `atan t = π/4 + atan u` with
+/// `u = (t − 1)/(t + 1) = (num − den)/(num + den)` ∈ [−tan(π/8), 0], the reduction applied to
+/// numerator and denominator before dividing, so the polynomial always runs on
+/// `|u| ≤ tan(π/8)`. (fdlibm's third interval around `atan(1/2)` would make the numerator exact
+/// and gain one ulp on [π/8, 0.46]; it measured 8 % slower in the f64 log, and the absolute error
+/// is within the bound either way.)
 #[inline(always)]
 fn atan_ratio_m<M: Madd>(num: Real, den: Real) -> Real {
     let scale = den > ATAN_SCALE_ABOVE;
     let num = if scale { 0.25 * num } else { num };
     let den = if scale { 0.25 * den } else { den };
-    let mid = num > coeffs::ATAN_SPLIT * den;
-    let hi = num > ATAN_SPLIT_HI * den;
-    let a = if hi {
-        num - den
-    } else if mid {
-        2.0 * num - den
-    } else {
-        num
-    };
-    let b = if hi {
-        num + den
-    } else if mid {
-        2.0 * den + num
-    } else {
-        den
-    };
+    let big = num > coeffs::ATAN_SPLIT * den;
+    let a = if big { num - den } else { num };
+    let b = if big { num + den } else { den };
     // b = 0 only when both are zero; the quotient is then 0 (not 0/0).
     let u = a / b;
     let u = if den > 0.0 { u } else { 0.0 };
     let p = coeffs::atan_poly::<M>(u);
-    let (off_hi, off_lo) = if hi {
-        (consts::FRAC_PI_4, PIO4_LO)
-    } else if mid {
-        (coeffs::ATAN_HALF_HI, coeffs::ATAN_HALF_LO)
+    if big {
+        consts::FRAC_PI_4 + (p + PIO4_LO)
     } else {
-        (0.0, 0.0)
-    };
-    // Exactly p when not reduced.
-    off_hi + (p + off_lo)
+        p
+    }
 }
 
 /// `atan2(y, x)` ∈ [−π, π] for one lane, generic over the multiply-add (see the module table).
@@ -152,67 +129,6 @@ pub(crate) fn atan2_m<M: Madd>(y: Real, x: Real) -> Real {
     let a = a.copysign(y);
     let any_nan = (ax + ay).is_nan();
     if any_nan { ax + ay } else { a }
-}
-
-/// `atan2(y, x) / y` for one lane, `y ≥ 0`, `x ≥ 0` (not both zero; the limit `1/x` at
-/// `y = 0`), with ONE division for both the quotient of the reduction and the `1/y`: with `b` the
-/// reduction's denominator and `c = y` where the argument is reduced (`c = 1` elsewhere),
-/// `r = 1/(b c)` gives `u = a·(c r)` and `1/y = b r` (or `r` itself). Where `t = y/x ≤ s` (no
-/// reduction, no swap) the result is `(atan u / u)·(1/x)`, a polynomial times `r`, so it is
-/// exact to the last bits down to `y = 0`.
-///
-/// The products `b·c ≈ 2y²…3y²` must neither overflow nor underflow: `y` within
-/// `[2^−500, 2^500]` (f64; `[2^−60, 2^60]` f32) where the argument is reduced, i.e. where
-/// `y/x > 7/16`. The so3 log passes `y = ‖q_v‖`, `x = |q_w|` of a quaternion whose squared norm
-/// is already a normal number. Max error (tested against libm's `atan2(y, x)/y` in f64):
-/// ≤ 3 ε relative in both widths (measured 2.5 ε f64, 2.3 ε f32: a few roundings more than
-/// `atan2` followed by a division, which is far inside the kernels' 1e-12 / 2e-6 rad bounds).
-#[inline(always)]
-pub(crate) fn atan2_div_y_m<M: Madd>(y: Real, x: Real) -> Real {
-    let swap = y > x;
-    let num = x.min(y);
-    let den = x.max(y);
-    let mid = num > coeffs::ATAN_SPLIT * den;
-    let hi = num > ATAN_SPLIT_HI * den;
-    let a = if hi {
-        num - den
-    } else if mid {
-        2.0 * num - den
-    } else {
-        num
-    };
-    let b = if hi {
-        num + den
-    } else if mid {
-        2.0 * den + num
-    } else {
-        den
-    };
-    let c = if mid { y } else { 1.0 };
-    let r = 1.0 / (b * c);
-    let u = a * (c * r);
-    let tail = coeffs::atan_tail::<M>(u * u);
-    let p = M::madd(-u, tail, u);
-    let (off_hi, off_lo) = if hi {
-        (consts::FRAC_PI_4, PIO4_LO)
-    } else if mid {
-        (coeffs::ATAN_HALF_HI, coeffs::ATAN_HALF_LO)
-    } else {
-        (0.0, 0.0)
-    };
-    let at = off_hi + (p + off_lo);
-    let at = if swap {
-        consts::FRAC_PI_2 - at + PIO2_LO
-    } else {
-        at
-    };
-    let inv_y = if mid { b * r } else { r };
-    if mid | swap {
-        at * inv_y
-    } else {
-        // atan(u)/y = (atan u / u)/x and r = 1/x here.
-        (1.0 - tail) * r
-    }
 }
 
 /// `(sin x, cos x)`, branch-free (the function the batch kernels use; see the module table for
@@ -287,7 +203,7 @@ mod tests {
 
     #[test]
     fn atan2_error_bound() {
-        let bound = if F32 { 2.7e-7 } else { 4.45e-16 };
+        let bound = if F32 { 2.8e-7 } else { 4.45e-16 };
         let mut rng = StdRng::seed_from_u64(12);
         let mut worst = 0.0f64;
         let mut check = |y: Real, x: Real| {
@@ -338,42 +254,6 @@ mod tests {
         assert!(worst <= bound, "atan2 max abs error {worst:e} > {bound:e}");
     }
 
-    /// `atan2(y, x)/y` (y, x ≥ 0) against libm's `atan2(y, x)/y` in f64, relative, in ulps of
-    /// the width, over angles in [0, π/2] and magnitudes across the stated range, and its
-    /// limit 1/x at y = 0.
-    #[test]
-    fn atan2_div_y_error_bound() {
-        let mut rng = StdRng::seed_from_u64(14);
-        let mut worst = 0.0f64;
-        let lim = if F32 { 18.0 } else { 150.0 };
-        for i in 0..600_000 {
-            let ang = if i % 2 == 0 {
-                i as f64 / 600_000.0 * std::f64::consts::FRAC_PI_2
-            } else {
-                rng.random_range(0.0..std::f64::consts::FRAC_PI_2)
-            };
-            let r = 10f64.powf(rng.random_range(-lim..lim));
-            let (y, x) = ((r * ang.sin()) as Real, (r * ang.cos()) as Real);
-            if y == 0.0 && x == 0.0 {
-                continue;
-            }
-            for v in [atan2_div_y_m::<Plain>(y, x), atan2_div_y_m::<Fused>(y, x)] {
-                let (y, x) = (y as f64, x as f64);
-                let reference = if y > 0.0 { y.atan2(x) / y } else { 1.0 / x };
-                let e = ((v as f64) / reference - 1.0).abs() / (Real::EPSILON as f64);
-                worst = worst.max(e);
-            }
-        }
-        for x in [1.0 as Real, 0.5, 3.0, 1e-10] {
-            assert_eq!(atan2_div_y_m::<Plain>(0.0, x), 1.0 / x);
-        }
-        assert!(
-            (atan2_div_y_m::<Plain>(1.0, 0.0) as f64 - std::f64::consts::FRAC_PI_2).abs() < 1e-7
-        );
-        println!("atan2(y, x)/y max relative error {worst:.3} eps");
-        assert!(worst <= 3.0, "{worst} eps");
-    }
-
     /// The reduced atan on [0, 1] (results in [0, π/4]) in units of the last place of the
     /// result, and the first quadrant in absolute terms, against libm.
     #[test]
@@ -399,7 +279,7 @@ mod tests {
             }
         }
         println!("atan on [0, 1]: max error {worst_ulp:.3} ulp; first quadrant {worst_q1:e} abs");
-        let (ulp_bound, q1_bound) = if F32 { (1.0, 1.4e-7) } else { (1.0, 2.3e-16) };
+        let (ulp_bound, q1_bound) = if F32 { (2.3, 1.7e-7) } else { (2.0, 2.3e-16) };
         assert!(worst_ulp <= ulp_bound, "{worst_ulp} ulp");
         assert!(worst_q1 <= q1_bound, "{worst_q1:e}");
     }
