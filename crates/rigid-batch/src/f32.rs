@@ -31,3 +31,5 @@ pub mod trajectory;
 pub(crate) use rigid_core::f32 as core_width;
 #[path = "kernels/average.rs"]
 pub mod average;
+#[path = "kernels/euler.rs"]
+pub mod euler;

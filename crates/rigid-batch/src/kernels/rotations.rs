@@ -10,7 +10,7 @@ use super::lanemath::{atan2_m, sin_cos_m, sinc_small_m};
 use super::soa::{MatsMut, MatsRef, QuatsMut, QuatsRef, RotVecsMut, RotVecsRef};
 use super::{Real, consts};
 use crate::error::{LengthMismatch, check_len};
-use crate::exec::{Body, CHUNK, Par, execute, run_at, task_count};
+use crate::exec::{Body, CHUNK, Par, Split, execute, run_at, task_count};
 use crate::macros::lanewise;
 use crate::simd::{Madd, SimdLevel};
 
@@ -80,18 +80,22 @@ fn neg_if(v: Real, neg: bool) -> Real {
 }
 
 /// so3 log of one quaternion (any non-zero norm) to a rotation vector with θ ∈ [0, π], taken on
-/// the canonical sign: `ω = 2 atan2(‖q_v‖, q_w) q_v/‖q_v‖` (= `rodrigues::log_quat`).
+/// the canonical sign: `ω = 2 atan2(‖q_v‖, |q_w|) q_v/‖q_v‖` (= `rodrigues::log_quat`). One
+/// square root and two divisions (the one of [`atan2_m`] and the quotient).
 #[inline(always)]
 pub(crate) fn log_quat_lane<M: Madd>(w: Real, x: Real, y: Real, z: Real) -> [Real; 3] {
     let flip = canonical_flip(w, x, y, z);
     let w = w.abs();
     let n2 = M::madd(x, x, M::madd(y, y, z * z));
     let n = n2.sqrt();
+    // atan2 and one quotient: measured faster than sharing one reciprocal between them (the
+    // extra multiplies and selects cost more than the second division, in both widths).
     let half = atan2_m::<M>(n, w);
     // 2 atan2(n, w)/n; at n = 0 (θ = 0 exactly, or ‖q_v‖² below the smallest subnormal) its
     // limit 2/w. atan2 of a tiny n is n/w to full relative accuracy, so the quotient is exact
     // for every n > 0.
-    let k = if n > 0.0 { 2.0 * half / n } else { 2.0 / w };
+    let (kn, kd) = if n > 0.0 { (2.0 * half, n) } else { (2.0, w) };
+    let k = kn / kd;
     let k = neg_if(k, flip);
     [k * x, k * y, k * z]
 }
@@ -115,9 +119,12 @@ pub(crate) fn quat_to_matrix_lane<M: Madd>(w: Real, x: Real, y: Real, z: Real) -
     ]
 }
 
-/// Shepperd's matrix → quaternion, unnormalised and of either sign: the largest of `1 + tr R`,
-/// `1 + 2r₀₀ − tr R`, … is the pivot (chosen per lane by mask; all four candidates share one
-/// square root and one division), so 180° rotations are exact.
+/// Shepperd's matrix → quaternion, scaled by `4 q_p` (`q_p` the pivot component) and of either
+/// sign: the largest of `1 + tr R`, `1 + 2r₀₀ − tr R`, … is the pivot `t` (chosen per lane by
+/// mask), and `4 q_p · q = (t, r₂₁ − r₁₂, …)` needs neither a square root nor a division (the
+/// unit quaternion has `q_p = √t / 2` and the others `(r_ij ± r_ji)/(4 q_p)`). 180° rotations are
+/// exact. The scale is ≥ 1 (the pivot is the largest of four candidates that sum to 4), so
+/// callers may normalise it or take its log directly.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn shepperd_lane<M: Madd>(
@@ -144,47 +151,43 @@ fn shepperd_lane<M: Madd>(
     } else {
         1.0 + r22 - r00 - r11
     };
-    // Clamped: rounding may leave the pivot a hair below zero only for non-rotations.
-    let s = 2.0 * t.max(0.0).sqrt();
-    let inv = 1.0 / s;
-    let q4 = 0.25 * s;
     let (d21, d02, d10) = (r21 - r12, r02 - r20, r10 - r01);
     let (s01, s02, s12) = (r01 + r10, r02 + r20, r12 + r21);
     let w = if cw {
-        q4
+        t
     } else if cx {
-        d21 * inv
+        d21
     } else if cy {
-        d02 * inv
+        d02
     } else {
-        d10 * inv
+        d10
     };
     let x = if cw {
-        d21 * inv
+        d21
     } else if cx {
-        q4
+        t
     } else if cy {
-        s01 * inv
+        s01
     } else {
-        s02 * inv
+        s02
     };
     let y = if cw {
-        d02 * inv
+        d02
     } else if cx {
-        s01 * inv
+        s01
     } else if cy {
-        q4
+        t
     } else {
-        s12 * inv
+        s12
     };
     let z = if cw {
-        d10 * inv
+        d10
     } else if cx {
-        s02 * inv
+        s02
     } else if cy {
-        s12 * inv
+        s12
     } else {
-        q4
+        t
     };
     [w, x, y, z]
 }
@@ -223,8 +226,9 @@ pub(crate) fn matrix_to_quat_lane<M: Madd>(
     canonical_lane::<M>(w, x, y, z)
 }
 
-/// so3 log of a rotation matrix (= `rodrigues::log_matrix`): Shepperd, then the quaternion log
-/// (which needs neither the normalisation nor the sign).
+/// so3 log of a rotation matrix (= `rodrigues::log_matrix`): Shepperd's scaled quaternion, then
+/// the quaternion log (which needs neither the normalisation nor the sign): one square root and
+/// one division in all.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn log_matrix_lane<M: Madd>(
@@ -264,6 +268,43 @@ lanewise!(Canonical: QuatsRef [w: iw, x: ix, y: iy, z: iz] => QuatsMut [w: ow, x
 lanewise!(CanonicalInPlace: inplace QuatsMut [w: w, x: x, y: y, z: z], canonical_lane);
 
 // ---------------------------------------------------------------------------------------------
+// Unaligned views
+// ---------------------------------------------------------------------------------------------
+
+/// The number of elements before `p` reaches a 64-byte boundary ([`crate::ALIGN`]), at most
+/// `n`; 0 for an aligned `p` (and for a pointer not aligned to the element, which a slice never
+/// is).
+#[inline]
+pub(crate) fn head_len(p: *const Real, n: usize) -> usize {
+    let mis = (p as usize) % crate::ALIGN;
+    let size = core::mem::size_of::<Real>();
+    if mis == 0 || !mis.is_multiple_of(size) {
+        0
+    } else {
+        ((crate::ALIGN - mis) / size).min(n)
+    }
+}
+
+/// [`execute`] for views that may not be 64-byte aligned (a user's `Vec`, a sliced Arrow
+/// column): the first few elements, up to where `out` (the first output slice) reaches a 64-byte
+/// boundary, run serially on their own, then the rest with `par`. With 512-bit vectors every
+/// access of a misaligned slice splits a cache line (measured ≈ 10–45 % slower at 1M elements);
+/// after the head, the output and every slice with the same misalignment are aligned.
+/// Each element is computed by the same operations wherever it lands, so the results do not
+/// depend on the split (serial = parallel, bit for bit).
+#[inline]
+pub(crate) fn execute_aligned<A: Split, K: Body<A>>(par: Par, k: K, a: A, out: *const Real) {
+    let h = head_len(out, a.len());
+    if h == 0 {
+        execute(par, k, a);
+    } else {
+        let (head, body) = a.split_at(h);
+        execute(Par::Seq, k, head);
+        execute(par, k, body);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
 // Public kernels
 // ---------------------------------------------------------------------------------------------
 
@@ -279,7 +320,8 @@ pub fn exp_to_quats(
     par: Par,
 ) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, ExpQuat {}, (src, out));
+    let out_ptr = out.w.as_ptr();
+    execute_aligned(par, ExpQuat {}, (src, out), out_ptr);
     Ok(())
 }
 
@@ -291,7 +333,8 @@ pub fn exp_to_quats(
 #[inline]
 pub fn exp_to_mats(src: RotVecsRef<'_>, out: MatsMut<'_>, par: Par) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, ExpMat {}, (src, out));
+    let out_ptr = out.r00.as_ptr();
+    execute_aligned(par, ExpMat {}, (src, out), out_ptr);
     Ok(())
 }
 
@@ -307,7 +350,8 @@ pub fn log_from_quats(
     par: Par,
 ) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, LogQuat {}, (src, out));
+    let out_ptr = out.rx.as_ptr();
+    execute_aligned(par, LogQuat {}, (src, out), out_ptr);
     Ok(())
 }
 
@@ -323,7 +367,8 @@ pub fn log_from_mats(
     par: Par,
 ) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, LogMat {}, (src, out));
+    let out_ptr = out.rx.as_ptr();
+    execute_aligned(par, LogMat {}, (src, out), out_ptr);
     Ok(())
 }
 
@@ -334,7 +379,8 @@ pub fn log_from_mats(
 #[inline]
 pub fn quats_to_mats(src: QuatsRef<'_>, out: MatsMut<'_>, par: Par) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, QuatToMat {}, (src, out));
+    let out_ptr = out.r00.as_ptr();
+    execute_aligned(par, QuatToMat {}, (src, out), out_ptr);
     Ok(())
 }
 
@@ -347,7 +393,8 @@ pub fn quats_to_mats(src: QuatsRef<'_>, out: MatsMut<'_>, par: Par) -> Result<()
 #[inline]
 pub fn mats_to_quats(src: MatsRef<'_>, out: QuatsMut<'_>, par: Par) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, MatToQuat {}, (src, out));
+    let out_ptr = out.w.as_ptr();
+    execute_aligned(par, MatToQuat {}, (src, out), out_ptr);
     Ok(())
 }
 
@@ -362,14 +409,16 @@ pub fn normalize_quats(
     par: Par,
 ) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, Normalize {}, (src, out));
+    let out_ptr = out.w.as_ptr();
+    execute_aligned(par, Normalize {}, (src, out), out_ptr);
     Ok(())
 }
 
 /// [`normalize_quats`] in place.
 #[inline]
 pub fn normalize_quats_in_place(q: QuatsMut<'_>, par: Par) {
-    execute(par, NormalizeInPlace {}, (q,));
+    let ptr = q.w.as_ptr();
+    execute_aligned(par, NormalizeInPlace {}, (q,), ptr);
 }
 
 /// Each quaternion in its canonical sign (CONVENTIONS.md: `w > 0`, or, when `w = 0`, the first
@@ -384,14 +433,16 @@ pub fn canonicalize_quats(
     par: Par,
 ) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, Canonical {}, (src, out));
+    let out_ptr = out.w.as_ptr();
+    execute_aligned(par, Canonical {}, (src, out), out_ptr);
     Ok(())
 }
 
 /// [`canonicalize_quats`] in place.
 #[inline]
 pub fn canonicalize_quats_in_place(q: QuatsMut<'_>, par: Par) {
-    execute(par, CanonicalInPlace {}, (q,));
+    let ptr = q.w.as_ptr();
+    execute_aligned(par, CanonicalInPlace {}, (q,), ptr);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -822,6 +873,72 @@ mod tests {
             println!("{level:?}: quat roundtrip {eq:e} rad, matrix roundtrip {em:e} rad");
             assert!(eq <= TOL && em <= TOL);
         });
+    }
+
+    #[test]
+    fn unaligned_views_equal_aligned_containers() {
+        // Views starting 1–3 elements past a 64-byte boundary (the head runs on its own) give
+        // the same bits as the aligned owned containers, serially and in parallel.
+        each_level(|_| {
+            for n in [0usize, 1, 5, 17, 40_003] {
+                let v = rotvecs(n, 77 + n as u64);
+                let rv = RotVecs::from_glam(&v);
+                let mut q = Quats::zeros(n);
+                exp_to_quats(rv.as_ref(), q.as_mut(), Par::Seq).unwrap();
+                let mut w = RotVecs::zeros(n);
+                log_from_quats(q.as_ref(), w.as_mut(), Par::Seq).unwrap();
+                for off in 1..4usize {
+                    // 4 + 3 buffers, each `off` elements past its own 64-byte boundary
+                    let mut bufs: Vec<(Vec<Real>, usize)> = (0..7)
+                        .map(|_| {
+                            let b = vec![0.0 as Real; n + 64];
+                            let a = b.as_ptr() as usize;
+                            let start = (64 - a % 64) % 64 / size_of::<Real>() + off;
+                            (b, start)
+                        })
+                        .collect();
+                    let mut it = bufs.iter_mut().map(|(b, s)| &mut b[*s..*s + n]);
+                    let (qw, qx, qy, qz) = (
+                        it.next().unwrap(),
+                        it.next().unwrap(),
+                        it.next().unwrap(),
+                        it.next().unwrap(),
+                    );
+                    let (ox, oy, oz) = (it.next().unwrap(), it.next().unwrap(), it.next().unwrap());
+                    assert!(n == 0 || head_len(qw.as_ptr(), n) > 0);
+                    for par in [Par::Seq, Par::Rayon(0)] {
+                        exp_to_quats(rv.as_ref(), QuatsMut::new(qw, qx, qy, qz).unwrap(), par)
+                            .unwrap();
+                        for i in 0..n {
+                            let r = q.row(i).unwrap().map(Real::to_bits);
+                            let g = [qw[i], qx[i], qy[i], qz[i]].map(Real::to_bits);
+                            assert_eq!(r, g, "exp n {n} off {off} {par:?} at {i}");
+                        }
+                        log_from_quats(
+                            QuatsRef::new(qw, qx, qy, qz).unwrap(),
+                            RotVecsMut::new(ox, oy, oz).unwrap(),
+                            par,
+                        )
+                        .unwrap();
+                        for i in 0..n {
+                            let r = w.row(i).unwrap().map(Real::to_bits);
+                            let g = [ox[i], oy[i], oz[i]].map(Real::to_bits);
+                            assert_eq!(r, g, "log n {n} off {off} {par:?} at {i}");
+                        }
+                    }
+                }
+            }
+        });
+    }
+
+    #[test]
+    fn head_len_counts_to_the_boundary() {
+        let b = vec![0.0 as Real; 64];
+        let s = size_of::<Real>();
+        let base = (64 - b.as_ptr() as usize % 64) % 64 / s;
+        assert_eq!(head_len(b[base..].as_ptr(), 50), 0);
+        assert_eq!(head_len(b[base + 1..].as_ptr(), 50), 64 / s - 1);
+        assert_eq!(head_len(b[base + 1..].as_ptr(), 2), 2);
     }
 
     #[test]
