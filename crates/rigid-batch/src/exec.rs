@@ -149,6 +149,39 @@ pub(crate) fn execute<A: Split, K: Body<A>>(par: Par, k: K, a: A) {
     par_rec(level, k, a, chunks, tasks);
 }
 
+/// The number of elements of size `size_of::<T>()` before `p` reaches a 64-byte boundary
+/// ([`crate::ALIGN`]), at most `n`; 0 for an aligned `p` (and for a pointer not aligned to the
+/// element, which a slice never is).
+#[inline]
+pub(crate) fn head_len<T>(p: *const T, n: usize) -> usize {
+    let mis = (p as usize) % crate::ALIGN;
+    let size = core::mem::size_of::<T>();
+    if mis == 0 || !mis.is_multiple_of(size) {
+        0
+    } else {
+        ((crate::ALIGN - mis) / size).min(n)
+    }
+}
+
+/// [`execute`] for views that may not be 64-byte aligned (a user's `Vec`, a sliced Arrow
+/// column): the first few elements, up to where `out` (the first output slice) reaches a 64-byte
+/// boundary, run serially on their own, then the rest with `par`. With 512-bit vectors every
+/// access of a misaligned slice splits a cache line (measured ≈ 10–45 % slower at 1M elements);
+/// after the head, the output and every slice with the same misalignment are aligned.
+/// Each element is computed by the same operations wherever it lands, so the results do not
+/// depend on the split (serial = parallel, bit for bit).
+#[inline]
+pub(crate) fn execute_aligned<A: Split, K: Body<A>, T>(par: Par, k: K, a: A, out: *const T) {
+    let h = head_len(out, a.len());
+    if h == 0 {
+        execute(par, k, a);
+    } else {
+        let (head, body) = a.split_at(h);
+        execute(Par::Seq, k, head);
+        execute(par, k, body);
+    }
+}
+
 /// Splits `a` (of `chunks` chunks) into `tasks` contiguous runs of whole chunks, in parallel.
 fn par_rec<A: Split, K: Body<A>>(level: SimdLevel, k: K, a: A, chunks: usize, tasks: usize) {
     if tasks <= 1 || chunks <= 1 {

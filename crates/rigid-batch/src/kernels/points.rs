@@ -10,7 +10,7 @@
 use super::soa::{PointsMut, PointsRef, PosesRef};
 use super::{GlamQuat, Real, Vec3, rodrigues};
 use crate::error::{IndexedError, LengthMismatch, check_len};
-use crate::exec::{Body, Par, execute};
+use crate::exec::{Body, Par, execute_aligned};
 use crate::macros::lanewise;
 use crate::simd::Madd;
 
@@ -67,7 +67,8 @@ fn broadcast(
     par: Par,
 ) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), src.len())?;
-    execute(par, AffineBody { m }, (src, out));
+    let out_ptr = out.x.as_ptr();
+    execute_aligned(par, AffineBody { m }, (src, out), out_ptr);
     Ok(())
 }
 
@@ -88,12 +89,14 @@ pub fn rotate(
 /// [`rotate`] in place.
 #[inline]
 pub fn rotate_in_place(rotation: GlamQuat, pts: PointsMut<'_>, par: Par) {
-    execute(
+    let out_ptr = pts.x.as_ptr();
+    execute_aligned(
         par,
         AffineInPlace {
             m: affine(rotation, Vec3::ZERO),
         },
         (pts,),
+        out_ptr,
     );
 }
 
@@ -115,12 +118,14 @@ pub fn transform(
 /// [`transform`] in place.
 #[inline]
 pub fn transform_in_place(rotation: GlamQuat, translation: Vec3, pts: PointsMut<'_>, par: Par) {
-    execute(
+    let out_ptr = pts.x.as_ptr();
+    execute_aligned(
         par,
         AffineInPlace {
             m: affine(rotation, translation),
         },
         (pts,),
+        out_ptr,
     );
 }
 
@@ -147,12 +152,14 @@ pub fn inverse_transform_in_place(
     pts: PointsMut<'_>,
     par: Par,
 ) {
-    execute(
+    let out_ptr = pts.x.as_ptr();
+    execute_aligned(
         par,
         AffineInPlace {
             m: inverse_affine(rotation, translation),
         },
         (pts,),
+        out_ptr,
     );
 }
 
@@ -219,7 +226,8 @@ fn per_pose<const INVERSE: bool>(
 ) -> Result<(), LengthMismatch> {
     check_len("points", src.len(), poses.len())?;
     check_len("out", out.len(), poses.len())?;
-    execute(par, PerPose::<INVERSE>, (poses, src, out));
+    let out_ptr = out.x.as_ptr();
+    execute_aligned(par, PerPose::<INVERSE>, (poses, src, out), out_ptr);
     Ok(())
 }
 
@@ -305,13 +313,15 @@ fn indexed(
             affine(q, p)
         };
     }
-    execute(
+    let out_ptr = out.x.as_ptr();
+    execute_aligned(
         par,
         Indexed {
             table: &maps,
             mask: size - 1,
         },
         (index, src, out),
+        out_ptr,
     );
     Ok(())
 }
@@ -578,5 +588,32 @@ mod tests {
         assert_eq!(e.to_string(), "slice `points` has 4 elements, expected 3");
         let mut short = Points::zeros(3);
         assert!(rotate(GlamQuat::IDENTITY, src.as_ref(), short.as_mut(), Par::Seq).is_err());
+    }
+
+    #[test]
+    fn unaligned_views_match_aligned_containers() {
+        let mut rng = StdRng::seed_from_u64(4);
+        let n = 40_003 + 3;
+        let cols: Vec<Vec<Real>> = (0..3)
+            .map(|_| (0..n).map(|_| rng.random_range(-10.0..10.0)).collect())
+            .collect();
+        let q = GlamQuat::from_xyzw(0.3, -0.2, 0.5, 0.8).normalize();
+        let t = Vec3::new(1.0, -2.0, 3.0);
+        each_level(|_| {
+            for off in 0..3 {
+                let m = n - off;
+                let view =
+                    PointsRef::new(&cols[0][off..], &cols[1][off..], &cols[2][off..]).unwrap();
+                let aligned = Points::from_view(view);
+                let (mut ox, mut oy, mut oz) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+                let out = PointsMut::new(&mut ox[off..], &mut oy[off..], &mut oz[off..]).unwrap();
+                transform(q, t, view, out, Par::Rayon(0)).unwrap();
+                let mut expect = Points::zeros(m);
+                transform(q, t, aligned.as_ref(), expect.as_mut(), Par::Seq).unwrap();
+                assert_eq!(&ox[off..], expect.x());
+                assert_eq!(&oy[off..], expect.y());
+                assert_eq!(&oz[off..], expect.z());
+            }
+        });
     }
 }

@@ -10,7 +10,7 @@ use super::lanemath::{atan2_m, sin_cos_m, sinc_small_m};
 use super::soa::{MatsMut, MatsRef, QuatsMut, QuatsRef, RotVecsMut, RotVecsRef};
 use super::{Real, consts};
 use crate::error::{LengthMismatch, check_len};
-use crate::exec::{Body, CHUNK, Par, Split, execute, run_at, task_count};
+use crate::exec::{Body, CHUNK, Par, run_at, task_count};
 use crate::macros::lanewise;
 use crate::simd::{Madd, SimdLevel};
 
@@ -271,38 +271,7 @@ lanewise!(CanonicalInPlace: inplace QuatsMut [w: w, x: x, y: y, z: z], canonical
 // Unaligned views
 // ---------------------------------------------------------------------------------------------
 
-/// The number of elements before `p` reaches a 64-byte boundary ([`crate::ALIGN`]), at most
-/// `n`; 0 for an aligned `p` (and for a pointer not aligned to the element, which a slice never
-/// is).
-#[inline]
-pub(crate) fn head_len(p: *const Real, n: usize) -> usize {
-    let mis = (p as usize) % crate::ALIGN;
-    let size = core::mem::size_of::<Real>();
-    if mis == 0 || !mis.is_multiple_of(size) {
-        0
-    } else {
-        ((crate::ALIGN - mis) / size).min(n)
-    }
-}
-
-/// [`execute`] for views that may not be 64-byte aligned (a user's `Vec`, a sliced Arrow
-/// column): the first few elements, up to where `out` (the first output slice) reaches a 64-byte
-/// boundary, run serially on their own, then the rest with `par`. With 512-bit vectors every
-/// access of a misaligned slice splits a cache line (measured ≈ 10–45 % slower at 1M elements);
-/// after the head, the output and every slice with the same misalignment are aligned.
-/// Each element is computed by the same operations wherever it lands, so the results do not
-/// depend on the split (serial = parallel, bit for bit).
-#[inline]
-pub(crate) fn execute_aligned<A: Split, K: Body<A>>(par: Par, k: K, a: A, out: *const Real) {
-    let h = head_len(out, a.len());
-    if h == 0 {
-        execute(par, k, a);
-    } else {
-        let (head, body) = a.split_at(h);
-        execute(Par::Seq, k, head);
-        execute(par, k, body);
-    }
-}
+pub(crate) use crate::exec::execute_aligned;
 
 // ---------------------------------------------------------------------------------------------
 // Public kernels
@@ -631,6 +600,7 @@ mod tests {
     use super::super::soa::{Mats, Quats, RotVecs};
     use super::super::{GlamQuat, Mat3, Vec3, rodrigues};
     use super::*;
+    use crate::exec::head_len;
     use crate::testutil::{LARGE, LENGTHS, each_level};
     use rand::{Rng, SeedableRng, rngs::StdRng};
 
