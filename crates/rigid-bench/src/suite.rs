@@ -5,6 +5,9 @@
 //! Buffers live only as long as their implementation's phase: the SoA input and output of
 //! `rigid`, then the arrays of glam values shared by `glam` and `scalar`, then the copy buffers.
 
+// `f64::from` widens in f32 and is the identity in f64; the 4×4 loops index two arrays.
+#![allow(clippy::useless_conversion, clippy::needless_range_loop)]
+
 use super::{DTYPE, GlamQuat, Mat3, Real, Vec3, batch, core_w};
 use crate::Impl;
 use crate::timing::{Ctx, Rng, map_into, map2_into, sum_chunks};

@@ -173,7 +173,6 @@ fn parse_xml(s: &str) -> Vec<(String, Vec<(String, String)>)> {
             );
             r = &after[end + 1..];
         }
-        assert!(!t.contains('>') || true);
     };
     let mut roots = 0;
     while let Some(i) = rest.find('<') {
