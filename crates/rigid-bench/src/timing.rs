@@ -118,6 +118,20 @@ impl<'c> Ctx<'c> {
             lower: samples[0],
             upper: samples[m - 1],
         };
+        self.push(op, imp, dtype, n, bytes, stat, m);
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn push(
+        &mut self,
+        op: &'static str,
+        imp: Impl,
+        dtype: Dtype,
+        n: usize,
+        bytes: f64,
+        stat: Stat,
+        m: usize,
+    ) {
         let e = Entry {
             op,
             imp,
@@ -170,9 +184,10 @@ impl<'c> Ctx<'c> {
         self.record(op, imp, dtype, n, bytes, samples);
     }
 
-    /// Times one iteration of `f(iterations)` by difference: per sample,
-    /// `(t(1 + DIFF_STEPS) − t(1)) / DIFF_STEPS`, floored at 1% of the mean time per pass (so
-    /// noise cannot make it zero or negative).
+    /// Times one iteration of `f(iterations)` by difference, `(t(1 + DIFF_STEPS) − t(1)) /
+    /// DIFF_STEPS`: the value from the fastest sample of each (a difference of two noisy medians
+    /// is noisier still), the range from the per-sample differences; floored at 1% of the mean
+    /// time per pass so noise cannot make it zero or negative.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn bench_diff(
         &mut self,
@@ -191,24 +206,36 @@ impl<'c> Ctx<'c> {
         let t = Instant::now();
         f(long);
         let k = calls_per_sample(t.elapsed(), self.target);
-        let samples = (0..self.reps)
-            .map(|_| {
-                let t = Instant::now();
-                for _ in 0..k {
-                    f(1);
-                }
-                let short = ns_per(t.elapsed(), k, n);
-                let t = Instant::now();
-                for _ in 0..k {
-                    f(long);
-                }
-                let long_ns = ns_per(t.elapsed(), k, n);
-                // `long` iterations plus the moment and residual passes.
-                let floor = 0.01 * long_ns / (long + 2) as f64;
-                ((long_ns - short) / DIFF_STEPS as f64).max(floor)
-            })
+        let (mut shorts, mut longs) = (Vec::new(), Vec::new());
+        for _ in 0..self.reps {
+            let t = Instant::now();
+            for _ in 0..k {
+                f(1);
+            }
+            shorts.push(ns_per(t.elapsed(), k, n));
+            let t = Instant::now();
+            for _ in 0..k {
+                f(long);
+            }
+            longs.push(ns_per(t.elapsed(), k, n));
+        }
+        let fastest = |v: &[f64]| v.iter().copied().fold(f64::MAX, f64::min);
+        // `long` iterations plus the moment and residual passes.
+        let floor = 0.01 * fastest(&longs) / (long + 2) as f64;
+        let diff = |l: f64, s: f64| ((l - s) / DIFF_STEPS as f64).max(floor);
+        let value = diff(fastest(&longs), fastest(&shorts));
+        let mut samples: Vec<f64> = longs
+            .iter()
+            .zip(&shorts)
+            .map(|(&l, &s)| diff(l, s))
             .collect();
-        self.record(op, imp, dtype, n, bytes, samples);
+        samples.sort_by(f64::total_cmp);
+        let stat = Stat {
+            value,
+            lower: samples[0].min(value),
+            upper: samples[samples.len() - 1].max(value),
+        };
+        self.push(op, imp, dtype, n, bytes, stat, samples.len());
     }
 
     /// The `copy` entry of an op reading `read` and writing `write` scalars of `dtype` per
