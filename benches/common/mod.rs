@@ -12,6 +12,9 @@
 //! - `RIGID_BENCH_SIZES=8192,1000000` replaces the size list (e.g. `=50000000` for the large
 //!   size alone);
 //! - `RIGID_SIMD=scalar|avx2|avx512` pins the kernels' SIMD level (read by rigid-batch).
+//!
+//! Under `cargo test --all-targets` (no `--bench` argument) criterion runs every bench once, as
+//! a smoke test, at n = 8192 only.
 #![allow(dead_code)] // each bench file uses a subset
 
 use criterion::{BenchmarkGroup, BenchmarkId, Criterion, SamplingMode, Throughput};
@@ -40,6 +43,11 @@ pub fn sizes() -> Vec<usize> {
         if !v.is_empty() {
             return v;
         }
+    }
+    // Under `cargo test` (no `--bench` argument) criterion runs each bench once as a smoke
+    // test: the smallest size is enough, and keeps the test suite fast.
+    if !std::env::args().any(|a| a == "--bench") {
+        return vec![DEFAULT_SIZES[0]];
     }
     let mut v = DEFAULT_SIZES.to_vec();
     if std::env::var("RIGID_BENCH_LARGE").is_ok_and(|s| s == "1") {
