@@ -93,8 +93,9 @@ def goals(res, scipy):
             lines.append(f"| {name} | not measured | {'≥' if ge else '≤'} {target} | — |")
             return
         ok = value >= target if ge else value <= target
+        digits = 3 if abs(value - target) < 0.01 else 2
         lines.append(
-            f"| {name} | {value:.2f}× | {'≥' if ge else '≤'} {target}× | {'PASS' if ok else 'MISS'} |"
+            f"| {name} | {value:.{digits}f}× | {'≥' if ge else '≤'} {target}× | {'PASS' if ok else 'MISS'} |"
         )
 
     lines.append("| goal | measured | target | |")
