@@ -11,8 +11,9 @@
 //! each also against `scalar` (the engine's reference, `rigid_core::{f32,f64}::rodrigues`, in a
 //! plain loop over glam AoS data) and `copy` (a memcpy of `(in + out) / 2` reals per element).
 //!
-//! Run: `cargo bench --bench rotations` (add `RIGID_BENCH_LARGE=1` for n = 50M); see
+//! At n = 50M (`RIGID_BENCH_LARGE=1`) only `rigid` and `copy` run: the bandwidth bound. See
 //! `benches/common/mod.rs` for the ids and the environment, BENCHMARKS.md for the figures.
+//! Run: `cargo bench --bench rotations`.
 
 // criterion_group! generates an undocumented pub fn.
 #![allow(missing_docs)]
@@ -47,7 +48,9 @@ macro_rules! op_group {
                 });
             }
         }
-        $({
+        // At the memory-bound size only the kernel and the copy run (the bandwidth goal); the
+        // compute baselines are measured at the cache-resident sizes, where compute shows.
+        $(if n < common::LARGE {
             let src = $src;
             let mut out = vec![$zero; n];
             for th in Threads::modes(n) {

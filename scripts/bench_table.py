@@ -4,7 +4,7 @@ tables of BENCHMARKS.md: ns per element per op/dtype/n/threads for rigid and eac
 ratios, and the goals of the batch-engine issue with PASS/MISS.
 
     cargo bench --bench points && cargo bench --bench rotations
-    python3 scripts/bench_table.py [--criterion target/criterion] [--scipy scipy.json] [--json out.json]
+    python3 scripts/bench_table.py [--criterion target/criterion ...] [--scipy scipy.json] [--json out.json]
 
 Reads criterion's per-benchmark `new/benchmark.json` and `new/estimates.json` (the median of the
 samples, and its median absolute deviation as the noise figure). Standard library only.
@@ -170,13 +170,21 @@ def goals(res, scipy):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--criterion", default="target/criterion")
+    ap.add_argument(
+        "--criterion",
+        action="append",
+        help="criterion output directory (repeatable; default target/criterion)",
+    )
     ap.add_argument("--scipy", help="JSON written by scripts/bench_scipy.py --json")
     ap.add_argument("--json", help="also write {id: [ns_per_elem, mad]} here")
     a = ap.parse_args()
-    res = load(a.criterion)
+    dirs = a.criterion or ["target/criterion"]
+    res = {}
+    for d in dirs:
+        for k, v in load(d).items():
+            res.setdefault(k, {}).update(v)
     if not res:
-        sys.exit(f"no criterion results under {a.criterion}")
+        sys.exit(f"no criterion results under {dirs}")
     scipy = None
     if a.scipy:
         with open(a.scipy) as f:
