@@ -558,8 +558,13 @@ type Seg = [Real; 16];
 /// The segment table and time column of a validated trajectory.
 struct Segments {
     times: Vec<Real>,
-    segs: Vec<Seg>,
+    /// The segment rows transposed: `segs[c][s]` is component `c` of segment `s` (so a block of
+    /// lanes gathers each component from one column).
+    segs: SegCols,
 }
+
+/// The segment table, component-major (15 columns of one length).
+type SegCols = [Vec<Real>; 15];
 
 fn segments(times: &[Real], traj: PosesRef<'_>) -> Result<Segments, SampleError> {
     let m = traj.len();
@@ -607,9 +612,10 @@ fn segments(times: &[Real], traj: PosesRef<'_>) -> Result<Segments, SampleError>
             0.0,
         ]);
     }
+    let cols: SegCols = core::array::from_fn(|c| segs.iter().map(|r: &Seg| r[c]).collect());
     Ok(Segments {
         times: times.to_vec(),
-        segs,
+        segs: cols,
     })
 }
 
@@ -629,76 +635,225 @@ fn check_range(times: &[Real], tt: &[Real], mode: OutOfRange) -> Result<(), Samp
     }
 }
 
-/// The pose of the trajectory at time `t`: segment by a branch-free binary search (a fixed
-/// number of steps for the table length), `u` clamped to `[0, 1]`, slerp for the rotation and
-/// linear interpolation for the translation.
+/// Lanes per block of the sampling kernels: the segment search and the interpolation run as
+/// fixed-trip-count loops over stack arrays of this many samples (which LLVM vectorizes, with
+/// gathers for the table lookups where the instruction set has them).
+const SAMPLE_BLOCK: usize = 64;
+
+/// The poses of the trajectory at the times `t[..]` of one block (`t.len() ≤ SAMPLE_BLOCK`;
+/// unused lanes compute the first segment and are not stored): segment by a branch-free binary
+/// search (a fixed number of steps for the table length, all lanes in lockstep), `u` clamped
+/// to `[0, 1]`, slerp for the rotation and linear interpolation for the translation. Returns
+/// the quaternion `[w, x, y, z]` and translation components, lane-major.
 #[inline(always)]
-fn sample_lane<M: Madd>(tt: &[Real], segs: &[Seg], t: Real) -> (Q, [Real; 3]) {
+#[allow(clippy::needless_range_loop)]
+fn sample_block<M: Madd>(
+    tt: &[Real],
+    segs: &SegCols,
+    t: &[Real],
+) -> ([[Real; SAMPLE_BLOCK]; 4], [[Real; SAMPLE_BLOCK]; 3]) {
+    const B: usize = SAMPLE_BLOCK;
     let m = tt.len();
-    let mut base = 0usize;
-    let mut len = m;
-    while len > 1 {
-        let half = len / 2;
-        base = if tt[base + half] <= t {
-            base + half
-        } else {
-            base
-        };
-        len -= half;
+    // Unused lanes repeat the block's first time (so they do not widen its range).
+    let mut tl = [t[0]; B];
+    tl[..t.len()].copy_from_slice(t);
+    // The search `base(t)`: the largest k with `tt[k] ≤ t` (0 if none, or for NaN), nondecreasing
+    // in t. A block whose lowest and highest times share one segment (the usual case for a
+    // time-ordered sweep) takes that segment for every lane; otherwise each lane searches. Both
+    // ways give each lane the same segment, so the results are the same bit for bit.
+    let search = |tj: Real| {
+        let (mut base, mut len) = (0usize, m);
+        while len > 1 {
+            let half = len / 2;
+            let k = (base + half).min(m - 1);
+            base = if tt[k] <= tj { k } else { base };
+            len -= half;
+        }
+        base
+    };
+    let (mut lo, mut hi, mut nan) = (tl[0], tl[0], false);
+    for &tj in &tl {
+        lo = if tj < lo { tj } else { lo };
+        hi = if tj > hi { tj } else { hi };
+        nan |= tj.is_nan();
     }
-    let s = base.min(segs.len() - 1);
-    let g = &segs[s];
-    let u = ((t - g[0]) * g[1]).clamp(0.0, 1.0);
-    // NaN t: keep it (clamp would return NaN anyway; make it explicit).
-    let u = if t.is_nan() { t } else { u };
-    let e = exp_quat_lane::<M>(u * g[6], u * g[7], u * g[8]);
-    let q = normalize_q::<M>(qmul::<M>([g[2], g[3], g[4], g[5]], e));
-    let p = axpy::<M>(u, [g[12], g[13], g[14]], [g[9], g[10], g[11]]);
+    // Every column has `last + 1 ≥ 1` rows; slicing to `..=last` lets the bounds checks go.
+    let last = segs[0].len() - 1;
+    let mut g = [[0.0 as Real; B]; 15];
+    let (s_lo, s_hi) = (search(lo), search(hi));
+    if !nan && s_lo == s_hi {
+        let s = s_lo.min(last);
+        for (gc, col) in g.iter_mut().zip(segs) {
+            *gc = [col[..=last][s]; B];
+        }
+    } else {
+        // Every lane steps through the same halvings.
+        let mut base = [0usize; B];
+        let mut len = m;
+        while len > 1 {
+            let half = len / 2;
+            for j in 0..B {
+                // `base + half < m` always (base + len ≤ m); the `min` lets the bounds check go.
+                let k = (base[j] + half).min(m - 1);
+                base[j] = if tt[k] <= tl[j] { k } else { base[j] };
+            }
+            len -= half;
+        }
+        // The segment rows, component-major.
+        for (gc, col) in g.iter_mut().zip(segs) {
+            let col = &col[..=last];
+            for j in 0..B {
+                gc[j] = col[base[j].min(last)];
+            }
+        }
+    }
+    let mut q = [[0.0 as Real; B]; 4];
+    let mut p = [[0.0 as Real; B]; 3];
+    for j in 0..B {
+        let tj = tl[j];
+        let u = ((tj - g[0][j]) * g[1][j]).clamp(0.0, 1.0);
+        // NaN t: keep it (clamp would return NaN anyway; make it explicit).
+        let u = if tj.is_nan() { tj } else { u };
+        let e = exp_quat_lane::<M>(u * g[6][j], u * g[7][j], u * g[8][j]);
+        let qj = normalize_q::<M>(qmul::<M>([g[2][j], g[3][j], g[4][j], g[5][j]], e));
+        let pj = axpy::<M>(
+            u,
+            [g[12][j], g[13][j], g[14][j]],
+            [g[9][j], g[10][j], g[11][j]],
+        );
+        for c in 0..4 {
+            q[c][j] = qj[c];
+        }
+        for c in 0..3 {
+            p[c][j] = pj[c];
+        }
+    }
     (q, p)
+}
+
+/// `R(q) s + p` over one block, component-major.
+#[inline(always)]
+fn act_block<M: Madd>(
+    q: &[[Real; SAMPLE_BLOCK]; 4],
+    p: &[[Real; SAMPLE_BLOCK]; 3],
+    s: &[[Real; SAMPLE_BLOCK]; 3],
+) -> [[Real; SAMPLE_BLOCK]; 3] {
+    let mut o = [[0.0 as Real; SAMPLE_BLOCK]; 3];
+    for j in 0..SAMPLE_BLOCK {
+        let r = add3(
+            rotate::<M>(
+                [q[0][j], q[1][j], q[2][j], q[3][j]],
+                [s[0][j], s[1][j], s[2][j]],
+            ),
+            [p[0][j], p[1][j], p[2][j]],
+        );
+        o[0][j] = r[0];
+        o[1][j] = r[1];
+        o[2][j] = r[2];
+    }
+    o
+}
+
+/// Copies up to [`SAMPLE_BLOCK`] values of each component slice into a block (the rest zero).
+#[inline(always)]
+fn load_block<const K: usize>(src: [&[Real]; K]) -> [[Real; SAMPLE_BLOCK]; K] {
+    let mut b = [[0.0 as Real; SAMPLE_BLOCK]; K];
+    for (d, s) in b.iter_mut().zip(src) {
+        d[..s.len()].copy_from_slice(s);
+    }
+    b
+}
+
+/// Stores the first `dst[k].len()` lanes of each component of a block.
+#[inline(always)]
+fn store_block<const K: usize>(b: &[[Real; SAMPLE_BLOCK]; K], dst: [&mut [Real]; K]) {
+    for (s, d) in b.iter().zip(dst) {
+        let n = d.len();
+        d.copy_from_slice(&s[..n]);
+    }
 }
 
 #[derive(Clone, Copy)]
 struct Deskew<'t> {
     tt: &'t [Real],
-    segs: &'t [Seg],
+    segs: &'t SegCols,
 }
 
 impl<'a, 't> Body<(PointsRef<'a>, Slice<'a>, PointsMut<'a>)> for Deskew<'t> {
     #[inline(always)]
-    #[allow(clippy::needless_range_loop)]
     fn run<M: Madd>(self, (p, t, o): (PointsRef<'a>, Slice<'a>, PointsMut<'a>)) {
         let n = o.n();
-        let (p, t, mut o) = (p.cut(n), t.cut(n), o.cut(n));
-        for i in 0..n {
-            let (q, tr) = sample_lane::<M>(self.tt, self.segs, t[i]);
-            o.set(i, add3(rotate::<M>(q, RowsRef::get(&p, i)), tr));
+        let (p, t, o) = (p.cut(n), t.cut(n), o.cut(n));
+        let mut start = 0;
+        while start < n {
+            let end = (start + SAMPLE_BLOCK).min(n);
+            let (q, tr) = sample_block::<M>(self.tt, self.segs, &t[start..end]);
+            let s = load_block([&p.x[start..end], &p.y[start..end], &p.z[start..end]]);
+            let r = act_block::<M>(&q, &tr, &s);
+            store_block(
+                &r,
+                [
+                    &mut o.x[start..end],
+                    &mut o.y[start..end],
+                    &mut o.z[start..end],
+                ],
+            );
+            start = end;
         }
     }
 }
 
 impl<'a, 't> Body<(Slice<'a>, PointsMut<'a>)> for Deskew<'t> {
     #[inline(always)]
-    #[allow(clippy::needless_range_loop)]
     fn run<M: Madd>(self, (t, o): (Slice<'a>, PointsMut<'a>)) {
         let n = o.n();
-        let (t, mut o) = (t.cut(n), o.cut(n));
-        for i in 0..n {
-            let (q, tr) = sample_lane::<M>(self.tt, self.segs, t[i]);
-            let p = RowsMut::get(&o, i);
-            o.set(i, add3(rotate::<M>(q, p), tr));
+        let (t, o) = (t.cut(n), o.cut(n));
+        let mut start = 0;
+        while start < n {
+            let end = (start + SAMPLE_BLOCK).min(n);
+            let (q, tr) = sample_block::<M>(self.tt, self.segs, &t[start..end]);
+            let s = load_block([&o.x[start..end], &o.y[start..end], &o.z[start..end]]);
+            let r = act_block::<M>(&q, &tr, &s);
+            store_block(
+                &r,
+                [
+                    &mut o.x[start..end],
+                    &mut o.y[start..end],
+                    &mut o.z[start..end],
+                ],
+            );
+            start = end;
         }
     }
 }
 
 impl<'a, 't> Body<(Slice<'a>, PosesMut<'a>)> for Deskew<'t> {
     #[inline(always)]
-    #[allow(clippy::needless_range_loop)]
     fn run<M: Madd>(self, (t, o): (Slice<'a>, PosesMut<'a>)) {
         let n = o.n();
-        let (t, mut o) = (t.cut(n), o.cut(n));
-        for i in 0..n {
-            let (q, tr) = sample_lane::<M>(self.tt, self.segs, t[i]);
-            o.set(i, join_pose(tr, q));
+        let (t, o) = (t.cut(n), o.cut(n));
+        let mut start = 0;
+        while start < n {
+            let end = (start + SAMPLE_BLOCK).min(n);
+            let (q, tr) = sample_block::<M>(self.tt, self.segs, &t[start..end]);
+            store_block(
+                &tr,
+                [
+                    &mut o.tx[start..end],
+                    &mut o.ty[start..end],
+                    &mut o.tz[start..end],
+                ],
+            );
+            store_block(
+                &q,
+                [
+                    &mut o.qw[start..end],
+                    &mut o.qx[start..end],
+                    &mut o.qy[start..end],
+                    &mut o.qz[start..end],
+                ],
+            );
+            start = end;
         }
     }
 }
