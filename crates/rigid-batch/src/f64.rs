@@ -21,9 +21,9 @@ pub mod rotations;
 pub mod soa;
 
 pub use soa::*;
-#[path = "kernels/planar.rs"]
-pub mod planar;
 #[path = "kernels/poses.rs"]
 pub mod poses;
 #[path = "kernels/trajectory.rs"]
 pub mod trajectory;
+#[path = "kernels/planar.rs"]
+pub mod planar;
