@@ -27,3 +27,5 @@ pub mod poses;
 pub mod trajectory;
 #[path = "kernels/planar.rs"]
 pub mod planar;
+#[path = "kernels/registration.rs"]
+pub mod registration;

@@ -42,3 +42,5 @@ pub use se2::{Se2, Se2Tangent};
 pub use se3::{Se3, Se3Mat, Twist};
 pub use so2::{So2, So2Tangent};
 pub use so3::{So3, So3Tangent};
+#[path = "groups/registration.rs"]
+pub mod registration;
