@@ -21,11 +21,11 @@ pub mod rotations;
 pub mod soa;
 
 pub use soa::*;
-#[path = "kernels/poses.rs"]
-pub mod poses;
-#[path = "kernels/trajectory.rs"]
-pub mod trajectory;
 #[path = "kernels/planar.rs"]
 pub mod planar;
+#[path = "kernels/poses.rs"]
+pub mod poses;
 #[path = "kernels/registration.rs"]
 pub mod registration;
+#[path = "kernels/trajectory.rs"]
+pub mod trajectory;

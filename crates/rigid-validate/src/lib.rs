@@ -1,9 +1,10 @@
 //! # rigid-validate: trust, but verify
 //!
-//! Two things, both built on [faer](https://docs.rs/faer) (the only crate of the workspace that
-//! depends on it outside dev-dependencies):
+//! Two things; the first is built on [faer](https://docs.rs/faer) (the only crate of the
+//! workspace that depends on it outside dev-dependencies, behind the default feature
+//! `reference`; the report builds without it):
 //!
-//! - [`reference`]: reference decompositions computed independently of the engine's formulas
+//! - `reference` (feature `reference`): reference decompositions computed independently of the engine's formulas
 //!   (faer SVD, self-adjoint and general eigen decompositions, a Padé matrix exponential) — what
 //!   the tests of this crate run every batch kernel and the core against.
 //! - [`report`]: a streaming [`Validator`] over role columns (quaternions, rotation matrices,
@@ -12,10 +13,11 @@
 //!   `rigid validate` prints.
 //!
 //! Point-set registration itself lives in the core (`rigid_core::{f32,f64}::registration`) and
-//! the batch engine (`rigid_batch::{f32,f64}::registration`); [`reference::kabsch`] is its
+//! the batch engine (`rigid_batch::{f32,f64}::registration`); `reference::kabsch` is its
 //! reference.
 #![warn(missing_docs)]
 
+#[cfg(feature = "reference")]
 pub mod reference;
 pub mod report;
 

@@ -34,7 +34,8 @@ fn from_faer<const N: usize>(m: &Mat<f64>) -> [[f64; N]; N] {
 
 #[inline]
 fn det3(m: &M3) -> f64 {
-    m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+    m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
         + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
 }
 
@@ -125,7 +126,11 @@ pub fn chordal_average(quats: &[[f64; 4]], weights: Option<&[f64]>) -> ([f64; 4]
     for x in &mut q {
         *x *= sign / n;
     }
-    let gap = if s[3] > 0.0 { (s[3] - s[2]) / s[3] } else { 0.0 };
+    let gap = if s[3] > 0.0 {
+        (s[3] - s[2]) / s[3]
+    } else {
+        0.0
+    };
     (q, gap)
 }
 
@@ -169,7 +174,8 @@ pub fn expm_faer(a: &Mat<f64>) -> Mat<f64> {
     let a4 = &a2 * &a2;
     let a6 = &a4 * &a2;
     let b = &PADE13;
-    let u_inner = &a6 * (&a6 * faer::Scale(b[13]) + &a4 * faer::Scale(b[11]) + &a2 * faer::Scale(b[9]))
+    let u_inner = &a6
+        * (&a6 * faer::Scale(b[13]) + &a4 * faer::Scale(b[11]) + &a2 * faer::Scale(b[9]))
         + &a6 * faer::Scale(b[7])
         + &a4 * faer::Scale(b[5])
         + &a2 * faer::Scale(b[3])
@@ -305,9 +311,8 @@ pub fn quat_to_matrix(q: [f64; 4]) -> M3 {
 #[inline]
 #[must_use]
 pub fn rotation_distance(a: &M3, b: &M3) -> f64 {
-    let atb: M3 = core::array::from_fn(|i| {
-        core::array::from_fn(|j| (0..3).map(|k| a[k][i] * b[k][j]).sum())
-    });
+    let atb: M3 =
+        core::array::from_fn(|i| core::array::from_fn(|j| (0..3).map(|k| a[k][i] * b[k][j]).sum()));
     let w = rotation_log_eig(&atb);
     (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt()
 }
@@ -353,7 +358,10 @@ pub fn kabsch(
         }
     }
     let svd = h.svd().expect("finite covariance");
-    let (u, v) = (from_faer::<3>(&svd.U().to_owned()), from_faer::<3>(&svd.V().to_owned()));
+    let (u, v) = (
+        from_faer::<3>(&svd.U().to_owned()),
+        from_faer::<3>(&svd.V().to_owned()),
+    );
     let s = svd.S().column_vector();
     let d = (det3(&u) * det3(&v)).signum();
     // R = V D Uᵀ.

@@ -28,6 +28,9 @@
 //! has a finite error. `non_finite` counts non-finite VALUES (a row with two NaN components
 //! counts 2).
 
+// Index loops over component columns read like the row they assemble.
+#![allow(clippy::needless_range_loop)]
+
 use std::fmt::Write as _;
 
 /// The default tolerance for Float32 data.
@@ -71,13 +74,6 @@ impl Components<'_> {
     }
     fn is_f32(&self) -> bool {
         matches!(self, Self::F32(_))
-    }
-    #[inline(always)]
-    fn get(&self, k: usize, i: usize) -> f64 {
-        match self {
-            Self::F32(c) => c[k][i] as f64,
-            Self::F64(c) => c[k][i],
-        }
     }
 }
 
@@ -166,8 +162,8 @@ impl CheckAcc {
             self.errors.push(err as f32);
             self.max = Some(self.max.map_or(err, |m| m.max(err)));
         }
-        // `!(err <= tol)` also fails NaN errors.
-        if forced || !finite || !(err <= tol) {
+        // A NaN error is not finite, so it fails too.
+        if forced || !finite || err > tol {
             self.failing_count += 1;
             if self.failing_rows.len() < MAX_LISTED_ROWS {
                 self.failing_rows.push(row);
@@ -246,10 +242,9 @@ impl Validator {
         let n = Self::shape(&q, "quaternion", 4)?;
         let (mut acc, tol) = self.check(CheckKind::QuaternionNorm, q.is_f32());
         acc.errors.reserve(n);
-        for i in 0..n {
-            let v = [q.get(0, i), q.get(1, i), q.get(2, i), q.get(3, i)];
-            let (err, nf, forced) = quat_norm_error(&v);
-            acc.record(first_row + i as u64, err, nf, forced, tol);
+        match q {
+            Components::F32(c) => quats_impl(&mut acc, tol, first_row, 0, c, None),
+            Components::F64(c) => quats_impl(&mut acc, tol, first_row, 0, c, None),
         }
         self.checks[CheckKind::QuaternionNorm as usize] = Some(acc);
         self.note_rows(first_row, n);
@@ -267,13 +262,9 @@ impl Validator {
         let (mut det, tol_d) = self.check(CheckKind::MatrixDeterminant, m.is_f32());
         orth.errors.reserve(n);
         det.errors.reserve(n);
-        for i in 0..n {
-            let r: [f64; 9] = core::array::from_fn(|k| m.get(k, i));
-            let nf = count_non_finite(&r);
-            let (eo, ed, d) = matrix_errors(&r);
-            let row = first_row + i as u64;
-            orth.record(row, eo, nf, false, tol_o);
-            det.record(row, ed, nf, d.is_finite() && d <= 0.0, tol_d);
+        match m {
+            Components::F32(c) => mats_impl(&mut orth, &mut det, (tol_o, tol_d), first_row, c),
+            Components::F64(c) => mats_impl(&mut orth, &mut det, (tol_o, tol_d), first_row, c),
         }
         self.checks[CheckKind::MatrixOrthogonality as usize] = Some(orth);
         self.checks[CheckKind::MatrixDeterminant as usize] = Some(det);
@@ -290,17 +281,9 @@ impl Validator {
         let n = Self::shape(&p, "pose", 7)?;
         let (mut acc, tol) = self.check(CheckKind::PoseQuaternionNorm, p.is_f32());
         acc.errors.reserve(n);
-        for i in 0..n {
-            let t = [p.get(0, i), p.get(1, i), p.get(2, i)];
-            let v = [p.get(3, i), p.get(4, i), p.get(5, i), p.get(6, i)];
-            let (err, nf, forced) = quat_norm_error(&v);
-            acc.record(
-                first_row + i as u64,
-                err,
-                nf + count_non_finite(&t),
-                forced,
-                tol,
-            );
+        match p {
+            Components::F32(c) => quats_impl(&mut acc, tol, first_row, 3, c, Some(&c[..3])),
+            Components::F64(c) => quats_impl(&mut acc, tol, first_row, 3, c, Some(&c[..3])),
         }
         self.checks[CheckKind::PoseQuaternionNorm as usize] = Some(acc);
         self.note_rows(first_row, n);
@@ -337,6 +320,69 @@ impl Validator {
             rows: self.rows,
             checks,
         }
+    }
+}
+
+/// f32 or f64 input, widened to f64 (private: the public API stays concrete).
+trait Sample: Copy {
+    fn wide(self) -> f64;
+}
+impl Sample for f32 {
+    #[inline(always)]
+    fn wide(self) -> f64 {
+        self as f64
+    }
+}
+impl Sample for f64 {
+    #[inline(always)]
+    fn wide(self) -> f64 {
+        self
+    }
+}
+
+/// The quaternion norm check over components `c[q0..q0 + 4]`, with extra columns (a pose's
+/// translation) that only count towards non-finite values.
+fn quats_impl<T: Sample>(
+    acc: &mut CheckAcc,
+    tol: f64,
+    first_row: u64,
+    q0: usize,
+    c: &[&[T]],
+    extra: Option<&[&[T]]>,
+) {
+    let n = c[0].len();
+    let (w, x, y, z) = (
+        &c[q0][..n],
+        &c[q0 + 1][..n],
+        &c[q0 + 2][..n],
+        &c[q0 + 3][..n],
+    );
+    for i in 0..n {
+        let v = [w[i].wide(), x[i].wide(), y[i].wide(), z[i].wide()];
+        let (err, mut nf, forced) = quat_norm_error(&v);
+        if let Some(e) = extra {
+            nf += e.iter().filter(|col| !col[i].wide().is_finite()).count() as u32;
+        }
+        acc.record(first_row + i as u64, err, nf, forced, tol);
+    }
+}
+
+fn mats_impl<T: Sample>(
+    orth: &mut CheckAcc,
+    det: &mut CheckAcc,
+    (tol_o, tol_d): (f64, f64),
+    first_row: u64,
+    c: &[&[T]],
+) {
+    let n = c[0].len();
+    let cols: [&[T]; 9] = core::array::from_fn(|k| &c[k][..n]);
+    for i in 0..n {
+        let r: [f64; 9] = core::array::from_fn(|k| cols[k][i].wide());
+        let nf = count_non_finite(&r);
+        let (eo, ed, d) = matrix_errors(&r);
+        let row = first_row + i as u64;
+        orth.record(row, eo, nf, false, tol_o);
+        det.record(row, ed, nf, d.is_finite() && d <= 0.0, tol_d);
     }
 }
 
@@ -446,7 +492,12 @@ impl Report {
     #[must_use]
     pub fn to_json(&self) -> String {
         let mut s = String::new();
-        let _ = write!(s, "{{\"rows\": {}, \"ok\": {}, \"checks\": [", self.rows, self.ok());
+        let _ = write!(
+            s,
+            "{{\"rows\": {}, \"ok\": {}, \"checks\": [",
+            self.rows,
+            self.ok()
+        );
         for (k, c) in self.checks.iter().enumerate() {
             if k > 0 {
                 s.push_str(", ");
@@ -494,7 +545,12 @@ impl Report {
             "check", "max_error", "median_error", "tolerance", "failing", "non_finite"
         );
         for c in &self.checks {
-            let mut rows: Vec<String> = c.failing_rows.iter().take(10).map(|r| r.to_string()).collect();
+            let mut rows: Vec<String> = c
+                .failing_rows
+                .iter()
+                .take(10)
+                .map(|r| r.to_string())
+                .collect();
             if c.failing_count > rows.len() as u64 {
                 rows.push("…".to_owned());
             }
@@ -512,11 +568,19 @@ impl Report {
         }
         let failing: u64 = self.checks.iter().map(|c| c.failing_count).sum();
         if self.checks.is_empty() {
-            let _ = writeln!(s, "{} rows: no rotation, matrix or pose columns to check", self.rows);
+            let _ = writeln!(
+                s,
+                "{} rows: no rotation, matrix or pose columns to check",
+                self.rows
+            );
         } else if self.ok() {
             let _ = writeln!(s, "{} rows: ok", self.rows);
         } else {
-            let _ = writeln!(s, "{} rows: FAILED ({failing} failing row-checks)", self.rows);
+            let _ = writeln!(
+                s,
+                "{} rows: FAILED ({failing} failing row-checks)",
+                self.rows
+            );
         }
         s
     }
@@ -549,8 +613,12 @@ mod tests {
         assert!(!r.ok());
         assert_eq!(r.exit_code(), 3);
         let j = r.to_json();
-        assert!(j.starts_with("{\"rows\": 15, \"ok\": false, \"checks\": [{\"name\": \"quaternion_norm\""));
-        assert!(j.contains("\"failing_rows\": [11, 13, 14], \"non_finite\": 1, \"failing_count\": 3"));
+        assert!(j.starts_with(
+            "{\"rows\": 15, \"ok\": false, \"checks\": [{\"name\": \"quaternion_norm\""
+        ));
+        assert!(
+            j.contains("\"failing_rows\": [11, 13, 14], \"non_finite\": 1, \"failing_count\": 3")
+        );
     }
 
     #[test]

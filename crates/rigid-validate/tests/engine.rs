@@ -6,6 +6,10 @@
 //! Bounds asserted (measured values in the crate's report): f64 ≤ 1e-12-ish (stated per test),
 //! f32 ≤ 2e-6 rad / 2e-6 per matrix entry.
 
+// `!(e <= worst)` on purpose: a NaN error must become the worst. Index loops read like the
+// matrix algebra of the references.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rigid_validate::reference as refr;
@@ -70,7 +74,10 @@ fn rotation_matrices(seed: u64) -> Vec<M3> {
         let pitch = if k % 2 == 0 { PI / 2.0 } else { -PI / 2.0 };
         let (roll, yaw) = (rng.random_range(-PI..PI), rng.random_range(-PI..PI));
         let r = matmul(
-            &matmul(&refr::rotation_exp([0.0, 0.0, yaw]), &refr::rotation_exp([0.0, pitch, 0.0])),
+            &matmul(
+                &refr::rotation_exp([0.0, 0.0, yaw]),
+                &refr::rotation_exp([0.0, pitch, 0.0]),
+            ),
             &refr::rotation_exp([roll, 0.0, 0.0]),
         );
         v.push(refr::nearest_rotation(&r));
@@ -474,7 +481,11 @@ fn pade_reference_sanity() {
     // matrix, exp of the entries (a large one exercises the squaring).
     for t in [0.0, 1e-8, 0.5, 3.0, 20.0] {
         let r = refr::rotation_exp([0.0, 0.0, t]);
-        let e = [[t.cos(), -t.sin(), 0.0], [t.sin(), t.cos(), 0.0], [0.0, 0.0, 1.0]];
+        let e = [
+            [t.cos(), -t.sin(), 0.0],
+            [t.sin(), t.cos(), 0.0],
+            [0.0, 0.0, 1.0],
+        ];
         assert!(refr::max_abs_diff(&r, &e) < 1e-14 * (1.0 + t), "t={t}");
     }
     let d = refr::expm3(&[[3.0, 0.0, 0.0], [0.0, -2.0, 0.0], [0.0, 0.0, 10.0]]);

@@ -20,6 +20,10 @@
 //! Results are [`PointRegistration`] (the width's glam types) and errors the core's
 //! [`RegistrationError`] (the f64 one, for both widths: its fields do not depend on the width).
 
+// One source, two widths: `as f64` is a no-op in the f64 build. Index loops over lanes are
+// what vectorizes (and read like the sums they are).
+#![allow(clippy::unnecessary_cast, clippy::needless_range_loop)]
+
 use super::soa::PointsRef;
 use super::{GlamQuat, Real, Vec3};
 use crate::exec::{Body, PARALLEL_THRESHOLD, Par, run_at};
@@ -65,11 +69,23 @@ struct Pass1;
 /// `[W, Σαax, Σαay, Σαaz, Σαbx, Σαby, Σαbz, count(α > 0), min α]`.
 type Sums1 = [f64; 9];
 
-impl<'a, 'b> Body<(PointsRef<'a>, PointsRef<'a>, Option<&'a [Real]>, &'b mut Sums1)> for Pass1 {
+impl<'a, 'b>
+    Body<(
+        PointsRef<'a>,
+        PointsRef<'a>,
+        Option<&'a [Real]>,
+        &'b mut Sums1,
+    )> for Pass1
+{
     #[inline(always)]
     fn run<M: Madd>(
         self,
-        (a, b, w, out): (PointsRef<'a>, PointsRef<'a>, Option<&'a [Real]>, &'b mut Sums1),
+        (a, b, w, out): (
+            PointsRef<'a>,
+            PointsRef<'a>,
+            Option<&'a [Real]>,
+            &'b mut Sums1,
+        ),
     ) {
         let n = a.len();
         let (ax, ay, az) = (&a.x[..n], &a.y[..n], &a.z[..n]);
@@ -152,11 +168,23 @@ struct Pass2 {
 /// `[H00, H01, H02, H10, …, H22, Σα‖ã‖², Σα‖b̃‖²]` with `H_jk = Σ α ã_j b̃_k`.
 type Sums2 = [f64; 11];
 
-impl<'a, 'b> Body<(PointsRef<'a>, PointsRef<'a>, Option<&'a [Real]>, &'b mut Sums2)> for Pass2 {
+impl<'a, 'b>
+    Body<(
+        PointsRef<'a>,
+        PointsRef<'a>,
+        Option<&'a [Real]>,
+        &'b mut Sums2,
+    )> for Pass2
+{
     #[inline(always)]
     fn run<M: Madd>(
         self,
-        (a, b, w, out): (PointsRef<'a>, PointsRef<'a>, Option<&'a [Real]>, &'b mut Sums2),
+        (a, b, w, out): (
+            PointsRef<'a>,
+            PointsRef<'a>,
+            Option<&'a [Real]>,
+            &'b mut Sums2,
+        ),
     ) {
         let n = a.len();
         let (ax, ay, az) = (&a.x[..n], &a.y[..n], &a.z[..n]);
@@ -164,44 +192,50 @@ impl<'a, 'b> Body<(PointsRef<'a>, PointsRef<'a>, Option<&'a [Real]>, &'b mut Sum
         let [max, may, maz] = self.ma;
         let [mbx, mby, mbz] = self.mb;
         let mut acc = [[0.0f64; LANES]; 11];
-        let step = |acc: &mut [[f64; LANES]; 11], l: usize, i: usize, wi: f64| {
-            let (dax, day, daz) = (ax[i] as f64 - max, ay[i] as f64 - may, az[i] as f64 - maz);
-            let (dbx, dby, dbz) = (bx[i] as f64 - mbx, by[i] as f64 - mby, bz[i] as f64 - mbz);
-            let (wax, way, waz) = (wi * dax, wi * day, wi * daz);
-            acc[0][l] = M::madd(wax, dbx, acc[0][l]);
-            acc[1][l] = M::madd(wax, dby, acc[1][l]);
-            acc[2][l] = M::madd(wax, dbz, acc[2][l]);
-            acc[3][l] = M::madd(way, dbx, acc[3][l]);
-            acc[4][l] = M::madd(way, dby, acc[4][l]);
-            acc[5][l] = M::madd(way, dbz, acc[5][l]);
-            acc[6][l] = M::madd(waz, dbx, acc[6][l]);
-            acc[7][l] = M::madd(waz, dby, acc[7][l]);
-            acc[8][l] = M::madd(waz, dbz, acc[8][l]);
-            acc[9][l] = M::madd(wax, dax, M::madd(way, day, M::madd(waz, daz, acc[9][l])));
-            let q = M::madd(dbx, dbx, M::madd(dby, dby, dbz * dbz));
-            acc[10][l] = M::madd(wi, q, acc[10][l]);
-        };
+        // A macro, not a closure: a closure is a function of its own, compiled without the
+        // SIMD instantiation's target features when not inlined (`mul_add` would become a libm
+        // call).
+        macro_rules! step {
+            ($acc:ident, $l:expr, $i:expr, $wi:expr) => {{
+                let (l, i, wi): (usize, usize, f64) = ($l, $i, $wi);
+                let (dax, day, daz) = (ax[i] as f64 - max, ay[i] as f64 - may, az[i] as f64 - maz);
+                let (dbx, dby, dbz) = (bx[i] as f64 - mbx, by[i] as f64 - mby, bz[i] as f64 - mbz);
+                let (wax, way, waz) = (wi * dax, wi * day, wi * daz);
+                $acc[0][l] = M::madd(wax, dbx, $acc[0][l]);
+                $acc[1][l] = M::madd(wax, dby, $acc[1][l]);
+                $acc[2][l] = M::madd(wax, dbz, $acc[2][l]);
+                $acc[3][l] = M::madd(way, dbx, $acc[3][l]);
+                $acc[4][l] = M::madd(way, dby, $acc[4][l]);
+                $acc[5][l] = M::madd(way, dbz, $acc[5][l]);
+                $acc[6][l] = M::madd(waz, dbx, $acc[6][l]);
+                $acc[7][l] = M::madd(waz, dby, $acc[7][l]);
+                $acc[8][l] = M::madd(waz, dbz, $acc[8][l]);
+                $acc[9][l] = M::madd(wax, dax, M::madd(way, day, M::madd(waz, daz, $acc[9][l])));
+                let q = M::madd(dbx, dbx, M::madd(dby, dby, dbz * dbz));
+                $acc[10][l] = M::madd(wi, q, $acc[10][l]);
+            }};
+        }
         let full = n / LANES * LANES;
         match w {
             None => {
                 for base in (0..full).step_by(LANES) {
                     for l in 0..LANES {
-                        step(&mut acc, l, base + l, 1.0);
+                        step!(acc, l, base + l, 1.0);
                     }
                 }
                 for i in full..n {
-                    step(&mut acc, 0, i, 1.0);
+                    step!(acc, 0, i, 1.0);
                 }
             }
             Some(w) => {
                 let w = &w[..n];
                 for base in (0..full).step_by(LANES) {
                     for l in 0..LANES {
-                        step(&mut acc, l, base + l, w[base + l] as f64);
+                        step!(acc, l, base + l, w[base + l] as f64);
                     }
                 }
                 for i in full..n {
-                    step(&mut acc, 0, i, w[i] as f64);
+                    step!(acc, 0, i, w[i] as f64);
                 }
             }
         }
@@ -221,7 +255,12 @@ fn chunk_sums<const K: usize, B>(
     par: Par,
 ) -> Vec<[f64; K]>
 where
-    B: for<'x, 'y> Body<(PointsRef<'x>, PointsRef<'x>, Option<&'x [Real]>, &'y mut [f64; K])>,
+    B: for<'x, 'y> Body<(
+        PointsRef<'x>,
+        PointsRef<'x>,
+        Option<&'x [Real]>,
+        &'y mut [f64; K],
+    )>,
 {
     let level = SimdLevel::current();
     let n = a.len();
@@ -409,14 +448,19 @@ pub fn register_many(
 
 #[cfg(test)]
 mod tests {
-    use super::*;
     use super::super::soa::Points;
+    use super::*;
     use rand::rngs::StdRng;
     use rand::{Rng, SeedableRng};
 
     const F32: bool = Real::EPSILON > 1e-10;
 
-    fn setup(rng: &mut StdRng, n: usize, off: Vec3, spread: Real) -> (Points, Points, GlamQuat, Vec3) {
+    fn setup(
+        rng: &mut StdRng,
+        n: usize,
+        off: Vec3,
+        spread: Real,
+    ) -> (Points, Points, GlamQuat, Vec3) {
         let q = GlamQuat::from_xyzw(
             rng.random_range(-1.0..1.0),
             rng.random_range(-1.0..1.0),
@@ -461,7 +505,11 @@ mod tests {
             let rp = register(a.as_ref(), b.as_ref(), None, false, Par::Rayon(0)).unwrap();
             assert_eq!(r, rp, "n={n}");
             let bound = if F32 { 2e-6 } else { 1e-12 };
-            assert!(angle(r.rotation, q) < bound, "n={n}: {:e}", angle(r.rotation, q));
+            assert!(
+                angle(r.rotation, q) < bound,
+                "n={n}: {:e}",
+                angle(r.rotation, q)
+            );
             assert!((r.translation - t).length() < bound * 20.0);
         }
     }
@@ -499,19 +547,29 @@ mod tests {
         // Problems of 10 rows each, one with a negative weight.
         let offsets: Vec<usize> = (0..=100).map(|k| k * 10).collect();
         w[35] = -1.0;
-        let many =
-            register_many(a.as_ref(), b.as_ref(), Some(&w[..]), &offsets, true, Par::Rayon(0))
-                .unwrap();
+        let many = register_many(
+            a.as_ref(),
+            b.as_ref(),
+            Some(&w[..]),
+            &offsets,
+            true,
+            Par::Rayon(0),
+        )
+        .unwrap();
         assert_eq!(many.len(), 100);
         assert_eq!(many[3], Err(RegistrationError::NegativeWeight { index: 5 }));
         assert!(angle(many[0].unwrap().rotation, q) < tol * 10.0);
-        assert!(register(a.as_ref(), b.as_ref(), Some(&w), true, Par::Seq)
-            == Err(RegistrationError::NegativeWeight { index: 35 }));
+        assert!(
+            register(a.as_ref(), b.as_ref(), Some(&w), true, Par::Seq)
+                == Err(RegistrationError::NegativeWeight { index: 35 })
+        );
     }
 
     #[test]
     fn degenerate_and_errors() {
-        let line: Vec<Vec3> = (0..100).map(|i| Vec3::new(1.0, 2.0, -1.0) * i as Real).collect();
+        let line: Vec<Vec3> = (0..100)
+            .map(|i| Vec3::new(1.0, 2.0, -1.0) * i as Real)
+            .collect();
         let p = Points::from_glam(&line);
         assert!(matches!(
             register(p.as_ref(), p.as_ref(), None, false, Par::Seq),

@@ -25,6 +25,9 @@
 //! `sqrt(Σ α_i ‖b_i − (s R a_i + t)‖² / W)` — the weighted root-mean-square residual, the plain
 //! one without weights (α_i = 1).
 
+// One source, two widths: `as f64` is a no-op in the f64 build.
+#![allow(clippy::unnecessary_cast)]
+
 use super::se3::Se3;
 use super::{GlamQuat, Real, Vec3};
 use crate::f64::linalg::svd3;
@@ -136,11 +139,7 @@ pub struct Registration {
 }
 
 #[inline]
-fn check_inputs(
-    a: &[Vec3],
-    b: &[Vec3],
-    weights: Option<&[Real]>,
-) -> Result<(), RegistrationError> {
+fn check_inputs(a: &[Vec3], b: &[Vec3], weights: Option<&[Real]>) -> Result<(), RegistrationError> {
     if b.len() != a.len() {
         return Err(RegistrationError::LengthMismatch {
             which: "b",
@@ -233,16 +232,17 @@ pub fn from_moments(m: &Moments, with_scale: bool) -> Result<Registration, Regis
     if m.count < 3 {
         return Err(RegistrationError::TooFewPoints { count: m.count });
     }
-    if !(m.weight > 0.0) {
+    if m.weight.is_nan() || m.weight <= 0.0 {
         return Err(RegistrationError::ZeroWeight);
     }
     let h = DMat3::from_cols_array_2d(&m.cov).transpose() / m.weight;
-    if !h.is_finite() || !(m.sum_sq_a.is_finite() && m.sum_sq_b.is_finite()) {
+    if !(h.is_finite() && m.sum_sq_a.is_finite() && m.sum_sq_b.is_finite()) {
         return Err(RegistrationError::NonFinite { index: 0 });
     }
     let (u, sig, v) = svd3(h);
     let singular_values = sig.to_array();
-    if !(sig.x > 0.0) || sig.y <= DEGENERATE_RTOL as f64 * sig.x {
+    // σ are finite here (h is): σ₀ = 0 is all points coincident.
+    if sig.x <= 0.0 || sig.y <= DEGENERATE_RTOL as f64 * sig.x {
         return Err(RegistrationError::Degenerate { singular_values });
     }
     // H = Σ ã b̃ᵀ = U Σ Vᵀ; R = V D Uᵀ maximises tr(R H).
@@ -483,7 +483,11 @@ mod tests {
             let bound = 10.0 * sigma / (n as Real).sqrt();
             assert!(ea < bound && et < bound, "{ea:e} {et:e} bound {bound:e}");
             // rmsd ≈ σ_n √3 / √3 (uniform on [−σ, σ]: std σ/√3 per coordinate → rmsd ≈ σ).
-            assert!(r.rmsd > 0.8 * sigma && r.rmsd < 1.2 * sigma, "rmsd {:e}", r.rmsd);
+            assert!(
+                r.rmsd > 0.8 * sigma && r.rmsd < 1.2 * sigma,
+                "rmsd {:e}",
+                r.rmsd
+            );
         }
     }
 
@@ -492,8 +496,11 @@ mod tests {
         let mut rng = StdRng::seed_from_u64(14);
         let off = Vec3::new(1e6, -2e6, 5e5);
         for _ in 0..20 {
-            let g = Se3::from_parts(Vec3::new(3.0, 2.0, 1.0), Se3::random(&mut rng, 0.0).quaternion())
-                .unwrap();
+            let g = Se3::from_parts(
+                Vec3::new(3.0, 2.0, 1.0),
+                Se3::random(&mut rng, 0.0).quaternion(),
+            )
+            .unwrap();
             let a = rand_points(&mut rng, 1000, 100.0, off);
             // b computed in f64 and rounded once to the width.
             let q = g.quaternion();
@@ -522,7 +529,13 @@ mod tests {
         for _ in 0..50 {
             let g = Se3::random(&mut rng, 1.0);
             let a: Vec<Vec3> = (0..10)
-                .map(|_| Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), 0.0))
+                .map(|_| {
+                    Vec3::new(
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                        0.0,
+                    )
+                })
                 .collect();
             let b = apply(&g, 1.0, &a);
             let r = register(&a, &b, None, false).unwrap();
@@ -548,7 +561,9 @@ mod tests {
             register(&p, &p[..3], None, false),
             Err(RegistrationError::LengthMismatch { which: "b", .. })
         ));
-        let line: Vec<Vec3> = (0..10).map(|i| Vec3::new(1.0, 2.0, 3.0) * i as Real).collect();
+        let line: Vec<Vec3> = (0..10)
+            .map(|i| Vec3::new(1.0, 2.0, 3.0) * i as Real)
+            .collect();
         assert!(matches!(
             register(&line, &line, None, false),
             Err(RegistrationError::Degenerate { .. })
@@ -574,7 +589,10 @@ mod tests {
         );
         assert!(matches!(
             register(&p, &p, Some(&[1.0; 3]), false),
-            Err(RegistrationError::LengthMismatch { which: "weights", .. })
+            Err(RegistrationError::LengthMismatch {
+                which: "weights",
+                ..
+            })
         ));
         let m = Moments {
             count: 3,
