@@ -487,7 +487,8 @@ impl Report {
 
     /// The report as one JSON object:
     /// `{"rows": N, "ok": bool, "checks": [{"name", "max_error", "median_error",
-    /// "failing_rows": [..], "non_finite", "failing_count"}]}` (plus `"tolerance"` per check).
+    /// "failing_rows": [..], "non_finite", "failing_count"}]}`, keys in that order (the
+    /// tolerance is in [`CheckReport::tolerance`] and the table, not the JSON).
     /// Errors with no value are `null`; the output is valid JSON for every input.
     #[must_use]
     pub fn to_json(&self) -> String {
@@ -504,9 +505,8 @@ impl Report {
             }
             let _ = write!(
                 s,
-                "{{\"name\": \"{}\", \"tolerance\": {}, \"max_error\": {}, \"median_error\": {}, \"failing_rows\": [",
+                "{{\"name\": \"{}\", \"max_error\": {}, \"median_error\": {}, \"failing_rows\": [",
                 c.name,
-                json_num(Some(c.tolerance)),
                 json_num(c.max_error),
                 json_num(c.median_error)
             );
