@@ -33,3 +33,7 @@ pub(crate) use rigid_core::f64 as core_width;
 pub mod average;
 #[path = "kernels/euler.rs"]
 pub mod euler;
+#[path = "kernels/registration.rs"]
+pub mod registration;
+#[path = "kernels/trajectory.rs"]
+pub mod trajectory;
