@@ -35,5 +35,3 @@ pub mod average;
 pub mod euler;
 #[path = "kernels/registration.rs"]
 pub mod registration;
-#[path = "kernels/trajectory.rs"]
-pub mod trajectory;
