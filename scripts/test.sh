@@ -1,7 +1,37 @@
 #!/usr/bin/env bash
-# The project's test command: every crate's unit, integration and doc tests.
+# The project's test command: every crate's unit, integration and doc tests, plus the checks
+# of rigid's output by real Arrow clients (pyarrow, and polars when it installs).
+#
+# The Python clients live in a virtual environment at .venv/ (git-ignored), created on the first
+# run and reused afterwards; its python is handed to the tests as RIGID_TEST_PYTHON. Without
+# python3 (or without network on the first run) those tests are skipped and say so.
 # Usage: scripts/test.sh [extra cargo test args]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+
+venv=.venv
+if [[ -z "${RIGID_TEST_PYTHON:-}" ]]; then
+    if [[ ! -x "$venv/bin/python" ]] || ! "$venv/bin/python" -c 'import pyarrow' 2>/dev/null; then
+        if command -v python3 >/dev/null 2>&1; then
+            echo "== creating $venv with pyarrow (and polars) for the client tests"
+            rm -rf "$venv"
+            if python3 -m venv "$venv" \
+                && "$venv/bin/python" -m pip install --quiet --disable-pip-version-check pyarrow; then
+                "$venv/bin/python" -m pip install --quiet --disable-pip-version-check polars \
+                    || echo "== polars did not install; its checks are skipped"
+            else
+                echo "== could not set up $venv; the Python client tests will be skipped"
+                rm -rf "$venv"
+            fi
+        else
+            echo "== python3 not found; the Python client tests will be skipped"
+        fi
+    fi
+    if [[ -x "$venv/bin/python" ]]; then
+        RIGID_TEST_PYTHON="$(pwd)/$venv/bin/python"
+        export RIGID_TEST_PYTHON
+    fi
+fi
+
 cargo test --workspace --all-targets "$@"
 cargo test --workspace --doc "$@"

@@ -1,0 +1,393 @@
+//! The command line (clap derive).
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+const VERSION: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    " (git ",
+    env!("RIGID_GIT_REV"),
+    ")"
+);
+
+/// Rigid-body motion on Arrow files: rotations, poses, points, in batch.
+#[derive(Parser, Debug)]
+#[command(
+    name = "rigid",
+    version = VERSION,
+    about = "Rigid-body motion on Arrow IPC files: convert rotations, transform point clouds, \
+             compose, invert and integrate poses, average rotations",
+    after_help = "Example:\n  rigid generate points cloud.arrow --n 1000000\n  \
+                  rigid transform cloud.arrow moved.arrow --pose 1,0,0,0.7071068,0,0,0.7071068\n  \
+                  rigid inspect moved.arrow\n\n\
+                  Files are Arrow IPC (file format `.arrow`, stream format `.arrows`; `-` is \
+                  stdin/stdout as a stream). Columns are found by name (CONVENTIONS.md): \
+                  x,y,z; qw,qx,qy,qz; rx,ry,rz; r00..r22; roll,pitch,yaw; tx,ty,tz+qw..qz; \
+                  vx..vz,wx..wz.\nExit codes: 0 success, 1 data or I/O error, 2 usage error."
+)]
+pub struct Cli {
+    /// Shared options.
+    #[command(flatten)]
+    pub global: Global,
+    /// The command.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Options every command accepts.
+#[derive(Args, Debug, Clone)]
+pub struct Global {
+    /// No messages on stderr except errors, no progress bar.
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
+    /// Use at most N threads (default: all cores).
+    #[arg(long, global = true, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Compression of the output record batches.
+    #[arg(long, global = true, value_enum, default_value_t = CompressionArg::None)]
+    pub compression: CompressionArg,
+    /// Invalid rotation or pose values (zero quaternion, det ≤ 0, NaN): an error naming the
+    /// row, or NaN in that row.
+    #[arg(long, global = true, value_enum, default_value_t = InvalidArg::Error)]
+    pub invalid: InvalidArg,
+    /// Nulls in a used column: an error naming the column and row, or passed through.
+    #[arg(long, global = true, value_enum, default_value_t = NullsArg::Error)]
+    pub nulls: NullsArg,
+    /// The points column (a FixedSizeList<float, 3> or Struct{x, y, z}).
+    #[arg(long, global = true, value_name = "COL")]
+    pub points: Option<String>,
+    /// The quaternion column (a FixedSizeList<float, 4>); needs --quat-order.
+    #[arg(long, global = true, value_name = "COL")]
+    pub quat: Option<String>,
+    /// Component order of a FixedSizeList quaternion column (no default).
+    #[arg(long, global = true, value_enum)]
+    pub quat_order: Option<QuatOrderArg>,
+    /// The matrix column (a FixedSizeList<float, 9> or arrow.fixed_shape_tensor).
+    #[arg(long, global = true, value_name = "COL")]
+    pub matrix: Option<String>,
+    /// Element order of a list-of-9 matrix column.
+    #[arg(long, global = true, value_enum, default_value_t = MatrixOrderArg::RowMajor)]
+    pub matrix_order: MatrixOrderArg,
+}
+
+/// `--compression`.
+#[derive(ValueEnum, Clone, Copy, Debug)]
+pub enum CompressionArg {
+    /// Uncompressed.
+    None,
+    /// LZ4 frame.
+    Lz4,
+    /// Zstandard.
+    Zstd,
+}
+
+/// `--invalid`.
+#[derive(ValueEnum, Clone, Copy, Debug)]
+pub enum InvalidArg {
+    /// Fail, naming the row.
+    Error,
+    /// Write NaN in that row.
+    Nan,
+}
+
+/// `--nulls`.
+#[derive(ValueEnum, Clone, Copy, Debug)]
+pub enum NullsArg {
+    /// Fail, naming the column and row.
+    Error,
+    /// Keep the null bits; the values under them are computed as stored.
+    Pass,
+}
+
+/// `--quat-order`.
+#[derive(ValueEnum, Clone, Copy, Debug)]
+pub enum QuatOrderArg {
+    /// Scalar first.
+    Wxyz,
+    /// Scalar last (ROS, Rerun, TUM).
+    Xyzw,
+}
+
+/// `--matrix-order`.
+#[derive(ValueEnum, Clone, Copy, Debug)]
+pub enum MatrixOrderArg {
+    /// r00, r01, r02, r10, …
+    RowMajor,
+    /// r00, r10, r20, r01, … (Rerun).
+    ColumnMajor,
+}
+
+/// A representation for `convert`.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Rep {
+    /// Unit quaternion qw, qx, qy, qz.
+    Quat,
+    /// Rotation vector rx, ry, rz (radians, angle in [0, π]).
+    Rotvec,
+    /// Rotation matrix r00 … r22, row-major.
+    Matrix,
+    /// Euler Z-Y-X roll, pitch, yaw (radians) with a gimbal_lock column.
+    #[value(name = "euler-zyx")]
+    EulerZyx,
+    /// SE(3) pose tx, ty, tz, qw, qx, qy, qz.
+    Pose,
+    /// SE(3) twist vx, vy, vz, wx, wy, wz (linear part first).
+    Twist,
+}
+
+/// `integrate --frame`.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrameArg {
+    /// ω in the world frame: q_k = exp([0, ω dt/2]) ∘ q_(k−1).
+    World,
+    /// ω in the body frame (a gyroscope): q_k = q_(k−1) ∘ exp([0, ω dt/2]).
+    Body,
+}
+
+/// `average --method`.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MethodArg {
+    /// The iterative weighted (geodesic, Karcher) mean, started from the chordal average.
+    Geodesic,
+    /// The chordal (Markley) average, closed form.
+    Chordal,
+}
+
+/// What `generate` makes.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// A lidar-like point cloud: x, y, z, intensity, frame.
+    Points,
+    /// Noisy rotations around a few true orientations: group, qw, qx, qy, qz.
+    Rotations,
+    /// A smooth trajectory: t, tx, ty, tz, qw, qx, qy, qz.
+    Poses,
+    /// Twists vx, vy, vz, wx, wy, wz with a time step dt.
+    Twists,
+}
+
+/// `--float`.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FloatArg {
+    /// Float32 columns.
+    F32,
+    /// Float64 columns.
+    F64,
+}
+
+/// The subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Convert rotations or poses to another representation.
+    #[command(
+        after_help = "Example:\n  rigid convert rotations.arrow matrices.arrow --to matrix\n  \
+                            rigid convert poses.arrow twists.arrow --to twist\n  \
+                            cat q.arrows | rigid convert - - --from quat --to euler-zyx > e.arrows\n\n\
+                            --from is inferred when the input holds one representation (a pose's \
+                            tx..tz with qw..qz is a pose). The new columns stand where the old \
+                            ones stood; every other column passes through unchanged."
+    )]
+    Convert {
+        /// Input file (`-`: stdin).
+        input: String,
+        /// Output file (`-`: stdout; `.arrows`: stream format).
+        output: String,
+        /// The representation to write.
+        #[arg(long, value_enum)]
+        to: Rep,
+        /// The representation to read (inferred when only one is present).
+        #[arg(long, value_enum)]
+        from: Option<Rep>,
+    },
+    /// Apply a pose (or a pose per point) to the points x, y, z.
+    #[command(
+        after_help = "Example:\n  rigid transform cloud.arrow world.arrow --pose 1,2,0,1,0,0,0\n  \
+                            rigid transform cloud.arrow world.arrow --poses trajectory.arrow --index frame\n  \
+                            rigid transform world.arrow body.arrow --pose 1,2,0,1,0,0,0 --inverse\n\n\
+                            A pose is world-from-body: s_W = R(q) s_B + t, given as \
+                            tx,ty,tz,qw,qx,qy,qz. NaN points stay NaN."
+    )]
+    Transform {
+        /// Input file (`-`: stdin).
+        input: String,
+        /// Output file (`-`: stdout).
+        output: String,
+        /// One pose "tx,ty,tz,qw,qx,qy,qz" for every point.
+        #[arg(
+            long,
+            allow_hyphen_values = true,
+            conflicts_with = "poses",
+            required_unless_present = "poses"
+        )]
+        pose: Option<String>,
+        /// A file of poses; each point takes the pose on row --index of it.
+        #[arg(long, requires = "index")]
+        poses: Option<String>,
+        /// The integer column of 0-based rows of POSES.
+        #[arg(long, requires = "poses", value_name = "COLUMN")]
+        index: Option<String>,
+        /// Apply the inverse pose(s) (world to body).
+        #[arg(long)]
+        inverse: bool,
+    },
+    /// Compose poses or quaternions row by row: a ∘ b (B may have one row).
+    #[command(
+        after_help = "Example:\n  rigid compose world_from_body.arrow body_from_sensor.arrow world_from_sensor.arrow\n\n\
+                            Row k of the output is A_k ∘ B_k (or A_k ∘ B_0 when B has one row); \
+                            A's other columns pass through."
+    )]
+    Compose {
+        /// The left factors.
+        a: String,
+        /// The right factors.
+        b: String,
+        /// Output file.
+        output: String,
+    },
+    /// Invert poses or quaternions row by row.
+    #[command(after_help = "Example:\n  rigid invert world_from_body.arrow body_from_world.arrow")]
+    Invert {
+        /// Input file.
+        input: String,
+        /// Output file.
+        output: String,
+    },
+    /// A trajectory's steps: row 0 is x_0, row k is x_k ⊖ x_(k−1) = x_(k−1)⁻¹ x_k.
+    #[command(
+        after_help = "Example:\n  rigid relative trajectory.arrow steps.arrow\n  \
+                            rigid accumulate steps.arrow trajectory-again.arrow"
+    )]
+    Relative {
+        /// Input file.
+        input: String,
+        /// Output file.
+        output: String,
+    },
+    /// Cumulative composition: row k is r_0 ⊕ r_1 ⊕ … ⊕ r_k (the inverse of `relative`).
+    #[command(after_help = "Example:\n  rigid accumulate steps.arrow trajectory.arrow")]
+    Accumulate {
+        /// Input file.
+        input: String,
+        /// Output file.
+        output: String,
+    },
+    /// Integrate angular velocities wx, wy, wz (rad/s) into orientations qw..qz.
+    #[command(
+        after_help = "Example:\n  rigid integrate gyro.arrow attitude.arrow --frame body --time t\n  \
+                            rigid integrate omega.arrow q.arrow --frame world --initial 1,0,0,0\n\n\
+                            Steps come from a `dt` column (seconds) or from --time timestamps \
+                            (dt_0 = 0). Row k holds the orientation after step k; the input \
+                            columns are kept and qw..qz appended."
+    )]
+    Integrate {
+        /// Input file.
+        input: String,
+        /// Output file.
+        output: String,
+        /// The frame ω is expressed in.
+        #[arg(long, value_enum)]
+        frame: FrameArg,
+        /// Timestamp column in seconds (instead of a dt column).
+        #[arg(long, value_name = "COL")]
+        time: Option<String>,
+        /// The step column in seconds.
+        #[arg(
+            long,
+            default_value = "dt",
+            value_name = "COL",
+            conflicts_with = "time"
+        )]
+        dt: String,
+        /// The orientation before the first step, "qw,qx,qy,qz" (default identity).
+        #[arg(long, allow_hyphen_values = true)]
+        initial: Option<String>,
+    },
+    /// Average rotations, per group: one row per group in ascending key order.
+    #[command(
+        after_help = "Example:\n  rigid average rotations.arrow mean.arrow --group group\n  \
+                            rigid average rotations.arrow mean.arrow --weight w --method chordal\n\n\
+                            Output columns: the group column (under its name), qw, qx, qy, qz, \
+                            iterations, residual, converged, unique."
+    )]
+    Average {
+        /// Input file.
+        input: String,
+        /// Output file.
+        output: String,
+        /// A non-negative weight column.
+        #[arg(long, value_name = "COL")]
+        weight: Option<String>,
+        /// An integer, string or dictionary column to group by.
+        #[arg(long, value_name = "COL")]
+        group: Option<String>,
+        /// Averaging method.
+        #[arg(long, value_enum, default_value_t = MethodArg::Geodesic)]
+        method: MethodArg,
+        /// Stop when the update is below this (radians; default 1e-12 f64, 1e-6 f32).
+        #[arg(long)]
+        tolerance: Option<f64>,
+        /// Cap on iterations of the geodesic mean (default 100).
+        #[arg(long)]
+        max_iterations: Option<usize>,
+    },
+    /// Write synthetic data of realistic shape.
+    #[command(
+        after_help = "Example:\n  rigid generate points cloud.arrow --n 1000000 --seed 7\n  \
+                            rigid generate poses trajectory.arrow --n 1000 --float f32"
+    )]
+    Generate {
+        /// What to generate.
+        #[arg(value_enum)]
+        kind: Kind,
+        /// Output file.
+        output: String,
+        /// Number of rows.
+        #[arg(long)]
+        n: u64,
+        /// Random seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Float type of the columns.
+        #[arg(long, value_enum, default_value_t = FloatArg::F64)]
+        float: FloatArg,
+        /// Rows per record batch.
+        #[arg(long, default_value_t = 65536)]
+        batch_size: usize,
+        /// Points: number of frames (values of the `frame` column); rotations: number of groups.
+        #[arg(long, default_value_t = 100)]
+        groups: u32,
+    },
+    /// Show a file's schema, rows, batches and recognised roles.
+    #[command(
+        after_help = "Example:\n  rigid inspect cloud.arrow\n  rigid inspect cloud.arrow --json"
+    )]
+    Inspect {
+        /// Input file (`-`: stdin).
+        input: String,
+        /// Print JSON on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+    /// The main job: generate millions of points and poses, run transform, convert and
+    /// average through files, and report what it did and how fast.
+    #[command(
+        after_help = "Example:\n  cargo run --release -p rigid-cli -- demo\n  \
+                            rigid demo --points-n 10000000 --keep"
+    )]
+    Demo {
+        /// Number of points.
+        #[arg(long, default_value_t = 5_000_000)]
+        points_n: u64,
+        /// Number of rotations (also converted and averaged).
+        #[arg(long, default_value_t = 2_000_000)]
+        rotations_n: u64,
+        /// Number of poses of the trajectory (the point cloud's frames).
+        #[arg(long, default_value_t = 1000)]
+        poses_n: u64,
+        /// Work in this folder instead of a fresh temporary one (kept afterwards).
+        #[arg(long)]
+        dir: Option<std::path::PathBuf>,
+        /// Keep the temporary folder.
+        #[arg(long)]
+        keep: bool,
+    },
+}

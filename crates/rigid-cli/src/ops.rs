@@ -1,0 +1,694 @@
+//! The numeric work of the commands on one batch, written once and compiled for both widths
+//! (`src/f32.rs`, `src/f64.rs` include this file with `#[path]`, as the core does).
+//!
+//! Every function takes a role's components as slices in the role's component order
+//! (CONVENTIONS.md) and returns owned component vectors. Errors name a row of the batch (0-based
+//! within the batch; the caller adds the batch's first row).
+
+use rigid_batch::Par;
+
+use super::{Real, rb, rc};
+use crate::common::{Invalid, RowErr};
+
+fn bad(row: usize, what: impl Into<String>) -> RowErr {
+    RowErr {
+        row,
+        what: what.into(),
+    }
+}
+
+fn par() -> Par {
+    Par::default()
+}
+
+/// Component vectors of `n` rows.
+fn vecs(width: usize, n: usize) -> Vec<Vec<Real>> {
+    (0..width).map(|_| vec![0.0; n]).collect()
+}
+
+/// Owned copies of the slices.
+#[must_use]
+pub fn to_vecs(c: &[&[Real]]) -> Vec<Vec<Real>> {
+    c.iter().map(|s| s.to_vec()).collect()
+}
+
+/// Set every component of the listed rows to NaN.
+fn nan_rows(out: &mut [Vec<Real>], rows: &[usize]) {
+    for &r in rows {
+        for comp in out.iter_mut() {
+            comp[r] = Real::NAN;
+        }
+    }
+}
+
+/// Rows rejected under `--invalid nan`, with the values handed to the kernels replaced by a
+/// harmless identity.
+#[derive(Default)]
+pub struct Rejected(pub Vec<usize>);
+
+impl Rejected {
+    fn take(&mut self, invalid: Invalid, err: RowErr) -> Result<(), RowErr> {
+        match invalid {
+            Invalid::Error => Err(err),
+            Invalid::Nan => {
+                self.0.push(err.row);
+                Ok(())
+            }
+        }
+    }
+
+    /// NaN in the rejected rows of `out`.
+    pub fn apply(&self, out: &mut [Vec<Real>]) {
+        nan_rows(out, &self.0);
+    }
+}
+
+/// Quaternions `w, x, y, z`, checked (finite, non-zero norm) and normalised. Rejected rows become
+/// the identity in the returned values (and are listed in `rej`).
+///
+/// # Errors
+/// The first non-finite or zero quaternion, unless `invalid` is `Nan`.
+pub fn quats_checked(
+    c: &[&[Real]],
+    invalid: Invalid,
+    rej: &mut Rejected,
+) -> Result<Vec<Vec<Real>>, RowErr> {
+    let n = c[0].len();
+    let mut out = vecs(4, n);
+    for i in 0..n {
+        let q = [c[0][i], c[1][i], c[2][i], c[3][i]];
+        let m = q.iter().fold(0.0 as Real, |m, v| m.max(v.abs()));
+        let ok = if !q.iter().all(|v| v.is_finite()) {
+            rej.take(invalid, bad(i, "non-finite quaternion"))?;
+            false
+        } else if m == 0.0 {
+            rej.take(invalid, bad(i, "quaternion of zero norm"))?;
+            false
+        } else {
+            true
+        };
+        let q = if ok {
+            // Scale by the largest component first so tiny (subnormal) quaternions normalise too.
+            let s = q.map(|v| v / m);
+            let norm = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2] + s[3] * s[3]).sqrt();
+            s.map(|v| v / norm)
+        } else {
+            [1.0, 0.0, 0.0, 0.0]
+        };
+        for k in 0..4 {
+            out[k][i] = q[k];
+        }
+    }
+    Ok(out)
+}
+
+/// Finite values in every component, copied.
+///
+/// # Errors
+/// The first row with a non-finite value, unless `invalid` is `Nan` (the row becomes zeros).
+pub fn finite_checked(
+    c: &[&[Real]],
+    what: &str,
+    invalid: Invalid,
+    rej: &mut Rejected,
+) -> Result<Vec<Vec<Real>>, RowErr> {
+    let mut out = to_vecs(c);
+    let n = c.first().map_or(0, |s| s.len());
+    for i in 0..n {
+        if !c.iter().all(|s| s[i].is_finite()) {
+            rej.take(invalid, bad(i, format!("non-finite {what}")))?;
+            for comp in &mut out {
+                comp[i] = 0.0;
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Poses `tx, ty, tz, qw, qx, qy, qz`: translation finite, quaternion checked and normalised.
+///
+/// # Errors
+/// As [`quats_checked`], and a non-finite translation.
+pub fn poses_checked(
+    c: &[&[Real]],
+    invalid: Invalid,
+    rej: &mut Rejected,
+) -> Result<Vec<Vec<Real>>, RowErr> {
+    let mut t = finite_checked(&c[..3], "pose translation", invalid, rej)?;
+    let q = quats_checked(&c[3..], invalid, rej)?;
+    t.extend(q);
+    Ok(t)
+}
+
+fn quats_ref(q: &[Vec<Real>]) -> rb::QuatsRef<'_> {
+    rb::QuatsRef::new(&q[0], &q[1], &q[2], &q[3]).expect("equal lengths")
+}
+
+fn quats_mut(q: &mut [Vec<Real>]) -> rb::QuatsMut<'_> {
+    let [w, x, y, z] = q else {
+        unreachable!("four components")
+    };
+    rb::QuatsMut::new(w, x, y, z).expect("equal lengths")
+}
+
+fn poses_ref(p: &[Vec<Real>]) -> rb::PosesRef<'_> {
+    rb::PosesRef::new(&p[0], &p[1], &p[2], &p[3], &p[4], &p[5], &p[6]).expect("equal lengths")
+}
+
+fn poses_mut(p: &mut [Vec<Real>]) -> rb::PosesMut<'_> {
+    let [a, b, c, d, e, f, g] = p else {
+        unreachable!("seven components")
+    };
+    rb::PosesMut::new(a, b, c, d, e, f, g).expect("equal lengths")
+}
+
+fn points_ref<'a>(p: &[&'a [Real]]) -> rb::PointsRef<'a> {
+    rb::PointsRef::new(p[0], p[1], p[2]).expect("equal lengths")
+}
+
+fn points_mut(p: &mut [Vec<Real>]) -> rb::PointsMut<'_> {
+    let [x, y, z] = p else {
+        unreachable!("three components")
+    };
+    rb::PointsMut::new(x, y, z).expect("equal lengths")
+}
+
+/// The SO(3) representations `convert` knows.
+#[allow(clippy::enum_variant_names)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Rot {
+    /// `qw, qx, qy, qz`.
+    Quat,
+    /// `rx, ry, rz`.
+    RotVec,
+    /// `r00 … r22`.
+    Matrix,
+    /// `roll, pitch, yaw`.
+    Euler,
+}
+
+/// Orthogonality defect `‖RᵀR − I‖_F` above which a matrix is projected by SVD
+/// (`So3::project`) instead of converted by Shepperd's method.
+const PROJECT_ABOVE: Real = 64.0 * Real::EPSILON;
+
+/// Rotation matrices (row-major) to unit quaternions: non-finite values and det ≤ 0 are errors;
+/// a matrix within rounding of SO(3) goes through the batch Shepperd conversion, any other
+/// through the nearest rotation (SVD projection).
+fn mats_to_quats(
+    c: &[&[Real]],
+    invalid: Invalid,
+    rej: &mut Rejected,
+) -> Result<Vec<Vec<Real>>, RowErr> {
+    let n = c[0].len();
+    let mut m = to_vecs(c);
+    let mut project = Vec::new();
+    for i in 0..n {
+        let r: [Real; 9] = core::array::from_fn(|k| c[k][i]);
+        if !r.iter().all(|v| v.is_finite()) {
+            rej.take(invalid, bad(i, "non-finite rotation matrix"))?;
+            set_identity(&mut m, i);
+            continue;
+        }
+        let mat = rc::Mat3::from_cols_array(&r).transpose();
+        let det = mat.determinant();
+        if det.is_nan() || det <= 0.0 {
+            rej.take(
+                invalid,
+                bad(
+                    i,
+                    format!("rotation matrix with determinant {det} (must be > 0)"),
+                ),
+            )?;
+            set_identity(&mut m, i);
+            continue;
+        }
+        let e = mat.transpose() * mat - rc::Mat3::IDENTITY;
+        let defect = e.to_cols_array().iter().map(|x| x * x).sum::<Real>().sqrt();
+        if defect > PROJECT_ABOVE {
+            project.push((i, mat));
+        }
+    }
+    let mut q = vecs(4, n);
+    {
+        let mats = rb::MatsRef::new(
+            &m[0], &m[1], &m[2], &m[3], &m[4], &m[5], &m[6], &m[7], &m[8],
+        )
+        .expect("equal lengths");
+        rb::rotations::mats_to_quats(mats, quats_mut(&mut q), par()).expect("lengths");
+    }
+    for (i, mat) in project {
+        let p = rc::So3::project(mat).to_quat().to_wxyz();
+        for k in 0..4 {
+            q[k][i] = p[k];
+        }
+    }
+    // Shepperd's output is unit to rounding; normalise exactly like every other input.
+    let refs: Vec<&[Real]> = q.iter().map(Vec::as_slice).collect();
+    let mut none = Rejected::default();
+    quats_checked(&refs, Invalid::Error, &mut none)
+}
+
+fn set_identity(m: &mut [Vec<Real>], i: usize) {
+    for (k, comp) in m.iter_mut().enumerate() {
+        comp[i] = if k % 4 == 0 { 1.0 } else { 0.0 };
+    }
+}
+
+/// Any SO(3) representation to checked unit quaternions.
+///
+/// # Errors
+/// Bad rows (see the module docs), unless `invalid` is `Nan`.
+pub fn rot_to_quats(
+    from: Rot,
+    c: &[&[Real]],
+    invalid: Invalid,
+    rej: &mut Rejected,
+) -> Result<Vec<Vec<Real>>, RowErr> {
+    match from {
+        Rot::Quat => quats_checked(c, invalid, rej),
+        Rot::RotVec => {
+            let v = finite_checked(c, "rotation vector", invalid, rej)?;
+            let n = v[0].len();
+            let mut q = vecs(4, n);
+            let src = rb::RotVecsRef::new(&v[0], &v[1], &v[2]).expect("equal lengths");
+            rb::rotations::exp_to_quats(src, quats_mut(&mut q), par()).expect("lengths");
+            Ok(q)
+        }
+        Rot::Matrix => mats_to_quats(c, invalid, rej),
+        Rot::Euler => {
+            let e = finite_checked(c, "Euler angle", invalid, rej)?;
+            let n = e[0].len();
+            let mut q = vecs(4, n);
+            for i in 0..n {
+                let u = rc::EulerZyx::new(e[0][i], e[1][i], e[2][i])
+                    .to_quat()
+                    .to_wxyz();
+                for k in 0..4 {
+                    q[k][i] = u[k];
+                }
+            }
+            Ok(q)
+        }
+    }
+}
+
+/// Canonical sign, in place.
+pub fn canonicalize(q: &mut [Vec<Real>]) {
+    rb::rotations::canonicalize_quats_in_place(quats_mut(q), par());
+}
+
+/// Unit quaternions to `to`; for Euler angles also the gimbal-lock flags.
+#[must_use]
+pub fn quats_to_rot(to: Rot, mut q: Vec<Vec<Real>>) -> (Vec<Vec<Real>>, Option<Vec<bool>>) {
+    let n = q[0].len();
+    match to {
+        Rot::Quat => {
+            canonicalize(&mut q);
+            (q, None)
+        }
+        Rot::RotVec => {
+            let mut v = vecs(3, n);
+            {
+                let [x, y, z] = &mut v[..] else {
+                    unreachable!()
+                };
+                let out = rb::RotVecsMut::new(x, y, z).expect("equal lengths");
+                rb::rotations::log_from_quats(quats_ref(&q), out, par()).expect("lengths");
+            }
+            (v, None)
+        }
+        Rot::Matrix => {
+            let mut m = vecs(9, n);
+            {
+                let [a, b, c, d, e, f, g, h, i] = &mut m[..] else {
+                    unreachable!()
+                };
+                let out = rb::MatsMut::new(a, b, c, d, e, f, g, h, i).expect("equal lengths");
+                rb::rotations::quats_to_mats(quats_ref(&q), out, par()).expect("lengths");
+            }
+            (m, None)
+        }
+        Rot::Euler => {
+            let mut e = vecs(3, n);
+            let mut lock = vec![false; n];
+            for i in 0..n {
+                let u = rc::UnitQuat::from_wxyz_unchecked(q[0][i], q[1][i], q[2][i], q[3][i]);
+                let (a, l) = rc::EulerZyx::from_quat(&u);
+                e[0][i] = a.roll;
+                e[1][i] = a.pitch;
+                e[2][i] = a.yaw;
+                lock[i] = l.is_locked();
+            }
+            (e, Some(lock))
+        }
+    }
+}
+
+/// Convert between SO(3) representations; rejected rows are NaN (and not gimbal-locked).
+///
+/// # Errors
+/// Bad rows, unless `invalid` is `Nan`.
+pub fn convert_rot(
+    from: Rot,
+    to: Rot,
+    c: &[&[Real]],
+    invalid: Invalid,
+) -> Result<(Vec<Vec<Real>>, Option<Vec<bool>>), RowErr> {
+    let mut rej = Rejected::default();
+    let q = rot_to_quats(from, c, invalid, &mut rej)?;
+    let (mut out, mut lock) = quats_to_rot(to, q);
+    rej.apply(&mut out);
+    if let Some(l) = &mut lock {
+        for &r in &rej.0 {
+            l[r] = false;
+        }
+    }
+    Ok((out, lock))
+}
+
+/// Poses to twists (`Se3::log`), or twists to poses (`Se3::exp`, canonical quaternions); or a
+/// pose/twist to itself (checked; a pose normalised and canonical).
+///
+/// # Errors
+/// Bad rows, unless `invalid` is `Nan`.
+pub fn convert_se3(
+    from_pose: bool,
+    to_pose: bool,
+    c: &[&[Real]],
+    invalid: Invalid,
+) -> Result<Vec<Vec<Real>>, RowErr> {
+    let mut rej = Rejected::default();
+    let n = c[0].len();
+    let mut poses = if from_pose {
+        poses_checked(c, invalid, &mut rej)?
+    } else {
+        let t = finite_checked(c, "twist", invalid, &mut rej)?;
+        if !to_pose {
+            let mut t = t;
+            rej.apply(&mut t);
+            return Ok(t);
+        }
+        let mut p = vecs(7, n);
+        let tw = rb::TwistsRef::new(&t[0], &t[1], &t[2], &t[3], &t[4], &t[5]).expect("lengths");
+        rb::poses::exp(tw, poses_mut(&mut p), par()).expect("lengths");
+        p
+    };
+    let mut out = if to_pose {
+        canonicalize(&mut poses[3..]);
+        poses
+    } else {
+        let mut t = vecs(6, n);
+        {
+            let [a, b, cc, d, e, f] = &mut t[..] else {
+                unreachable!()
+            };
+            let out = rb::TwistsMut::new(a, b, cc, d, e, f).expect("lengths");
+            rb::poses::log(poses_ref(&poses), out, par()).expect("lengths");
+        }
+        t
+    };
+    rej.apply(&mut out);
+    Ok(out)
+}
+
+/// A pose `(t, q)` in this width from f64 values (q normalised by the caller).
+#[must_use]
+pub fn pose_of(p: [f64; 7]) -> (rb::Vec3, rb::GlamQuat) {
+    (
+        rb::Vec3::new(p[0] as Real, p[1] as Real, p[2] as Real),
+        rb::GlamQuat::from_xyzw(p[4] as Real, p[5] as Real, p[6] as Real, p[3] as Real),
+    )
+}
+
+/// One pose applied to every point (`--inverse`: its inverse). NaN points stay NaN.
+#[must_use]
+pub fn transform_one(pose: [f64; 7], inverse: bool, pts: &[&[Real]]) -> Vec<Vec<Real>> {
+    let (t, q) = pose_of(pose);
+    let mut out = vecs(3, pts[0].len());
+    let src = points_ref(pts);
+    if inverse {
+        rb::points::inverse_transform(q, t, src, points_mut(&mut out), par())
+    } else {
+        rb::points::transform(q, t, src, points_mut(&mut out), par())
+    }
+    .expect("lengths");
+    out
+}
+
+/// A table of poses in this width, from f64 component vectors.
+#[must_use]
+#[allow(dead_code)] // used in f32 only
+pub fn pose_table(p: &[Vec<f64>]) -> Vec<Vec<Real>> {
+    p.iter()
+        .map(|c| c.iter().map(|&v| v as Real).collect())
+        .collect()
+}
+
+/// Point i by pose `table[index[i]]` (or its inverse).
+///
+/// # Errors
+/// The first row whose index is past the table: `(row, index)`.
+pub fn transform_indexed(
+    table: &[Vec<Real>],
+    index: &[u32],
+    inverse: bool,
+    pts: &[&[Real]],
+) -> Result<Vec<Vec<Real>>, (usize, usize)> {
+    let mut out = vecs(3, pts[0].len());
+    let src = points_ref(pts);
+    let t = poses_ref(table);
+    let r = if inverse {
+        rb::points::inverse_transform_indexed(t, index, src, points_mut(&mut out), par())
+    } else {
+        rb::points::transform_indexed(t, index, src, points_mut(&mut out), par())
+    };
+    match r {
+        Ok(()) => Ok(out),
+        Err(rigid_batch::IndexedError::IndexOutOfRange { row, index, .. }) => Err((row, index)),
+        Err(e) => unreachable!("lengths were checked: {e}"),
+    }
+}
+
+/// Zero-translation poses around quaternions (so the pose kernels serve quaternions too).
+fn as_poses(q: Vec<Vec<Real>>) -> Vec<Vec<Real>> {
+    let n = q[0].len();
+    let mut p = vecs(3, n);
+    p.extend(q);
+    p
+}
+
+/// The checked poses (`is_pose`) or quaternions as poses.
+///
+/// # Errors
+/// Bad rows, unless `invalid` is `Nan`.
+pub fn checked_as_poses(
+    is_pose: bool,
+    c: &[&[Real]],
+    invalid: Invalid,
+    rej: &mut Rejected,
+) -> Result<Vec<Vec<Real>>, RowErr> {
+    if is_pose {
+        poses_checked(c, invalid, rej)
+    } else {
+        Ok(as_poses(quats_checked(c, invalid, rej)?))
+    }
+}
+
+/// Back from poses to what came in (drop the translation of quaternions).
+fn from_poses(is_pose: bool, mut p: Vec<Vec<Real>>) -> Vec<Vec<Real>> {
+    if is_pose { p } else { p.split_off(3) }
+}
+
+/// Row-wise `a ∘ b` (`b` of one row broadcasts).
+///
+/// # Errors
+/// Bad rows of `a` or `b` (`b`'s as `(row, true)`), unless `invalid` is `Nan`.
+pub fn compose(
+    is_pose: bool,
+    a: &[&[Real]],
+    b: &[&[Real]],
+    invalid: Invalid,
+) -> Result<Vec<Vec<Real>>, (RowErr, bool)> {
+    let mut rej = Rejected::default();
+    let pa = checked_as_poses(is_pose, a, invalid, &mut rej).map_err(|e| (e, false))?;
+    let mut rb_rej = Rejected::default();
+    let pb = checked_as_poses(is_pose, b, invalid, &mut rb_rej).map_err(|e| (e, true))?;
+    let n = pa[0].len();
+    let mut out = vecs(7, n);
+    if pb[0].len() == 1 && n != 1 {
+        let g = (
+            rb::Vec3::new(pb[0][0], pb[1][0], pb[2][0]),
+            rb::GlamQuat::from_xyzw(pb[4][0], pb[5][0], pb[6][0], pb[3][0]),
+        );
+        rb::poses::compose_one_right(poses_ref(&pa), g, poses_mut(&mut out), par())
+            .expect("lengths");
+        if !rb_rej.0.is_empty() {
+            rej.0 = (0..n).collect();
+        }
+    } else {
+        rb::poses::compose(poses_ref(&pa), poses_ref(&pb), poses_mut(&mut out), par())
+            .expect("lengths");
+        rej.0.extend(rb_rej.0);
+    }
+    rej.apply(&mut out);
+    Ok(from_poses(is_pose, out))
+}
+
+/// Row-wise inverse.
+///
+/// # Errors
+/// Bad rows, unless `invalid` is `Nan`.
+pub fn invert(is_pose: bool, c: &[&[Real]], invalid: Invalid) -> Result<Vec<Vec<Real>>, RowErr> {
+    let mut rej = Rejected::default();
+    let mut p = checked_as_poses(is_pose, c, invalid, &mut rej)?;
+    rb::poses::inverse_in_place(poses_mut(&mut p), par());
+    rej.apply(&mut p);
+    Ok(from_poses(is_pose, p))
+}
+
+/// A trajectory's steps with the previous batch's last pose as `prev`: row 0 is `x_0` itself
+/// when there is no `prev`. Returns the steps and the new `prev`.
+///
+/// # Errors
+/// Bad rows, unless `invalid` is `Nan`.
+pub fn relative(
+    is_pose: bool,
+    c: &[&[Real]],
+    prev: Option<[Real; 7]>,
+    invalid: Invalid,
+) -> Result<(Vec<Vec<Real>>, Option<[Real; 7]>), RowErr> {
+    let mut rej = Rejected::default();
+    let p = checked_as_poses(is_pose, c, invalid, &mut rej)?;
+    let n = p[0].len();
+    if n == 0 {
+        return Ok((from_poses(is_pose, p), prev));
+    }
+    let mut out = vecs(7, n);
+    rb::trajectory::relative(poses_ref(&p), poses_mut(&mut out), par()).expect("lengths");
+    if let Some(x) = prev {
+        let prev: Vec<Vec<Real>> = x.iter().map(|&v| vec![v]).collect();
+        let first: Vec<Vec<Real>> = p.iter().map(|c| vec![c[0]]).collect();
+        let mut o = vecs(7, 1);
+        rb::poses::ominus(
+            poses_ref(&first),
+            poses_ref(&prev),
+            poses_mut(&mut o),
+            par(),
+        )
+        .expect("lengths");
+        for k in 0..7 {
+            out[k][0] = o[k][0];
+        }
+    }
+    let last: [Real; 7] = core::array::from_fn(|k| p[k][n - 1]);
+    // Steps next to a rejected row are undefined too.
+    let mut r = rej.0.clone();
+    r.extend(rej.0.iter().map(|&i| i + 1).filter(|&i| i < n));
+    nan_rows(&mut out, &r);
+    Ok((from_poses(is_pose, out), Some(last)))
+}
+
+/// Cumulative composition `r_0 ⊕ ⋯ ⊕ r_k`, continued from the previous batch's `carry`.
+///
+/// # Errors
+/// Bad rows, unless `invalid` is `Nan` (NaN then propagates to every later row).
+pub fn accumulate(
+    is_pose: bool,
+    c: &[&[Real]],
+    carry: Option<[Real; 7]>,
+    invalid: Invalid,
+) -> Result<(Vec<Vec<Real>>, Option<[Real; 7]>), RowErr> {
+    let mut rej = Rejected::default();
+    let mut p = checked_as_poses(is_pose, c, invalid, &mut rej)?;
+    let n = p[0].len();
+    if n == 0 {
+        return Ok((from_poses(is_pose, p), carry));
+    }
+    rej.apply(&mut p);
+    rb::trajectory::accumulate_in_place(poses_mut(&mut p), par());
+    if let Some(g) = carry {
+        let g = (
+            rb::Vec3::new(g[0], g[1], g[2]),
+            rb::GlamQuat::from_xyzw(g[4], g[5], g[6], g[3]),
+        );
+        rb::poses::compose_one_left_in_place(g, poses_mut(&mut p), par());
+    }
+    let last: [Real; 7] = core::array::from_fn(|k| p[k][n - 1]);
+    Ok((from_poses(is_pose, p), Some(last)))
+}
+
+/// Orientation after each step of angular velocities `w` (rad/s) over `dt` (s), from `q0`.
+///
+/// # Errors
+/// Non-finite ω or dt, unless `invalid` is `Nan`.
+pub fn integrate(
+    w: &[&[Real]],
+    dt: &[Real],
+    body: bool,
+    q0: [Real; 4],
+    invalid: Invalid,
+) -> Result<(Vec<Vec<Real>>, [Real; 4]), RowErr> {
+    let mut rej = Rejected::default();
+    let mut all: Vec<&[Real]> = w.to_vec();
+    all.push(dt);
+    let mut v = finite_checked(&all, "angular velocity or time step", invalid, &mut rej)?;
+    let n = dt.len();
+    if n == 0 {
+        return Ok((vecs(4, 0), q0));
+    }
+    rej.apply(&mut v);
+    let dtv = v.pop().expect("dt");
+    let mut q = vecs(4, n);
+    let omega = rb::PointsRef::new(&v[0], &v[1], &v[2]).expect("lengths");
+    let frame = if body {
+        rb::trajectory::Frame::Body
+    } else {
+        rb::trajectory::Frame::World
+    };
+    let init = rb::GlamQuat::from_xyzw(q0[1], q0[2], q0[3], q0[0]);
+    rb::trajectory::integrate_angular_velocity(
+        omega,
+        &dtv,
+        frame,
+        Some(init),
+        quats_mut(&mut q),
+        par(),
+    )
+    .expect("lengths");
+    let last = [q[0][n - 1], q[1][n - 1], q[2][n - 1], q[3][n - 1]];
+    Ok((q, last))
+}
+
+/// The average of one group's quaternions (checked, normalised) with optional weights.
+///
+/// # Errors
+/// The core's message (empty set, bad weight, …).
+pub fn average(
+    q: &[Vec<Real>],
+    weights: Option<&[Real]>,
+    chordal: bool,
+    tolerance: Option<f64>,
+    max_iterations: Option<usize>,
+) -> Result<([Real; 4], usize, Real, bool, bool), String> {
+    use rc::average::{AverageMethod, AverageOptions};
+    let quats: Vec<rc::UnitQuat> = (0..q[0].len())
+        .map(|i| rc::UnitQuat::from_wxyz_unchecked(q[0][i], q[1][i], q[2][i], q[3][i]))
+        .collect();
+    let mut opts = AverageOptions {
+        method: if chordal {
+            AverageMethod::Chordal
+        } else {
+            AverageMethod::Geodesic
+        },
+        ..AverageOptions::default()
+    };
+    if let Some(t) = tolerance {
+        opts.tolerance = t as Real;
+    }
+    if let Some(m) = max_iterations {
+        opts.max_iterations = m;
+    }
+    let r = rc::average::average(&quats, weights, &opts).map_err(|e| e.to_string())?;
+    let a = r.average.canonical().to_wxyz();
+    Ok((a, r.iterations, r.residual, r.converged, r.unique))
+}
