@@ -279,14 +279,8 @@ pub fn rot_to_quats(
             let e = finite_checked(c, "Euler angle", invalid, rej)?;
             let n = e[0].len();
             let mut q = vecs(4, n);
-            for i in 0..n {
-                let u = rc::EulerZyx::new(e[0][i], e[1][i], e[2][i])
-                    .to_quat()
-                    .to_wxyz();
-                for k in 0..4 {
-                    q[k][i] = u[k];
-                }
-            }
+            rb::euler::euler_to_quats(&e[0], &e[1], &e[2], quats_mut(&mut q), par())
+                .expect("lengths");
             Ok(q)
         }
     }
@@ -330,16 +324,15 @@ pub fn quats_to_rot(to: Rot, mut q: Vec<Vec<Real>>) -> (Vec<Vec<Real>>, Option<V
         }
         Rot::Euler => {
             let mut e = vecs(3, n);
-            let mut lock = vec![false; n];
-            for i in 0..n {
-                let u = rc::UnitQuat::from_wxyz_unchecked(q[0][i], q[1][i], q[2][i], q[3][i]);
-                let (a, l) = rc::EulerZyx::from_quat(&u);
-                e[0][i] = a.roll;
-                e[1][i] = a.pitch;
-                e[2][i] = a.yaw;
-                lock[i] = l.is_locked();
+            let mut lock = vec![0u8; n];
+            {
+                let [roll, pitch, yaw] = &mut e[..] else {
+                    unreachable!()
+                };
+                rb::euler::quats_to_euler(quats_ref(&q), roll, pitch, yaw, &mut lock, par())
+                    .expect("lengths");
             }
-            (e, Some(lock))
+            (e, Some(lock.into_iter().map(|l| l != 0).collect()))
         }
     }
 }
@@ -671,9 +664,6 @@ pub fn average(
     max_iterations: Option<usize>,
 ) -> Result<([Real; 4], usize, Real, bool, bool), String> {
     use rc::average::{AverageMethod, AverageOptions};
-    let quats: Vec<rc::UnitQuat> = (0..q[0].len())
-        .map(|i| rc::UnitQuat::from_wxyz_unchecked(q[0][i], q[1][i], q[2][i], q[3][i]))
-        .collect();
     let mut opts = AverageOptions {
         method: if chordal {
             AverageMethod::Chordal
@@ -688,7 +678,8 @@ pub fn average(
     if let Some(m) = max_iterations {
         opts.max_iterations = m;
     }
-    let r = rc::average::average(&quats, weights, &opts).map_err(|e| e.to_string())?;
+    let r = rb::average::average_quats(quats_ref(q), weights, &opts, par())
+        .map_err(|e| e.to_string())?;
     let a = r.average.canonical().to_wxyz();
     Ok((a, r.iterations, r.residual, r.converged, r.unique))
 }

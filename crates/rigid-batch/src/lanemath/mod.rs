@@ -9,8 +9,14 @@
 //! |---|---|---|
 //! | [`sin_cos`] f32 | `|x| ≤ 3200` | ≤ 1.2e-7 absolute (≈ 1 ulp near ±1); about 2 ulps relative near 0 |
 //! | [`sin_cos`] f64 | `|x| ≤ 1.6e6` | ≤ 2.3e-16 absolute; about 1 ulp relative near 0 |
-//! | [`atan2`] f32 | all finite `y`, `x`, every quadrant, ±0 | ≤ 3.0e-7 absolute (≈ 1.25 ulp at ±π; ≤ 1.2e-7 on [0, π/2]) |
-//! | [`atan2`] f64 | all finite `y`, `x`, every quadrant, ±0 | ≤ 4.5e-16 absolute |
+//! | [`atan2`] f32 | all finite `y`, `x`, every quadrant, ±0 | ≤ 2.8e-7 absolute (≈ 1.2 ulp at ±π); ≤ 1.7e-7 on [0, π/2]; ≤ 2.3 ulp on [0, π/4] |
+//! | [`atan2`] f64 | all finite `y`, `x`, every quadrant, ±0 | ≤ 4.45e-16 absolute (1 ulp at ±π); ≤ 2.3e-16 on [0, π/2]; ≤ 2 ulp on [0, π/4] |
+//!
+//! `atan2` is one division and one polynomial (no rational function): `t = min/max` ∈ [0, 1],
+//! reduced to `|u| ≤ tan(π/8)` by `atan t = π/4 + atan((t − 1)/(t + 1))` applied to numerator
+//! and denominator before the division, then the Cephes `atanf` polynomial (f32) or fdlibm's
+//! `s_atan.c` polynomial (f64, valid to 7/16). The worst ulps on [0, π/4] are on [π/8, 0.46]
+//! (`π/4 + atan u` with `atan u ≈ −π/8` loses one bit to the cancellation).
 //!
 //! Outside the `sin_cos` domain the argument reduction loses exactness progressively (the result
 //! stays finite up to `|x| < 2^22 · π/2` in f32); infinite or NaN arguments give NaN.
@@ -70,16 +76,32 @@ pub(crate) fn sinc_small_m<M: Madd>(z: Real) -> Real {
     M::madd(z, coeffs::sin_tail::<M>(z), 1.0)
 }
 
-/// `atan t` for `0 ≤ t ≤ 1`.
+/// Above this magnitude `num` and `den` are scaled by 1/4 first, so `num + den` cannot overflow.
+const ATAN_SCALE_ABOVE: Real = Real::MAX * 0.25;
+
+/// `atan(num/den)` ∈ [0, π/4] for `0 ≤ num ≤ den` (0 when both are 0), with ONE division and a
+/// polynomial: for `t = num/den > tan(π/8)`, `atan t = π/4 + atan u` with
+/// `u = (t − 1)/(t + 1) = (num − den)/(num + den)` ∈ [−tan(π/8), 0], the reduction applied to
+/// numerator and denominator before dividing, so the polynomial always runs on
+/// `|u| ≤ tan(π/8)`. (fdlibm's third interval around `atan(1/2)` would make the numerator exact
+/// and gain one ulp on [π/8, 0.46]; it measured 8 % slower in the f64 log, and the absolute error
+/// is within the bound either way.)
 #[inline(always)]
-fn atan_unit_m<M: Madd>(t: Real) -> Real {
-    let big = t > coeffs::ATAN_SPLIT;
-    let u = if big { (t - 1.0) / (t + 1.0) } else { t };
-    let a = coeffs::atan_poly::<M>(u);
+fn atan_ratio_m<M: Madd>(num: Real, den: Real) -> Real {
+    let scale = den > ATAN_SCALE_ABOVE;
+    let num = if scale { 0.25 * num } else { num };
+    let den = if scale { 0.25 * den } else { den };
+    let big = num > coeffs::ATAN_SPLIT * den;
+    let a = if big { num - den } else { num };
+    let b = if big { num + den } else { den };
+    // b = 0 only when both are zero; the quotient is then 0 (not 0/0).
+    let u = a / b;
+    let u = if den > 0.0 { u } else { 0.0 };
+    let p = coeffs::atan_poly::<M>(u);
     if big {
-        consts::FRAC_PI_4 + (a + PIO4_LO)
+        consts::FRAC_PI_4 + (p + PIO4_LO)
     } else {
-        a
+        p
     }
 }
 
@@ -89,12 +111,11 @@ pub(crate) fn atan2_m<M: Madd>(y: Real, x: Real) -> Real {
     let ax = x.abs();
     let ay = y.abs();
     let swap = ay > ax;
-    let num = if swap { ax } else { ay };
-    let den = if swap { ay } else { ax };
-    // den = 0 only when both are zero; the quotient is then 0 (not 0/0).
-    let t = num / den;
-    let t = if den > 0.0 { t } else { 0.0 };
-    let a = atan_unit_m::<M>(t);
+    // min/max rather than selects on `swap`: with selects LLVM computes the whole reduction
+    // twice, once per order of the arguments (two divisions). NaN is restored at the end.
+    let num = ax.min(ay);
+    let den = ax.max(ay);
+    let a = atan_ratio_m::<M>(num, den);
     let a = if swap {
         consts::FRAC_PI_2 - a + PIO2_LO
     } else {
@@ -105,7 +126,9 @@ pub(crate) fn atan2_m<M: Madd>(y: Real, x: Real) -> Real {
     } else {
         a
     };
-    a.copysign(y)
+    let a = a.copysign(y);
+    let any_nan = (ax + ay).is_nan();
+    if any_nan { ax + ay } else { a }
 }
 
 /// `(sin x, cos x)`, branch-free (the function the batch kernels use; see the module table for
@@ -180,7 +203,7 @@ mod tests {
 
     #[test]
     fn atan2_error_bound() {
-        let bound = if F32 { 3.0e-7 } else { 4.5e-16 };
+        let bound = if F32 { 2.8e-7 } else { 4.45e-16 };
         let mut rng = StdRng::seed_from_u64(12);
         let mut worst = 0.0f64;
         let mut check = |y: Real, x: Real| {
@@ -207,6 +230,9 @@ mod tests {
             -1e-38,
             Real::MAX,
             -Real::MAX,
+            0.6 * Real::MAX,
+            -0.45 * Real::MAX,
+            0.3 * Real::MAX,
             Real::MIN_POSITIVE,
         ];
         for y in specials {
@@ -226,5 +252,35 @@ mod tests {
         }
         println!("atan2 max abs error: {worst:e}");
         assert!(worst <= bound, "atan2 max abs error {worst:e} > {bound:e}");
+    }
+
+    /// The reduced atan on [0, 1] (results in [0, π/4]) in units of the last place of the
+    /// result, and the first quadrant in absolute terms, against libm.
+    #[test]
+    fn atan_first_quadrant_ulps() {
+        let mut rng = StdRng::seed_from_u64(13);
+        let (mut worst_ulp, mut worst_q1) = (0.0f64, 0.0f64);
+        for i in 0..=1_000_000 {
+            let t: Real = if i % 2 == 0 {
+                i as Real / 1_000_000.0
+            } else {
+                rng.random_range(0.0..1.0)
+            };
+            for a in [atan2_m::<Plain>(t, 1.0), atan2_m::<Fused>(t, 1.0)] {
+                let r = (t as f64).atan();
+                let ulp = (r as Real).abs().max(Real::MIN_POSITIVE);
+                let ulp = (Real::from_bits(ulp.to_bits() + 1) - ulp) as f64;
+                worst_ulp = worst_ulp.max(((a as f64) - r).abs() / ulp);
+            }
+            // first quadrant, both orders of the arguments
+            for (y, x) in [(t, 1.0), (1.0, t), (t * 3.5, 3.5)] {
+                let a = atan2_m::<Fused>(y, x);
+                worst_q1 = worst_q1.max(((a as f64) - (y as f64).atan2(x as f64)).abs());
+            }
+        }
+        println!("atan on [0, 1]: max error {worst_ulp:.3} ulp; first quadrant {worst_q1:e} abs");
+        let (ulp_bound, q1_bound) = if F32 { (2.3, 1.7e-7) } else { (2.0, 2.3e-16) };
+        assert!(worst_ulp <= ulp_bound, "{worst_ulp} ulp");
+        assert!(worst_q1 <= q1_bound, "{worst_q1:e}");
     }
 }
