@@ -38,11 +38,14 @@ impl Step<'_> {
             .map(|m| m.len())
             .sum();
         let rows = rows.max(n);
+        let rate = if bytes > 0 {
+            format!("{:>7.0} MB/s", bytes as f64 / s / 1e6)
+        } else {
+            String::new()
+        };
         println!(
-            "  {what:<58} {rows:>10} rows {:>8.3} s {:>8.1} Mrows/s {:>7.0} MB/s",
-            s,
+            "  {what:<60} {rows:>9} rows {s:>7.3} s {:>7.1} Mrows/s {rate}",
             rows as f64 / s / 1e6,
-            bytes as f64 / s / 1e6
         );
         Ok(())
     }
