@@ -17,7 +17,7 @@ fn trajectory_of(n: usize, seed: u64) -> Vec<Se3> {
     let mut x = Se3::random(&mut rng, 10.0);
     (0..n)
         .map(|_| {
-            x = x.compose(&step);
+            x = x.compose(&step).normalize();
             x
         })
         .collect()
@@ -44,7 +44,11 @@ fn relative_then_accumulate_returns_the_trajectory() {
             let expect = traj[k].ominus(&traj[k - 1]);
             assert!((t - expect.translation()).length() < 1e-9, "row {k}");
             let dq = q.dot(expect.rotation().as_glam()).abs();
-            assert!(dq > 1.0 - 1e-12, "row {k}");
+            assert!(
+                dq > 1.0 - 1e-12,
+                "row {k}: {dq} {q:?} {:?}",
+                expect.rotation()
+            );
         }
         let mut back = Poses::zeros(n);
         trajectory::accumulate(steps.as_ref(), back.as_mut(), Par::default()).unwrap();
