@@ -15,14 +15,16 @@ const VERSION: &str = concat!(
     name = "rigid",
     version = VERSION,
     about = "Rigid-body motion on Arrow IPC files: convert rotations, transform point clouds, \
-             compose, invert and integrate poses, average rotations",
+             compose, invert and integrate poses, average rotations, validate, align point sets, benchmark",
     after_help = "Example:\n  rigid generate points cloud.arrow --n 1000000\n  \
                   rigid transform cloud.arrow moved.arrow --pose 1,0,0,0.7071068,0,0,0.7071068\n  \
-                  rigid inspect moved.arrow\n\n\
+                  rigid inspect moved.arrow\n  \
+                  rigid validate moved.arrow\n\n\
                   Files are Arrow IPC (file format `.arrow`, stream format `.arrows`; `-` is \
                   stdin/stdout as a stream). Columns are found by name (CONVENTIONS.md): \
                   x,y,z; qw,qx,qy,qz; rx,ry,rz; r00..r22; roll,pitch,yaw; tx,ty,tz+qw..qz; \
-                  vx..vz,wx..wz.\nExit codes: 0 success, 1 data or I/O error, 2 usage error."
+                  vx..vz,wx..wz.\nExit codes: 0 success, 1 data or I/O error, 2 usage error, 3 rows failed \
+                  `rigid validate`."
 )]
 pub struct Cli {
     /// Shared options.
@@ -366,6 +368,89 @@ pub enum Command {
         /// Print JSON on stdout.
         #[arg(long)]
         json: bool,
+    },
+    /// Check a file of rotations or poses: quaternion norms, matrix orthogonality and
+    /// determinant, non-finite values; exit 0 when every row passes, 3 when rows fail.
+    #[command(after_help = "Example:\n  rigid validate rotations.arrow\n  \
+                            rigid validate poses.arrow --tolerance 1e-6 --json > report.json\n\n\
+                            Checks every role the file holds: quaternions qw..qz (error |‖q‖ − 1|), \
+                            matrices r00..r22 (‖RᵀR − I‖_F and |det R − 1|; det ≤ 0 always fails) \
+                            and poses tx..tz+qw..qz (|‖q‖ − 1|). A non-finite value or a zero \
+                            quaternion fails its row. Rows are 0-based over the whole file. \
+                            Default tolerance: 1e-5 for Float32 data, 1e-10 for Float64.\n\
+                            --json prints {\"rows\", \"ok\", \"checks\": [{\"name\", \"max_error\", \
+                            \"median_error\", \"failing_rows\" (the first 1000), \"non_finite\", \
+                            \"failing_count\"}]}; otherwise a table.\n\
+                            Exit codes: 0 all rows pass, 3 rows fail, 1 data or I/O error, 2 usage error.")]
+    Validate {
+        /// Input file (`-`: stdin).
+        input: String,
+        /// The largest error a row may have, for every check (finite, ≥ 0).
+        #[arg(long, allow_hyphen_values = true)]
+        tolerance: Option<f64>,
+        /// Print the report as one JSON object on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+    /// The pose (and optionally the scale) mapping the points of A onto those of B
+    /// (Kabsch/Umeyama; row i of A corresponds to row i of B), written as one row.
+    #[command(
+        after_help = "Example:\n  rigid align scan.arrow model.arrow model_from_scan.arrow\n  \
+                            rigid align a.arrow b.arrow b_from_a.arrow --weight confidence --scale\n\n\
+                            Reads the points x, y, z of both files. Writes one row: tx, ty, tz, \
+                            qw, qx, qy, qz (B-from-A: b ≈ s R(q) a + t, qw ≥ 0), rmsd = \
+                            sqrt(mean ‖b_i − (s R a_i + t)‖²) (weighted mean with --weight), and \
+                            scale with --scale. Float32 columns when both inputs are Float32, \
+                            Float64 otherwise. Fewer than 3 points, collinear or coincident \
+                            points and different row counts are errors."
+    )]
+    Align {
+        /// The points to move (A).
+        a: String,
+        /// The target points (B).
+        b: String,
+        /// Output file.
+        output: String,
+        /// A non-negative weight column of A.
+        #[arg(long, value_name = "COL")]
+        weight: Option<String>,
+        /// Also estimate a uniform scale (Umeyama).
+        #[arg(long)]
+        scale: bool,
+    },
+    /// Benchmark every batch kernel against glam, the scalar core and a memory copy; print a
+    /// table, write dashboard JSON and an SVG roofline.
+    #[command(after_help = "Example:\n  rigid bench --quick\n  \
+                            rigid bench --sizes 8192,1000000 --filter so3_exp --json bench.json\n  \
+                            rigid bench --quick --json gab.json --format gab --plot roofline.svg\n  \
+                            rigid bench --threads 1 --filter '*/rigid/f32/*'\n\n\
+                            Entries are named <op>/<impl>/<dtype>/n=<N> (impl rigid, glam, scalar, \
+                            copy). --format bmf (Bencher Metric Format: ns_per_element and \
+                            throughput with value/lower_value/upper_value) writes FILE and the \
+                            metadata (git revision, CPU, threads, rustc) to FILE.meta.json; \
+                            --format gab writes the github-action-benchmark array with the \
+                            metadata in `extra`. Default sizes 8192,1000000,50000000 (--quick: \
+                            1024,16384,131072). Progress goes to stderr. Build with --release \
+                            for meaningful figures.")]
+    Bench {
+        /// Element counts, comma-separated (suffixes k, Ki, M, Mi).
+        #[arg(long, value_name = "N,N,…")]
+        sizes: Option<String>,
+        /// Only entries whose name contains one of these comma-separated patterns (`*` globs).
+        #[arg(long, value_name = "PATTERN")]
+        filter: Option<String>,
+        /// Write the results as JSON to FILE.
+        #[arg(long, value_name = "FILE")]
+        json: Option<String>,
+        /// The JSON format: bmf or gab.
+        #[arg(long, default_value = "bmf")]
+        format: String,
+        /// A few small sizes and repetitions (seconds in all).
+        #[arg(long)]
+        quick: bool,
+        /// Draw throughput against n per op as an SVG file.
+        #[arg(long, value_name = "FILE.svg")]
+        plot: Option<String>,
     },
     /// The main job: generate millions of points and poses, run transform, convert and
     /// average through files, and report what it did and how fast.

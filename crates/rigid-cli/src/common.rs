@@ -43,9 +43,12 @@ pub struct Ctx {
     pub recognize: RecognizeOptions,
     /// `--nulls pass`: nulls in used columns pass through instead of being an error.
     pub nulls: NullPolicy,
+    /// `--threads` (the global rayon pool is built from it in `main`).
+    pub threads: Option<usize>,
 }
 
-/// A failure: one line for stderr and the exit code (1: data or I/O, 2: usage).
+/// A failure: one line for stderr and the exit code (1: data or I/O, 2: usage, 3: rows failed
+/// `rigid validate`).
 #[derive(Debug)]
 pub struct CliError {
     /// The message (one line).

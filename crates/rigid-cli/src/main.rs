@@ -1,12 +1,14 @@
 //! `rigid`: rigid-body motion on Arrow files, from the command line.
 //!
 //! Data goes to stdout only, messages to stderr; exit 0 on success, 1 on a data or I/O error,
-//! 2 on a usage error. Errors are one line naming the file, column and row.
+//! 2 on a usage error (`validate`: 3 when rows fail). Errors are one line naming the file, column and row.
 #![allow(clippy::duplicate_mod)]
 // Structure-of-arrays code indexes several component vectors by one row index.
 #![allow(clippy::needless_range_loop, clippy::type_complexity)]
 
+mod align;
 mod average;
+mod bench;
 mod cli;
 mod common;
 mod demo;
@@ -15,6 +17,7 @@ mod f64;
 mod generate;
 mod inspect;
 mod rowwise;
+mod validate;
 
 use std::process::ExitCode;
 use std::time::Instant;
@@ -55,6 +58,7 @@ fn ctx_of(g: &cli::Global) -> Ctx {
             },
             weight_column: None,
         },
+        threads: g.threads,
     }
 }
 
@@ -173,6 +177,61 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
         }
         Command::Inspect { input, json } => {
             inspect::inspect(ctx, &input, json)?;
+            None
+        }
+        Command::Validate {
+            input,
+            tolerance,
+            json,
+        } => {
+            let r = validate::validate(ctx, &input, tolerance)?;
+            if json {
+                println!("{}", r.to_json());
+            } else {
+                print!("{}", r.to_table());
+            }
+            if !r.ok() {
+                let failing: u64 = r.checks.iter().map(|c| c.failing_count).sum();
+                return Err(CliError {
+                    msg: format!("{input}: {failing} failing row-checks"),
+                    code: u8::try_from(r.exit_code()).unwrap_or(3),
+                });
+            }
+            Some(format!(
+                "rigid validate: {} rows, every check passed in {:.3} s",
+                r.rows,
+                start.elapsed().as_secs_f64()
+            ))
+        }
+        Command::Align {
+            a,
+            b,
+            output,
+            weight,
+            scale,
+        } => done(
+            "align",
+            align::align(ctx, &a, &b, &output, weight.as_deref(), scale)?,
+            &output,
+        ),
+        Command::Bench {
+            sizes,
+            filter,
+            json,
+            format,
+            quick,
+            plot,
+        } => {
+            let o = bench::Options {
+                sizes,
+                filter,
+                json,
+                format,
+                quick,
+                plot,
+                threads: ctx.threads,
+            };
+            bench::bench(ctx, o)?;
             None
         }
         Command::Demo {

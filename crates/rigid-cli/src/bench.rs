@@ -1,0 +1,96 @@
+//! `rigid bench`: the built-in benchmark suite (crate `rigid-bench`): a table on stdout,
+//! progress on stderr, JSON for dashboards (BMF or github-action-benchmark) and an SVG roofline.
+
+use std::path::Path;
+
+use rigid_bench::{BenchConfig, BenchError, Format};
+
+use crate::common::{CliError, Ctx, Res, note};
+
+/// The flags of `rigid bench` (threads come from the global `--threads`).
+#[derive(Clone, Debug, Default)]
+pub struct Options {
+    /// `--sizes N,N,…`.
+    pub sizes: Option<String>,
+    /// `--filter PATTERN`.
+    pub filter: Option<String>,
+    /// `--json FILE`.
+    pub json: Option<String>,
+    /// `--format bmf|gab`.
+    pub format: String,
+    /// `--quick`.
+    pub quick: bool,
+    /// `--plot FILE.svg`.
+    pub plot: Option<String>,
+    /// The global `--threads`.
+    pub threads: Option<usize>,
+}
+
+fn bench_error(e: BenchError) -> CliError {
+    match e {
+        BenchError::ThreadPool(_) => CliError::data(e.to_string()),
+        BenchError::InvalidSize(_)
+        | BenchError::ZeroThreads
+        | BenchError::ZeroRepetitions
+        | BenchError::NothingMatched { .. }
+        | BenchError::UnknownFormat(_) => CliError::usage(e.to_string()),
+    }
+}
+
+/// Writes `text` to `path` atomically: a temporary file in the same folder, then a rename.
+fn write_atomic(path: &Path, text: &str) -> Res {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let shown = path.display();
+    std::fs::write(&tmp, text)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            CliError::data(format!("{shown}: {e}"))
+        })
+}
+
+/// `rigid bench`.
+pub fn bench(ctx: &Ctx, o: Options) -> Res {
+    let format = Format::parse(&o.format).map_err(bench_error)?;
+    let sizes = match o.sizes.as_deref() {
+        Some(s) => {
+            let v = rigid_bench::parse_sizes(s).map_err(bench_error)?;
+            if v.is_empty() {
+                return Err(CliError::usage(format!(
+                    "--sizes expects comma-separated element counts, got '{s}'"
+                )));
+            }
+            v
+        }
+        None => Vec::new(),
+    };
+    let config = BenchConfig {
+        sizes,
+        filter: o.filter,
+        threads: o.threads,
+        quick: o.quick,
+        git_revision: Some(env!("RIGID_GIT_REV").to_owned()),
+        ..Default::default()
+    };
+    let run = rigid_bench::run(&config, &mut |l| note(ctx, l)).map_err(bench_error)?;
+    print!("{}", run.table());
+    if let Some(p) = &o.json {
+        let p = Path::new(p);
+        write_atomic(p, &run.to_json(format))?;
+        if format == Format::Bmf {
+            write_atomic(&rigid_bench::meta_path(p), &run.meta_json())?;
+        }
+    }
+    if let Some(p) = &o.plot {
+        write_atomic(Path::new(p), &run.to_svg())?;
+    }
+    Ok(())
+}
