@@ -265,3 +265,20 @@ fn usage_and_io_errors() {
     );
     assert_eq!(rigid(&["validate"]).status.code(), Some(2));
 }
+
+#[test]
+fn new_commands_have_help_with_examples() {
+    let top = rigid(&["--help"]);
+    ok(&top);
+    let top = String::from_utf8_lossy(&top.stdout).into_owned();
+    for sub in ["validate", "align", "bench"] {
+        assert!(top.contains(sub), "{sub} not in the top-level help");
+        let o = rigid(&[sub, "--help"]);
+        ok(&o);
+        let h = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            h.contains("Example:") && h.contains(&format!("rigid {sub}")),
+            "{sub}: {h}"
+        );
+    }
+}
