@@ -52,15 +52,15 @@ fn relative_then_accumulate_returns_the_trajectory() {
         }
         let mut back = Poses::zeros(n);
         trajectory::accumulate(steps.as_ref(), back.as_mut(), Par::default()).unwrap();
-        for k in 0..n {
+        for (k, x_k) in traj.iter().enumerate() {
             let (t, q) = back.get(k).unwrap();
-            let scale = 1.0 + traj[k].translation().length();
-            let dt = (t - traj[k].translation()).length();
+            let scale = 1.0 + x_k.translation().length();
+            let dt = (t - x_k.translation()).length();
             assert!(
                 dt < 1e-11 * scale * (1.0 + k as f64).sqrt(),
                 "row {k}: {dt}"
             );
-            let dq = q.dot(traj[k].rotation().as_glam()).abs();
+            let dq = q.dot(x_k.rotation().as_glam()).abs();
             assert!(dq > 1.0 - 1e-12, "row {k}");
         }
     }
