@@ -31,3 +31,7 @@ pub mod trajectory;
 pub(crate) use rigid_core::f64 as core_width;
 #[path = "kernels/average.rs"]
 pub mod average;
+#[path = "kernels/euler.rs"]
+pub mod euler;
+#[path = "kernels/registration.rs"]
+pub mod registration;
