@@ -297,6 +297,10 @@ pub fn parse_floats(s: &str, n: usize, flag: &str) -> Res<Vec<f64>> {
 
 /// A unit quaternion from `[w, x, y, z]` given on the command line.
 pub fn unit_quat(q: &[f64], flag: &str) -> Res<[f64; 4]> {
+    // Divided by the largest component first: huge (1e200) or tiny (1e-200) finite components
+    // would overflow to ∞ (a zero, then NaN, rotation) or underflow to a "zero" norm.
+    let m = q.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let q: Vec<f64> = q.iter().map(|v| if m > 0.0 { v / m } else { *v }).collect();
     let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
     if n == 0.0 {
         return Err(CliError::usage(format!(
