@@ -337,6 +337,20 @@ soa!(
     [x, y, theta]
 );
 soa!(Angles, AnglesRef, AnglesMut, "angles (radians)", [theta]);
+soa!(
+    Points2,
+    Points2Ref,
+    Points2Mut,
+    "2-D points or vectors",
+    [x, y]
+);
+soa!(
+    PlanarTwists,
+    PlanarTwistsRef,
+    PlanarTwistsMut,
+    "se(2) tangents `(vx, vy, ω)`, linear part first",
+    [vx, vy, w]
+);
 
 impl Points {
     /// Copies glam vectors into SoA form.

@@ -20,134 +20,14 @@
 use super::coeffs;
 use super::lanemath::{sin_cos_m, sinc_small_m};
 use super::poses::{RowsMut, RowsRef, body, rows};
-use super::soa::{AnglesMut, AnglesRef, PlanarPosesMut, PlanarPosesRef};
+use super::soa::{
+    AnglesMut, AnglesRef, PlanarPosesMut, PlanarPosesRef, PlanarTwistsMut, PlanarTwistsRef,
+    Points2Mut, Points2Ref,
+};
 use super::{Real, consts};
 use crate::error::{LengthMismatch, check_len};
 use crate::exec::{Par, Split, execute};
 use crate::simd::Madd;
-
-// ---------------------------------------------------------------------------------------------
-// Views the shared containers lack: 2-D points and se(2) tangents
-// ---------------------------------------------------------------------------------------------
-
-macro_rules! view {
-    ($Ref:ident, $Mut:ident, $what:literal, [$first:ident $(, $f:ident)*]) => {
-        #[doc = concat!("A borrowed structure-of-arrays view of ", $what, ": one `&[Real]` per component (`",
-            stringify!($first) $(, "`, `", stringify!($f))*, "`), all of one length.")]
-        #[derive(Clone, Copy, Debug)]
-        pub struct $Ref<'a> {
-            pub(crate) $first: &'a [Real],
-            $(pub(crate) $f: &'a [Real],)*
-        }
-
-        #[doc = concat!("A mutable structure-of-arrays view of ", $what, " (components as in [`", stringify!($Ref), "`]).")]
-        #[derive(Debug)]
-        pub struct $Mut<'a> {
-            pub(crate) $first: &'a mut [Real],
-            $(pub(crate) $f: &'a mut [Real],)*
-        }
-
-        impl<'a> $Ref<'a> {
-            /// Views the given component slices.
-            ///
-            /// # Errors
-            /// [`LengthMismatch`] naming the first slice whose length differs from the first one's.
-            #[inline]
-            pub fn new($first: &'a [Real] $(, $f: &'a [Real])*) -> Result<Self, LengthMismatch> {
-                $(check_len(stringify!($f), $f.len(), $first.len())?;)*
-                Ok(Self { $first $(, $f)* })
-            }
-
-            /// Number of elements.
-            #[inline]
-            #[must_use]
-            pub fn len(&self) -> usize {
-                self.$first.len()
-            }
-
-            /// Whether there are no elements.
-            #[inline]
-            #[must_use]
-            pub fn is_empty(&self) -> bool {
-                self.$first.is_empty()
-            }
-
-            /// The components of element `i`, in order, or `None` past the end.
-            #[inline]
-            #[must_use]
-            pub fn row(&self, i: usize) -> Option<[Real; [stringify!($first) $(, stringify!($f))*].len()]> {
-                if i < self.len() { Some([self.$first[i] $(, self.$f[i])*]) } else { None }
-            }
-        }
-
-        impl<'a> $Mut<'a> {
-            /// Views the given component slices mutably.
-            ///
-            /// # Errors
-            /// [`LengthMismatch`] naming the first slice whose length differs from the first one's.
-            #[inline]
-            pub fn new($first: &'a mut [Real] $(, $f: &'a mut [Real])*) -> Result<Self, LengthMismatch> {
-                $(check_len(stringify!($f), $f.len(), $first.len())?;)*
-                Ok(Self { $first $(, $f)* })
-            }
-
-            /// Number of elements.
-            #[inline]
-            #[must_use]
-            pub fn len(&self) -> usize {
-                self.$first.len()
-            }
-
-            /// Whether there are no elements.
-            #[inline]
-            #[must_use]
-            pub fn is_empty(&self) -> bool {
-                self.$first.is_empty()
-            }
-
-            /// A read-only view of the same elements.
-            #[inline]
-            #[must_use]
-            pub fn as_ref(&self) -> $Ref<'_> {
-                $Ref { $first: self.$first $(, $f: self.$f)* }
-            }
-        }
-
-        impl Split for $Ref<'_> {
-            #[inline]
-            fn len(&self) -> usize {
-                self.$first.len()
-            }
-            #[inline]
-            fn split_at(self, mid: usize) -> (Self, Self) {
-                let $first = self.$first.split_at(mid);
-                $(let $f = self.$f.split_at(mid);)*
-                (Self { $first: $first.0 $(, $f: $f.0)* }, Self { $first: $first.1 $(, $f: $f.1)* })
-            }
-        }
-
-        impl Split for $Mut<'_> {
-            #[inline]
-            fn len(&self) -> usize {
-                self.$first.len()
-            }
-            #[inline]
-            fn split_at(self, mid: usize) -> (Self, Self) {
-                let $first = self.$first.split_at_mut(mid);
-                $(let $f = self.$f.split_at_mut(mid);)*
-                (Self { $first: $first.0 $(, $f: $f.0)* }, Self { $first: $first.1 $(, $f: $f.1)* })
-            }
-        }
-    };
-}
-
-view!(Points2Ref, Points2Mut, "2-D points or vectors", [x, y]);
-view!(
-    PlanarTwistsRef,
-    PlanarTwistsMut,
-    "se(2) tangents `(vx, vy, ω)`, linear part first",
-    [vx, vy, w]
-);
 
 rows!(Points2Ref, Points2Mut, 2, [x, y]);
 rows!(PlanarTwistsRef, PlanarTwistsMut, 3, [vx, vy, w]);
