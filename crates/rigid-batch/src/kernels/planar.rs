@@ -26,7 +26,7 @@ use super::soa::{
 };
 use super::{Real, consts};
 use crate::error::{LengthMismatch, check_len};
-use crate::exec::{Par, Split, execute};
+use crate::exec::{Par, Split, execute_aligned};
 use crate::simd::Madd;
 
 rows!(Points2Ref, Points2Mut, 2, [x, y]);
@@ -182,7 +182,8 @@ pub fn compose(
 ) -> Result<(), LengthMismatch> {
     check_len("b", b.len(), a.len())?;
     check_len("out", out.len(), a.len())?;
-    execute(par, Compose {}, (a, b, out));
+    let out_ptr = out.x.as_ptr();
+    execute_aligned(par, Compose {}, (a, b, out), out_ptr);
     Ok(())
 }
 
@@ -197,7 +198,8 @@ pub fn compose_in_place(
     par: Par,
 ) -> Result<(), LengthMismatch> {
     check_len("b", b.len(), a.len())?;
-    execute(par, ComposeInPlace {}, (b, a));
+    let out_ptr = a.x.as_ptr();
+    execute_aligned(par, ComposeInPlace {}, (b, a), out_ptr);
     Ok(())
 }
 
@@ -229,7 +231,8 @@ pub fn ominus(
 ) -> Result<(), LengthMismatch> {
     check_len("xa", xa.len(), xb.len())?;
     check_len("out", out.len(), xb.len())?;
-    execute(par, Ominus {}, (xb, xa, out));
+    let out_ptr = out.x.as_ptr();
+    execute_aligned(par, Ominus {}, (xb, xa, out), out_ptr);
     Ok(())
 }
 
@@ -244,14 +247,16 @@ pub fn inverse(
     par: Par,
 ) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), a.len())?;
-    execute(par, Inverse {}, (a, out));
+    let out_ptr = out.x.as_ptr();
+    execute_aligned(par, Inverse {}, (a, out), out_ptr);
     Ok(())
 }
 
 /// [`inverse`] in place.
 #[inline]
 pub fn inverse_in_place(a: PlanarPosesMut<'_>, par: Par) {
-    execute(par, InverseInPlace {}, (a,));
+    let out_ptr = a.x.as_ptr();
+    execute_aligned(par, InverseInPlace {}, (a,), out_ptr);
 }
 
 /// The se(2) exponential, element-wise: `(vx, vy, ω) ↦ (V(ω) v, r(ω))` (`Se2::exp`; no division
@@ -266,7 +271,8 @@ pub fn exp(
     par: Par,
 ) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), tangents.len())?;
-    execute(par, Exp {}, (tangents, out));
+    let out_ptr = out.x.as_ptr();
+    execute_aligned(par, Exp {}, (tangents, out), out_ptr);
     Ok(())
 }
 
@@ -282,7 +288,8 @@ pub fn log(
     par: Par,
 ) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), poses.len())?;
-    execute(par, Log {}, (poses, out));
+    let out_ptr = out.vx.as_ptr();
+    execute_aligned(par, Log {}, (poses, out), out_ptr);
     Ok(())
 }
 
@@ -300,12 +307,14 @@ pub fn act_one(
 ) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), points.len())?;
     let (s, c) = g[2].sin_cos();
-    execute(
+    let out_ptr = out.x.as_ptr();
+    execute_aligned(
         par,
         ActOne {
             sc: [s, c, g[0], g[1]],
         },
         (points, out),
+        out_ptr,
     );
     Ok(())
 }
@@ -314,12 +323,14 @@ pub fn act_one(
 #[inline]
 pub fn act_one_in_place(g: [Real; 3], points: Points2Mut<'_>, par: Par) {
     let (s, c) = g[2].sin_cos();
-    execute(
+    let out_ptr = points.x.as_ptr();
+    execute_aligned(
         par,
         ActOneInPlace {
             sc: [s, c, g[0], g[1]],
         },
         (points,),
+        out_ptr,
     );
 }
 
@@ -336,7 +347,8 @@ pub fn act(
 ) -> Result<(), LengthMismatch> {
     check_len("points", points.len(), poses.len())?;
     check_len("out", out.len(), poses.len())?;
-    execute(par, ActEach {}, (poses, points, out));
+    let out_ptr = out.x.as_ptr();
+    execute_aligned(par, ActEach {}, (poses, points, out), out_ptr);
     Ok(())
 }
 
@@ -352,14 +364,16 @@ pub fn act(
 #[inline]
 pub fn wrap_angles(a: AnglesRef<'_>, out: AnglesMut<'_>, par: Par) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), a.len())?;
-    execute(par, Wrap {}, (a, out));
+    let out_ptr = out.theta.as_ptr();
+    execute_aligned(par, Wrap {}, (a, out), out_ptr);
     Ok(())
 }
 
 /// [`wrap_angles`] in place.
 #[inline]
 pub fn wrap_angles_in_place(a: AnglesMut<'_>, par: Par) {
-    execute(par, WrapInPlace {}, (a,));
+    let out_ptr = a.theta.as_ptr();
+    execute_aligned(par, WrapInPlace {}, (a,), out_ptr);
 }
 
 /// SO(2) composition of angles, element-wise: `out[i] = r(a_i + b_i)` (`So2::compose`).
@@ -375,7 +389,8 @@ pub fn compose_angles(
 ) -> Result<(), LengthMismatch> {
     check_len("b", b.len(), a.len())?;
     check_len("out", out.len(), a.len())?;
-    execute(par, AngleAdd {}, (a, b, out));
+    let out_ptr = out.theta.as_ptr();
+    execute_aligned(par, AngleAdd {}, (a, b, out), out_ptr);
     Ok(())
 }
 
@@ -393,7 +408,8 @@ pub fn angle_differences(
 ) -> Result<(), LengthMismatch> {
     check_len("b", b.len(), a.len())?;
     check_len("out", out.len(), a.len())?;
-    execute(par, AngleSub {}, (a, b, out));
+    let out_ptr = out.theta.as_ptr();
+    execute_aligned(par, AngleSub {}, (a, b, out), out_ptr);
     Ok(())
 }
 

@@ -23,7 +23,7 @@ use super::soa::{
 };
 use super::{GlamQuat, Real, Vec3, consts};
 use crate::error::{LengthMismatch, check_len};
-use crate::exec::{Par, execute};
+use crate::exec::{Par, execute_aligned};
 use crate::simd::Madd;
 
 // ---------------------------------------------------------------------------------------------
@@ -475,7 +475,8 @@ pub fn compose(
 ) -> Result<(), LengthMismatch> {
     check_len("b", b.len(), a.len())?;
     check_len("out", out.len(), a.len())?;
-    execute(par, Compose {}, (a, b, out));
+    let out_ptr = out.tx.as_ptr();
+    execute_aligned(par, Compose {}, (a, b, out), out_ptr);
     Ok(())
 }
 
@@ -486,7 +487,8 @@ pub fn compose(
 #[inline]
 pub fn compose_in_place(a: PosesMut<'_>, b: PosesRef<'_>, par: Par) -> Result<(), LengthMismatch> {
     check_len("b", b.len(), a.len())?;
-    execute(par, ComposeInPlace {}, (b, a));
+    let out_ptr = a.tx.as_ptr();
+    execute_aligned(par, ComposeInPlace {}, (b, a), out_ptr);
     Ok(())
 }
 
@@ -503,14 +505,26 @@ pub fn compose_one_left(
     par: Par,
 ) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), b.len())?;
-    execute(par, ComposeFixedLeft { g: Fixed::new(g) }, (b, out));
+    let out_ptr = out.tx.as_ptr();
+    execute_aligned(
+        par,
+        ComposeFixedLeft { g: Fixed::new(g) },
+        (b, out),
+        out_ptr,
+    );
     Ok(())
 }
 
 /// [`compose_one_left`] in place: `b[i] ← g b[i]`.
 #[inline]
 pub fn compose_one_left_in_place(g: (Vec3, GlamQuat), b: PosesMut<'_>, par: Par) {
-    execute(par, ComposeFixedLeftInPlace { g: Fixed::new(g) }, (b,));
+    let out_ptr = b.tx.as_ptr();
+    execute_aligned(
+        par,
+        ComposeFixedLeftInPlace { g: Fixed::new(g) },
+        (b,),
+        out_ptr,
+    );
 }
 
 /// One pose against many, on the right: `out[i] = a[i] g` (e.g. world-from-body poses times a
@@ -526,14 +540,26 @@ pub fn compose_one_right(
     par: Par,
 ) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), a.len())?;
-    execute(par, ComposeFixedRight { g: Fixed::new(g) }, (a, out));
+    let out_ptr = out.tx.as_ptr();
+    execute_aligned(
+        par,
+        ComposeFixedRight { g: Fixed::new(g) },
+        (a, out),
+        out_ptr,
+    );
     Ok(())
 }
 
 /// [`compose_one_right`] in place: `a[i] ← a[i] g`.
 #[inline]
 pub fn compose_one_right_in_place(a: PosesMut<'_>, g: (Vec3, GlamQuat), par: Par) {
-    execute(par, ComposeFixedRightInPlace { g: Fixed::new(g) }, (a,));
+    let out_ptr = a.tx.as_ptr();
+    execute_aligned(
+        par,
+        ComposeFixedRightInPlace { g: Fixed::new(g) },
+        (a,),
+        out_ptr,
+    );
 }
 
 /// Element-wise inverse `out[i] = a[i]⁻¹ = (−R^T p, q̄)` (`Se3::inverse`; world-from-body →
@@ -544,14 +570,16 @@ pub fn compose_one_right_in_place(a: PosesMut<'_>, g: (Vec3, GlamQuat), par: Par
 #[inline]
 pub fn inverse(a: PosesRef<'_>, out: PosesMut<'_>, par: Par) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), a.len())?;
-    execute(par, Inverse {}, (a, out));
+    let out_ptr = out.tx.as_ptr();
+    execute_aligned(par, Inverse {}, (a, out), out_ptr);
     Ok(())
 }
 
 /// [`inverse`] in place.
 #[inline]
 pub fn inverse_in_place(a: PosesMut<'_>, par: Par) {
-    execute(par, InverseInPlace {}, (a,));
+    let out_ptr = a.tx.as_ptr();
+    execute_aligned(par, InverseInPlace {}, (a,), out_ptr);
 }
 
 /// The lecture's smart plus, element-wise: `out[i] = x_a[i] ⊕ x_b[i] = x_a[i] x_b[i]`
@@ -584,7 +612,8 @@ pub fn ominus(
 ) -> Result<(), LengthMismatch> {
     check_len("xa", xa.len(), xb.len())?;
     check_len("out", out.len(), xb.len())?;
-    execute(par, Ominus {}, (xb, xa, out));
+    let out_ptr = out.tx.as_ptr();
+    execute_aligned(par, Ominus {}, (xb, xa, out), out_ptr);
     Ok(())
 }
 
@@ -596,7 +625,8 @@ pub fn ominus(
 #[inline]
 pub fn exp(twists: TwistsRef<'_>, out: PosesMut<'_>, par: Par) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), twists.len())?;
-    execute(par, Exp {}, (twists, out));
+    let out_ptr = out.tx.as_ptr();
+    execute_aligned(par, Exp {}, (twists, out), out_ptr);
     Ok(())
 }
 
@@ -609,7 +639,8 @@ pub fn exp(twists: TwistsRef<'_>, out: PosesMut<'_>, par: Par) -> Result<(), Len
 #[inline]
 pub fn log(poses: PosesRef<'_>, out: TwistsMut<'_>, par: Par) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), poses.len())?;
-    execute(par, Log {}, (poses, out));
+    let out_ptr = out.vx.as_ptr();
+    execute_aligned(par, Log {}, (poses, out), out_ptr);
     Ok(())
 }
 
@@ -627,7 +658,8 @@ pub fn adjoint_act(
 ) -> Result<(), LengthMismatch> {
     check_len("twists", twists.len(), poses.len())?;
     check_len("out", out.len(), poses.len())?;
-    execute(par, Adjoint {}, (poses, twists, out));
+    let out_ptr = out.vx.as_ptr();
+    execute_aligned(par, Adjoint {}, (poses, twists, out), out_ptr);
     Ok(())
 }
 
@@ -643,14 +675,26 @@ pub fn adjoint_act_one(
     par: Par,
 ) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), twists.len())?;
-    execute(par, AdjointFixed { g: Fixed::new(g) }, (twists, out));
+    let out_ptr = out.vx.as_ptr();
+    execute_aligned(
+        par,
+        AdjointFixed { g: Fixed::new(g) },
+        (twists, out),
+        out_ptr,
+    );
     Ok(())
 }
 
 /// [`adjoint_act_one`] in place: `ζ_i ← Ad_g ζ_i`.
 #[inline]
 pub fn adjoint_act_one_in_place(g: (Vec3, GlamQuat), twists: TwistsMut<'_>, par: Par) {
-    execute(par, AdjointFixedInPlace { g: Fixed::new(g) }, (twists,));
+    let out_ptr = twists.vx.as_ptr();
+    execute_aligned(
+        par,
+        AdjointFixedInPlace { g: Fixed::new(g) },
+        (twists,),
+        out_ptr,
+    );
 }
 
 #[cfg(test)]
@@ -968,6 +1012,68 @@ pub(crate) mod tests {
     fn large_batch_pose_kernels() {
         let _g = crate::testutil::lock();
         check_all(LARGE, true);
+    }
+
+    /// `k` buffers of `n` elements, each starting `off` elements past its own 64-byte boundary.
+    fn misaligned(k: usize, n: usize, off: usize) -> Vec<(Vec<Real>, usize)> {
+        (0..k)
+            .map(|_| {
+                let b = vec![0.0 as Real; n + 64];
+                let a = b.as_ptr() as usize;
+                let start = (64 - a % 64) % 64 / size_of::<Real>() + off;
+                (b, start)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn unaligned_views_equal_aligned_containers() {
+        // Outputs starting 1–3 elements past a 64-byte boundary (the head runs serially on its
+        // own) give the same bits as the aligned owned containers, serially and in parallel.
+        each_level(|_| {
+            for n in [0usize, 1, 5, 17, 40_003] {
+                let a = poses(n, 91 + n as u64);
+                let b = poses(n, 92 + n as u64);
+                let mut want = Poses::zeros(n);
+                compose(a.as_ref(), b.as_ref(), want.as_mut(), Par::Seq).unwrap();
+                let mut want_log = Twists::zeros(n);
+                log(a.as_ref(), want_log.as_mut(), Par::Seq).unwrap();
+                for off in 1..4usize {
+                    let mut bufs = misaligned(7, n, off);
+                    let mut tbufs = misaligned(6, n, off);
+                    for par in [Par::Seq, Par::Rayon(0)] {
+                        let mut it = bufs.iter_mut().map(|(v, s)| &mut v[*s..*s + n]);
+                        let mut col = || it.next().unwrap();
+                        let out =
+                            PosesMut::new(col(), col(), col(), col(), col(), col(), col()).unwrap();
+                        assert!(n == 0 || crate::exec::head_len(out.tx.as_ptr(), n) > 0);
+                        compose(a.as_ref(), b.as_ref(), out, par).unwrap();
+                        let mut it = tbufs.iter_mut().map(|(v, s)| &mut v[*s..*s + n]);
+                        let mut col = || it.next().unwrap();
+                        let tout =
+                            TwistsMut::new(col(), col(), col(), col(), col(), col()).unwrap();
+                        log(a.as_ref(), tout, par).unwrap();
+                        for i in 0..n {
+                            let r = want.row(i).unwrap().map(Real::to_bits);
+                            let got: [Real; 7] = core::array::from_fn(|k| bufs[k].0[bufs[k].1 + i]);
+                            assert_eq!(
+                                r,
+                                got.map(Real::to_bits),
+                                "compose n {n} off {off} {par:?} at {i}"
+                            );
+                            let r = want_log.row(i).unwrap().map(Real::to_bits);
+                            let got: [Real; 6] =
+                                core::array::from_fn(|k| tbufs[k].0[tbufs[k].1 + i]);
+                            assert_eq!(
+                                r,
+                                got.map(Real::to_bits),
+                                "log n {n} off {off} {par:?} at {i}"
+                            );
+                        }
+                    }
+                }
+            }
+        });
     }
 
     #[test]

@@ -31,7 +31,7 @@ use super::rotations::{exp_quat_lane, log_quat_lane, normalize_lane};
 use super::soa::{PointsMut, PointsRef, PosesMut, PosesRef, QuatsMut, QuatsRef};
 use super::{GlamQuat, Real};
 use crate::error::{LengthMismatch, check_len};
-use crate::exec::{Body, Par, Split, execute, run_at, task_count};
+use crate::exec::{Body, Par, Split, execute_aligned, run_at, task_count};
 use crate::simd::{Madd, Plain, SimdLevel};
 use core::fmt;
 
@@ -64,7 +64,13 @@ pub fn relative(x: PosesRef<'_>, mut out: PosesMut<'_>, par: Par) -> Result<(), 
     }
     out.set_row(0, RowsRef::get(&x, 0));
     let (_, tail) = Split::split_at(out, 1);
-    execute(par, Ominus {}, (x.slice(1, n), x.slice(0, n - 1), tail));
+    let out_ptr = tail.tx.as_ptr();
+    execute_aligned(
+        par,
+        Ominus {},
+        (x.slice(1, n), x.slice(0, n - 1), tail),
+        out_ptr,
+    );
     Ok(())
 }
 
@@ -368,7 +374,8 @@ pub fn integrate_angular_velocity(
 ) -> Result<(), LengthMismatch> {
     check_len("dt", dt.len(), omega.len())?;
     check_len("out", out.len(), omega.len())?;
-    execute(par, ExpStep {}, (omega, dt, out.reborrow()));
+    let out_ptr = out.w.as_ptr();
+    execute_aligned(par, ExpStep {}, (omega, dt, out.reborrow()), out_ptr);
     quat_product_scan_in_place(out, frame == Frame::World, q0, par);
     Ok(())
 }
@@ -415,7 +422,8 @@ pub fn slerp(
     check_len("b", b.len(), a.len())?;
     check_len("t", t.len(), a.len())?;
     check_len("out", out.len(), a.len())?;
-    execute(par, Slerp {}, (a, b, t, out));
+    let out_ptr = out.w.as_ptr();
+    execute_aligned(par, Slerp {}, (a, b, t, out), out_ptr);
     Ok(())
 }
 
@@ -433,7 +441,8 @@ pub fn slerp_one_t(
 ) -> Result<(), LengthMismatch> {
     check_len("b", b.len(), a.len())?;
     check_len("out", out.len(), a.len())?;
-    execute(par, SlerpOne { t }, (a, b, out));
+    let out_ptr = out.w.as_ptr();
+    execute_aligned(par, SlerpOne { t }, (a, b, out), out_ptr);
     Ok(())
 }
 
@@ -454,7 +463,8 @@ pub fn interpolate(
     check_len("b", b.len(), a.len())?;
     check_len("t", t.len(), a.len())?;
     check_len("out", out.len(), a.len())?;
-    execute(par, Interp {}, (a, b, t, out));
+    let out_ptr = out.tx.as_ptr();
+    execute_aligned(par, Interp {}, (a, b, t, out), out_ptr);
     Ok(())
 }
 
@@ -472,7 +482,8 @@ pub fn interpolate_one_t(
 ) -> Result<(), LengthMismatch> {
     check_len("b", b.len(), a.len())?;
     check_len("out", out.len(), a.len())?;
-    execute(par, InterpOne { t }, (a, b, out));
+    let out_ptr = out.tx.as_ptr();
+    execute_aligned(par, InterpOne { t }, (a, b, out), out_ptr);
     Ok(())
 }
 
@@ -884,13 +895,15 @@ pub fn sample(
     check_len("out", out.len(), times.len())?;
     let s = segments(traj_times, traj)?;
     check_range(times, &s.times, out_of_range)?;
-    execute(
+    let out_ptr = out.tx.as_ptr();
+    execute_aligned(
         par,
         Deskew {
             tt: &s.times,
             segs: &s.segs,
         },
         (times, out),
+        out_ptr,
     );
     Ok(())
 }
@@ -917,13 +930,15 @@ pub fn deskew(
     check_len("out", out.len(), points.len())?;
     let s = segments(traj_times, traj)?;
     check_range(times, &s.times, out_of_range)?;
-    execute(
+    let out_ptr = out.x.as_ptr();
+    execute_aligned(
         par,
         Deskew {
             tt: &s.times,
             segs: &s.segs,
         },
         (points, times, out),
+        out_ptr,
     );
     Ok(())
 }
@@ -944,13 +959,15 @@ pub fn deskew_in_place(
     check_len("times", times.len(), points.len())?;
     let s = segments(traj_times, traj)?;
     check_range(times, &s.times, out_of_range)?;
-    execute(
+    let out_ptr = points.x.as_ptr();
+    execute_aligned(
         par,
         Deskew {
             tt: &s.times,
             segs: &s.segs,
         },
         (times, points),
+        out_ptr,
     );
     Ok(())
 }
