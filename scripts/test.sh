@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The project's test command: every crate's unit, integration and doc tests, plus the checks
-# of rigid's output by real Arrow clients (pyarrow, and polars when it installs).
+# of rigid's output by real Arrow clients (pyarrow, and polars when it installs) and the
+# differential check of `rigid` against scipy (scripts/scipy_check.py).
 #
 # The Python clients live in a virtual environment at .venv/ (git-ignored), created on the first
 # run and reused afterwards; its python is handed to the tests as RIGID_TEST_PYTHON. Without
@@ -13,7 +14,7 @@ venv=.venv
 if [[ -z "${RIGID_TEST_PYTHON:-}" ]]; then
     if [[ ! -x "$venv/bin/python" ]] || ! "$venv/bin/python" -c 'import pyarrow' 2>/dev/null; then
         if command -v python3 >/dev/null 2>&1; then
-            echo "== creating $venv with pyarrow (and polars) for the client tests"
+            echo "== creating $venv with pyarrow, polars and scipy for the client and reference tests"
             rm -rf "$venv"
             if python3 -m venv "$venv" \
                 && "$venv/bin/python" -m pip install --quiet --disable-pip-version-check pyarrow; then
@@ -26,6 +27,10 @@ if [[ -z "${RIGID_TEST_PYTHON:-}" ]]; then
         else
             echo "== python3 not found; the Python client tests will be skipped"
         fi
+    fi
+    if [[ -x "$venv/bin/python" ]] && ! "$venv/bin/python" -c 'import scipy' 2>/dev/null; then
+        "$venv/bin/python" -m pip install --quiet --disable-pip-version-check scipy \
+            || echo "== scipy did not install; the scipy reference checks are skipped"
     fi
     if [[ -x "$venv/bin/python" ]]; then
         RIGID_TEST_PYTHON="$(pwd)/$venv/bin/python"
