@@ -35,8 +35,7 @@ use super::core_width::angle::{
     AngleMean, AngleMeanOptions, AngleMeanStart, angle_mean, wrap_angle,
 };
 use super::core_width::average::{
-    AverageError, AverageMethod, AverageOptions, AverageStart, QuatAverage, UNIQUENESS_GAP,
-    average, chordal_from_moment,
+    AverageMethod, AverageOptions, AverageStart, QuatAverage, UNIQUENESS_GAP, chordal_from_moment,
 };
 use super::lanemath::sin_cos_m;
 use super::rotations::log_quat_lane;
@@ -1071,21 +1070,6 @@ pub struct GroupedQuatAverages {
     pub unique: Vec<bool>,
 }
 
-/// Maps a core error for a group (indices within the group) to original rows.
-fn map_core_error(e: AverageError, rows: &[usize]) -> BatchAverageError {
-    match e {
-        AverageError::Empty => BatchAverageError::Empty,
-        AverageError::LengthMismatch { .. } => BatchAverageError::Empty,
-        AverageError::InvalidWeight { index } => {
-            BatchAverageError::InvalidWeight { row: rows[index] }
-        }
-        AverageError::ZeroTotalWeight => BatchAverageError::ZeroGroupWeight { row: rows[0] },
-        AverageError::InvalidQuaternion { index } => {
-            BatchAverageError::InvalidQuaternion { row: rows[index] }
-        }
-    }
-}
-
 /// Checks the row count of a grouped call against the index.
 fn check_grouped(
     index: &GroupIndex,
@@ -1111,6 +1095,322 @@ fn check_grouped(
     Ok(())
 }
 
+// ---------------------------------------------------------------------------------------------
+// Grouped quaternion averages: many small groups at once
+// ---------------------------------------------------------------------------------------------
+
+/// Rows per work unit of [`average_quats_grouped`]: whole consecutive groups (in key order) are
+/// taken until at least this many rows are in the unit; a larger group is a unit of its own.
+/// The cuts depend only on the index, never on the thread count.
+const GROUP_UNIT_ROWS: usize = 8 * 1024;
+
+/// The results of one unit of consecutive groups, or the error of its first failing group.
+#[derive(Default)]
+struct UnitOut {
+    averages: Vec<[Real; 4]>,
+    iterations: Vec<usize>,
+    residuals: Vec<Real>,
+    converged: Vec<bool>,
+    unique: Vec<bool>,
+    error: Option<BatchAverageError>,
+}
+
+/// One unit of groups `g0..g1` of `index`: the kernel body of [`average_quats_grouped`].
+#[derive(Clone, Copy)]
+struct GroupUnit<'a> {
+    index: &'a GroupIndex,
+    g0: usize,
+    g1: usize,
+    quats: QuatsRef<'a>,
+    weights: Option<&'a [Real]>,
+    options: AverageOptions,
+}
+
+/// The top eigenvector of the symmetric positive semi-definite 4×4 `m` (components w, x, y, z)
+/// by power iteration, when the largest eigenvalue is certified to dominate: with the Rayleigh
+/// quotient `λ = vᵀMv ≤ λ₁`, `tr M − λ ≥ λ₂ + λ₃ + λ₄ ≥ λ₂`, so `tr M − λ ≤ λ/4` proves
+/// `λ₂/λ₁ ≤ ¼` (then the iteration has converged to rounding, and the relative eigen-gap is at
+/// least ¾, far above [`UNIQUENESS_GAP`]). `None` otherwise (the caller then takes the core's
+/// Jacobi solve).
+#[inline]
+fn dominant_eigenvector(m: &[[Real; 4]; 4]) -> Option<[Real; 4]> {
+    let tr = m[0][0] + m[1][1] + m[2][2] + m[3][3];
+    if !(tr > 0.0 && tr.is_finite()) {
+        return None;
+    }
+    let mul = |v: &[Real; 4]| -> [Real; 4] {
+        core::array::from_fn(|r| m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2] + m[r][3] * v[3])
+    };
+    let norm = |v: [Real; 4]| -> Option<[Real; 4]> {
+        let n2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3];
+        (n2 > 0.0 && n2.is_finite()).then(|| {
+            let s = 1.0 / n2.sqrt();
+            v.map(|c| c * s)
+        })
+    };
+    // Start from the column of the largest diagonal entry (M e_k).
+    let mut k = 0;
+    for j in 1..4 {
+        if m[j][j] > m[k][k] {
+            k = j;
+        }
+    }
+    let mut v = norm([m[0][k], m[1][k], m[2][k], m[3][k]])?;
+    let stop = 64.0 * Real::EPSILON * Real::EPSILON;
+    let mut settled = false;
+    for _ in 0..64 {
+        let w = norm(mul(&v))?;
+        let d = (0..4).map(|i| (w[i] - v[i]) * (w[i] - v[i])).sum::<Real>();
+        v = w;
+        if d <= stop {
+            settled = true;
+            break;
+        }
+    }
+    let mv = mul(&v);
+    let lambda = v[0] * mv[0] + v[1] * mv[1] + v[2] * mv[2] + v[3] * mv[3];
+    (settled && tr - lambda <= 0.25 * lambda).then_some(v)
+}
+
+/// Where a group is in its iteration.
+#[derive(Clone, Copy)]
+struct GroupState {
+    /// Local group number in the unit.
+    g: usize,
+    /// First row of the group in the active buffers.
+    start: usize,
+    /// Number of rows.
+    len: usize,
+    /// Current estimate q̃.
+    mean: GlamQuat,
+    /// Sum of the weights (the group's row count when unweighted).
+    total: Real,
+    iterations: usize,
+    /// The next error evaluation is the last one (at the returned average).
+    last: bool,
+    converged: bool,
+    gap_ok: bool,
+}
+
+impl<'a, 'c> Body<&'c mut UnitOut> for GroupUnit<'a> {
+    #[inline(always)]
+    fn run<M: Madd>(self, out: &'c mut UnitOut) {
+        group_unit::<M>(self, out);
+    }
+}
+
+/// Averages the groups of one unit (see [`average_quats_grouped`]): gathers their rows once,
+/// group after group, into normalised SoA buffers, solves each group's chordal start, then
+/// evaluates the error vectors of all active groups in one vectorized pass over their rows per
+/// iteration, dropping the groups that are done.
+#[inline(always)]
+#[allow(clippy::too_many_lines)]
+fn group_unit<M: Madd>(u: GroupUnit<'_>, out: &mut UnitOut) {
+    let idx = u.index;
+    let base = idx.offsets[u.g0];
+    let rows = &idx.order[base..idx.offsets[u.g1]];
+    let nr = rows.len();
+    let ng = u.g1 - u.g0;
+    let q = u.quats;
+    // Gather (group-contiguous), then normalise in place (one vectorized loop).
+    let mut bw = vec![0.0 as Real; nr];
+    let mut bx = vec![0.0 as Real; nr];
+    let mut by = vec![0.0 as Real; nr];
+    let mut bz = vec![0.0 as Real; nr];
+    let mut ba: Vec<Real> = match u.weights {
+        Some(w) => rows.iter().map(|&r| w[r]).collect(),
+        None => Vec::new(),
+    };
+    for (i, &r) in rows.iter().enumerate() {
+        bw[i] = q.w[r];
+        bx[i] = q.x[r];
+        by[i] = q.y[r];
+        bz[i] = q.z[r];
+    }
+    {
+        let (bw, bx, by, bz) = (&mut bw[..nr], &mut bx[..nr], &mut by[..nr], &mut bz[..nr]);
+        for i in 0..nr {
+            let (w, x, y, z) = (bw[i], bx[i], by[i], bz[i]);
+            let s = 1.0 / (x * x + y * y + z * z + w * w).sqrt();
+            bw[i] = w * s;
+            bx[i] = x * s;
+            by[i] = y * s;
+            bz[i] = z * s;
+        }
+    }
+    out.averages = vec![[0.0; 4]; ng];
+    out.iterations = vec![0; ng];
+    out.residuals = vec![0.0; ng];
+    out.converged = vec![false; ng];
+    out.unique = vec![false; ng];
+    let o = u.options;
+    let chordal_only = o.method == AverageMethod::Chordal;
+    // Per group: total weight, moment, chordal start (as the core's `chordal_average`).
+    let mut active: Vec<GroupState> = Vec::with_capacity(ng);
+    for g in 0..ng {
+        let s = idx.offsets[u.g0 + g] - base;
+        let e = idx.offsets[u.g0 + g + 1] - base;
+        let total: Real = if ba.is_empty() {
+            (e - s) as Real
+        } else {
+            ba[s..e].iter().fold(0.0, |t, &a| t + a)
+        };
+        if !(total > 0.0 && total.is_finite()) {
+            out.error = Some(BatchAverageError::ZeroGroupWeight { row: rows[s] });
+            return;
+        }
+        let mut m = [[0.0 as Real; 4]; 4];
+        for i in s..e {
+            let a = if ba.is_empty() { 1.0 } else { ba[i] } / total;
+            let v = [bw[i], bx[i], by[i], bz[i]];
+            for (r, row) in m.iter_mut().enumerate() {
+                for (c, entry) in row.iter_mut().enumerate().skip(r) {
+                    *entry += a * v[r] * v[c];
+                }
+            }
+        }
+        let full: [[Real; 4]; 4] =
+            core::array::from_fn(|r| core::array::from_fn(|c| m[r.min(c)][r.max(c)]));
+        let (chordal, gap_ok) = match dominant_eigenvector(&full) {
+            Some(v) => (
+                rodrigues::canonical_quat(GlamQuat::from_xyzw(v[1], v[2], v[3], v[0]).normalize()),
+                true,
+            ),
+            None => {
+                let (c, gap) = chordal_from_moment(m);
+                (c.as_glam(), gap > UNIQUENESS_GAP)
+            }
+        };
+        let mean = if chordal_only {
+            chordal
+        } else {
+            match o.start {
+                AverageStart::Chordal => chordal,
+                AverageStart::First => GlamQuat::from_xyzw(bx[s], by[s], bz[s], bw[s]),
+                AverageStart::Given(q) => q.as_glam(),
+            }
+        };
+        active.push(GroupState {
+            g,
+            start: s,
+            len: e - s,
+            mean,
+            total,
+            iterations: 0,
+            last: chordal_only || o.max_iterations == 0,
+            converged: chordal_only,
+            gap_ok,
+        });
+    }
+    // Per-row conjugate means and error terms of the active rows.
+    let mut mw = vec![0.0 as Real; nr];
+    let mut mx = vec![0.0 as Real; nr];
+    let mut my = vec![0.0 as Real; nr];
+    let mut mz = vec![0.0 as Real; nr];
+    let mut ex = vec![0.0 as Real; nr];
+    let mut ey = vec![0.0 as Real; nr];
+    let mut ez = vec![0.0 as Real; nr];
+    let mut et = vec![0.0 as Real; nr];
+    let mut na = nr;
+    while !active.is_empty() {
+        for st in &active {
+            let (s, e) = (st.start, st.start + st.len);
+            let m = st.mean;
+            mw[s..e].fill(m.w);
+            mx[s..e].fill(-m.x);
+            my[s..e].fill(-m.y);
+            mz[s..e].fill(-m.z);
+        }
+        {
+            let (qw, qx, qy, qz) = (&bw[..na], &bx[..na], &by[..na], &bz[..na]);
+            let (aw, ax, ay, az) = (&mw[..na], &mx[..na], &my[..na], &mz[..na]);
+            let (ox, oy, oz, ot) = (&mut ex[..na], &mut ey[..na], &mut ez[..na], &mut et[..na]);
+            for i in 0..na {
+                let [x, y, z, t2] = error_lane::<M>([aw[i], ax[i], ay[i], az[i]], qw[i], qx[i], qy[i], qz[i]);
+                ox[i] = x;
+                oy[i] = y;
+                oz[i] = z;
+                ot[i] = t2;
+            }
+        }
+        let mut keep = 0;
+        let mut write = 0usize;
+        for j in 0..active.len() {
+            let mut st = active[j];
+            let (s, e) = (st.start, st.start + st.len);
+            // As the core's `error_vector`: Σ αᵢ eᵢ in row order, then / total.
+            let mut acc = Vec3::ZERO;
+            let mut max2: Real = 0.0;
+            if ba.is_empty() {
+                for i in s..e {
+                    acc += Vec3::new(ex[i], ey[i], ez[i]);
+                    max2 = max2.max(et[i]);
+                }
+            } else {
+                for i in s..e {
+                    let a = ba[i];
+                    if a > 0.0 {
+                        max2 = max2.max(et[i]);
+                    }
+                    acc += Vec3::new(ex[i], ey[i], ez[i]) * a;
+                }
+            }
+            let err = acc / st.total;
+            let g = st.g;
+            if st.last {
+                let c = rodrigues::canonical_quat(st.mean);
+                out.averages[g] = [c.w, c.x, c.y, c.z];
+                out.iterations[g] = st.iterations;
+                out.residuals[g] = err.length();
+                out.converged[g] = st.converged;
+                out.unique[g] =
+                    st.gap_ok && (chordal_only || max2.sqrt() < consts::FRAC_PI_2);
+                continue;
+            }
+            st.mean = (st.mean * rodrigues::exp_quat(err)).normalize();
+            st.iterations += 1;
+            if err.length() < o.tolerance {
+                st.converged = true;
+                st.last = true;
+            } else if st.iterations >= o.max_iterations {
+                st.last = true;
+            }
+            // Compact: move the group's rows down to the end of the kept rows.
+            if write != s {
+                bw.copy_within(s..e, write);
+                bx.copy_within(s..e, write);
+                by.copy_within(s..e, write);
+                bz.copy_within(s..e, write);
+                if !ba.is_empty() {
+                    ba.copy_within(s..e, write);
+                }
+            }
+            st.start = write;
+            write += e - s;
+            active[keep] = st;
+            keep += 1;
+        }
+        active.truncate(keep);
+        na = write;
+    }
+}
+
+/// The units of [`average_quats_grouped`]: `(g0, g1)` ranges of consecutive groups.
+fn group_units(index: &GroupIndex) -> Vec<(usize, usize)> {
+    let g = index.groups();
+    let mut units = Vec::new();
+    let mut g0 = 0;
+    while g0 < g {
+        let mut g1 = g0 + 1;
+        while g1 < g && index.offsets[g1] - index.offsets[g0] < GROUP_UNIT_ROWS {
+            g1 += 1;
+        }
+        units.push((g0, g1));
+        g0 = g1;
+    }
+    units
+}
+
 /// Averages every group of rotations of `index` (rows of `quats`, any non-zero norm, normalised;
 /// optional non-negative weights normalised per group) with the scalar core's
 /// `average::average` and `options`, in parallel over groups; the groups come out in ascending
@@ -1132,21 +1432,27 @@ pub fn average_quats_grouped(
     let n = quats.len();
     check_grouped(index, n, weights)?;
     first_bad_row(quats, weights)?;
-    type Bufs = (Vec<UnitQuat>, Vec<Real>);
-    let results = index.map_groups(par, |(qs, ws): &mut Bufs, rows| {
-        qs.clear();
-        qs.extend(
-            rows.iter()
-                .map(|&r| UnitQuat::from_wxyz(quats.w[r], quats.x[r], quats.y[r], quats.z[r])),
-        );
-        let w = weights.map(|w| {
-            ws.clear();
-            ws.extend(rows.iter().map(|&r| w[r]));
-            &ws[..]
-        });
-        average(qs, w, options).map_err(|e| map_core_error(e, rows))
-    })?;
-    let g = results.len();
+    let level = SimdLevel::current();
+    let units = group_units(index);
+    let run = |&(g0, g1): &(usize, usize)| {
+        let mut o = UnitOut::default();
+        let unit = GroupUnit {
+            index,
+            g0,
+            g1,
+            quats,
+            weights,
+            options: *options,
+        };
+        run_at(level, unit, &mut o);
+        o
+    };
+    let parts: Vec<UnitOut> = if par == Par::Seq || n < crate::PARALLEL_THRESHOLD {
+        units.iter().map(run).collect()
+    } else {
+        units.par_iter().map(run).collect()
+    };
+    let g = index.groups();
     let mut out = GroupedQuatAverages {
         keys: index.keys.clone(),
         averages: Quats::zeros(g),
@@ -1156,12 +1462,19 @@ pub fn average_quats_grouped(
         unique: Vec::with_capacity(g),
     };
     let mut a = out.averages.as_mut();
-    for (k, r) in results.iter().enumerate() {
-        a.set_row(k, r.average.to_wxyz());
-        out.iterations.push(r.iterations);
-        out.residuals.push(r.residual);
-        out.converged.push(r.converged);
-        out.unique.push(r.unique);
+    let mut k = 0;
+    for p in parts {
+        if let Some(e) = p.error {
+            return Err(e);
+        }
+        for r in &p.averages {
+            a.set_row(k, *r);
+            k += 1;
+        }
+        out.iterations.extend_from_slice(&p.iterations);
+        out.residuals.extend_from_slice(&p.residuals);
+        out.converged.extend_from_slice(&p.converged);
+        out.unique.extend_from_slice(&p.unique);
     }
     Ok(out)
 }
@@ -1231,6 +1544,7 @@ pub fn angle_mean_grouped(
 
 #[cfg(test)]
 mod tests {
+    use super::super::core_width::average::average;
     use super::*;
     use crate::testutil::{each_level, lock};
     use rand::rngs::StdRng;
@@ -1276,6 +1590,18 @@ mod tests {
     fn batch(v: &[GlamQuat], w: Option<&[Real]>, o: &AverageOptions, par: Par) -> QuatAverage {
         let q = Quats::from_glam(v);
         average_quats(q.as_ref(), w, o, par).unwrap()
+    }
+
+    /// Grouped against the core: the fast grouped path evaluates the logs with the lane math
+    /// (and its own chordal start), so it equals the core to rounding, not bit for bit.
+    const GROUP_TOL: Real = if F32 { 2e-6 } else { 1e-12 };
+
+    fn assert_group_matches(g: &GroupedQuatAverages, k: usize, c: &QuatAverage) {
+        let d = dist(g.averages.get(k).unwrap(), c.average.as_glam());
+        assert!(d <= GROUP_TOL, "group {k}: {d:e} {c:?}");
+        assert!(g.iterations[k].abs_diff(c.iterations) <= 1, "group {k}: {c:?}");
+        assert!((g.residuals[k] - c.residual).abs() <= GROUP_TOL, "group {k}: {c:?}");
+        assert_eq!((g.converged[k], g.unique[k]), (c.converged, c.unique), "group {k}");
     }
 
     fn chordal() -> AverageOptions {
@@ -1697,11 +2023,7 @@ mod tests {
             let u: Vec<UnitQuat> = rows.iter().map(|&r| UnitQuat::from_glam(set[r])).collect();
             let ww: Vec<Real> = rows.iter().map(|&r| w[r]).collect();
             let c = average(&u, Some(&ww), &o).unwrap();
-            assert_eq!(g.averages.get(k).unwrap(), c.average.as_glam());
-            assert_eq!(
-                (g.iterations[k], g.residuals[k], g.converged[k], g.unique[k]),
-                (c.iterations, c.residual, c.converged, c.unique)
-            );
+            assert_group_matches(&g, k, &c);
         }
         // string keys: ascending order of the string; dictionary keys with repeated entries
         let skeys: Vec<&str> = (0..n).map(|i| names[(keys[i] % 7) as usize]).collect();
@@ -1731,7 +2053,7 @@ mod tests {
             assert_eq!(sidx.group_rows(k), &rows[..]);
             let u: Vec<UnitQuat> = rows.iter().map(|&r| UnitQuat::from_glam(set[r])).collect();
             let c = average(&u, None, &o).unwrap();
-            assert_eq!(gs.averages.get(k).unwrap(), c.average.as_glam());
+            assert_group_matches(&gs, k, &c);
         }
         // no rows, no groups
         let e = GroupIndex::from_u32(&[]);
