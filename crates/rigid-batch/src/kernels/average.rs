@@ -840,29 +840,125 @@ pub struct GroupIndex {
     offsets: Vec<usize>,
 }
 
-/// Sorts the rows by `(key, row)` (a total order, so the result is deterministic and rows of a
-/// group stay in input order) and cuts the runs of equal keys.
-fn group_sorted<K: Ord + Copy + Send + Sync>(keys: &[K]) -> (Vec<K>, Vec<usize>, Vec<usize>) {
-    let mut pairs: Vec<(K, usize)> = keys.iter().copied().zip(0..).collect();
-    if pairs.len() < crate::PARALLEL_THRESHOLD {
-        pairs.sort_unstable();
-    } else {
-        pairs.par_sort_unstable();
+/// An integer key mapped to `u64` preserving its order (for the radix sort of [`group_sorted`]).
+trait RadixKey: Copy + Send + Sync {
+    /// The order-preserving image.
+    fn bits(self) -> u64;
+    /// The inverse of [`RadixKey::bits`].
+    fn from_bits(b: u64) -> Self;
+}
+
+impl RadixKey for u64 {
+    #[inline(always)]
+    fn bits(self) -> u64 {
+        self
     }
+    #[inline(always)]
+    fn from_bits(b: u64) -> Self {
+        b
+    }
+}
+
+impl RadixKey for i64 {
+    #[inline(always)]
+    fn bits(self) -> u64 {
+        (self as u64) ^ (1 << 63)
+    }
+    #[inline(always)]
+    fn from_bits(b: u64) -> Self {
+        (b ^ (1 << 63)) as i64
+    }
+}
+
+impl RadixKey for u32 {
+    #[inline(always)]
+    fn bits(self) -> u64 {
+        u64::from(self)
+    }
+    #[inline(always)]
+    #[allow(clippy::cast_possible_truncation)] // only images of u32 come back
+    fn from_bits(b: u64) -> Self {
+        b as u32
+    }
+}
+
+/// Digit width of the LSD radix sort of [`group_sorted`].
+const RADIX_BITS: u32 = 11;
+
+/// Sorts the rows by `(key, row)` (a total order, so the result is deterministic and rows of a
+/// group stay in input order) and cuts the runs of equal keys. Keys are offset by their minimum;
+/// when the range is at most a few times the row count a counting sort places every row in one
+/// pass, otherwise a stable LSD radix sort runs over the digits the range needs (`RADIX_BITS`
+/// bits each). Returns the distinct keys ascending, the row order and the group offsets.
+fn group_sorted<K: RadixKey>(keys: &[K]) -> (Vec<K>, Vec<usize>, Vec<usize>) {
+    let n = keys.len();
+    if n == 0 {
+        return (Vec::new(), Vec::new(), vec![0]);
+    }
+    let (lo, hi) = keys.iter().fold((u64::MAX, 0u64), |(l, h), k| {
+        let b = k.bits();
+        (l.min(b), h.max(b))
+    });
+    let range = hi - lo;
     let mut distinct = Vec::new();
     let mut offsets = vec![0];
-    for p in 0..pairs.len() {
-        if p > 0 && pairs[p].0 != pairs[p - 1].0 {
+    if range < (n as u64).saturating_mul(4).max(1 << 16) {
+        // Counting sort over the buckets lo..=hi.
+        let m = range as usize + 1;
+        let mut next = vec![0usize; m];
+        for k in keys {
+            next[(k.bits() - lo) as usize] += 1;
+        }
+        let mut at = 0;
+        for (b, c) in next.iter_mut().enumerate() {
+            if *c > 0 {
+                distinct.push(K::from_bits(lo + b as u64));
+                at += *c;
+                offsets.push(at);
+            }
+            *c = at - *c;
+        }
+        let mut order = vec![0usize; n];
+        for (row, k) in keys.iter().enumerate() {
+            let b = (k.bits() - lo) as usize;
+            order[next[b]] = row;
+            next[b] += 1;
+        }
+        return (distinct, order, offsets);
+    }
+    let passes = (64 - range.leading_zeros()).div_ceil(RADIX_BITS);
+    let mask = (1u64 << RADIX_BITS) - 1;
+    let mut cur: Vec<(u64, usize)> = keys.iter().map(|k| k.bits() - lo).zip(0..).collect();
+    let mut tmp: Vec<(u64, usize)> = vec![(0, 0); n];
+    for pass in 0..passes {
+        let shift = pass * RADIX_BITS;
+        let mut next = vec![0usize; 1 << RADIX_BITS];
+        for &(d, _) in &cur {
+            next[((d >> shift) & mask) as usize] += 1;
+        }
+        let mut at = 0;
+        for c in &mut next {
+            let k = *c;
+            *c = at;
+            at += k;
+        }
+        for &p in &cur {
+            let b = ((p.0 >> shift) & mask) as usize;
+            tmp[next[b]] = p;
+            next[b] += 1;
+        }
+        core::mem::swap(&mut cur, &mut tmp);
+    }
+    for p in 0..n {
+        if p > 0 && cur[p].0 != cur[p - 1].0 {
             offsets.push(p);
         }
-        if p == 0 || pairs[p].0 != pairs[p - 1].0 {
-            distinct.push(pairs[p].0);
+        if p == 0 || cur[p].0 != cur[p - 1].0 {
+            distinct.push(K::from_bits(cur[p].0 + lo));
         }
     }
-    if !keys.is_empty() {
-        offsets.push(keys.len());
-    }
-    let order = pairs.into_iter().map(|(_, r)| r).collect();
+    offsets.push(n);
+    let order = cur.into_iter().map(|(_, r)| r).collect();
     (distinct, order, offsets)
 }
 
@@ -1121,7 +1217,8 @@ struct GroupUnit<'a> {
     index: &'a GroupIndex,
     g0: usize,
     g1: usize,
-    quats: QuatsRef<'a>,
+    /// The quaternions as rows `[w, x, y, z]` (one cache line per row for the gather).
+    quats: &'a [[Real; 4]],
     weights: Option<&'a [Real]>,
     options: AverageOptions,
 }
@@ -1222,10 +1319,11 @@ fn group_unit<M: Madd>(u: GroupUnit<'_>, out: &mut UnitOut) {
         None => Vec::new(),
     };
     for (i, &r) in rows.iter().enumerate() {
-        bw[i] = q.w[r];
-        bx[i] = q.x[r];
-        by[i] = q.y[r];
-        bz[i] = q.z[r];
+        let [w, x, y, z] = q[r];
+        bw[i] = w;
+        bx[i] = x;
+        by[i] = y;
+        bz[i] = z;
     }
     {
         let (bw, bx, by, bz) = (&mut bw[..nr], &mut bx[..nr], &mut by[..nr], &mut bz[..nr]);
@@ -1326,7 +1424,8 @@ fn group_unit<M: Madd>(u: GroupUnit<'_>, out: &mut UnitOut) {
             let (aw, ax, ay, az) = (&mw[..na], &mx[..na], &my[..na], &mz[..na]);
             let (ox, oy, oz, ot) = (&mut ex[..na], &mut ey[..na], &mut ez[..na], &mut et[..na]);
             for i in 0..na {
-                let [x, y, z, t2] = error_lane::<M>([aw[i], ax[i], ay[i], az[i]], qw[i], qx[i], qy[i], qz[i]);
+                let [x, y, z, t2] =
+                    error_lane::<M>([aw[i], ax[i], ay[i], az[i]], qw[i], qx[i], qy[i], qz[i]);
                 ox[i] = x;
                 oy[i] = y;
                 oz[i] = z;
@@ -1363,8 +1462,7 @@ fn group_unit<M: Madd>(u: GroupUnit<'_>, out: &mut UnitOut) {
                 out.iterations[g] = st.iterations;
                 out.residuals[g] = err.length();
                 out.converged[g] = st.converged;
-                out.unique[g] =
-                    st.gap_ok && (chordal_only || max2.sqrt() < consts::FRAC_PI_2);
+                out.unique[g] = st.gap_ok && (chordal_only || max2.sqrt() < consts::FRAC_PI_2);
                 continue;
             }
             st.mean = (st.mean * rodrigues::exp_quat(err)).normalize();
@@ -1434,6 +1532,19 @@ pub fn average_quats_grouped(
     first_bad_row(quats, weights)?;
     let level = SimdLevel::current();
     let units = group_units(index);
+    // Rows of a group are anywhere in the input: pack the four columns into rows first (one
+    // streaming pass), so the gather of each unit misses the cache once per row, not four times.
+    let row = |r: usize| [quats.w[r], quats.x[r], quats.y[r], quats.z[r]];
+    let packed: Vec<[Real; 4]> = if par == Par::Seq || n < crate::PARALLEL_THRESHOLD {
+        (0..n).map(row).collect()
+    } else {
+        (0..n)
+            .into_par_iter()
+            .with_min_len(CHUNK)
+            .map(row)
+            .collect()
+    };
+    let quats = &packed[..];
     let run = |&(g0, g1): &(usize, usize)| {
         let mut o = UnitOut::default();
         let unit = GroupUnit {
@@ -1599,9 +1710,19 @@ mod tests {
     fn assert_group_matches(g: &GroupedQuatAverages, k: usize, c: &QuatAverage) {
         let d = dist(g.averages.get(k).unwrap(), c.average.as_glam());
         assert!(d <= GROUP_TOL, "group {k}: {d:e} {c:?}");
-        assert!(g.iterations[k].abs_diff(c.iterations) <= 1, "group {k}: {c:?}");
-        assert!((g.residuals[k] - c.residual).abs() <= GROUP_TOL, "group {k}: {c:?}");
-        assert_eq!((g.converged[k], g.unique[k]), (c.converged, c.unique), "group {k}");
+        assert!(
+            g.iterations[k].abs_diff(c.iterations) <= 1,
+            "group {k}: {c:?}"
+        );
+        assert!(
+            (g.residuals[k] - c.residual).abs() <= GROUP_TOL,
+            "group {k}: {c:?}"
+        );
+        assert_eq!(
+            (g.converged[k], g.unique[k]),
+            (c.converged, c.unique),
+            "group {k}"
+        );
     }
 
     fn chordal() -> AverageOptions {
