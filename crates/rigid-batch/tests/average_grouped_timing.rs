@@ -60,6 +60,18 @@ macro_rules! timing {
             let t_avg = best(&mut || {
                 res = Some(average_quats_grouped(&idx, q.as_ref(), None, &o, Par::Rayon(0)).unwrap())
             });
+            // The same groups with contiguous rows (sorted keys): the gather is sequential, so the
+            // difference to the shuffled case is the cost of the random access.
+            let mut order: Vec<usize> = (0..n).collect();
+            order.sort_by_key(|&r| keys[r]);
+            let pick = |c: &[Real]| order.iter().map(|&r| c[r]).collect::<Vec<Real>>();
+            let qs = Quats::from_slices(&pick(&w), &pick(&x), &pick(&y), &pick(&z)).unwrap();
+            let sorted_keys: Vec<u64> = order.iter().map(|&r| keys[r]).collect();
+            let sidx = GroupIndex::from_u64(&sorted_keys);
+            let t_sorted = best(&mut || {
+                average_quats_grouped(&sidx, qs.as_ref(), None, &o, Par::Rayon(0)).unwrap();
+            });
+            println!("{} threads {threads}: contiguous groups {:.1} ms", stringify!($w), t_sorted * 1e3);
             let r = res.unwrap();
             let it: usize = r.iterations.iter().sum();
             assert!(r.converged.iter().all(|&c| c));

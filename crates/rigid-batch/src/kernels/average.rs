@@ -21,12 +21,24 @@
 //! infinite (e.g. a component of 1e20 in f32) is rejected with its 0-based row.
 //!
 //! ## Groups
-//! [`GroupIndex`] sorts the row indices once by key (stable, so deterministic; rows of a group
-//! need not be contiguous) from integer keys ([`GroupIndex::from_u64`], [`GroupIndex::from_i64`],
-//! [`GroupIndex::from_u32`]), strings ([`GroupIndex::from_strs`]) or a dictionary column
-//! ([`GroupIndex::from_dictionary`]). [`average_quats_grouped`] and [`angle_mean_grouped`] then
-//! average every group with the scalar core, in parallel over groups, and report the groups in
-//! ascending key order.
+//! [`GroupIndex`] orders the row indices once by (key, row) (deterministic; rows of a group need
+//! not be contiguous) from integer keys ([`GroupIndex::from_u64`], [`GroupIndex::from_i64`],
+//! [`GroupIndex::from_u32`]: a counting sort when the key range is at most a few times the row
+//! count, else an LSD radix sort over the digits the range needs), strings
+//! ([`GroupIndex::from_strs`]) or a dictionary column ([`GroupIndex::from_dictionary`]).
+//!
+//! [`average_quats_grouped`] averages all groups in one call. The groups, in ascending key order,
+//! are cut into units of whole groups of about 8 Ki rows (the cuts depend only on the index);
+//! units run in parallel. A unit gathers its rows once into group-contiguous, normalised SoA
+//! buffers, forms each group's moment `Σ αᵢqᵢqᵢᵀ` and its top eigenvector (power iteration when
+//! `λ₂/λ₁ ≤ ¼` is certified, else the core's Jacobi solve), then runs the lecture's iteration for
+//! all its groups together: one vectorized pass of the lane log over the rows of every active
+//! group per iteration, the per-group sums in row order as the core adds them, the update with
+//! the core's `exp_quat`, and groups that are done dropped from the active set. Stopping rule and
+//! report per group are the core's `average::average`; the results equal it to rounding (not bit
+//! for bit: the lane log and the chordal start differ from the core's in the last bits), and
+//! do not depend on the thread count. [`angle_mean_grouped`] averages each group with the
+//! scalar core, in parallel over groups.
 
 #![allow(clippy::duplicate_mod)] // compiled once per width, like every shared kernel file
 
@@ -1412,12 +1424,13 @@ fn group_unit<M: Madd>(u: GroupUnit<'_>, out: &mut UnitOut) {
     let mut na = nr;
     while !active.is_empty() {
         for st in &active {
-            let (s, e) = (st.start, st.start + st.len);
             let m = st.mean;
-            mw[s..e].fill(m.w);
-            mx[s..e].fill(-m.x);
-            my[s..e].fill(-m.y);
-            mz[s..e].fill(-m.z);
+            for i in st.start..st.start + st.len {
+                mw[i] = m.w;
+                mx[i] = -m.x;
+                my[i] = -m.y;
+                mz[i] = -m.z;
+            }
         }
         {
             let (qw, qx, qy, qz) = (&bw[..na], &bx[..na], &by[..na], &bz[..na]);
@@ -1433,7 +1446,6 @@ fn group_unit<M: Madd>(u: GroupUnit<'_>, out: &mut UnitOut) {
             }
         }
         let mut keep = 0;
-        let mut write = 0usize;
         for j in 0..active.len() {
             let mut st = active[j];
             let (s, e) = (st.start, st.start + st.len);
@@ -1473,23 +1485,34 @@ fn group_unit<M: Madd>(u: GroupUnit<'_>, out: &mut UnitOut) {
             } else if st.iterations >= o.max_iterations {
                 st.last = true;
             }
-            // Compact: move the group's rows down to the end of the kept rows.
-            if write != s {
-                bw.copy_within(s..e, write);
-                bx.copy_within(s..e, write);
-                by.copy_within(s..e, write);
-                bz.copy_within(s..e, write);
-                if !ba.is_empty() {
-                    ba.copy_within(s..e, write);
-                }
-            }
-            st.start = write;
-            write += e - s;
             active[keep] = st;
             keep += 1;
         }
         active.truncate(keep);
-        na = write;
+        // Rows of finished groups stay in place (their terms are computed and ignored) until
+        // they are half of the rows swept; then the active groups are moved down together.
+        let live: usize = active.iter().map(|st| st.len).sum();
+        na = active.last().map_or(0, |st| st.start + st.len);
+        if 2 * live < na {
+            let mut write = 0;
+            for st in &mut active {
+                let s = st.start;
+                for i in 0..st.len {
+                    bw[write + i] = bw[s + i];
+                    bx[write + i] = bx[s + i];
+                    by[write + i] = by[s + i];
+                    bz[write + i] = bz[s + i];
+                }
+                if !ba.is_empty() {
+                    for i in 0..st.len {
+                        ba[write + i] = ba[s + i];
+                    }
+                }
+                st.start = write;
+                write += st.len;
+            }
+            na = write;
+        }
     }
 }
 
@@ -1509,16 +1532,23 @@ fn group_units(index: &GroupIndex) -> Vec<(usize, usize)> {
     units
 }
 
-/// Averages every group of rotations of `index` (rows of `quats`, any non-zero norm, normalised;
-/// optional non-negative weights normalised per group) with the scalar core's
-/// `average::average` and `options`, in parallel over groups; the groups come out in ascending
-/// key order. An input with no rows gives no groups.
+/// Averages every group of rotations of `index` (rows of `quats` `[w, x, y, z]`, scalar first,
+/// Hamilton, any non-zero norm, normalised; optional non-negative weights normalised per group)
+/// with `options` (the core's [`AverageOptions`]), all groups in one call with the work spread
+/// over threads (see the module docs); the groups come out in ascending key order. An input with
+/// no rows gives no groups.
+///
+/// Each group's report (average with canonical sign, iterations, residual `‖e‖` at the returned
+/// average, converged, unique) follows the core's `average::average` on that group's rows and
+/// equals it to rounding: the average within a geodesic distance of about 1e-12 rad (f64) /
+/// 2e-6 rad (f32) at the default tolerances, the iteration count within one. Serial and parallel
+/// runs are bit-identical.
 ///
 /// # Errors
 /// [`BatchAverageError::Length`] (`groups` or `weights`), the first invalid weight row, the
 /// first invalid quaternion row (0-based, input order), then
 /// [`BatchAverageError::ZeroGroupWeight`] naming the first row of the first group (in key
-/// order) whose weights are all zero.
+/// order) whose weights are all zero (or sum to infinity).
 #[inline]
 pub fn average_quats_grouped(
     index: &GroupIndex,
