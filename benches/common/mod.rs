@@ -8,7 +8,8 @@
 //! `<op>` sit in one criterion group, so their figures come from the same run.
 //!
 //! Environment:
-//! - `RIGID_BENCH_LARGE=1` adds n = 50 000 000 (past the 480 MiB L3: the bandwidth bound);
+//! - `RIGID_BENCH_LARGE=1` adds n = 50 000 000 (past the 480 MiB L3: the bandwidth bound;
+//!   10 000 000 in `averaging.rs`, the size of the averaging goal);
 //! - `RIGID_BENCH_SIZES=8192,1000000` replaces the size list (e.g. `=50000000` for the large
 //!   size alone);
 //! - `RIGID_SIMD=scalar|avx2|avx512` pins the kernels' SIMD level (read by rigid-batch).
@@ -22,6 +23,7 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
 use rigid::batch::{CHUNK, PARALLEL_THRESHOLD, Par};
+use std::hint::black_box;
 use std::time::Duration;
 
 pub use criterion::measurement::WallTime;
@@ -35,6 +37,12 @@ pub const SEED: u64 = 0x5EED_0001;
 
 /// The sizes to run, from the environment (see the module docs).
 pub fn sizes() -> Vec<usize> {
+    sizes_with_large(LARGE)
+}
+
+/// [`sizes`] with `large` as the size `RIGID_BENCH_LARGE=1` adds (the averaging benches use
+/// 10M, the size of the averaging goal).
+pub fn sizes_with_large(large: usize) -> Vec<usize> {
     if let Ok(s) = std::env::var("RIGID_BENCH_SIZES") {
         let v: Vec<usize> = s
             .split(',')
@@ -51,9 +59,106 @@ pub fn sizes() -> Vec<usize> {
     }
     let mut v = DEFAULT_SIZES.to_vec();
     if std::env::var("RIGID_BENCH_LARGE").is_ok_and(|s| s == "1") {
-        v.push(LARGE);
+        v.push(large);
     }
     v
+}
+
+/// Whether the compute baselines run at `n`: at the memory-bound size only the kernel and the
+/// copy run (as in `rotations.rs`).
+pub fn baselines_at(n: usize) -> bool {
+    n < LARGE
+}
+
+/// Adds the `rigid` entries (one per thread mode) of a group: `f(par)` is one call of the kernel
+/// over the whole batch.
+pub fn bench_rigid(
+    g: &mut BenchmarkGroup<'_, WallTime>,
+    dtype: &str,
+    n: usize,
+    mut f: impl FnMut(Par),
+) {
+    for t in Threads::modes(n) {
+        g.bench_function(id("rigid", dtype, n, t), |b| b.iter(|| f(t.par())));
+    }
+}
+
+/// Adds the entries of an element-wise AoS baseline `imp`: `out[i] = f(&src[i])`, under rayon
+/// over chunks of [`CHUNK`] for [`Threads::All`].
+pub fn bench_map<I: Sync, O: Send + Clone>(
+    g: &mut BenchmarkGroup<'_, WallTime>,
+    imp: &str,
+    dtype: &str,
+    src: &[I],
+    zero: O,
+    f: impl Fn(&I) -> O + Sync + Send,
+) {
+    let n = src.len();
+    let mut out = vec![zero; n];
+    for t in Threads::modes(n) {
+        g.bench_function(id(imp, dtype, n, t), |b| {
+            b.iter(|| {
+                zip_chunks(t, src, &mut out, |s, d| {
+                    for (o, x) in d.iter_mut().zip(s) {
+                        *o = f(x);
+                    }
+                });
+                black_box(&mut out);
+            })
+        });
+    }
+}
+
+/// Adds the entries of a neighbour baseline `imp` (relative motions): `out[0] = first(&src[0])`,
+/// `out[k] = f(&src[k − 1], &src[k])`, under rayon over chunks of [`CHUNK`] for
+/// [`Threads::All`].
+pub fn bench_neighbours<I: Sync, O: Send + Clone>(
+    g: &mut BenchmarkGroup<'_, WallTime>,
+    imp: &str,
+    dtype: &str,
+    src: &[I],
+    zero: O,
+    first: impl Fn(&I) -> O,
+    f: impl Fn(&I, &I) -> O + Sync + Send,
+) {
+    let n = src.len();
+    if n == 0 {
+        return;
+    }
+    let mut out = vec![zero; n];
+    for t in Threads::modes(n) {
+        g.bench_function(id(imp, dtype, n, t), |b| {
+            b.iter(|| {
+                out[0] = first(&src[0]);
+                let tail = &mut out[1..];
+                let run = |k0: usize, d: &mut [O]| {
+                    for (j, o) in d.iter_mut().enumerate() {
+                        *o = f(&src[k0 + j - 1], &src[k0 + j]);
+                    }
+                };
+                match t {
+                    Threads::One => run(1, tail),
+                    Threads::All => tail
+                        .par_chunks_mut(CHUNK)
+                        .enumerate()
+                        .for_each(|(c, d)| run(1 + c * CHUNK, d)),
+                }
+                black_box(&mut out);
+            })
+        });
+    }
+}
+
+/// Adds a one-thread entry `imp` (a baseline that is a serial chain, e.g. a scan a user writes
+/// as a plain loop): `f()` is one call over the whole batch.
+pub fn bench_serial(
+    g: &mut BenchmarkGroup<'_, WallTime>,
+    imp: &str,
+    dtype: &str,
+    n: usize,
+    mut f: impl FnMut(),
+) {
+    g.bench_function(id(imp, dtype, n, Threads::One), |b| b.iter(&mut f));
 }
 
 /// How many threads a benchmark runs on: the kernel's [`Par`] and the baselines' loop.
@@ -278,4 +383,87 @@ pub fn pose() -> ([f64; 4], [f64; 3]) {
             r.random_range(-5.0..5.0),
         ],
     )
+}
+
+/// `n` poses `(unit quaternion [w, x, y, z], translation)` from the seed `SEED ^ salt`: uniform
+/// axis, angle uniform in [0, π), half of the quaternions negated, translation uniform in
+/// [−10, 10]³.
+pub fn poses(n: usize, salt: u64) -> Vec<([f64; 4], [f64; 3])> {
+    let mut r = StdRng::seed_from_u64(SEED ^ salt);
+    (0..n)
+        .map(|_| {
+            let a = unit_vector(&mut r);
+            let th: f64 = r.random_range(0.0..std::f64::consts::PI);
+            let (s, c) = (0.5 * th).sin_cos();
+            let q = [c, s * a[0], s * a[1], s * a[2]];
+            let q = if r.random_bool(0.5) { q.map(|e| -e) } else { q };
+            let t = [
+                r.random_range(-10.0..10.0),
+                r.random_range(-10.0..10.0),
+                r.random_range(-10.0..10.0),
+            ];
+            (q, t)
+        })
+        .collect()
+}
+
+/// `n` twists `(v, ω)`: `v` uniform in [−5, 5]³, `ω` as [`rotvecs`] (angle in [0, π)).
+pub fn twists(n: usize) -> Vec<([f64; 3], [f64; 3])> {
+    let mut r = StdRng::seed_from_u64(SEED ^ 0x7715);
+    rotvecs(n)
+        .into_iter()
+        .map(|w| {
+            let v = [
+                r.random_range(-5.0..5.0),
+                r.random_range(-5.0..5.0),
+                r.random_range(-5.0..5.0),
+            ];
+            (v, w)
+        })
+        .collect()
+}
+
+/// `n` triples `(a, b, θ)`: `a, b` uniform in [−10, 10], `θ` uniform in [−π, π) (planar poses
+/// `(x, y, θ)` or se(2) tangents `(vx, vy, ω)`), from the seed `SEED ^ salt`.
+pub fn planar(n: usize, salt: u64) -> Vec<[f64; 3]> {
+    let mut r = StdRng::seed_from_u64(SEED ^ salt);
+    let pi = std::f64::consts::PI;
+    (0..n)
+        .map(|_| {
+            [
+                r.random_range(-10.0..10.0),
+                r.random_range(-10.0..10.0),
+                r.random_range(-pi..pi),
+            ]
+        })
+        .collect()
+}
+
+/// `n` unit quaternions `[w, x, y, z]` within `max_angle` radians of one random centre (seeded):
+/// `q_i = c ∘ exp(θ_i u_i)`, `u_i` a uniform axis, `θ_i` uniform in [0, max_angle], half of them
+/// negated (the average must treat q and −q as one rotation). Returns the centre too.
+pub fn clustered_quats(n: usize, max_angle: f64) -> ([f64; 4], Vec<[f64; 4]>) {
+    let mut r = StdRng::seed_from_u64(SEED ^ 0xC1u64);
+    let a = unit_vector(&mut r);
+    let th: f64 = r.random_range(0.0..std::f64::consts::PI);
+    let (s, c) = (0.5 * th).sin_cos();
+    let centre = [c, s * a[0], s * a[1], s * a[2]];
+    let mul = |p: [f64; 4], q: [f64; 4]| {
+        [
+            p[0] * q[0] - p[1] * q[1] - p[2] * q[2] - p[3] * q[3],
+            p[0] * q[1] + p[1] * q[0] + p[2] * q[3] - p[3] * q[2],
+            p[0] * q[2] - p[1] * q[3] + p[2] * q[0] + p[3] * q[1],
+            p[0] * q[3] + p[1] * q[2] - p[2] * q[1] + p[3] * q[0],
+        ]
+    };
+    let qs = (0..n)
+        .map(|_| {
+            let u = unit_vector(&mut r);
+            let t: f64 = r.random_range(0.0..=max_angle);
+            let (s, c) = (0.5 * t).sin_cos();
+            let q = mul(centre, [c, s * u[0], s * u[1], s * u[2]]);
+            if r.random_bool(0.5) { q.map(|e| -e) } else { q }
+        })
+        .collect();
+    (centre, qs)
 }
