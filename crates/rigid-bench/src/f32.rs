@@ -2,7 +2,7 @@
 
 /// The scalar type of this width.
 pub(crate) type Real = f32;
-pub(crate) use glam::{Mat3, Quat as GlamQuat, Vec3};
+pub(crate) use glam::{Mat3, Quat as GlamQuat, Vec2, Vec3};
 pub(crate) use rigid_batch::f32 as batch;
 pub(crate) use rigid_core::f32 as core_w;
 #[cfg(test)]

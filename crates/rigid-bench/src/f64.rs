@@ -2,7 +2,7 @@
 
 /// The scalar type of this width.
 pub(crate) type Real = f64;
-pub(crate) use glam::{DMat3 as Mat3, DQuat as GlamQuat, DVec3 as Vec3};
+pub(crate) use glam::{DMat3 as Mat3, DQuat as GlamQuat, DVec2 as Vec2, DVec3 as Vec3};
 pub(crate) use rigid_batch::f64 as batch;
 pub(crate) use rigid_core::f64 as core_w;
 #[cfg(test)]

@@ -8,9 +8,15 @@
 //! ## What is measured
 //! Every entry is named `<op>/<impl>/<dtype>/n=<N>`:
 //! - `op`: `transform_points`, `rotate_points`, `so3_exp`, `so3_log`, `quat_to_matrix`,
-//!   `matrix_to_quat`, `compose_poses`, `se3_exp`, `se3_log`, `average_iteration` (one geodesic
-//!   iteration of the rotation average, per quaternion) and `chordal_average` (the whole chordal
-//!   average call: moment pass, eigenvector, residual pass), see [`OPS`];
+//!   `matrix_to_quat`, the Euler Z-Y-X conversions `quat_to_euler`, `euler_to_quat`,
+//!   `matrix_to_euler`, `euler_to_matrix` (glam: `to_euler`/`from_euler` with `EulerRot::ZYX`),
+//!   `compose_poses`, `invert_poses`, `se3_exp`, `se3_log`, `transform_by_poses` (pose i applied
+//!   to point i), `relative_poses` (`x_(k−1)⁻¹ x_k`), `accumulate_poses` (the prefix product of
+//!   relative motions, a parallel scan in rigid; the glam and scalar loops are a serial chain
+//!   and run on one thread whatever the thread count), `se2_compose`, `se2_exp`,
+//!   `average_iteration` (one geodesic iteration of the rotation average, per quaternion) and
+//!   `chordal_average` (the whole chordal average call: moment pass, eigenvector, residual
+//!   pass), see [`OPS`];
 //! - `impl`: `rigid` (the batch kernel over SoA buffers), `glam` (a scalar glam loop over an
 //!   array of glam values, what a user writes today), `scalar` (the loop over the scalar
 //!   `rigid_core` reference functions) and `copy` (a `memcpy` of `(bytes read + bytes written)/2`
@@ -104,16 +110,26 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 /// The ops of the suite, in the order they run and are reported.
-pub const OPS: [&str; 11] = [
+pub const OPS: [&str; 21] = [
     "transform_points",
     "rotate_points",
     "so3_exp",
     "so3_log",
     "quat_to_matrix",
     "matrix_to_quat",
+    "quat_to_euler",
+    "euler_to_quat",
+    "matrix_to_euler",
+    "euler_to_matrix",
     "compose_poses",
+    "invert_poses",
     "se3_exp",
     "se3_log",
+    "transform_by_poses",
+    "relative_poses",
+    "accumulate_poses",
+    "se2_compose",
+    "se2_exp",
     "average_iteration",
     "chordal_average",
 ];

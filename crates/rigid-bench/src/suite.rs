@@ -8,7 +8,7 @@
 // `f64::from` widens in f32 and is the identity in f64; the 4×4 loops index two arrays.
 #![allow(clippy::useless_conversion, clippy::needless_range_loop)]
 
-use super::{DTYPE, GlamQuat, Mat3, Real, Vec3, batch, core_w};
+use super::{DTYPE, GlamQuat, Mat3, Real, Vec2, Vec3, batch, core_w};
 use crate::Impl;
 use crate::timing::{Ctx, Rng, map_into, map2_into, sum_chunks};
 use core_w::average::{AverageMethod, AverageOptions};
@@ -25,9 +25,19 @@ pub(crate) fn run_all(ctx: &mut Ctx<'_>, n: usize) {
     so3_log(ctx, n);
     quat_to_matrix(ctx, n);
     matrix_to_quat(ctx, n);
+    quat_to_euler(ctx, n);
+    euler_to_quat(ctx, n);
+    matrix_to_euler(ctx, n);
+    euler_to_matrix(ctx, n);
     compose_poses(ctx, n);
+    invert_poses(ctx, n);
     se3_exp(ctx, n);
     se3_log(ctx, n);
+    transform_by_poses(ctx, n);
+    relative_poses(ctx, n);
+    accumulate_poses(ctx, n);
+    se2_compose(ctx, n);
+    se2_exp(ctx, n);
     average_iteration(ctx, n);
     chordal_average(ctx, n);
 }
@@ -134,6 +144,66 @@ fn twists_soa(v: &[(Vec3, Vec3)]) -> batch::Twists {
         m.set_row(i, [a.x, a.y, a.z, w.x, w.y, w.z]);
     }
     o
+}
+
+/// Euler angles `(roll, pitch, yaw)`: roll, yaw uniform in `[−π, π)`, pitch in `[−π/2, π/2)`.
+fn gen_euler(n: usize, seed: u64) -> Vec<Vec3> {
+    let pi = core::f64::consts::PI;
+    let mut r = Rng::new(seed);
+    (0..n)
+        .map(|_| {
+            Vec3::new(
+                r.uniform(-pi, pi) as Real,
+                r.uniform(-0.5 * pi, 0.5 * pi) as Real,
+                r.uniform(-pi, pi) as Real,
+            )
+        })
+        .collect()
+}
+
+/// Planar triples `(a, b, θ)`: `a, b` uniform in `[−10, 10]`, θ in `[−π, π)` (poses `(x, y, θ)`
+/// or se(2) tangents `(vx, vy, ω)`).
+fn gen_planar(n: usize, seed: u64) -> Vec<(Vec2, Real)> {
+    let pi = core::f64::consts::PI;
+    let mut r = Rng::new(seed);
+    (0..n)
+        .map(|_| {
+            let a = r.uniform(-10.0, 10.0) as Real;
+            let b = r.uniform(-10.0, 10.0) as Real;
+            (Vec2::new(a, b), r.uniform(-pi, pi) as Real)
+        })
+        .collect()
+}
+
+fn planar_soa(v: &[(Vec2, Real)]) -> batch::PlanarPoses {
+    let mut o = batch::PlanarPoses::zeros(v.len());
+    let mut m = o.as_mut();
+    for (i, (p, t)) in v.iter().enumerate() {
+        m.set_row(i, [p.x, p.y, *t]);
+    }
+    o
+}
+
+/// Small relative motions (a trajectory's steps): 5% of random poses' translation and angle.
+fn gen_steps(n: usize, seed: u64) -> Vec<(Vec3, GlamQuat)> {
+    gen_poses(n, seed)
+        .into_iter()
+        .map(|(t, q)| (t * 0.05, GlamQuat::IDENTITY.slerp(q, 0.05).normalize()))
+        .collect()
+}
+
+/// `θ` wrapped to `[−π, π)` the way a user writes it for one turn of overshoot.
+#[inline]
+fn glam_wrap(t: Real) -> Real {
+    const PI: Real = core::f64::consts::PI as Real;
+    const TAU: Real = core::f64::consts::TAU as Real;
+    if t >= PI {
+        t - TAU
+    } else if t < -PI {
+        t + TAU
+    } else {
+        t
+    }
 }
 
 /// The fixed pose of the point ops.
@@ -460,6 +530,189 @@ fn matrix_to_quat(ctx: &mut Ctx<'_>, n: usize) {
     ctx.copy(OP, DTYPE, n, r, w);
 }
 
+fn quat_to_euler(ctx: &mut Ctx<'_>, n: usize) {
+    const OP: &str = "quat_to_euler";
+    let (r, w) = (4, 3);
+    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
+        return;
+    }
+    let (par, parallel) = (ctx.par, ctx.parallel);
+    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
+        let src = batch::Quats::from_glam(&gen_quats(n, SEED));
+        let (mut ro, mut pi, mut ya) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let mut lock = vec![0u8; n];
+        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
+            batch::euler::quats_to_euler(
+                black_box(src.as_ref()),
+                &mut ro,
+                &mut pi,
+                &mut ya,
+                &mut lock,
+                par,
+            )
+            .expect("equal lengths");
+            black_box((&mut ro, &mut pi, &mut ya, &mut lock));
+        });
+    }
+    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
+        let src = gen_quats(n, SEED);
+        let mut dst = vec![(0.0, 0.0, 0.0); n];
+        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
+            map_into(parallel, black_box(&src), &mut dst, |q| {
+                q.to_euler(glam::EulerRot::ZYX)
+            });
+            black_box(&mut dst);
+        });
+        drop(dst);
+        let mut dst = vec![Default::default(); n];
+        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
+            map_into(parallel, black_box(&src), &mut dst, |q| {
+                core_w::EulerZyx::from_quat(&uq(*q))
+            });
+            black_box(&mut dst);
+        });
+    }
+    ctx.copy(OP, DTYPE, n, r, w);
+}
+
+fn euler_to_quat(ctx: &mut Ctx<'_>, n: usize) {
+    const OP: &str = "euler_to_quat";
+    let (r, w) = (3, 4);
+    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
+        return;
+    }
+    let (par, parallel) = (ctx.par, ctx.parallel);
+    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
+        let e = gen_euler(n, SEED);
+        let ro: Vec<Real> = e.iter().map(|v| v.x).collect();
+        let pi: Vec<Real> = e.iter().map(|v| v.y).collect();
+        let ya: Vec<Real> = e.iter().map(|v| v.z).collect();
+        drop(e);
+        let mut dst = batch::Quats::zeros(n);
+        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
+            batch::euler::euler_to_quats(black_box(&ro), &pi, &ya, dst.as_mut(), par)
+                .expect("equal lengths");
+            black_box(&mut dst);
+        });
+    }
+    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
+        let src = gen_euler(n, SEED);
+        let mut dst = vec![GlamQuat::IDENTITY; n];
+        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
+            map_into(parallel, black_box(&src), &mut dst, |e| {
+                GlamQuat::from_euler(glam::EulerRot::ZYX, e.z, e.y, e.x)
+            });
+            black_box(&mut dst);
+        });
+        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
+            map_into(parallel, black_box(&src), &mut dst, |e| {
+                core_w::EulerZyx::new(e.x, e.y, e.z).to_quat().as_glam()
+            });
+            black_box(&mut dst);
+        });
+    }
+    ctx.copy(OP, DTYPE, n, r, w);
+}
+
+fn matrix_to_euler(ctx: &mut Ctx<'_>, n: usize) {
+    const OP: &str = "matrix_to_euler";
+    let (r, w) = (9, 3);
+    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
+        return;
+    }
+    let (par, parallel) = (ctx.par, ctx.parallel);
+    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
+        let mats: Vec<Mat3> = gen_quats(n, SEED)
+            .into_iter()
+            .map(Mat3::from_quat)
+            .collect();
+        let src = batch::Mats::from_glam(&mats);
+        drop(mats);
+        let (mut ro, mut pi, mut ya) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let mut lock = vec![0u8; n];
+        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
+            batch::euler::mats_to_euler(
+                black_box(src.as_ref()),
+                &mut ro,
+                &mut pi,
+                &mut ya,
+                &mut lock,
+                par,
+            )
+            .expect("equal lengths");
+            black_box((&mut ro, &mut pi, &mut ya, &mut lock));
+        });
+    }
+    if ctx.wants(OP, Impl::Glam, DTYPE, n) {
+        let src: Vec<Mat3> = gen_quats(n, SEED)
+            .into_iter()
+            .map(Mat3::from_quat)
+            .collect();
+        let mut dst = vec![(0.0, 0.0, 0.0); n];
+        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
+            map_into(parallel, black_box(&src), &mut dst, |m| {
+                m.to_euler(glam::EulerRot::ZYX)
+            });
+            black_box(&mut dst);
+        });
+    }
+    if ctx.wants(OP, Impl::Scalar, DTYPE, n) {
+        let src: Vec<core_w::So3> = gen_quats(n, SEED)
+            .into_iter()
+            .map(|q| core_w::So3::from_quat(uq(q)))
+            .collect();
+        let mut dst = vec![Default::default(); n];
+        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
+            map_into(parallel, black_box(&src), &mut dst, |m| {
+                core_w::EulerZyx::from_matrix(m)
+            });
+            black_box(&mut dst);
+        });
+    }
+    ctx.copy(OP, DTYPE, n, r, w);
+}
+
+fn euler_to_matrix(ctx: &mut Ctx<'_>, n: usize) {
+    const OP: &str = "euler_to_matrix";
+    let (r, w) = (3, 9);
+    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
+        return;
+    }
+    let (par, parallel) = (ctx.par, ctx.parallel);
+    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
+        let e = gen_euler(n, SEED);
+        let ro: Vec<Real> = e.iter().map(|v| v.x).collect();
+        let pi: Vec<Real> = e.iter().map(|v| v.y).collect();
+        let ya: Vec<Real> = e.iter().map(|v| v.z).collect();
+        drop(e);
+        let mut dst = batch::Mats::zeros(n);
+        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
+            batch::euler::euler_to_mats(black_box(&ro), &pi, &ya, dst.as_mut(), par)
+                .expect("equal lengths");
+            black_box(&mut dst);
+        });
+    }
+    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
+        let src = gen_euler(n, SEED);
+        let mut dst = vec![Mat3::IDENTITY; n];
+        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
+            map_into(parallel, black_box(&src), &mut dst, |e| {
+                Mat3::from_euler(glam::EulerRot::ZYX, e.z, e.y, e.x)
+            });
+            black_box(&mut dst);
+        });
+        drop(dst);
+        let mut dst = vec![core_w::So3::IDENTITY; n];
+        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
+            map_into(parallel, black_box(&src), &mut dst, |e| {
+                core_w::EulerZyx::new(e.x, e.y, e.z).to_matrix()
+            });
+            black_box(&mut dst);
+        });
+    }
+    ctx.copy(OP, DTYPE, n, r, w);
+}
+
 fn compose_poses(ctx: &mut Ctx<'_>, n: usize) {
     const OP: &str = "compose_poses";
     let (r, w) = (14, 7);
@@ -507,6 +760,42 @@ fn compose_poses(ctx: &mut Ctx<'_>, n: usize) {
                     (c.translation(), c.quaternion())
                 },
             );
+            black_box(&mut dst);
+        });
+    }
+    ctx.copy(OP, DTYPE, n, r, w);
+}
+
+fn invert_poses(ctx: &mut Ctx<'_>, n: usize) {
+    const OP: &str = "invert_poses";
+    let (r, w) = (7, 7);
+    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
+        return;
+    }
+    let (par, parallel) = (ctx.par, ctx.parallel);
+    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
+        let a = batch::Poses::from_glam(&gen_poses(n, SEED));
+        let mut dst = batch::Poses::zeros(n);
+        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
+            batch::poses::inverse(black_box(a.as_ref()), dst.as_mut(), par).expect("equal lengths");
+            black_box(&mut dst);
+        });
+    }
+    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
+        let a = gen_poses(n, SEED);
+        let mut dst = vec![(Vec3::ZERO, GlamQuat::IDENTITY); n];
+        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
+            map_into(parallel, black_box(&a), &mut dst, |(t, q)| {
+                let qi = q.conjugate();
+                (qi * -*t, qi)
+            });
+            black_box(&mut dst);
+        });
+        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
+            map_into(parallel, black_box(&a), &mut dst, |(t, q)| {
+                let g = core_w::Se3::new(*t, uq(*q)).inverse();
+                (g.translation(), g.quaternion())
+            });
             black_box(&mut dst);
         });
     }
@@ -576,6 +865,262 @@ fn se3_log(ctx: &mut Ctx<'_>, n: usize) {
             map_into(parallel, black_box(&src), &mut dst, |(t, q)| {
                 let z = core_w::Se3::new(*t, uq(*q)).log();
                 (z.v, z.w)
+            });
+            black_box(&mut dst);
+        });
+    }
+    ctx.copy(OP, DTYPE, n, r, w);
+}
+
+fn transform_by_poses(ctx: &mut Ctx<'_>, n: usize) {
+    const OP: &str = "transform_by_poses";
+    let (r, w) = (10, 3);
+    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
+        return;
+    }
+    let (par, parallel) = (ctx.par, ctx.parallel);
+    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
+        let g = batch::Poses::from_glam(&gen_poses(n, SEED));
+        let src = batch::Points::from_glam(&gen_vec3(n, SEED + 1, 10.0));
+        let mut dst = batch::Points::zeros(n);
+        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
+            batch::points::transform_by_poses(
+                black_box(g.as_ref()),
+                black_box(src.as_ref()),
+                dst.as_mut(),
+                par,
+            )
+            .expect("equal lengths");
+            black_box(&mut dst);
+        });
+    }
+    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
+        let g = gen_poses(n, SEED);
+        let src = gen_vec3(n, SEED + 1, 10.0);
+        let mut dst = vec![Vec3::ZERO; n];
+        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
+            map2_into(
+                parallel,
+                black_box(&g),
+                black_box(&src),
+                &mut dst,
+                |(t, q), p| *q * *p + *t,
+            );
+            black_box(&mut dst);
+        });
+        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
+            map2_into(
+                parallel,
+                black_box(&g),
+                black_box(&src),
+                &mut dst,
+                |(t, q), p| core_w::Se3::new(*t, uq(*q)).act(*p),
+            );
+            black_box(&mut dst);
+        });
+    }
+    ctx.copy(OP, DTYPE, n, r, w);
+}
+
+fn relative_poses(ctx: &mut Ctx<'_>, n: usize) {
+    const OP: &str = "relative_poses";
+    let (r, w) = (7, 7);
+    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
+        return;
+    }
+    let (par, parallel) = (ctx.par, ctx.parallel);
+    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
+        let x = batch::Poses::from_glam(&gen_poses(n, SEED));
+        let mut dst = batch::Poses::zeros(n);
+        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
+            batch::trajectory::relative(black_box(x.as_ref()), dst.as_mut(), par)
+                .expect("equal lengths");
+            black_box(&mut dst);
+        });
+    }
+    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
+        let x = gen_poses(n, SEED);
+        let mut dst = vec![(Vec3::ZERO, GlamQuat::IDENTITY); n];
+        // out[0] = x[0]; out[k] = x[k−1]⁻¹ x[k] over the neighbouring pairs.
+        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
+            let x = black_box(&x);
+            dst[0] = x[0];
+            map2_into(
+                parallel,
+                &x[1..],
+                &x[..n - 1],
+                &mut dst[1..],
+                |(tb, qb), (ta, qa)| {
+                    let qi = qa.conjugate();
+                    (qi * (*tb - *ta), qi * *qb)
+                },
+            );
+            black_box(&mut dst);
+        });
+        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
+            let x = black_box(&x);
+            dst[0] = x[0];
+            map2_into(
+                parallel,
+                &x[1..],
+                &x[..n - 1],
+                &mut dst[1..],
+                |(tb, qb), (ta, qa)| {
+                    let g = core_w::Se3::new(*tb, uq(*qb)).ominus(&core_w::Se3::new(*ta, uq(*qa)));
+                    (g.translation(), g.quaternion())
+                },
+            );
+            black_box(&mut dst);
+        });
+    }
+    ctx.copy(OP, DTYPE, n, r, w);
+}
+
+fn accumulate_poses(ctx: &mut Ctx<'_>, n: usize) {
+    const OP: &str = "accumulate_poses";
+    let (r, w) = (7, 7);
+    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
+        return;
+    }
+    let par = ctx.par;
+    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
+        let s = batch::Poses::from_glam(&gen_steps(n, SEED));
+        let mut dst = batch::Poses::zeros(n);
+        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
+            batch::trajectory::accumulate(black_box(s.as_ref()), dst.as_mut(), par)
+                .expect("equal lengths");
+            black_box(&mut dst);
+        });
+    }
+    // The loops a user writes are a serial chain (each product needs the previous one): they
+    // run on one thread whatever the thread count.
+    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
+        let s = gen_steps(n, SEED);
+        let mut dst = vec![(Vec3::ZERO, GlamQuat::IDENTITY); n];
+        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
+            let mut acc = (Vec3::ZERO, GlamQuat::IDENTITY);
+            for (o, (t, q)) in dst.iter_mut().zip(black_box(&s)) {
+                acc = (acc.1 * *t + acc.0, acc.1 * *q);
+                *o = acc;
+            }
+            black_box(&mut dst);
+        });
+        let u: Vec<core_w::Se3> = s
+            .iter()
+            .map(|(t, q)| core_w::Se3::new(*t, uq(*q)))
+            .collect();
+        drop(s);
+        let id = core_w::Se3::new(Vec3::ZERO, uq(GlamQuat::IDENTITY));
+        let mut dst = vec![id; n];
+        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
+            let mut acc = id;
+            for (o, g) in dst.iter_mut().zip(black_box(&u)) {
+                acc = acc.compose(g);
+                *o = acc;
+            }
+            black_box(&mut dst);
+        });
+    }
+    ctx.copy(OP, DTYPE, n, r, w);
+}
+
+fn se2_compose(ctx: &mut Ctx<'_>, n: usize) {
+    const OP: &str = "se2_compose";
+    let (r, w) = (6, 3);
+    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
+        return;
+    }
+    let (par, parallel) = (ctx.par, ctx.parallel);
+    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
+        let a = planar_soa(&gen_planar(n, SEED));
+        let b = planar_soa(&gen_planar(n, SEED + 1));
+        let mut dst = batch::PlanarPoses::zeros(n);
+        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
+            batch::planar::compose(
+                black_box(a.as_ref()),
+                black_box(b.as_ref()),
+                dst.as_mut(),
+                par,
+            )
+            .expect("equal lengths");
+            black_box(&mut dst);
+        });
+    }
+    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
+        let a = gen_planar(n, SEED);
+        let b = gen_planar(n, SEED + 1);
+        let mut dst = vec![(Vec2::ZERO, 0.0); n];
+        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
+            map2_into(
+                parallel,
+                black_box(&a),
+                black_box(&b),
+                &mut dst,
+                |(pa, ta), (pb, tb)| (*pa + Vec2::from_angle(*ta).rotate(*pb), glam_wrap(ta + tb)),
+            );
+            black_box(&mut dst);
+        });
+        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
+            map2_into(
+                parallel,
+                black_box(&a),
+                black_box(&b),
+                &mut dst,
+                |(pa, ta), (pb, tb)| {
+                    let g = core_w::Se2::new(pa.x, pa.y, *ta)
+                        .compose(core_w::Se2::new(pb.x, pb.y, *tb));
+                    (g.translation(), g.theta())
+                },
+            );
+            black_box(&mut dst);
+        });
+    }
+    ctx.copy(OP, DTYPE, n, r, w);
+}
+
+fn se2_exp(ctx: &mut Ctx<'_>, n: usize) {
+    const OP: &str = "se2_exp";
+    let (r, w) = (3, 3);
+    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
+        return;
+    }
+    let (par, parallel) = (ctx.par, ctx.parallel);
+    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
+        let v = gen_planar(n, SEED);
+        let mut src = batch::PlanarTwists::zeros(n);
+        let mut m = src.as_mut();
+        for (i, (p, t)) in v.iter().enumerate() {
+            m.set_row(i, [p.x, p.y, *t]);
+        }
+        let mut dst = batch::PlanarPoses::zeros(n);
+        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
+            batch::planar::exp(black_box(src.as_ref()), dst.as_mut(), par).expect("equal lengths");
+            black_box(&mut dst);
+        });
+    }
+    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
+        let src = gen_planar(n, SEED);
+        let mut dst = vec![(Vec2::ZERO, 0.0); n];
+        // V(ω) v with (sin ω / ω, (1 − cos ω) / ω), written by hand on glam.
+        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
+            map_into(parallel, black_box(&src), &mut dst, |(v, w)| {
+                let (s, c) = w.sin_cos();
+                let (a, b) = if w.abs() < 1e-4 {
+                    (1.0 - w * w / 6.0, 0.5 * w)
+                } else {
+                    (s / w, (1.0 - c) / w)
+                };
+                (
+                    Vec2::new(a * v.x - b * v.y, b * v.x + a * v.y),
+                    glam_wrap(*w),
+                )
+            });
+            black_box(&mut dst);
+        });
+        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
+            map_into(parallel, black_box(&src), &mut dst, |(v, w)| {
+                let g = core_w::Se2::exp(core_w::Se2Tangent::new(v.x, v.y, *w));
+                (g.translation(), g.theta())
             });
             black_box(&mut dst);
         });
@@ -696,6 +1241,46 @@ mod tests {
         )
         .unwrap();
         assert!(mean.dot(c.average.as_glam()).abs() > 1.0 - tol);
+    }
+
+    #[test]
+    fn new_glam_baselines_agree_with_the_core() {
+        let tol: Real = if Real::EPSILON > 1e-10 { 2e-4 } else { 1e-9 };
+        // Euler Z-Y-X: glam's (z, y, x) order is the core's (yaw, pitch, roll).
+        for (q, e) in gen_quats(500, 11).into_iter().zip(gen_euler(500, 12)) {
+            let (yaw, pitch, roll) = q.to_euler(glam::EulerRot::ZYX);
+            let back = GlamQuat::from_euler(glam::EulerRot::ZYX, yaw, pitch, roll);
+            assert!(back.dot(q).abs() > 1.0 - tol, "{q} {back}");
+            let (c, _) = core_w::EulerZyx::from_quat(&uq(q));
+            let core_back = c.to_quat().as_glam();
+            assert!(core_back.dot(q).abs() > 1.0 - tol);
+            let g = GlamQuat::from_euler(glam::EulerRot::ZYX, e.z, e.y, e.x);
+            let k = core_w::EulerZyx::new(e.x, e.y, e.z).to_quat().as_glam();
+            assert!(g.dot(k).abs() > 1.0 - tol, "{e}: {g} {k}");
+        }
+        // se(2) exp and SE(2) compose written on glam.
+        let a = gen_planar(500, 13);
+        let b = gen_planar(500, 14);
+        for ((v, w), (pb, tb)) in a.iter().zip(&b) {
+            let (s, c) = w.sin_cos();
+            let (x, y) = (s / w, (1.0 - c) / w);
+            let p = Vec2::new(x * v.x - y * v.y, y * v.x + x * v.y);
+            let g = core_w::Se2::exp(core_w::Se2Tangent::new(v.x, v.y, *w));
+            assert!(
+                (p - g.translation()).length() < tol * 20.0,
+                "{p} {}",
+                g.translation()
+            );
+            let pc = *v + Vec2::from_angle(*w).rotate(*pb);
+            let h = core_w::Se2::new(v.x, v.y, *w).compose(core_w::Se2::new(pb.x, pb.y, *tb));
+            assert!((pc - h.translation()).length() < tol * 20.0);
+            assert!(
+                core_w::angle_difference(glam_wrap(w + tb), h.theta()).abs() < tol,
+                "{} {}",
+                glam_wrap(w + tb),
+                h.theta()
+            );
+        }
     }
 
     #[test]

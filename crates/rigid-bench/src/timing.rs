@@ -309,12 +309,12 @@ pub(crate) fn map_into<I: Sync, O: Send>(
 
 /// `out[i] = f(&a[i], &b[i])`, parallel as [`map_into`].
 #[inline]
-pub(crate) fn map2_into<I: Sync, O: Send>(
+pub(crate) fn map2_into<A: Sync, B: Sync, O: Send>(
     parallel: bool,
-    a: &[I],
-    b: &[I],
+    a: &[A],
+    b: &[B],
     out: &mut [O],
-    f: impl Fn(&I, &I) -> O + Sync,
+    f: impl Fn(&A, &B) -> O + Sync,
 ) {
     if parallel && a.len() >= PARALLEL_THRESHOLD {
         out.par_chunks_mut(CHUNK)
