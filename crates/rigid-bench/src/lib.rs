@@ -89,7 +89,8 @@
 //! Every number written is finite (timings are clamped away from zero).
 //!
 //! ## Run time
-//! `quick` (sizes 1024, 16384, 131072; 3 repetitions) takes about a second in a release build;
+//! `quick` (sizes 1024, 16384, 131072; 3 repetitions; 504 entries) takes a few seconds (4.9 s
+//! measured in the test profile, opt-level 2, on a loaded 2-core machine);
 //! the defaults (8192, 1M, 50M; 7 repetitions) take minutes and need about 8.5 GB of memory for
 //! the largest case (f64 `compose_poses`). A case that needs more than 90% of the available
 //! memory (`MemAvailable` of `/proc/meminfo`) is skipped and listed in [`BenchRun::skipped`].
@@ -137,7 +138,7 @@ pub const OPS: [&str; 21] = [
 /// The default sizes: cache-resident (8 Ki, 1 M) and memory-bound (50 M).
 pub const DEFAULT_SIZES: [usize; 3] = [8192, 1_000_000, 50_000_000];
 
-/// The sizes of `quick` mode: from L1 to L2-resident, a second in all.
+/// The sizes of `quick` mode: from L1 to L2-resident, a few seconds in all.
 pub const QUICK_SIZES: [usize; 3] = [1024, 16384, 131_072];
 
 /// The implementation an entry times.
@@ -240,7 +241,7 @@ pub struct BenchConfig {
     pub filter: Option<String>,
     /// Threads for every implementation; `None` means all cores.
     pub threads: Option<usize>,
-    /// A few small sizes and repetitions: about a second in a release build.
+    /// A few small sizes and repetitions: a few seconds.
     pub quick: bool,
     /// Repetitions per entry (default 7, 3 with `quick`).
     pub repetitions: Option<usize>,
