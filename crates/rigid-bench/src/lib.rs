@@ -8,9 +8,15 @@
 //! ## What is measured
 //! Every entry is named `<op>/<impl>/<dtype>/n=<N>`:
 //! - `op`: `transform_points`, `rotate_points`, `so3_exp`, `so3_log`, `quat_to_matrix`,
-//!   `matrix_to_quat`, `compose_poses`, `se3_exp`, `se3_log`, `average_iteration` (one geodesic
-//!   iteration of the rotation average, per quaternion) and `chordal_average` (the whole chordal
-//!   average call: moment pass, eigenvector, residual pass), see [`OPS`];
+//!   `matrix_to_quat`, the Euler Z-Y-X conversions `quat_to_euler`, `euler_to_quat`,
+//!   `matrix_to_euler`, `euler_to_matrix` (glam: `to_euler`/`from_euler` with `EulerRot::ZYX`),
+//!   `compose_poses`, `invert_poses`, `se3_exp`, `se3_log`, `transform_by_poses` (pose i applied
+//!   to point i), `relative_poses` (`x_(k−1)⁻¹ x_k`), `accumulate_poses` (the prefix product of
+//!   relative motions, a parallel scan in rigid; the glam and scalar loops are a serial chain
+//!   and run on one thread whatever the thread count), `se2_compose`, `se2_exp`,
+//!   `average_iteration` (one geodesic iteration of the rotation average, per quaternion) and
+//!   `chordal_average` (the whole chordal average call: moment pass, eigenvector, residual
+//!   pass), see [`OPS`];
 //! - `impl`: `rigid` (the batch kernel over SoA buffers), `glam` (a scalar glam loop over an
 //!   array of glam values, what a user writes today), `scalar` (the loop over the scalar
 //!   `rigid_core` reference functions) and `copy` (a `memcpy` of `(bytes read + bytes written)/2`
@@ -83,7 +89,8 @@
 //! Every number written is finite (timings are clamped away from zero).
 //!
 //! ## Run time
-//! `quick` (sizes 1024, 16384, 131072; 3 repetitions) takes about a second in a release build;
+//! `quick` (sizes 1024, 16384, 131072; 3 repetitions; 504 entries) takes a few seconds (4.9 s
+//! measured in the test profile, opt-level 2, on a loaded 2-core machine);
 //! the defaults (8192, 1M, 50M; 7 repetitions) take minutes and need about 8.5 GB of memory for
 //! the largest case (f64 `compose_poses`). A case that needs more than 90% of the available
 //! memory (`MemAvailable` of `/proc/meminfo`) is skipped and listed in [`BenchRun::skipped`].
@@ -104,16 +111,26 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 /// The ops of the suite, in the order they run and are reported.
-pub const OPS: [&str; 11] = [
+pub const OPS: [&str; 21] = [
     "transform_points",
     "rotate_points",
     "so3_exp",
     "so3_log",
     "quat_to_matrix",
     "matrix_to_quat",
+    "quat_to_euler",
+    "euler_to_quat",
+    "matrix_to_euler",
+    "euler_to_matrix",
     "compose_poses",
+    "invert_poses",
     "se3_exp",
     "se3_log",
+    "transform_by_poses",
+    "relative_poses",
+    "accumulate_poses",
+    "se2_compose",
+    "se2_exp",
     "average_iteration",
     "chordal_average",
 ];
@@ -121,7 +138,7 @@ pub const OPS: [&str; 11] = [
 /// The default sizes: cache-resident (8 Ki, 1 M) and memory-bound (50 M).
 pub const DEFAULT_SIZES: [usize; 3] = [8192, 1_000_000, 50_000_000];
 
-/// The sizes of `quick` mode: from L1 to L2-resident, a second in all.
+/// The sizes of `quick` mode: from L1 to L2-resident, a few seconds in all.
 pub const QUICK_SIZES: [usize; 3] = [1024, 16384, 131_072];
 
 /// The implementation an entry times.
@@ -224,7 +241,7 @@ pub struct BenchConfig {
     pub filter: Option<String>,
     /// Threads for every implementation; `None` means all cores.
     pub threads: Option<usize>,
-    /// A few small sizes and repetitions: about a second in a release build.
+    /// A few small sizes and repetitions: a few seconds.
     pub quick: bool,
     /// Repetitions per entry (default 7, 3 with `quick`).
     pub repetitions: Option<usize>,
