@@ -176,16 +176,33 @@ fn lane_add(acc: &mut [f64; LANES], buf: &[f64]) {
     }
 }
 
-/// Lane-wise maximum of `buf` into `acc`.
+/// [`lane_add`] of a buffer in the width's own type, widened as it is added (the same sums as
+/// widening each value first: the conversion is exact).
 #[inline(always)]
-fn lane_max(acc: &mut [f64; LANES], buf: &[f64]) {
+fn lane_add_wide(acc: &mut [f64; LANES], buf: &[Real]) {
     let mut it = buf.chunks_exact(LANES);
     for c in &mut it {
         for j in 0..LANES {
-            acc[j] = if c[j] > acc[j] { c[j] } else { acc[j] };
+            acc[j] += wide(c[j]);
         }
     }
     for (j, &v) in it.remainder().iter().enumerate() {
+        acc[j] += wide(v);
+    }
+}
+
+/// Lane-wise maximum of `buf` (in the width's own type, widened) into `acc`.
+#[inline(always)]
+fn lane_max_wide(acc: &mut [f64; LANES], buf: &[Real]) {
+    let mut it = buf.chunks_exact(LANES);
+    for c in &mut it {
+        for j in 0..LANES {
+            let v = wide(c[j]);
+            acc[j] = if v > acc[j] { v } else { acc[j] };
+        }
+    }
+    for (j, &v) in it.remainder().iter().enumerate() {
+        let v = wide(v);
         acc[j] = if v > acc[j] { v } else { acc[j] };
     }
 }
@@ -392,7 +409,9 @@ impl<'a, 'c, const W: bool> Body<(QuatsRef<'a>, &'a [Real], &'c mut ErrorPartial
         let wts = if W { &wts[..n] } else { wts };
         let mut acc = [[0.0f64; LANES]; 3];
         let mut amax = [0.0f64; LANES];
-        let mut buf = [[0.0f64; BLOCK]; 4];
+        // The lane loop stays in the width's own type (one vector width throughout, as in the
+        // log kernel); the values are widened to f64 only as they are accumulated.
+        let mut buf = [[0.0 as Real; BLOCK]; 4];
         let mut base = 0;
         while base < n {
             let m = (n - base).min(BLOCK);
@@ -409,21 +428,21 @@ impl<'a, 'c, const W: bool> Body<(QuatsRef<'a>, &'a [Real], &'c mut ErrorPartial
                 let [ex, ey, ez, t2] = error_lane::<M>(self.inv, cw[i], cx[i], cy[i], cz[i]);
                 if W {
                     let a = cwt[i];
-                    bx[i] = wide(a * ex);
-                    by[i] = wide(a * ey);
-                    bz[i] = wide(a * ez);
-                    b2[i] = if a > 0.0 { wide(t2) } else { 0.0 };
+                    bx[i] = a * ex;
+                    by[i] = a * ey;
+                    bz[i] = a * ez;
+                    b2[i] = if a > 0.0 { t2 } else { 0.0 };
                 } else {
-                    bx[i] = wide(ex);
-                    by[i] = wide(ey);
-                    bz[i] = wide(ez);
-                    b2[i] = wide(t2);
+                    bx[i] = ex;
+                    by[i] = ey;
+                    bz[i] = ez;
+                    b2[i] = t2;
                 }
             }
             for (a, b) in acc.iter_mut().zip(buf.iter()) {
-                lane_add(a, &b[..m]);
+                lane_add_wide(a, &b[..m]);
             }
-            lane_max(&mut amax, &buf[3][..m]);
+            lane_max_wide(&mut amax, &buf[3][..m]);
             base += m;
         }
         for (o, a) in out.e.iter_mut().zip(acc.iter()) {
