@@ -61,15 +61,7 @@ fn write_atomic(path: &Path, text: &str) -> Res {
 pub fn bench(ctx: &Ctx, o: Options) -> Res {
     let format = Format::parse(&o.format).map_err(bench_error)?;
     let sizes = match o.sizes.as_deref() {
-        Some(s) => {
-            let v = rigid_bench::parse_sizes(s).map_err(bench_error)?;
-            if v.is_empty() {
-                return Err(CliError::usage(format!(
-                    "--sizes expects comma-separated element counts, got '{s}'"
-                )));
-            }
-            v
-        }
+        Some(s) => rigid_cli::parse::parse_sizes(s)?,
         None => Vec::new(),
     };
     let config = BenchConfig {

@@ -10,6 +10,7 @@ use rigid_arrow::{
     Compression, FloatBufs, FloatSlices, FloatVecs, InputBatch, IpcReader, IpcWriter, NullPolicy,
     RecognizeOptions, RoleColumns,
 };
+use rigid_cli::parse::UsageError;
 
 /// What to do with an invalid rotation or pose value.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -72,6 +73,12 @@ impl CliError {
             msg: msg.into(),
             code: 2,
         }
+    }
+}
+
+impl From<UsageError> for CliError {
+    fn from(e: UsageError) -> Self {
+        Self::usage(e.0)
     }
 }
 
@@ -285,30 +292,4 @@ pub fn note(ctx: &Ctx, msg: impl AsRef<str>) {
     if !ctx.quiet {
         eprintln!("{}", msg.as_ref());
     }
-}
-
-/// Parse a comma-separated list of exactly `n` finite numbers.
-pub fn parse_floats(s: &str, n: usize, flag: &str) -> Res<Vec<f64>> {
-    let v: Result<Vec<f64>, _> = s.split(',').map(|t| t.trim().parse::<f64>()).collect();
-    match v {
-        Ok(v) if v.len() == n && v.iter().all(|x| x.is_finite()) => Ok(v),
-        _ => Err(CliError::usage(format!(
-            "{flag} expects {n} finite comma-separated numbers, got '{s}'"
-        ))),
-    }
-}
-
-/// A unit quaternion from `[w, x, y, z]` given on the command line.
-pub fn unit_quat(q: &[f64], flag: &str) -> Res<[f64; 4]> {
-    // Divided by the largest component first: huge (1e200) or tiny (1e-200) finite components
-    // would overflow to ∞ (a zero, then NaN, rotation) or underflow to a "zero" norm.
-    let m = q.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-    let q: Vec<f64> = q.iter().map(|v| if m > 0.0 { v / m } else { *v }).collect();
-    let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
-    if n == 0.0 {
-        return Err(CliError::usage(format!(
-            "{flag}: the quaternion has zero norm"
-        )));
-    }
-    Ok([q[0] / n, q[1] / n, q[2] / n, q[3] / n])
 }

@@ -9,7 +9,6 @@
 mod align;
 mod average;
 mod bench;
-mod cli;
 mod common;
 mod demo;
 mod f32;
@@ -24,6 +23,7 @@ use std::time::Instant;
 
 use clap::Parser;
 use rigid_arrow::{Compression, MatrixOrder, NullPolicy, QuatOrder, RecognizeOptions};
+use rigid_cli::cli;
 
 use cli::{Cli, Command, CompressionArg, InvalidArg, MatrixOrderArg, NullsArg, QuatOrderArg};
 use common::{CliError, Ctx, Invalid, Res, note};

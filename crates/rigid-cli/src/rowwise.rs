@@ -13,9 +13,10 @@ use rigid_arrow::{
 use crate::by_width;
 use crate::cli::Rep;
 use crate::common::{
-    CliError, Ctx, Res, RowErr, Widened, float_vecs, narrow, open, parse_floats, read_role,
-    role_label, row_error, slices_to_f64, stream, stream_checked, unit_quat,
+    CliError, Ctx, Res, RowErr, Widened, float_vecs, narrow, open, read_role, role_label,
+    row_error, slices_to_f64, stream, stream_checked,
 };
+use rigid_cli::parse::{parse_initial, parse_pose};
 
 /// The role of a representation.
 fn role_of(r: Rep) -> Role {
@@ -177,13 +178,6 @@ pub fn convert(ctx: &Ctx, input: &str, output: &str, to: Rep, from: Option<Rep>)
         }
         Ok(out)
     })
-}
-
-/// Parse `--pose`.
-pub fn parse_pose(s: &str) -> Res<[f64; 7]> {
-    let v = parse_floats(s, 7, "--pose")?;
-    let q = unit_quat(&v[3..], "--pose")?;
-    Ok([v[0], v[1], v[2], q[0], q[1], q[2], q[3]])
 }
 
 /// All poses of a file, checked and normalised, widened to f64.
@@ -612,7 +606,7 @@ pub fn integrate(
     initial: Option<&str>,
 ) -> Res<u64> {
     let q0 = match initial {
-        Some(s) => unit_quat(&parse_floats(s, 4, "--initial")?, "--initial")?,
+        Some(s) => parse_initial(s)?,
         None => [1.0, 0.0, 0.0, 0.0],
     };
     let reader = open(input)?;

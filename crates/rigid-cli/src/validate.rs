@@ -29,19 +29,9 @@ fn roles(ctx: &Ctx, schema: &arrow_schema::Schema, file: &str) -> Res<Vec<RoleCo
     Ok(found)
 }
 
-/// Checks `tolerance` (finite, ≥ 0): a NaN tolerance would let every row pass.
-pub fn check_tolerance(tolerance: Option<f64>) -> Res<()> {
-    match tolerance {
-        Some(t) if !(t.is_finite() && t >= 0.0) => Err(CliError::usage(format!(
-            "--tolerance must be a finite number ≥ 0, got {t}"
-        ))),
-        _ => Ok(()),
-    }
-}
-
 /// `rigid validate`: the report of `input` (nulls in a checked column are a data error).
 pub fn validate(ctx: &Ctx, input: &str, tolerance: Option<f64>) -> Res<Report> {
-    check_tolerance(tolerance)?;
+    rigid_cli::parse::check_tolerance(tolerance)?;
     let mut reader = open(input)?;
     let schema = reader.schema();
     let file = reader.file_name().to_owned();

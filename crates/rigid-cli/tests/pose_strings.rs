@@ -1,5 +1,5 @@
-//! Hostile `--pose` strings (the CLI-parsing shapes a fuzz target would try, replayed through
-//! the binary because rigid-cli has no library target to fuzz in process): every one is either
+//! Hostile `--pose` strings, through the binary (the `cli_parse` fuzz target drives the same
+//! parser in process, through the `rigid_cli` library): every one is either
 //! accepted and gives a proper rigid motion, or refused with exit 2 and one line, never a panic.
 //! Quaternions with huge or tiny finite components are accepted (they are normalised after
 //! scaling by the largest component).
