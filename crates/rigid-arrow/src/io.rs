@@ -4,6 +4,7 @@ use std::fs::File;
 use std::io::{BufReader, BufWriter, Chain, Cursor, Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Mutex, MutexGuard, PoisonError};
 
 use arrow_array::RecordBatch;
 use arrow_ipc::CompressionType;
@@ -477,6 +478,24 @@ impl std::fmt::Debug for IpcWriter {
 
 static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
 
+/// The temporary files of every live file writer of the process. A writer's file is created
+/// and registered, renamed over OUT and unregistered, removed and unregistered, each under this
+/// lock, so [`IpcWriter::abandon_all_and_exit`] (which takes it and never gives it back) sees
+/// every temporary file that exists and no writer can rename one into place after it.
+static LIVE_TEMPS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// The registry, also after a panic in another thread while it held the lock (the list itself
+/// is always consistent: every change is a single push or remove).
+fn live_temps() -> MutexGuard<'static, Vec<PathBuf>> {
+    LIVE_TEMPS.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+fn unregister(live: &mut Vec<PathBuf>, temp: &Path) {
+    if let Some(i) = live.iter().position(|p| p == temp) {
+        live.swap_remove(i);
+    }
+}
+
 /// Refuse `output` when it names the same file as `input` (by canonical path, or by device and
 /// inode, which also catches hard links).
 ///
@@ -536,6 +555,8 @@ impl IpcWriter {
             });
         };
         let mut temp;
+        // Created and registered under the lock: an interrupt cannot fall between the two.
+        let mut live = live_temps();
         let file = loop {
             let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
             temp = dir.join(format!(
@@ -548,7 +569,10 @@ impl IpcWriter {
                 .create_new(true)
                 .open(&temp)
             {
-                Ok(f) => break f,
+                Ok(f) => {
+                    live.push(temp.clone());
+                    break f;
+                }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
                 Err(source) => {
                     return Err(Error::Io {
@@ -559,6 +583,7 @@ impl IpcWriter {
                 }
             }
         };
+        drop(live);
         let mut w = Self {
             inner: WInner::Done,
             name: out.to_owned(),
@@ -598,6 +623,23 @@ impl IpcWriter {
             target: None,
             temp: None,
         })
+    }
+
+    /// For a signal handler (SIGINT, SIGTERM): remove the temporary file of every file writer
+    /// still open in this process, then exit the process with status `code`, leaving no partial
+    /// output. OUT is either untouched (a previous OUT stays as it was) or, when a writer had
+    /// already renamed its complete file into place, the complete output; the lock it holds
+    /// until the exit keeps any writer from creating, renaming or removing a temporary file
+    /// meanwhile. Nothing else is cleaned up (destructors of other threads do not run); a
+    /// stream on stdout is left without its end-of-stream marker.
+    pub fn abandon_all_and_exit(code: i32) -> ! {
+        let live = live_temps();
+        for temp in live.iter() {
+            let _ = std::fs::remove_file(temp);
+        }
+        // The guard lives until the process is gone.
+        std::mem::forget(live);
+        std::process::exit(code)
     }
 
     /// Write one batch (its schema must be the writer's).
@@ -641,7 +683,9 @@ impl IpcWriter {
             })?;
             f.sync_all().map_err(io_err(temp, "write"))?;
             drop(f);
+            let mut live = live_temps();
             std::fs::rename(temp, target).map_err(io_err(target, "rename"))?;
+            unregister(&mut live, temp);
             self.temp = None;
         }
         Ok(())
@@ -653,7 +697,55 @@ impl Drop for IpcWriter {
         // Drop the writer first so its file handle is closed before the file goes.
         self.inner = WInner::Done;
         if let Some(temp) = self.temp.take() {
-            let _ = std::fs::remove_file(temp);
+            let mut live = live_temps();
+            let _ = std::fs::remove_file(&temp);
+            unregister(&mut live, &temp);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use arrow_schema::{DataType, Field};
+
+    fn registered(p: &Path) -> bool {
+        live_temps().iter().any(|q| q == p)
+    }
+
+    fn dir(tag: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("rigid-arrow-io-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[test]
+    fn temp_files_are_registered_while_the_writer_lives() {
+        let d = dir("registry");
+        let schema = Schema::new(vec![Field::new("x", DataType::Float64, false)]);
+        for finish in [true, false] {
+            let out = d.join(format!("out-{finish}.arrow"));
+            let w =
+                IpcWriter::create(out.to_str().unwrap(), &schema, Compression::None, &[]).unwrap();
+            let temp = w.temp.clone().unwrap();
+            assert!(temp.exists() && registered(&temp));
+            if finish {
+                w.finish().unwrap();
+                assert!(out.exists());
+            } else {
+                drop(w);
+                assert!(!out.exists());
+            }
+            assert!(!temp.exists() && !registered(&temp), "finish {finish}");
+        }
+        // A failed rename (OUT is a non-empty folder) removes and unregisters it too.
+        let out = d.join("taken");
+        std::fs::create_dir_all(out.join("inside")).unwrap();
+        let w = IpcWriter::create(out.to_str().unwrap(), &schema, Compression::None, &[]).unwrap();
+        let temp = w.temp.clone().unwrap();
+        assert!(w.finish().is_err());
+        assert!(!temp.exists() && !registered(&temp));
+        let _ = std::fs::remove_dir_all(&d);
     }
 }

@@ -247,6 +247,33 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
     })
 }
 
+/// SIGINT and SIGTERM (Ctrl-C, `kill`): remove every unfinished output file (the temporary
+/// files of the open writers; a previous OUT stays as it was) and exit with 128 + the signal
+/// number (130, 143). Handled on a thread of its own (signal-hook's self-pipe), so the clean-up
+/// runs outside signal context. A later signal during the clean-up waits for it.
+fn install_signal_handler() {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let mut signals = match signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("warning: no SIGINT/SIGTERM clean-up: {e}");
+            return;
+        }
+    };
+    let spawned = std::thread::Builder::new()
+        .name("rigid-signals".to_owned())
+        .spawn(move || {
+            if let Some(sig) = signals.forever().next() {
+                let name = if sig == SIGINT { "SIGINT" } else { "SIGTERM" };
+                eprintln!("error: interrupted by {name}; unfinished output removed");
+                rigid_arrow::IpcWriter::abandon_all_and_exit(128 + sig);
+            }
+        });
+    if let Err(e) = spawned {
+        eprintln!("warning: no SIGINT/SIGTERM clean-up: {e}");
+    }
+}
+
 fn main() -> ExitCode {
     // A last resort: a bug must still end in one line and exit code 1, not a backtrace.
     std::panic::set_hook(Box::new(|info| {
@@ -266,6 +293,7 @@ fn main() -> ExitCode {
         );
         std::process::exit(1);
     }));
+    install_signal_handler();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {

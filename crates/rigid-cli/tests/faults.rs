@@ -1,11 +1,12 @@
 //! The command under faults: an output device that is full, a file-size limit reached in the
-//! middle of writing (a write-limited folder), SIGINT in the middle of a long run, and a reader
-//! that closes the pipe early. rigid must exit cleanly (an error line, no panic, no abort),
-//! leave no partial output (neither OUT nor its temporary file) and never alter an input.
+//! middle of writing (a write-limited folder), SIGINT or SIGTERM in the middle of a run (exit
+//! 130 / 143), and a reader that closes the pipe early. rigid must exit cleanly (an error line,
+//! no panic, no abort), leave no partial output (neither OUT nor its temporary file; a previous
+//! OUT stays as it was) and never alter an input.
 
 mod common;
 
-use std::io::Read;
+use std::io::{Read, Write};
 use std::os::unix::process::{CommandExt, ExitStatusExt};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -110,40 +111,179 @@ fn closed_pipe_exits_cleanly() {
     assert_eq!(std::fs::read(&input).unwrap(), before, "the input changed");
 }
 
-#[test]
-#[ignore = "rigid has no SIGINT handler: the default action kills it before IpcWriter's Drop \
-            removes the temporary file, so `.OUT.tmp-PID-N` is left beside OUT (OUT itself is \
-            never created and the input is untouched)"]
-fn sigint_leaves_no_partial_output() {
+/// Where rigid is when the signal comes: reading the points from stdin (half of them sent, the
+/// pipe kept open, so it cannot finish first however loaded the machine is), the pose table (a
+/// file input) read, and its temporary output file open beside OUT.
+fn interrupted(sig: libc::c_int, previous_out: bool) {
     let t = Tmp::new();
-    let (input, before) = cloud(&t, "in.arrow", 3_000_000);
+    let (poses, poses_before) = {
+        let p = t.path("poses.arrow");
+        ok(&rigid(&["generate", "poses", &p, "--n", "100", "--quiet"]));
+        let b = std::fs::read(&p).unwrap();
+        (p, b)
+    };
+    let points = t.path("in.arrows");
+    ok(&rigid(&[
+        "generate",
+        "points",
+        &points,
+        "--n",
+        "200000",
+        "--groups",
+        "100",
+        "--batch-size",
+        "10000",
+        "--quiet",
+    ]));
+    let points_before = std::fs::read(&points).unwrap();
     let out = t.path("out.arrow");
+    let old = b"an earlier output, which an interrupted run must leave as it was";
+    if previous_out {
+        std::fs::write(&out, old).unwrap();
+    }
+    let before = t.files();
     let mut c = Command::new(BIN)
-        .args(["transform", &input, &out, "--pose", POSE, "--quiet"])
+        .args([
+            "transform",
+            "-",
+            &out,
+            "--poses",
+            &poses,
+            "--index",
+            "frame",
+            "--quiet",
+        ])
+        .stdin(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    // Wait until the output is being written (its temporary file exists), then interrupt.
+    let mut stdin = c.stdin.take().unwrap();
+    stdin
+        .write_all(&points_before[..points_before.len() / 2])
+        .unwrap();
+    stdin.flush().unwrap();
+    // Wait (generously: the machine may be loaded) until the temporary output file exists.
     let start = Instant::now();
-    while t.files().len() < 2 && start.elapsed() < Duration::from_secs(60) {
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    let running = c.try_wait().unwrap().is_none();
+    let temp = loop {
+        if let Some(f) = t
+            .files()
+            .into_iter()
+            .find(|f| f.starts_with(".out.arrow.tmp-"))
+        {
+            break f;
+        }
+        if let Some(status) = c.try_wait().unwrap() {
+            let mut e = String::new();
+            let _ = c.stderr.take().unwrap().read_to_string(&mut e);
+            panic!("rigid ended before the signal ({status:?}): {e}");
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(180),
+            "no temporary output file after 180 s: {:?}",
+            t.files()
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    };
     // SAFETY: plain FFI call; the pid is our child's, not yet waited for.
-    unsafe {
-        libc::kill(c.id() as libc::pid_t, libc::SIGINT);
-    }
-    let o = c.wait_with_output().unwrap();
-    let e = stderr(&o);
+    let r = unsafe { libc::kill(c.id() as libc::pid_t, sig) };
+    assert_eq!(r, 0, "kill failed");
+    // rigid exits from its handler while its main thread still waits for input.
+    let start = Instant::now();
+    let status = loop {
+        if let Some(s) = c.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "rigid did not exit within 120 s of signal {sig}"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    drop(stdin);
+    let mut e = String::new();
+    c.stderr.take().unwrap().read_to_string(&mut e).unwrap();
     no_panic(&e);
-    if running {
-        assert!(!o.status.success(), "finished despite SIGINT");
+    assert_eq!(
+        status.code(),
+        Some(128 + sig),
+        "signal {sig}: {status:?} {e}"
+    );
+    assert!(e.contains("interrupted"), "{e}");
+    assert_eq!(e.trim_end().lines().count(), 1, "not one line: {e:?}");
+    assert_eq!(
+        t.files(),
+        before,
+        "partial output left after signal {sig} (the temporary file was {temp})"
+    );
+    if previous_out {
         assert_eq!(
-            t.files(),
-            ["in.arrow"],
-            "partial output left after SIGINT ({:?})",
-            o.status
+            std::fs::read(&out).unwrap(),
+            old,
+            "the previous OUT changed"
         );
     }
-    assert_eq!(std::fs::read(&input).unwrap(), before, "the input changed");
+    assert_eq!(
+        std::fs::read(&points).unwrap(),
+        points_before,
+        "the input changed"
+    );
+    assert_eq!(
+        std::fs::read(&poses).unwrap(),
+        poses_before,
+        "POSES changed"
+    );
+}
+
+#[test]
+fn sigint_leaves_no_partial_output() {
+    interrupted(libc::SIGINT, false);
+}
+
+#[test]
+fn sigterm_leaves_no_partial_output() {
+    interrupted(libc::SIGTERM, false);
+}
+
+#[test]
+fn interrupted_overwrite_keeps_the_previous_output() {
+    interrupted(libc::SIGINT, true);
+    interrupted(libc::SIGTERM, true);
+}
+
+/// Whenever the signal comes, nothing partial is left: a long run from a file, interrupted at
+/// once or after a while, has either finished before it (exit 0, a complete OUT), or exits 130
+/// with nothing beside the input, or (a signal during process start-up, before the handler is
+/// installed) was ended by it before creating any file.
+#[test]
+fn sigint_during_a_long_run_from_a_file() {
+    let t = Tmp::new();
+    let (input, before) = cloud(&t, "in.arrow", 1_000_000);
+    let out = t.path("out.arrow");
+    for delay_ms in [0u64, 20, 200] {
+        let _ = std::fs::remove_file(&out);
+        let c = Command::new(BIN)
+            .args(["transform", &input, &out, "--pose", POSE, "--quiet"])
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(delay_ms));
+        // SAFETY: plain FFI call; the pid is our child's, not yet waited for.
+        unsafe {
+            libc::kill(c.id() as libc::pid_t, libc::SIGINT);
+        }
+        let o = c.wait_with_output().unwrap();
+        let e = stderr(&o);
+        no_panic(&e);
+        match (o.status.code(), o.status.signal()) {
+            (Some(0), _) => assert_eq!(t.files(), ["in.arrow", "out.arrow"], "{e}"),
+            (Some(130), _) => assert_eq!(t.files(), ["in.arrow"], "partial output left: {e}"),
+            // Before the handler is installed (the first instructions of `main`), SIGINT's
+            // default action ends rigid: it has not created any file yet.
+            (None, Some(libc::SIGINT)) => {
+                assert_eq!(t.files(), ["in.arrow"], "partial output left: {e}");
+            }
+            c => panic!("{c:?} after SIGINT: {e}"),
+        }
+        assert_eq!(std::fs::read(&input).unwrap(), before, "the input changed");
+    }
 }
