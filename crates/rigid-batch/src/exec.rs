@@ -114,14 +114,15 @@ unsafe fn run_avx512<A, K: Body<A>>(k: K, a: A) {
     k.run::<Fused>(a)
 }
 
-/// Runs `k` over `a` at `level` (for kernels with their own chunking, e.g. scans).
+/// Runs `k` over `a` at `level`, capped at [`SimdLevel::detected`] (so any `level` is sound;
+/// callers pass `SimdLevel::current()`), for kernels with their own chunking, e.g. scans.
 #[inline]
 pub(crate) fn run_at<A, K: Body<A>>(level: SimdLevel, k: K, a: A) {
-    match level {
+    match level.min(SimdLevel::detected()) {
         SimdLevel::Scalar => run_base(k, a),
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-        // SAFETY: `level` comes from `SimdLevel::current()`, which never exceeds
-        // `SimdLevel::detected()`, so the CPU has AVX2 and FMA.
+        // SAFETY: the level was capped at `SimdLevel::detected()` just above, which is `Avx2` or
+        // higher only when the CPU reports AVX2 and FMA.
         SimdLevel::Avx2 => unsafe { run_avx2(k, a) },
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
         // SAFETY: as above; `Avx512` is detected only with AVX-512 F/VL/DQ, AVX2 and FMA.
