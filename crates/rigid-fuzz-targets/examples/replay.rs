@@ -8,6 +8,7 @@ fn main() {
         "arrow_file" => rigid_fuzz_targets::arrow_file,
         "arrow_stream" => rigid_fuzz_targets::arrow_stream,
         "kernels_differential" => rigid_fuzz_targets::kernels_differential,
+        "cli_parse" => rigid_fuzz_targets::cli_parse,
         other => panic!("unknown target {other}"),
     };
     for path in args {

@@ -1,6 +1,7 @@
 //! Writes the seed corpora of the fuzz targets: small valid Arrow IPC inputs of every layout
 //! rigid recognises, in the file and the stream format, and the curated edge angles for every
-//! operation of the kernel target in both widths at every SIMD level. Run from the repository root:
+//! operation of the kernel target in both widths at every SIMD level, and the argument vectors
+//! and value strings of the command-line target. Run from the repository root:
 //!
 //! ```sh
 //! cargo run -p rigid-fuzz-targets --example write_seeds
@@ -270,6 +271,131 @@ fn float_seeds() -> Vec<Vec<u8>> {
     out
 }
 
+/// Seeds of the `cli_parse` target: value strings alone (poses, quaternions, sizes; valid,
+/// malformed, huge and tiny exponents, NaN and infinity words, unicode, empty) and whole
+/// argument vectors (NUL-separated) of the commands that take them, plus raw f64 quaternions.
+fn cli_seeds() -> Vec<(&'static str, Vec<u8>)> {
+    let text: &[(&str, &str)] = &[
+        ("empty", ""),
+        ("pose_identity", "0,0,0,1,0,0,0"),
+        ("pose_rotated", "1,2,3,0.7071068,0,0,0.7071068"),
+        ("pose_spaces", " 1 , 2 , 3 , 1 , 0 , 0 , 0 "),
+        ("pose_signs", "+1,-2,.3,1.,-0,0,0"),
+        ("pose_six", "1,2,3,1,0,0"),
+        ("pose_eight", "1,2,3,1,0,0,0,0"),
+        ("pose_commas", ",,,,,,"),
+        ("pose_semicolons", "1;2;3;1;0;0;0"),
+        ("pose_words", "x y z qw qx qy qz"),
+        ("pose_nan", "1,2,3,nan,0,0,0"),
+        ("pose_NaN_inf", "NaN,inf,-inf,infinity,-Infinity,+inf,1"),
+        ("pose_zero_quat", "0,0,0,-0,-0,0,0"),
+        ("pose_overflow", "1e309,0,0,1,0,0,0"),
+        (
+            "pose_max",
+            "0,0,0,1.7976931348623157e308,1.7976931348623157e308,0,0",
+        ),
+        ("pose_huge_quat", "0,0,0,1e155,1e155,1e155,1e155"),
+        ("pose_tiny_quat", "0,0,0,5e-324,5e-324,0,-5e-324"),
+        ("pose_underflow", "0,0,0,1e-400,0,0,0"),
+        (
+            "pose_long_exponent",
+            "0,0,0,1e-99999999999999999999,1e99999999999999999999,0,1",
+        ),
+        (
+            "pose_long_mantissa",
+            "0,0,0,0.00000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000001,0,0,0",
+        ),
+        ("pose_hex", "0x10,0,0,1,0,0,0"),
+        ("pose_underscores", "1_000,0,0,1,0,0,0"),
+        ("pose_fullwidth", "１,2,3,1,0,0,0"),
+        ("pose_unicode_minus", "−1,2,3,1,0,0,0"),
+        ("pose_nbsp", "1,\u{a0}2,3,1,0,0,0"),
+        ("quat_identity", "1,0,0,0"),
+        ("quat_negative", "0,0,0,-5"),
+        ("quat_three", "1,0,0"),
+        ("sizes", "8192,1000000,50000000"),
+        ("sizes_suffixes", "1k,2Ki,3M,4Mi,1_000"),
+        (
+            "sizes_overflow",
+            "99999999999999999999Mi,18446744073709551615",
+        ),
+        ("sizes_zero", "0"),
+        ("sizes_empty_items", ",,"),
+        (
+            "argv_transform",
+            "transform\x00in.arrow\x00out.arrow\x00--pose\x001,2,3,1,0,0,0",
+        ),
+        (
+            "argv_transform_negative",
+            "transform\x00in.arrow\x00out.arrow\x00--pose\x00-1,-2,-3,-1,0,0,0\x00--inverse",
+        ),
+        (
+            "argv_transform_poses",
+            "transform\x00-\x00-\x00--poses\x00p.arrow\x00--index\x00frame",
+        ),
+        (
+            "argv_transform_conflict",
+            "transform\x00a\x00b\x00--pose\x000,0,0,1,0,0,0\x00--poses\x00p\x00--index\x00i",
+        ),
+        (
+            "argv_integrate",
+            "integrate\x00w.arrow\x00q.arrow\x00--frame\x00body\x00--initial\x000,0,0,1e-320",
+        ),
+        (
+            "argv_validate_nan",
+            "validate\x00r.arrow\x00--tolerance\x00NaN",
+        ),
+        (
+            "argv_validate_negative",
+            "validate\x00r.arrow\x00--tolerance\x00-1e-300\x00--json",
+        ),
+        (
+            "argv_average",
+            "average\x00r.arrow\x00m.arrow\x00--tolerance\x001e-12\x00--max-iterations\x0018446744073709551616\x00--method\x00chordal",
+        ),
+        (
+            "argv_generate",
+            "generate\x00points\x00c.arrow\x00--n\x001000\x00--batch-size\x000\x00--groups\x004294967296",
+        ),
+        (
+            "argv_bench",
+            "bench\x00--quick\x00--sizes\x001k,2Ki\x00--filter\x00*/rigid/*",
+        ),
+        (
+            "argv_globals",
+            "--threads\x000\x00--compression\x00zstd\x00--quat-order\x00xyzw\x00inspect\x00-\x00--json",
+        ),
+        ("argv_help", "--help"),
+        ("argv_version", "--version"),
+        ("argv_sub_help", "transform\x00--help"),
+        ("argv_unknown", "frobnicate\x00--pose"),
+        ("argv_double_dash", "convert\x00--\x00--to\x00quat\x00--to"),
+    ];
+    let mut seeds: Vec<(&'static str, Vec<u8>)> = text
+        .iter()
+        .map(|(n, t)| (*n, t.as_bytes().to_vec()))
+        .collect();
+    // Invalid UTF-8 in an argument.
+    seeds.push((
+        "argv_invalid_utf8",
+        b"transform\x00in\xff.arrow\x00out\x00--pose\x00\xc3\x28".to_vec(),
+    ));
+    // Raw quaternions: subnormal, NaN, huge, zero (the first 32 bytes), then a pose argument.
+    let raw = |q: [f64; 4]| -> Vec<u8> {
+        let mut v: Vec<u8> = q.iter().flat_map(|x| x.to_le_bytes()).collect();
+        v.extend_from_slice(b"\x000,0,0,1,0,0,0");
+        v
+    };
+    seeds.push((
+        "raw_subnormal",
+        raw([f64::from_bits(1), 0.0, -f64::from_bits(3), 0.0]),
+    ));
+    seeds.push(("raw_nan", raw([f64::NAN, 1.0, 0.0, 0.0])));
+    seeds.push(("raw_huge", raw([f64::MAX, -f64::MAX, f64::MAX, f64::MAX])));
+    seeds.push(("raw_zero", raw([0.0, -0.0, 0.0, -0.0])));
+    seeds
+}
+
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/seeds");
     let (file_dir, stream_dir, float_dir) = (
@@ -289,6 +415,11 @@ fn main() {
     }
     for (i, bytes) in float_seeds().into_iter().enumerate() {
         std::fs::write(float_dir.join(format!("floats_{i:02}")), bytes).expect("write");
+    }
+    let cli_dir = root.join("cli_parse");
+    std::fs::create_dir_all(&cli_dir).expect("mkdir");
+    for (name, bytes) in cli_seeds() {
+        std::fs::write(cli_dir.join(name), bytes).expect("write");
     }
     println!("seeds written under {}", root.display());
 }

@@ -14,9 +14,14 @@
 //! - [`arrow_stream`]: the same through the stream reader ([`rigid_arrow::IpcReader::from_reader`]).
 //! - [`kernels_differential`]: floats → batch kernels against their scalar `rigid_core`
 //!   references (same result within tolerance, finite in → finite out, outputs on the manifold).
+//! - [`cli_parse`]: NUL-separated arguments → the `rigid` clap parser and the value parsers of
+//!   `rigid_cli::parse` (poses, quaternions, number lists, sizes): accepted poses and
+//!   quaternions are finite and unit-norm.
 
 mod arrow;
+mod cli;
 mod kernels;
 
 pub use arrow::{arrow_file, arrow_stream};
+pub use cli::cli_parse;
 pub use kernels::{MAX_ELEMENTS, OPS as KERNEL_OPS, kernels_differential};

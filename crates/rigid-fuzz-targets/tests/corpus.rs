@@ -9,13 +9,14 @@ use rand::{Rng, SeedableRng, rngs::StdRng};
 
 type Target = fn(&[u8]);
 
-const TARGETS: [(&str, Target); 3] = [
+const TARGETS: [(&str, Target); 4] = [
     ("arrow_file", rigid_fuzz_targets::arrow_file),
     ("arrow_stream", rigid_fuzz_targets::arrow_stream),
     (
         "kernels_differential",
         rigid_fuzz_targets::kernels_differential,
     ),
+    ("cli_parse", rigid_fuzz_targets::cli_parse),
 ];
 
 fn fuzz_dir() -> PathBuf {
@@ -69,6 +70,12 @@ fn arrow_stream_corpus() {
 fn kernels_differential_corpus() {
     let n = replay(TARGETS[2].0, TARGETS[2].1);
     assert!(n >= 20, "only {n} inputs for kernels_differential");
+}
+
+#[test]
+fn cli_parse_corpus() {
+    let n = replay(TARGETS[3].0, TARGETS[3].1);
+    assert!(n >= 20, "only {n} inputs for cli_parse");
 }
 
 /// A float of one of several shapes: raw bits (any value, NaN and ±∞ included), small angles,
