@@ -1,5 +1,6 @@
 //! Streaming IPC input and atomic IPC output.
 
+use std::ffi::OsStr;
 use std::fs::File;
 use std::io::{BufReader, BufWriter, Chain, Cursor, Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
@@ -523,6 +524,74 @@ pub(crate) fn check_not_same(input: &Path, output: &Path) -> Result<()> {
     }
 }
 
+/// Creates a new temporary file beside the output `target` (in `dir`, named after `file_name`)
+/// and registers it, both under the registry's lock, so an interrupt cannot fall between the
+/// two.
+fn create_temp(dir: &Path, file_name: &OsStr, target: &Path) -> Result<(File, PathBuf)> {
+    let mut live = live_temps();
+    loop {
+        let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
+        let temp = dir.join(format!(
+            ".{}.tmp-{}-{n}",
+            file_name.to_string_lossy(),
+            std::process::id()
+        ));
+        match std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&temp)
+        {
+            Ok(f) => {
+                live.push(temp.clone());
+                return Ok((f, temp));
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+            Err(source) => {
+                return Err(Error::Io {
+                    path: target.to_owned(),
+                    op: "create",
+                    source,
+                });
+            }
+        }
+    }
+}
+
+/// Writes `bytes` to the file `path` atomically, for outputs that are not Arrow (a JSON
+/// report, an SVG): a registered temporary file beside it (removed by
+/// [`IpcWriter::abandon_all_and_exit`] on an interrupt), fsync, then a rename over `path`; on any
+/// failure the temporary file is removed and a previous `path` stays as it was.
+///
+/// # Errors
+/// [`Error::Io`] naming `path` (create, write, rename).
+pub fn write_file_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
+        _ => PathBuf::from("."),
+    };
+    let Some(file_name) = path.file_name() else {
+        return Err(Error::Io {
+            path: path.to_owned(),
+            op: "create",
+            source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name"),
+        });
+    };
+    let (mut file, temp) = create_temp(&dir, file_name, path)?;
+    let written = file
+        .write_all(bytes)
+        .and_then(|()| file.sync_all())
+        .map_err(io_err(path, "write"));
+    drop(file);
+    let mut live = live_temps();
+    let result =
+        written.and_then(|()| std::fs::rename(&temp, path).map_err(io_err(path, "rename")));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&temp);
+    }
+    unregister(&mut live, &temp);
+    result
+}
+
 impl IpcWriter {
     /// Create the output `out` (`-` for stdout) for batches of `schema`, refusing any of
     /// `inputs` (paths; `-` is skipped) as OUT. The format follows [`OutputFormat::for_path`].
@@ -554,36 +623,7 @@ impl IpcWriter {
                 source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name"),
             });
         };
-        let mut temp;
-        // Created and registered under the lock: an interrupt cannot fall between the two.
-        let mut live = live_temps();
-        let file = loop {
-            let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
-            temp = dir.join(format!(
-                ".{}.tmp-{}-{n}",
-                file_name.to_string_lossy(),
-                std::process::id()
-            ));
-            match std::fs::OpenOptions::new()
-                .write(true)
-                .create_new(true)
-                .open(&temp)
-            {
-                Ok(f) => {
-                    live.push(temp.clone());
-                    break f;
-                }
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
-                Err(source) => {
-                    return Err(Error::Io {
-                        path: target,
-                        op: "create",
-                        source,
-                    });
-                }
-            }
-        };
-        drop(live);
+        let (file, temp) = create_temp(&dir, file_name, &target)?;
         let mut w = Self {
             inner: WInner::Done,
             name: out.to_owned(),
@@ -746,6 +786,29 @@ mod tests {
         let temp = w.temp.clone().unwrap();
         assert!(w.finish().is_err());
         assert!(!temp.exists() && !registered(&temp));
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn atomic_file_writes_replace_or_leave_alone() {
+        let d = dir("atomic");
+        let out = d.join("report.json");
+        write_file_atomically(&out, b"first").unwrap();
+        write_file_atomically(&out, b"second").unwrap();
+        assert_eq!(std::fs::read(&out).unwrap(), b"second");
+        // A failed rename (OUT is a non-empty folder): an error naming OUT, nothing left behind.
+        let taken = d.join("taken");
+        std::fs::create_dir_all(taken.join("inside")).unwrap();
+        let e = write_file_atomically(&taken, b"x").unwrap_err().to_string();
+        assert!(e.contains("taken") && e.contains("rename"), "{e}");
+        let mut names: Vec<_> = std::fs::read_dir(&d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        names.sort();
+        assert_eq!(names, ["report.json", "taken"]);
+        assert!(live_temps().iter().all(|p| !p.starts_with(&d)));
+        assert!(write_file_atomically(Path::new("/"), b"x").is_err());
         let _ = std::fs::remove_dir_all(&d);
     }
 }

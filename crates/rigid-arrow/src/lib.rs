@@ -32,6 +32,7 @@ pub use build::{append_columns, bool_column, float_columns, replace_role};
 pub use error::Error;
 pub use io::{
     Compression, InputBatch, InputFormat, IpcReader, IpcWriter, OutputFormat, detect_format,
+    write_file_atomically,
 };
 pub use role::{FloatType, MatrixOrder, QuatOrder, Role};
 pub use schema::{

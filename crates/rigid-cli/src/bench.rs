@@ -37,24 +37,11 @@ fn bench_error(e: BenchError) -> CliError {
     }
 }
 
-/// Writes `text` to `path` atomically: a temporary file in the same folder, then a rename.
+/// Writes `text` to `path` atomically (a registered temporary file beside it, then a rename:
+/// an interrupt leaves no partial file).
 fn write_atomic(path: &Path, text: &str) -> Res {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
-        _ => std::path::PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let shown = path.display();
-    std::fs::write(&tmp, text)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            CliError::data(format!("{shown}: {e}"))
-        })
+    rigid_arrow::write_file_atomically(path, text.as_bytes())
+        .map_err(|e| CliError::data(e.to_string()))
 }
 
 /// `rigid bench`.
