@@ -1,8 +1,14 @@
 //! `rigid average`: one average rotation per group, in ascending key order.
 //!
-//! Holds the quaternion (and weight) columns in memory, grouped; never the whole file.
+//! Streams the input batch by batch and keeps only the columns the average needs, as flat
+//! columns over the whole file: the four quaternion components in the input's width (checked
+//! and normalised), the weights, and one key per row (integers as `i64`/`u64`, strings and
+//! dictionary entries as ids into the distinct strings). Then one grouped call of the batch
+//! kernel (`rigid_batch::…::average::average_quats_grouped`, or `average_quats` without
+//! `--group`) averages every group over the threads of the global pool (`--threads`).
 
-use std::collections::BTreeMap;
+use std::collections::HashMap;
+use std::fmt;
 use std::sync::Arc;
 
 use arrow_array::{
@@ -10,13 +16,10 @@ use arrow_array::{
     StringArray, UInt64Array, cast::AsArray, types,
 };
 use arrow_schema::{DataType, Field, Schema};
-use rigid_arrow::{
-    FloatBufs, FloatSlices, FloatType, IpcWriter, RecognizeOptions, Role, find_role,
-};
+use rigid_arrow::{FloatBufs, FloatSlices, IpcWriter, RecognizeOptions, Role, find_role};
 
 use crate::common::{
-    CliError, Ctx, Invalid, Progress, Res, Widened, open, read_role, role_label, row_error,
-    slices_to_f64,
+    CliError, Ctx, Progress, Res, RowErr, Widened, open, read_role, role_label, row_error,
 };
 
 /// The options of `rigid average`.
@@ -34,104 +37,314 @@ pub struct Options {
     pub max_iterations: Option<usize>,
 }
 
-/// A group key.
-#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
-enum Key {
-    Int(i128),
+/// The method options of the average, for either width.
+#[derive(Clone, Copy, Debug)]
+pub struct AverageParams {
+    /// `--method chordal`.
+    pub chordal: bool,
+    /// `--tolerance` (radians).
+    pub tolerance: Option<f64>,
+    /// `--max-iterations`.
+    pub max_iterations: Option<usize>,
+}
+
+/// The group key of every row of the input, in row order.
+pub enum KeyCol {
+    /// A signed integer column (or dictionary of signed integers), widened to `i64`.
+    Signed(Vec<i64>),
+    /// An unsigned integer column (or dictionary of unsigned integers), widened to `u64`.
+    Unsigned(Vec<u64>),
+    /// A string or dictionary column: `names` are the distinct strings (in order of first
+    /// appearance), `ids[row]` indexes them.
+    Names {
+        /// The distinct strings.
+        names: Vec<String>,
+        /// One id per row.
+        ids: Vec<u32>,
+    },
+}
+
+/// The keys of the output, one per group, ascending.
+pub enum OutKeys {
+    /// Signed integer keys.
+    Signed(Vec<i64>),
+    /// Unsigned integer keys.
+    Unsigned(Vec<u64>),
+    /// String keys.
+    Str(Vec<String>),
+}
+
+/// One group key, for messages (strings quoted).
+pub enum OutKey {
+    /// A signed integer key.
+    Signed(i64),
+    /// An unsigned integer key.
+    Unsigned(u64),
+    /// A string key.
     Str(String),
 }
 
-#[derive(Default)]
-struct Group {
-    q: [Vec<f64>; 4],
-    w: Vec<f64>,
-    invalid: bool,
+impl fmt::Display for OutKey {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Signed(k) => write!(f, "{k}"),
+            Self::Unsigned(k) => write!(f, "{k}"),
+            Self::Str(k) => write!(f, "{k:?}"),
+        }
+    }
 }
 
-/// The keys of a group column for one batch (nulls are an error naming the row).
-fn keys(file: &str, name: &str, a: &dyn Array, first_row: u64) -> Res<Vec<Key>> {
-    if let Some(n) = a.logical_nulls()
-        && let Some(r) = n.iter().position(|v| !v)
-    {
-        return Err(row_error(
-            file,
-            name,
-            first_row + r as u64,
-            "null group key",
-        ));
-    }
-    macro_rules! ints {
-        ($t:ty) => {
-            a.as_primitive::<$t>()
-                .values()
-                .iter()
-                .map(|&x| Key::Int(i128::from(x)))
-                .collect()
-        };
-    }
-    Ok(match a.data_type() {
-        DataType::Int8 => ints!(types::Int8Type),
-        DataType::Int16 => ints!(types::Int16Type),
-        DataType::Int32 => ints!(types::Int32Type),
-        DataType::Int64 => ints!(types::Int64Type),
-        DataType::UInt8 => ints!(types::UInt8Type),
-        DataType::UInt16 => ints!(types::UInt16Type),
-        DataType::UInt32 => ints!(types::UInt32Type),
-        DataType::UInt64 => ints!(types::UInt64Type),
-        DataType::Utf8 => a
-            .as_string::<i32>()
-            .iter()
-            .map(|s| Key::Str(s.unwrap_or_default().to_owned()))
-            .collect(),
-        DataType::LargeUtf8 => a
-            .as_string::<i64>()
-            .iter()
-            .map(|s| Key::Str(s.unwrap_or_default().to_owned()))
-            .collect(),
-        DataType::Utf8View => a
-            .as_string_view()
-            .iter()
-            .map(|s| Key::Str(s.unwrap_or_default().to_owned()))
-            .collect(),
-        DataType::Dictionary(..) => {
-            let d = a.as_any_dictionary_opt().ok_or_else(|| {
-                CliError::data(format!("{file}: column '{name}': bad dictionary"))
-            })?;
-            let values = keys(file, name, d.values().as_ref(), 0)?;
-            d.normalized_keys()
-                .into_iter()
-                .map(|k| values.get(k).cloned().unwrap_or(Key::Int(0)))
-                .collect()
+/// Why the average could not be computed.
+pub enum AverageFailure {
+    /// One group cannot be averaged.
+    Group {
+        /// Its key.
+        key: OutKey,
+        /// Why.
+        what: String,
+    },
+    /// The whole set (or the call) failed.
+    Set(String),
+}
+
+/// How the keys of a group column are collected.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum KeyKind {
+    Signed,
+    Unsigned,
+    Names,
+}
+
+/// The output key type and how keys are collected, for a group column of type `dt`: integer
+/// columns (and dictionaries of integers) keep their integer type, strings and dictionaries of
+/// strings become Utf8.
+fn key_kind(file: &str, name: &str, dt: &DataType) -> Res<(KeyKind, DataType)> {
+    let v = match dt {
+        DataType::Dictionary(_, v) => v.as_ref(),
+        d => d,
+    };
+    let kind = match v {
+        DataType::Int8 | DataType::Int16 | DataType::Int32 | DataType::Int64 => KeyKind::Signed,
+        DataType::UInt8 | DataType::UInt16 | DataType::UInt32 | DataType::UInt64 => {
+            KeyKind::Unsigned
         }
+        DataType::Utf8 | DataType::LargeUtf8 | DataType::Utf8View => KeyKind::Names,
         other => {
             return Err(CliError::data(format!(
                 "{file}: column '{name}' has type {other}, expected an integer, string or \
                  dictionary column"
             )));
         }
-    })
+    };
+    let out = if kind == KeyKind::Names {
+        DataType::Utf8
+    } else {
+        v.clone()
+    };
+    Ok((kind, out))
 }
 
-/// The output group column, in the input's integer type, or Utf8 for strings.
-fn key_array(dt: &DataType, keys: &[Key]) -> ArrayRef {
+/// Collects the group keys batch by batch.
+struct KeyCollector {
+    file: String,
+    name: String,
+    kind: KeyKind,
+    signed: Vec<i64>,
+    unsigned: Vec<u64>,
+    ids: Vec<u32>,
+    names: Vec<String>,
+    lookup: HashMap<String, u32>,
+    /// The last dictionary seen and its entries' ids (batches usually share one dictionary).
+    last_dict: Option<(ArrayRef, Vec<u32>)>,
+}
+
+/// The integer values of `a` (an integer array) widened, appended to `out`.
+macro_rules! ints_into {
+    ($a:expr, $out:expr, $conv:expr, $( $dt:ident => $t:ty ),*) => {
+        match $a.data_type() {
+            $( DataType::$dt => $out.extend($a.as_primitive::<$t>().values().iter().map($conv)), )*
+            _ => return None,
+        }
+    };
+}
+
+/// The integer values of `a` as `i64` (`None` if `a` is not a signed integer array).
+#[allow(clippy::useless_conversion)] // the 64-bit arm is the identity
+fn signed_values(a: &dyn Array, out: &mut Vec<i64>) -> Option<()> {
+    ints_into!(a, out, |&x| i64::from(x),
+        Int8 => types::Int8Type, Int16 => types::Int16Type,
+        Int32 => types::Int32Type, Int64 => types::Int64Type);
+    Some(())
+}
+
+/// The integer values of `a` as `u64` (`None` if `a` is not an unsigned integer array).
+#[allow(clippy::useless_conversion)] // the 64-bit arm is the identity
+fn unsigned_values(a: &dyn Array, out: &mut Vec<u64>) -> Option<()> {
+    ints_into!(a, out, |&x| u64::from(x),
+        UInt8 => types::UInt8Type, UInt16 => types::UInt16Type,
+        UInt32 => types::UInt32Type, UInt64 => types::UInt64Type);
+    Some(())
+}
+
+/// The indices of a dictionary (an integer array) as `usize`; a negative index becomes
+/// `usize::MAX` (out of range).
+fn dictionary_indices(k: &dyn Array) -> Option<Vec<usize>> {
+    let mut s = Vec::new();
+    if signed_values(k, &mut s).is_some() {
+        return Some(
+            s.into_iter()
+                .map(|x| usize::try_from(x).unwrap_or(usize::MAX))
+                .collect(),
+        );
+    }
+    let mut u = Vec::new();
+    unsigned_values(k, &mut u)?;
+    Some(
+        u.into_iter()
+            .map(|x| usize::try_from(x).unwrap_or(usize::MAX))
+            .collect(),
+    )
+}
+
+impl KeyCollector {
+    fn bad_type(&self, dt: &DataType) -> CliError {
+        CliError::data(format!(
+            "{}: column '{}' has type {dt}, expected an integer, string or dictionary column",
+            self.file, self.name
+        ))
+    }
+
+    /// The id of string `s`, interned.
+    fn intern(&mut self, s: &str) -> Res<u32> {
+        if let Some(&id) = self.lookup.get(s) {
+            return Ok(id);
+        }
+        let id = u32::try_from(self.names.len()).map_err(|_| {
+            CliError::data(format!(
+                "{}: column '{}': more than 2^32 distinct group keys",
+                self.file, self.name
+            ))
+        })?;
+        self.names.push(s.to_owned());
+        self.lookup.insert(s.to_owned(), id);
+        Ok(id)
+    }
+
+    /// The ids of the strings of `a` (a string array; nulls get a placeholder id, and are not
+    /// referenced by any row once nulls were checked).
+    fn intern_all(&mut self, a: &dyn Array) -> Res<Vec<u32>> {
+        let mut ids = Vec::with_capacity(a.len());
+        macro_rules! each {
+            ($it:expr) => {
+                for s in $it {
+                    ids.push(match s {
+                        Some(s) => self.intern(s)?,
+                        None => u32::MAX,
+                    });
+                }
+            };
+        }
+        match a.data_type() {
+            DataType::Utf8 => each!(a.as_string::<i32>().iter()),
+            DataType::LargeUtf8 => each!(a.as_string::<i64>().iter()),
+            DataType::Utf8View => each!(a.as_string_view().iter()),
+            dt => return Err(self.bad_type(dt)),
+        }
+        Ok(ids)
+    }
+
+    /// Appends the keys of one batch's group column (nulls are an error naming the row).
+    fn push(&mut self, a: &dyn Array, first_row: u64) -> Res {
+        if let Some(n) = a.logical_nulls()
+            && let Some(r) = n.iter().position(|v| !v)
+        {
+            return Err(row_error(
+                &self.file,
+                &self.name,
+                first_row + r as u64,
+                "null group key",
+            ));
+        }
+        let dt = a.data_type().clone();
+        let Some(d) = a.as_any_dictionary_opt() else {
+            let ok = match self.kind {
+                KeyKind::Signed => signed_values(a, &mut self.signed),
+                KeyKind::Unsigned => unsigned_values(a, &mut self.unsigned),
+                KeyKind::Names => {
+                    let ids = self.intern_all(a)?;
+                    self.ids.extend(ids);
+                    Some(())
+                }
+            };
+            return ok.ok_or_else(|| self.bad_type(&dt));
+        };
+        // Not `normalized_keys`: it clamps indices past the end and panics on an empty
+        // dictionary (a zero-row batch may well have one).
+        let keys = dictionary_indices(d.keys()).ok_or_else(|| self.bad_type(&dt))?;
+        let values = d.values();
+        let len = values.len();
+        if let Some(r) = keys.iter().position(|&k| k >= len) {
+            return Err(row_error(
+                &self.file,
+                &self.name,
+                first_row + r as u64,
+                &format!(
+                    "dictionary index {} is out of range for {len} entries",
+                    keys[r]
+                ),
+            ));
+        }
+        match self.kind {
+            KeyKind::Signed => {
+                let mut v = Vec::with_capacity(len);
+                signed_values(values.as_ref(), &mut v).ok_or_else(|| self.bad_type(&dt))?;
+                self.signed.extend(keys.iter().map(|&k| v[k]));
+            }
+            KeyKind::Unsigned => {
+                let mut v = Vec::with_capacity(len);
+                unsigned_values(values.as_ref(), &mut v).ok_or_else(|| self.bad_type(&dt))?;
+                self.unsigned.extend(keys.iter().map(|&k| v[k]));
+            }
+            KeyKind::Names => {
+                let map = match self.last_dict.take() {
+                    Some((prev, map)) if Arc::ptr_eq(&prev, values) => map,
+                    _ => self.intern_all(values.as_ref())?,
+                };
+                self.ids.extend(keys.iter().map(|&k| map[k]));
+                self.last_dict = Some((values.clone(), map));
+            }
+        }
+        Ok(())
+    }
+
+    fn finish(self) -> KeyCol {
+        match self.kind {
+            KeyKind::Signed => KeyCol::Signed(self.signed),
+            KeyKind::Unsigned => KeyCol::Unsigned(self.unsigned),
+            KeyKind::Names => KeyCol::Names {
+                names: self.names,
+                ids: self.ids,
+            },
+        }
+    }
+}
+
+/// The output group column, in the output key type `dt`.
+fn key_array(dt: &DataType, keys: OutKeys) -> ArrayRef {
     macro_rules! prim {
         ($t:ty) => {
-            Arc::new(PrimitiveArray::<$t>::from_iter_values(keys.iter().map(
-                |k| match k {
-                    Key::Int(i) => *i as _,
-                    Key::Str(_) => 0 as _,
-                },
-            ))) as ArrayRef
+            match keys {
+                OutKeys::Signed(k) => Arc::new(PrimitiveArray::<$t>::from_iter_values(
+                    k.into_iter().map(|x| x as _),
+                )) as ArrayRef,
+                OutKeys::Unsigned(k) => Arc::new(PrimitiveArray::<$t>::from_iter_values(
+                    k.into_iter().map(|x| x as _),
+                )) as ArrayRef,
+                OutKeys::Str(k) => Arc::new(StringArray::from_iter_values(k)) as ArrayRef,
+            }
         };
     }
-    let strings = || -> ArrayRef {
-        Arc::new(StringArray::from_iter_values(keys.iter().map(
-            |k| match k {
-                Key::Str(s) => s.clone(),
-                Key::Int(i) => i.to_string(),
-            },
-        )))
-    };
+    // The keys came from a column of type `dt`: the casts are exact.
     match dt {
         DataType::Int8 => prim!(types::Int8Type),
         DataType::Int16 => prim!(types::Int16Type),
@@ -141,10 +354,20 @@ fn key_array(dt: &DataType, keys: &[Key]) -> ArrayRef {
         DataType::UInt16 => prim!(types::UInt16Type),
         DataType::UInt32 => prim!(types::UInt32Type),
         DataType::UInt64 => prim!(types::UInt64Type),
-        DataType::Dictionary(_, v) if v.is_integer() => key_array(v, keys),
-        _ => strings(),
+        _ => match keys {
+            OutKeys::Str(k) => Arc::new(StringArray::from_iter_values(k)),
+            OutKeys::Signed(k) => Arc::new(StringArray::from_iter_values(
+                k.iter().map(ToString::to_string),
+            )),
+            OutKeys::Unsigned(k) => Arc::new(StringArray::from_iter_values(
+                k.iter().map(ToString::to_string),
+            )),
+        },
     }
 }
+
+/// The rows held, in the input's width.
+type Rows = Widened<crate::f32::ops::AverageRows, crate::f64::ops::AverageRows>;
 
 /// `rigid average`: returns (rows read, groups written).
 pub fn average(ctx: &Ctx, input: &str, output: &str, o: &Options) -> Res<(u64, usize)> {
@@ -163,21 +386,21 @@ pub fn average(ctx: &Ctx, input: &str, output: &str, o: &Options) -> Res<(u64, u
         }
         None => None,
     };
-    let gidx = match &o.group {
-        Some(g) => Some(rigid_arrow::find_group_column(&schema, &file, g)?),
+    let wlabel = o.weight.as_deref().unwrap_or("weight");
+    let group = match &o.group {
+        Some(g) => {
+            let i = rigid_arrow::find_group_column(&schema, &file, g)?;
+            let (kind, dt) = key_kind(&file, g, schema.field(i).data_type())?;
+            Some((i, g.clone(), kind, dt))
+        }
         None => None,
     };
     // Fail on an unwritable OUT (or OUT = IN) before reading everything: the output schema
     // is known now.
     let float = rc.float;
     let mut fields = Vec::new();
-    if let (Some(i), Some(g)) = (gidx, &o.group) {
-        let dt = match schema.field(i).data_type() {
-            DataType::Dictionary(_, v) if v.is_integer() => v.as_ref().clone(),
-            d if d.is_integer() => d.clone(),
-            _ => DataType::Utf8,
-        };
-        fields.push(Field::new(g, dt, false));
+    if let Some((_, g, _, dt)) = &group {
+        fields.push(Field::new(g, dt.clone(), false));
     }
     for n in Role::Quaternion.flat_names() {
         fields.push(Field::new(*n, float.data_type(), false));
@@ -189,155 +412,109 @@ pub fn average(ctx: &Ctx, input: &str, output: &str, o: &Options) -> Res<(u64, u
     let out_schema = Arc::new(Schema::new(fields));
     let mut writer = IpcWriter::create(output, &out_schema, ctx.compression, &[input])?;
 
-    let mut groups: BTreeMap<Key, Group> = BTreeMap::new();
+    let weighted = wrc.is_some();
+    let mut rows_held: Rows = match float {
+        rigid_arrow::FloatType::F32 => Widened::F32(crate::f32::ops::AverageRows::new(weighted)),
+        rigid_arrow::FloatType::F64 => Widened::F64(crate::f64::ops::AverageRows::new(weighted)),
+    };
+    let mut keys = group.as_ref().map(|(_, g, kind, _)| KeyCollector {
+        file: file.clone(),
+        name: g.clone(),
+        kind: *kind,
+        signed: Vec::new(),
+        unsigned: Vec::new(),
+        ids: Vec::new(),
+        names: Vec::new(),
+        lookup: HashMap::new(),
+        last_dict: None,
+    });
     let (mut s1, mut s2) = (FloatBufs::new(), FloatBufs::new());
     let mut progress = Progress::new(ctx, "reading");
     let mut rows = 0u64;
     while let Some(b) = reader.next_batch()? {
         let n = b.batch.num_rows();
+        let at =
+            |label: &str, e: RowErr| row_error(&file, label, b.first_row + e.row as u64, &e.what);
+        // Checked and normalised in the input's width.
         let s = read_role(ctx, &rc, &b, &mut s1)?;
-        // Check and normalise in the input's width.
-        let checked = match s {
-            FloatSlices::F32(v) => {
-                let mut rej = crate::f32::ops::Rejected::default();
-                Widened::F32(
-                    crate::f32::ops::quats_checked(&v, ctx.invalid, &mut rej).map(|q| (q, rej.0)),
-                )
+        match (&mut rows_held, s) {
+            (Widened::F32(r), FloatSlices::F32(c)) => r.push_quats(&c, ctx.invalid),
+            (Widened::F64(r), FloatSlices::F64(c)) => r.push_quats(&c, ctx.invalid),
+            _ => {
+                return Err(CliError::data(format!(
+                    "{file}: column '{label}' changed its float type"
+                )));
             }
-            FloatSlices::F64(v) => {
-                let mut rej = crate::f64::ops::Rejected::default();
-                Widened::F64(
-                    crate::f64::ops::quats_checked(&v, ctx.invalid, &mut rej).map(|q| (q, rej.0)),
-                )
-            }
-        };
-        let (q, rejected): (Vec<Vec<f64>>, Vec<usize>) = match checked
-            .lift()
-            .map_err(|e| row_error(&file, &label, b.first_row + e.row as u64, &e.what))?
-        {
-            Widened::F32((q, r)) => (
-                q.iter()
-                    .map(|c| c.iter().map(|&x| f64::from(x)).collect())
-                    .collect(),
-                r,
-            ),
-            Widened::F64((q, r)) => (q, r),
-        };
-        let w = match &wrc {
-            Some(wrc) => {
-                let w = slices_to_f64(&read_role(ctx, wrc, &b, &mut s2)?)
-                    .pop()
-                    .expect("one column");
-                if let Some(i) = w.iter().position(|x| !x.is_finite() || *x < 0.0) {
-                    return Err(row_error(
-                        &file,
-                        o.weight.as_deref().unwrap_or("weight"),
-                        b.first_row + i as u64,
-                        &format!("weight {} is negative, NaN or infinite", w[i]),
-                    ));
+        }
+        .map_err(|e| at(&label, e))?;
+        if let Some(wrc) = &wrc {
+            let s = read_role(ctx, wrc, &b, &mut s2)?;
+            match &mut rows_held {
+                Widened::F32(r) => {
+                    let w = crate::f32::ops::weights_checked(&s).map_err(|e| at(wlabel, e))?;
+                    r.push_weights(&w);
                 }
-                Some(w)
+                Widened::F64(r) => {
+                    let w = crate::f64::ops::weights_checked(&s).map_err(|e| at(wlabel, e))?;
+                    r.push_weights(&w);
+                }
             }
-            None => None,
-        };
-        let ks = match (gidx, &o.group) {
-            (Some(i), Some(g)) => Some(keys(&file, g, b.batch.column(i).as_ref(), b.first_row)?),
-            _ => None,
-        };
-        let mut rej = rejected.into_iter().peekable();
-        for i in 0..n {
-            let key = ks.as_ref().map_or(Key::Int(0), |k| k[i].clone());
-            let g = groups.entry(key).or_default();
-            for c in 0..4 {
-                g.q[c].push(q[c][i]);
-            }
-            if let Some(w) = &w {
-                g.w.push(w[i]);
-            }
-            if rej.peek() == Some(&i) {
-                rej.next();
-                g.invalid = true;
-            }
+        }
+        if let (Some(k), Some((i, ..))) = (&mut keys, &group) {
+            k.push(b.batch.column(*i).as_ref(), b.first_row)?;
         }
         rows += n as u64;
         progress.add(n as u64);
     }
     drop(progress);
-    if groups.is_empty() && o.group.is_none() {
+    if rows == 0 && group.is_none() {
         return Err(CliError::data(format!(
             "{file}: no rotations to average (0 rows)"
         )));
     }
-    let mut out_keys = Vec::with_capacity(groups.len());
-    let mut res: [Vec<f64>; 4] = Default::default();
-    let (mut iters, mut resid, mut conv, mut uniq) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    for (key, g) in groups {
-        let weights = wrc.is_some().then_some(g.w.as_slice());
-        let r = if g.invalid && ctx.invalid == Invalid::Nan {
-            Ok(([f64::NAN; 4], 0, f64::NAN, false, false))
-        } else {
-            match float {
-                FloatType::F64 => crate::f64::ops::average(
-                    &g.q,
-                    weights,
-                    o.chordal,
-                    o.tolerance,
-                    o.max_iterations,
-                ),
-                FloatType::F32 => {
-                    let q: Vec<Vec<f32>> =
-                        g.q.iter()
-                            .map(|c| c.iter().map(|&x| x as f32).collect())
-                            .collect();
-                    let w: Option<Vec<f32>> =
-                        weights.map(|w| w.iter().map(|&x| x as f32).collect());
-                    crate::f32::ops::average(
-                        &q,
-                        w.as_deref(),
-                        o.chordal,
-                        o.tolerance,
-                        o.max_iterations,
-                    )
-                    .map(|(a, i, r, c, u)| (a.map(f64::from), i, f64::from(r), c, u))
-                }
-            }
-        };
-        let (a, i, r, c, u) = r.map_err(|e| {
-            let which = match (&key, &o.group) {
-                (Key::Int(k), Some(g)) => format!(" (group {g} = {k})"),
-                (Key::Str(k), Some(g)) => format!(" (group {g} = {k:?})"),
-                _ => String::new(),
-            };
-            CliError::data(format!("{file}: cannot average{which}: {e}"))
-        })?;
-        out_keys.push(key);
-        for k in 0..4 {
-            res[k].push(a[k]);
-        }
-        iters.push(i as u64);
-        resid.push(r);
-        conv.push(c);
-        uniq.push(u);
-    }
-    let fa = |v: &[f64]| -> ArrayRef {
-        match float {
-            FloatType::F32 => Arc::new(Float32Array::from_iter_values(v.iter().map(|&x| x as f32))),
-            FloatType::F64 => Arc::new(Float64Array::from(v.to_vec())),
-        }
+    let params = AverageParams {
+        chordal: o.chordal,
+        tolerance: o.tolerance,
+        max_iterations: o.max_iterations,
+    };
+    let keys = keys.map(KeyCollector::finish);
+    let fail = |e: AverageFailure| match e {
+        AverageFailure::Group { key, what } => CliError::data(format!(
+            "{file}: cannot average (group {} = {key}): {what}",
+            o.group.as_deref().unwrap_or("")
+        )),
+        AverageFailure::Set(what) => CliError::data(format!("{file}: cannot average: {what}")),
     };
     let mut arrays: Vec<ArrayRef> = Vec::new();
-    if let Some(i) = gidx {
-        arrays.push(key_array(schema.field(i).data_type(), &out_keys));
+    let (n, out_keys, iterations, converged, unique) = match rows_held {
+        Widened::F32(r) => {
+            let t = r.average(keys, &params).map_err(fail)?;
+            let n = t.iterations.len();
+            for c in t.q {
+                arrays.push(Arc::new(Float32Array::from(c)));
+            }
+            arrays.push(Arc::new(Float32Array::from(t.residual)));
+            (n, t.keys, t.iterations, t.converged, t.unique)
+        }
+        Widened::F64(r) => {
+            let t = r.average(keys, &params).map_err(fail)?;
+            let n = t.iterations.len();
+            for c in t.q {
+                arrays.push(Arc::new(Float64Array::from(c)));
+            }
+            arrays.push(Arc::new(Float64Array::from(t.residual)));
+            (n, t.keys, t.iterations, t.converged, t.unique)
+        }
+    };
+    // arrays: qw, qx, qy, qz, residual; now in schema order.
+    let residual = arrays.pop().expect("residual column");
+    arrays.push(Arc::new(UInt64Array::from(iterations)));
+    arrays.push(residual);
+    arrays.push(Arc::new(BooleanArray::from(converged)));
+    arrays.push(Arc::new(BooleanArray::from(unique)));
+    if let (Some((_, _, _, dt)), Some(k)) = (&group, out_keys) {
+        arrays.insert(0, key_array(dt, k));
     }
-    for c in &res {
-        arrays.push(fa(c));
-    }
-    arrays.push(Arc::new(UInt64Array::from(iters)));
-    arrays.push(fa(&resid));
-    arrays.push(Arc::new(BooleanArray::from(conv)));
-    arrays.push(Arc::new(BooleanArray::from(uniq)));
-    let n = out_keys.len();
     let batch = RecordBatch::try_new(out_schema, arrays)
         .map_err(|e| CliError::data(format!("{output}: {e}")))?;
     writer.write(&batch)?;
