@@ -132,3 +132,31 @@ fn filter_limits_and_usage_errors() {
     }
     assert!(!exists(&t.path("x.json")));
 }
+
+#[test]
+fn the_whole_quick_suite_runs_in_seconds() {
+    // `rigid bench --quick` as CI runs it: every op of the suite, its default quick sizes,
+    // BMF and the plot.
+    let t = Tmp::new();
+    let f = t.path("all.json");
+    let svg = t.path("all.svg");
+    let start = std::time::Instant::now();
+    ok(&rigid(&[
+        "bench", "--quick", "-q", "--json", &f, "--plot", &svg,
+    ]));
+    let secs = start.elapsed().as_secs_f64();
+    println!("rigid bench --quick: {secs:.1} s");
+    assert!(secs < 120.0, "--quick took {secs:.1} s");
+    let v = parse(&f);
+    let names: Vec<&String> = v.as_object().unwrap().keys().collect();
+    for op in rigid_bench::OPS {
+        for imp in ["rigid", "copy"] {
+            let prefix = format!("{op}/{imp}/");
+            assert!(
+                names.iter().any(|n| n.starts_with(&prefix)),
+                "no {prefix} entry in the quick suite"
+            );
+        }
+    }
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("</svg>"));
+}
