@@ -294,7 +294,19 @@ struct MomentPartial {
     m: [f64; 10],
     total: f64,
     bad: u32,
+    /// Valid rows whose squared norm is outside [`SAFE_NORM2`] (see [`average_quats`]).
+    odd: u32,
 }
+
+/// The squared norms of input rows the one-set average uses as they are: the error pass forms
+/// `q̃⁻¹ ∘ qᵢ` and the squares of its components in the width, so rows much larger or smaller
+/// than unit would overflow or lose precision there. A set with any row outside is averaged
+/// on a normalised copy instead.
+const SAFE_NORM2: (f64, f64) = if Real::EPSILON > 1e-10 {
+    (1e-30, 1e30)
+} else {
+    (1e-240, 1e240)
+};
 
 #[derive(Clone, Copy)]
 struct Moment<const W: bool>;
@@ -308,6 +320,7 @@ impl<'a, 'c, const W: bool> Body<(QuatsRef<'a>, &'a [Real], &'c mut MomentPartia
         let mut acc = [[0.0f64; LANES]; 11];
         let mut buf = [[0.0f64; BLOCK]; 11];
         let mut bad = 0u32;
+        let mut odd = 0u32;
         let mut base = 0;
         while base < n {
             let m = (n - base).min(BLOCK);
@@ -342,6 +355,7 @@ impl<'a, 'c, const W: bool> Body<(QuatsRef<'a>, &'a [Real], &'c mut MomentPartia
                 #[allow(clippy::manual_range_contains)] // `&`: no branch in the lane loop
                 let ok_w = (a >= 0.0) & (a < f64::INFINITY);
                 bad += (!(ok_q & ok_w)) as u32;
+                odd += (ok_q & !((n2 >= SAFE_NORM2.0) & (n2 <= SAFE_NORM2.1))) as u32;
                 let s = a / n2;
                 let (sw, sx, sy) = (s * w, s * x, s * y);
                 b0[i] = sw * w;
@@ -366,6 +380,7 @@ impl<'a, 'c, const W: bool> Body<(QuatsRef<'a>, &'a [Real], &'c mut MomentPartia
         }
         out.total = lanes_sum(&acc[10]);
         out.bad = bad;
+        out.odd = odd;
     }
 }
 
@@ -502,6 +517,22 @@ fn first_bad_row(q: QuatsRef<'_>, weights: Option<&[Real]>) -> Result<(), BatchA
     Ok(())
 }
 
+/// The rows of `q` (finite, non-zero) normalised without overflow or underflow: scaled by the
+/// largest component first.
+fn normalized_copy(q: QuatsRef<'_>) -> Quats {
+    let n = q.len();
+    let mut out = Quats::zeros(n);
+    let mut o = out.as_mut();
+    for i in 0..n {
+        let (w, x, y, z) = (q.w[i], q.x[i], q.y[i], q.z[i]);
+        let m = w.abs().max(x.abs()).max(y.abs()).max(z.abs());
+        let (w, x, y, z) = (w / m, x / m, y / m, z / m);
+        let s = 1.0 / (w * w + x * x + y * y + z * z).sqrt();
+        o.set_row(i, [w * s, x * s, y * s, z * s]);
+    }
+    out
+}
+
 /// Checks a total weight: zero → [`BatchAverageError::ZeroTotalWeight`], overflow →
 /// [`BatchAverageError::TotalWeightOverflow`].
 fn check_total(total: f64) -> Result<(), BatchAverageError> {
@@ -601,12 +632,14 @@ pub fn average_quats(
     let mut m = [0.0f64; 10];
     let mut total = 0.0f64;
     let mut bad = 0u64;
+    let mut odd = 0u64;
     for p in &parts {
         for (a, b) in m.iter_mut().zip(p.m) {
             *a += b;
         }
         total += p.total;
         bad += u64::from(p.bad);
+        odd += u64::from(p.odd);
     }
     if w.is_empty() {
         total = n as f64;
@@ -620,6 +653,11 @@ pub fn average_quats(
         first_bad_row(quats, None)?;
     }
     check_total(total)?;
+    if odd > 0 {
+        // Rows far from unit norm (all valid): average their normalised copy, whose rows the
+        // error pass can take as they are (same rotations, same weights, same result).
+        return average_quats(normalized_copy(quats).as_ref(), weights, options, par);
+    }
     let upper: [[Real; 4]; 4] = {
         let e = |k: usize| (m[k] / total) as Real;
         [
@@ -1359,7 +1397,15 @@ fn group_unit<M: Madd>(u: GroupUnit<'_>, out: &mut UnitOut) {
     {
         let (bw, bx, by, bz) = (&mut bw[..nr], &mut bx[..nr], &mut by[..nr], &mut bz[..nr]);
         for i in 0..nr {
-            let (w, x, y, z) = (bw[i], bx[i], by[i], bz[i]);
+            // Scaled by the largest component first, so that neither the squares of huge
+            // components overflow nor those of tiny ones underflow (any finite non-zero row
+            // normalises to a unit one; the division is exact for power-of-two scales).
+            let m = bw[i]
+                .abs()
+                .max(bx[i].abs())
+                .max(by[i].abs())
+                .max(bz[i].abs());
+            let (w, x, y, z) = (bw[i] / m, bx[i] / m, by[i] / m, bz[i] / m);
             let s = 1.0 / (x * x + y * y + z * z + w * w).sqrt();
             bw[i] = w * s;
             bx[i] = x * s;

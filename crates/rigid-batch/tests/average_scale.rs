@@ -1,0 +1,108 @@
+//! Averages of quaternions far from unit norm: every row of a clustered set scaled by an exact
+//! power of two from 2^-515 to 2^500 (f32: 2^-100 … 2^120; the rotations are unchanged) must
+//! average to what the unit rows average to — finite, unit, the same rotation — for one set
+//! (geodesic and chordal) and grouped, at every SIMD level. A squared norm that overflows or
+//! underflows in the width once gave a NaN or a wrongly weighted average here.
+
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use rigid_batch::{Par, SimdLevel, set_simd_level};
+use std::sync::Mutex;
+
+/// The SIMD level is process-wide: the tests of this file take turns.
+static LEVEL: Mutex<()> = Mutex::new(());
+
+/// Rotation angle between two quaternions `[w, x, y, z]` (either sign), in f64.
+fn dist64(a: [f64; 4], b: [f64; 4]) -> f64 {
+    let q = |v: [f64; 4]| glam::DQuat::from_xyzw(v[1], v[2], v[3], v[0]);
+    let d = q(a).conjugate() * q(b);
+    2.0 * glam::DVec3::new(d.x, d.y, d.z).length().atan2(d.w.abs())
+}
+
+macro_rules! scale_tests {
+    ($name:ident, $w:ident, $emin:expr, $emax:expr, $tol:expr) => {
+        #[test]
+        #[allow(clippy::unnecessary_cast)]
+        fn $name() {
+            use rigid_batch::$w::Quats;
+            use rigid_batch::$w::average::{GroupIndex, average_quats, average_quats_grouped};
+            use rigid_core::$w::Real;
+            use rigid_core::$w::average::{AverageMethod, AverageOptions};
+            let _turn = LEVEL
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+            let mut rng = StdRng::seed_from_u64(0xA5CA1E);
+            let n = 2003;
+            let centre = glam::DQuat::from_scaled_axis(glam::DVec3::new(0.4, -1.1, 2.0));
+            let unit: Vec<[Real; 4]> = (0..n)
+                .map(|_| {
+                    let e = glam::DVec3::new(
+                        rng.random_range(-0.3..0.3),
+                        rng.random_range(-0.3..0.3),
+                        rng.random_range(-0.3..0.3),
+                    );
+                    let q = centre * glam::DQuat::from_scaled_axis(e);
+                    [q.w as Real, q.x as Real, q.y as Real, q.z as Real]
+                })
+                .collect();
+            let scaled: Vec<[Real; 4]> = unit
+                .iter()
+                .map(|q| {
+                    let k: i32 = rng.random_range($emin..=$emax);
+                    let s = (2.0 as Real).powi(k);
+                    q.map(|c| c * s)
+                })
+                .collect();
+            let soa = |v: &[[Real; 4]]| {
+                let c = |k: usize| v.iter().map(|q| q[k]).collect::<Vec<Real>>();
+                Quats::from_slices(&c(0), &c(1), &c(2), &c(3)).unwrap()
+            };
+            let (qu, qs) = (soa(&unit), soa(&scaled));
+            let w: Vec<Real> = (0..n).map(|i| 0.5 + (i % 7) as Real).collect();
+            let keys: Vec<u64> = (0..n as u64).map(|i| (i * 7919) % 97).collect();
+            let index = GroupIndex::from_u64(&keys);
+            let wide = |q: [Real; 4]| q.map(|c| c as f64);
+            for level in [SimdLevel::Scalar, SimdLevel::Avx2, SimdLevel::Avx512] {
+                if level > SimdLevel::detected() {
+                    continue;
+                }
+                set_simd_level(Some(level));
+                for method in [AverageMethod::Geodesic, AverageMethod::Chordal] {
+                    let opt = AverageOptions {
+                        method,
+                        ..AverageOptions::default()
+                    };
+                    for wts in [None, Some(&w[..])] {
+                        let want = average_quats(qu.as_ref(), wts, &opt, Par::Seq).unwrap();
+                        let got = average_quats(qs.as_ref(), wts, &opt, Par::Rayon(0)).unwrap();
+                        let (a, b) = (got.average.to_wxyz(), want.average.to_wxyz());
+                        let d = dist64(wide(a), wide(b));
+                        assert!(
+                            a.iter().all(|c| c.is_finite()) && d <= $tol,
+                            "{level:?} {method:?} one set: {a:?} vs {b:?} ({d:e})"
+                        );
+                        assert!(got.residual.is_finite());
+                        let gw = average_quats_grouped(&index, qu.as_ref(), wts, &opt, Par::Seq)
+                            .unwrap();
+                        let gs =
+                            average_quats_grouped(&index, qs.as_ref(), wts, &opt, Par::Rayon(0))
+                                .unwrap();
+                        for g in 0..index.groups() {
+                            let (a, b) = (gs.averages.row(g).unwrap(), gw.averages.row(g).unwrap());
+                            let d = dist64(wide(a), wide(b));
+                            assert!(
+                                a.iter().all(|c| c.is_finite()) && d <= $tol,
+                                "{level:?} {method:?} group {g}: {a:?} vs {b:?} ({d:e})"
+                            );
+                            assert!(gs.residuals[g].is_finite());
+                        }
+                    }
+                }
+            }
+            set_simd_level(None);
+        }
+    };
+}
+
+scale_tests!(far_from_unit_norm_f64, f64, -515, 500, 1e-12);
+scale_tests!(far_from_unit_norm_f32, f32, -100, 120, 2e-6);
