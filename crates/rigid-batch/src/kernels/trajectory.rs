@@ -562,7 +562,7 @@ impl fmt::Display for SampleError {
 
 impl std::error::Error for SampleError {}
 
-/// One trajectory segment, precomputed once per call: `[t_s, 1/(t_(s+1) − t_s), q_s (4),
+/// One trajectory segment, precomputed once per call: `[t_s, t_(s+1) − t_s, q_s (4),
 /// log(q_s⁻¹ q_(s+1)) (3), p_s (3), p_(s+1) − p_s (3), pad]`.
 type Seg = [Real; 16];
 
@@ -599,14 +599,13 @@ fn segments(times: &[Real], traj: PosesRef<'_>) -> Result<Segments, SampleError>
         let (pb, qb) = split_pose(b);
         let d = qmul::<Plain>(qconj(qa), qb);
         let w = log_quat_lane::<Plain>(d[0], d[1], d[2], d[3]);
-        let inv_dt = if m > 1 {
-            1.0 / (times[s + 1] - times[s])
-        } else {
-            0.0
-        };
+        // The segment's length, not its reciprocal: `1/Δt` overflows to ∞ for a subnormal Δt,
+        // and `0 · ∞` at `t = t_k` gave a NaN pose. (`m = 1`: the one "segment" is the pose
+        // itself, any u gives it.)
+        let dt = if m > 1 { times[s + 1] - times[s] } else { 1.0 };
         segs.push([
             times[s],
-            inv_dt,
+            dt,
             qa[0],
             qa[1],
             qa[2],
@@ -722,7 +721,7 @@ fn sample_block<M: Madd>(
     let mut p = [[0.0 as Real; B]; 3];
     for j in 0..B {
         let tj = tl[j];
-        let u = ((tj - g[0][j]) * g[1][j]).clamp(0.0, 1.0);
+        let u = ((tj - g[0][j]) / g[1][j]).clamp(0.0, 1.0);
         // NaN t: keep it (clamp would return NaN anyway; make it explicit).
         let u = if tj.is_nan() { tj } else { u };
         let e = exp_quat_lane::<M>(u * g[6][j], u * g[7][j], u * g[8][j]);
@@ -1368,6 +1367,38 @@ mod tests {
                 }
             }
         });
+    }
+
+    /// A segment only a subnormal long: `1/Δt` would overflow and `0 · ∞` give NaN at its
+    /// start (found by the differential fuzz target).
+    #[test]
+    fn sample_on_a_subnormal_segment() {
+        let tiny = Real::from_bits(3);
+        let tt = [0.0 as Real, tiny, 1.0];
+        let traj = poses(3, 4);
+        for t in [0.0 as Real, tiny, 0.5 * tiny] {
+            let mut o = Poses::zeros(1);
+            sample(
+                &tt,
+                traj.as_ref(),
+                &[t],
+                o.as_mut(),
+                OutOfRange::Error,
+                Par::Seq,
+            )
+            .unwrap();
+            let r = o.row(0).unwrap();
+            assert!(r.iter().all(|x| x.is_finite()), "sample at {t:e}: {r:?}");
+            // At the segment's ends the pose is the trajectory's (u = 0 or 1 exactly).
+            if t == 0.0 || t == tiny {
+                let want = traj.row(usize::from(t == tiny)).unwrap();
+                let near = r
+                    .iter()
+                    .zip(&want)
+                    .all(|(x, y)| (x - y).abs() <= 1e-5 * (1.0 + y.abs()));
+                assert!(near, "sample at {t:e}: {r:?} vs {want:?}");
+            }
+        }
     }
 
     #[test]
