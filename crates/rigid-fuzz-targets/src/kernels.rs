@@ -1,6 +1,10 @@
 //! The differential kernel target: batch kernels against their scalar `rigid_core` references
 //! on arbitrary floats, in both widths and at every SIMD level the CPU has.
 //!
+//! Operations 0–13 are in `width.rs`, 14 onwards in `width_more.rs`; a number never changes
+//! meaning (new operations are appended, and corpus files carry an op byte below 14 for the
+//! first fourteen).
+//!
 //! Input layout: byte 0 chooses the operation ([`OPS`] of them, taken modulo), byte 1 the width
 //! (bit 0: 0 = f64, 1 = f32) and the SIMD level (bits 1–2, capped at what the CPU supports); the
 //! rest is little-endian floats of that width, grouped into elements of the operation's arity
@@ -16,7 +20,7 @@
 use rigid_batch::{Par, SimdLevel, set_simd_level};
 
 /// Number of operations.
-pub const OPS: u8 = 14;
+pub const OPS: u8 = 34;
 /// Most elements per input.
 pub const MAX_ELEMENTS: usize = 80;
 
@@ -34,6 +38,7 @@ mod w32 {
     pub(super) const LIN_BOUND: Real = 1e6;
 
     include!("width.rs");
+    include!("width_more.rs");
 }
 
 #[allow(clippy::unnecessary_cast, clippy::needless_range_loop)]
@@ -52,6 +57,7 @@ mod w64 {
     pub(super) const LIN_BOUND: Real = 1e9;
 
     include!("width.rs");
+    include!("width_more.rs");
 }
 
 /// Fuzz body: see the module docs for the input layout.

@@ -199,7 +199,8 @@ pub(crate) fn run(op: u8, v: &[Real], par: Par) {
         10 => compose_poses(v, par),
         11 => inverse_poses(v, par),
         12 => exp_poses(v, par),
-        _ => log_poses(v, par),
+        13 => log_poses(v, par),
+        _ => run_more(op, v, par),
     }
 }
 
