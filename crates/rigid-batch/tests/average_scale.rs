@@ -106,3 +106,42 @@ macro_rules! scale_tests {
 
 scale_tests!(far_from_unit_norm_f64, f64, -515, 500, 1e-12);
 scale_tests!(far_from_unit_norm_f32, f32, -100, 120, 2e-6);
+
+macro_rules! weight_tests {
+    ($name:ident, $w:ident) => {
+        #[test]
+        #[allow(clippy::unnecessary_cast)]
+        fn $name() {
+            // Weights near the width's largest value (their total still finite): the average of
+            // two rotations 3 rad apart must be their midpoint, as with weights 1 and 1
+            // (`αᵢ eᵢ` once overflowed to ∞ and gave NaN).
+            use rigid_batch::$w::Quats;
+            use rigid_batch::$w::average::average_quats;
+            use rigid_core::$w::Real;
+            use rigid_core::$w::average::{AverageOptions, AverageStart};
+            let _turn = LEVEL
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+            let h = (1.5 as Real).sin_cos();
+            let q = Quats::from_slices(&[1.0, h.1], &[0.0, 0.0], &[0.0, h.0], &[0.0, 0.0]).unwrap();
+            let big = Real::MAX / 2.5;
+            // From the first element the second's error is the whole 3 rad.
+            let opt = AverageOptions {
+                start: AverageStart::First,
+                ..AverageOptions::default()
+            };
+            let want = average_quats(q.as_ref(), Some(&[1.0, 1.0]), &opt, Par::Seq).unwrap();
+            let got = average_quats(q.as_ref(), Some(&[big, big]), &opt, Par::Seq).unwrap();
+            let (a, b) = (got.average.to_wxyz(), want.average.to_wxyz());
+            let d = dist64(a.map(|c| c as f64), b.map(|c| c as f64));
+            assert!(
+                a.iter().all(|c| c.is_finite()) && d < 1e-6,
+                "{a:?} vs {b:?}"
+            );
+            assert!(got.converged && got.residual.is_finite());
+        }
+    };
+}
+
+weight_tests!(weights_near_overflow_f64, f64);
+weight_tests!(weights_near_overflow_f32, f32);

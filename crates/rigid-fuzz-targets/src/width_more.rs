@@ -1089,14 +1089,13 @@ fn quat_invalid(q: [Real; 4]) -> Option<bool> {
     Some(false)
 }
 
-/// Whether to check the averages' results (finite, unit, equal to the core's). Off unless
-/// `RIGID_FUZZ_AVERAGE_RESULTS` is set: `kernels/average.rs` currently fails them (NaN averages
-/// of finite accepted sets, chordal averages below the core's objective, geodesic and angle
-/// means away from the core's; reproducers in `fuzz/known/kernels_differential/`). The error
-/// contracts (rows, weights, lengths) and "no panic" are always checked.
-fn average_results() -> bool {
-    static ON: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *ON.get_or_init(|| std::env::var_os("RIGID_FUZZ_AVERAGE_RESULTS").is_some())
+
+/// The rotation of the raw row `q` (finite, non-zero) as the kernels see it: normalised
+/// after a scaling by its largest component (no folding into a domain, unlike `unit`).
+fn unit_exact(q: [Real; 4]) -> GlamQuat {
+    let m = q.iter().fold(0.0 as Real, |a, c| a.max(c.abs()));
+    let g = GlamQuat::from_xyzw(q[1] / m, q[2] / m, q[3] / m, q[0] / m);
+    g / g.length()
 }
 
 fn weight_invalid(w: Real) -> bool {
@@ -1133,9 +1132,6 @@ fn check_average(
     opt: &core::average::AverageOptions,
     what: &str,
 ) {
-    if !average_results() {
-        return;
-    }
     let ga = quat_arr(got.average.as_glam());
     assert_finite(&ga, what, &[]);
     assert_unit(q64(ga), what);
@@ -1151,7 +1147,7 @@ fn check_average(
     );
     let us: Vec<core::UnitQuat> = qs
         .iter()
-        .map(|q| core::UnitQuat::from_glam(unit(*q).expect("valid")))
+        .map(|q| core::UnitQuat::from_glam(unit_exact(*q)))
         .collect();
     // The core rejects only what the batch rejects (weights) or a total that overflows in the
     // width, which the caller has excluded.
@@ -1255,7 +1251,7 @@ fn average_quats(v: &[Real], par: Par) {
             );
             if inv.iter().all(|x| *x == Some(false)) {
                 check_average(&a, &qs, w, &opt, "average_quats");
-            } else if average_results() {
+            } else {
                 assert_finite(&quat_arr(a.average.as_glam()), "average_quats", &[]);
             }
         }
@@ -1339,7 +1335,7 @@ fn average_grouped(v: &[Real], par: Par) {
         if valid && (!weighted || sum.is_finite()) {
             let gw = weighted.then_some(&gw[..]);
             check_average(&a, &gq, gw, &opt, "average_quats_grouped");
-        } else if average_results() {
+        } else {
             assert_finite(&x, "average_quats_grouped", &[]);
         }
     }
@@ -1369,7 +1365,7 @@ fn angle_means(v: &[Real], par: Par) {
     // gives a NaN or wrong circular start and steps. Such sets run for "no panic" only.
     let huge = an.iter().any(|a| a.abs() >= WRAP_ROUND_LIMIT);
     match (&r, &s) {
-        _ if huge || !average_results() => {}
+        _ if huge => {}
         (Ok(b), Ok(c)) => {
             assert!(
                 b.mean.is_finite() && b.residual.is_finite(),
@@ -1381,7 +1377,15 @@ fn angle_means(v: &[Real], par: Par) {
                 "angle_mean_batch: {} iterations",
                 b.iterations
             );
-            if b.converged && c.converged && adist(b.start as f64, c.start as f64) < 1e-3 {
+            // Against the core only within a few turns: beyond, the core's `rem_euclid` by the
+            // rounded 2π drifts (in f32 by ≈ 1.7e-7 rad per turn) while the batch's Cody–Waite
+            // reduction does not, so the two sets of wrapped angles differ.
+            let few_turns = an.iter().all(|a| f64::from(a.abs()) <= 8.0 * std::f64::consts::PI);
+            if few_turns
+                && b.converged
+                && c.converged
+                && adist(b.start as f64, c.start as f64) < 1e-3
+            {
                 let e = adist(b.mean as f64, c.mean as f64);
                 assert!(
                     close(e, 4.0 * (opt.tol as f64) + 64.0 * TOL),

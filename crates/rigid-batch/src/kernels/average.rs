@@ -653,6 +653,14 @@ pub fn average_quats(
         first_bad_row(quats, None)?;
     }
     check_total(total)?;
+    if !w.is_empty() && total > (Real::MAX as f64) / 16.0 {
+        // Weights near the width's overflow: `αᵢ eᵢ` (in the width) could overflow. The same
+        // weights scaled by a power of two (exact but for weights that become negligible
+        // against the total anyway) give the same average.
+        let scale = (2.0 as Real).powi(if Real::EPSILON > 1e-10 { -64 } else { -600 });
+        let scaled: Vec<Real> = w.iter().map(|&a| a * scale).collect();
+        return average_quats(quats, Some(&scaled), options, par);
+    }
     if odd > 0 {
         // Rows far from unit norm (all valid): average their normalised copy, whose rows the
         // error pass can take as they are (same rotations, same weights, same result).
