@@ -653,7 +653,7 @@ pub fn average_quats(
         first_bad_row(quats, None)?;
     }
     check_total(total)?;
-    if !w.is_empty() && total > (Real::MAX as f64) / 16.0 {
+    if !w.is_empty() && total > wide(Real::MAX) / 16.0 {
         // Weights near the width's overflow: `αᵢ eᵢ` (in the width) could overflow. The same
         // weights scaled by a power of two (exact but for weights that become negligible
         // against the total anyway) give the same average.
