@@ -1380,7 +1380,7 @@ fn angle_means(v: &[Real], par: Par) {
             // Against the core only within a few turns: beyond, the core's `rem_euclid` by the
             // rounded 2π drifts (in f32 by ≈ 1.7e-7 rad per turn) while the batch's Cody–Waite
             // reduction does not, so the two sets of wrapped angles differ.
-            let few_turns = an.iter().all(|a| f64::from(a.abs()) <= 8.0 * std::f64::consts::PI);
+            let few_turns = an.iter().all(|a| (a.abs() as f64) <= 8.0 * std::f64::consts::PI);
             if few_turns
                 && b.converged
                 && c.converged
