@@ -131,14 +131,31 @@ macro_rules! weight_tests {
                 ..AverageOptions::default()
             };
             let want = average_quats(q.as_ref(), Some(&[1.0, 1.0]), &opt, Par::Seq).unwrap();
-            let got = average_quats(q.as_ref(), Some(&[big, big]), &opt, Par::Seq).unwrap();
-            let (a, b) = (got.average.to_wxyz(), want.average.to_wxyz());
-            let d = dist64(a.map(|c| c as f64), b.map(|c| c as f64));
+            // … and weights so small (subnormal) that `αᵢ eᵢ` would underflow to zero.
+            let tiny = Real::MIN_POSITIVE * Real::EPSILON * 4.0;
+            for wt in [big, tiny] {
+                let got = average_quats(q.as_ref(), Some(&[wt, wt]), &opt, Par::Seq).unwrap();
+                let (a, b) = (got.average.to_wxyz(), want.average.to_wxyz());
+                let d = dist64(a.map(|c| c as f64), b.map(|c| c as f64));
+                assert!(
+                    a.iter().all(|c| c.is_finite()) && d < 1e-6,
+                    "{wt:e}: {a:?} vs {b:?}"
+                );
+                assert!(got.converged && got.residual.is_finite());
+            }
+            // The angle mean: one angle of subnormal weight is its own mean.
+            let beta: Real = -4.8215687291630616e-4;
+            let m = rigid_batch::$w::average::angle_mean_batch(
+                &[beta],
+                Some(&[tiny]),
+                &rigid_core::$w::angle::AngleMeanOptions::default(),
+                Par::Seq,
+            )
+            .unwrap();
             assert!(
-                a.iter().all(|c| c.is_finite()) && d < 1e-6,
-                "{a:?} vs {b:?}"
+                (m.mean - beta).abs() <= 4.0 * Real::EPSILON * beta.abs(),
+                "{m:?}"
             );
-            assert!(got.converged && got.residual.is_finite());
         }
     };
 }

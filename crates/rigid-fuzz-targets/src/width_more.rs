@@ -1381,14 +1381,25 @@ fn angle_means(v: &[Real], par: Par) {
             // rounded 2π drifts (in f32 by ≈ 1.7e-7 rad per turn) while the batch's Cody–Waite
             // reduction does not, so the two sets of wrapped angles differ.
             let few_turns = an.iter().all(|a| (a.abs() as f64) <= 8.0 * std::f64::consts::PI);
+            // r(·) jumps by 2π at ±π: an angle that close to the antipode of the mean counts
+            // as +π in one rounding and −π in the other, moving both "fixed points" apart by
+            // 2π·αⱼ. Such sets are not compared.
+            let pi = std::f64::consts::PI;
+            let at_jump = an.iter().any(|a| {
+                let d = (*a as f64 - b.mean as f64).rem_euclid(2.0 * pi);
+                (d - pi).abs() < 1e-6
+            });
             if few_turns
+                && !at_jump
                 && b.converged
                 && c.converged
                 && adist(b.start as f64, c.start as f64) < 1e-3
             {
+                // Each stopped within its own residual (< tol) of the fixed point, and the two
+                // residuals come from differently rounded wraps and sums: a few tol apart.
                 let e = adist(b.mean as f64, c.mean as f64);
                 assert!(
-                    close(e, 4.0 * (opt.tol as f64) + 64.0 * TOL),
+                    close(e, 8.0 * (opt.tol as f64) + 64.0 * TOL),
                     "angle_mean_batch {b:?} vs core {c:?}"
                 );
             }

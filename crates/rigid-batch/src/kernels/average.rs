@@ -517,6 +517,22 @@ fn first_bad_row(q: QuatsRef<'_>, weights: Option<&[Real]>) -> Result<(), BatchA
     Ok(())
 }
 
+/// The power of two to scale the weights `w` (total `total`, finite and positive) by before
+/// the sums `Σ αᵢ eᵢ` are formed in the width: `None` when they are safe as they are (or the
+/// set is unweighted).
+fn weight_rescale(w: &[Real], total: f64) -> Option<Real> {
+    let f32_width = Real::EPSILON > 1e-10;
+    if w.is_empty() {
+        None
+    } else if total > wide(Real::MAX) / 16.0 {
+        Some((2.0 as Real).powi(if f32_width { -64 } else { -600 }))
+    } else if total < if f32_width { 1e-19 } else { 1e-280 } {
+        Some((2.0 as Real).powi(if f32_width { 64 } else { 600 }))
+    } else {
+        None
+    }
+}
+
 /// The rows of `q` (finite, non-zero) normalised without overflow or underflow: scaled by the
 /// largest component first.
 fn normalized_copy(q: QuatsRef<'_>) -> Quats {
@@ -653,11 +669,10 @@ pub fn average_quats(
         first_bad_row(quats, None)?;
     }
     check_total(total)?;
-    if !w.is_empty() && total > wide(Real::MAX) / 16.0 {
-        // Weights near the width's overflow: `αᵢ eᵢ` (in the width) could overflow. The same
-        // weights scaled by a power of two (exact but for weights that become negligible
-        // against the total anyway) give the same average.
-        let scale = (2.0 as Real).powi(if Real::EPSILON > 1e-10 { -64 } else { -600 });
+    if let Some(scale) = weight_rescale(w, total) {
+        // Weights near the width's overflow (`αᵢ eᵢ` in the width could overflow) or so small
+        // that the products underflow: the same weights scaled by a power of two (exact but
+        // for weights that are negligible against the total anyway) give the same average.
         let scaled: Vec<Real> = w.iter().map(|&a| a * scale).collect();
         return average_quats(quats, Some(&scaled), options, par);
     }
@@ -838,6 +853,12 @@ pub fn angle_mean_batch(
         w.iter().fold(0.0f64, |s, &a| s + wide(a))
     };
     check_total(total)?;
+    if let Some(scale) = weight_rescale(w, total) {
+        // As in `average_quats`: weights whose products with the angles would overflow or
+        // underflow in the width, scaled by a power of two.
+        let scaled: Vec<Real> = w.iter().map(|&a| a * scale).collect();
+        return angle_mean_batch(angles, Some(&scaled), options, par);
+    }
     let start = match options.start {
         AngleMeanStart::Given(s) => wrap_angle(s),
         AngleMeanStart::Circular => {
