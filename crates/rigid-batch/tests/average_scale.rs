@@ -144,7 +144,7 @@ macro_rules! weight_tests {
                 assert!(got.converged && got.residual.is_finite());
             }
             // The angle mean: one angle of subnormal weight is its own mean.
-            let beta: Real = -4.8215687291630616e-4;
+            let beta: Real = -4.8215e-4;
             let m = rigid_batch::$w::average::angle_mean_batch(
                 &[beta],
                 Some(&[tiny]),
