@@ -1381,16 +1381,30 @@ fn angle_means(v: &[Real], par: Par) {
             // rounded 2π drifts (in f32 by ≈ 1.7e-7 rad per turn) while the batch's Cody–Waite
             // reduction does not, so the two sets of wrapped angles differ.
             let few_turns = an.iter().all(|a| (a.abs() as f64) <= 8.0 * std::f64::consts::PI);
-            // r(·) jumps by 2π at ±π: an angle that close to the antipode of the mean counts
+            // r(·) jumps by 2π at ±π: an angle that close to the antipode of a mean or start counts
             // as +π in one rounding and −π in the other, moving both "fixed points" apart by
             // 2π·αⱼ. Such sets are not compared.
             let pi = std::f64::consts::PI;
-            let at_jump = an.iter().any(|a| {
-                let d = (*a as f64 - b.mean as f64).rem_euclid(2.0 * pi);
-                (d - pi).abs() < 1e-6
+            let at_jump = [b.mean, b.start, c.mean, c.start].iter().any(|m| {
+                an.iter().any(|a| {
+                    let d = (*a as f64 - *m as f64).rem_euclid(2.0 * pi);
+                    (d - pi).abs() < 1e-3
+                })
             });
+            // A (nearly) balanced set — resultant |Σ αⱼ e^{iβⱼ}| near 0 — has no well-defined
+            // circular start: its sign is rounding, and the two means may land on different,
+            // equally valid fixed points. Such sets are not compared either.
+            let (mut rs, mut rc, mut rt) = (0.0f64, 0.0f64, 0.0f64);
+            for (j, a) in an.iter().enumerate() {
+                let wj = w.map_or(1.0, |w| w[j] as f64);
+                rs += wj * (*a as f64).sin();
+                rc += wj * (*a as f64).cos();
+                rt += wj;
+            }
+            let balanced = rs.hypot(rc) <= 1e-3 * rt;
             if few_turns
                 && !at_jump
+                && !balanced
                 && b.converged
                 && c.converged
                 && adist(b.start as f64, c.start as f64) < 1e-3
