@@ -356,7 +356,11 @@ impl<'a, 'c, const W: bool> Body<(QuatsRef<'a>, &'a [Real], &'c mut MomentPartia
                 let ok_w = (a >= 0.0) & (a < f64::INFINITY);
                 bad += (!(ok_q & ok_w)) as u32;
                 odd += (ok_q & !((n2 >= SAFE_NORM2.0) & (n2 <= SAFE_NORM2.1))) as u32;
-                let s = a / n2;
+                // Normalise the row first, then weight: `a / n2` would underflow for a small
+                // weight on a large row and drop the row from the moment.
+                let inv = 1.0 / n2.sqrt();
+                let (w, x, y, z) = (w * inv, x * inv, y * inv, z * inv);
+                let s = a;
                 let (sw, sx, sy) = (s * w, s * x, s * y);
                 b0[i] = sw * w;
                 b1[i] = sw * x;
