@@ -537,20 +537,26 @@ fn weight_rescale(w: &[Real], total: f64) -> Option<Real> {
     }
 }
 
-/// The rows of `q` (finite, non-zero) normalised without overflow or underflow: scaled by the
-/// largest component first.
+/// The rows of `q` (finite, non-zero) normalised by [`unit_row`].
 fn normalized_copy(q: QuatsRef<'_>) -> Quats {
     let n = q.len();
     let mut out = Quats::zeros(n);
     let mut o = out.as_mut();
     for i in 0..n {
-        let (w, x, y, z) = (q.w[i], q.x[i], q.y[i], q.z[i]);
-        let m = w.abs().max(x.abs()).max(y.abs()).max(z.abs());
-        let (w, x, y, z) = (w / m, x / m, y / m, z / m);
-        let s = 1.0 / (w * w + x * x + y * y + z * z).sqrt();
-        o.set_row(i, [w * s, x * s, y * s, z * s]);
+        o.set_row(i, unit_row(q.w[i], q.x[i], q.y[i], q.z[i]));
     }
     out
+}
+
+/// The row `[w, x, y, z]` (finite, non-zero) normalised without overflow or underflow: scaled
+/// by its largest component first, so neither the squares of huge components overflow nor
+/// those of tiny ones underflow (the norm is summed x, y, z, w, as glam and the core do).
+#[inline(always)]
+fn unit_row(w: Real, x: Real, y: Real, z: Real) -> [Real; 4] {
+    let m = w.abs().max(x.abs()).max(y.abs()).max(z.abs());
+    let (w, x, y, z) = (w / m, x / m, y / m, z / m);
+    let s = 1.0 / (x * x + y * y + z * z + w * w).sqrt();
+    [w * s, x * s, y * s, z * s]
 }
 
 /// Checks a total weight: zero → [`BatchAverageError::ZeroTotalWeight`], overflow →
@@ -1430,20 +1436,7 @@ fn group_unit<M: Madd>(u: GroupUnit<'_>, out: &mut UnitOut) {
     {
         let (bw, bx, by, bz) = (&mut bw[..nr], &mut bx[..nr], &mut by[..nr], &mut bz[..nr]);
         for i in 0..nr {
-            // Scaled by the largest component first, so that neither the squares of huge
-            // components overflow nor those of tiny ones underflow (any finite non-zero row
-            // normalises to a unit one; the division is exact for power-of-two scales).
-            let m = bw[i]
-                .abs()
-                .max(bx[i].abs())
-                .max(by[i].abs())
-                .max(bz[i].abs());
-            let (w, x, y, z) = (bw[i] / m, bx[i] / m, by[i] / m, bz[i] / m);
-            let s = 1.0 / (x * x + y * y + z * z + w * w).sqrt();
-            bw[i] = w * s;
-            bx[i] = x * s;
-            by[i] = y * s;
-            bz[i] = z * s;
+            [bw[i], bx[i], by[i], bz[i]] = unit_row(bw[i], bx[i], by[i], bz[i]);
         }
     }
     out.averages = vec![[0.0; 4]; ng];
