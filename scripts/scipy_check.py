@@ -61,6 +61,11 @@ def run(*args):
     return True
 
 
+def quats_of(cols):
+    """The (w, x, y, z) columns of a table read by `read`, as an n×4 array."""
+    return np.stack([cols["qw"], cols["qx"], cols["qy"], cols["qz"]], axis=1)
+
+
 def report(what, err, tol):
     ok = bool(np.all(np.isfinite(err))) and float(np.max(err, initial=0.0)) <= tol
     worst = float(np.max(err, initial=0.0))
@@ -119,7 +124,7 @@ def check_convert(dt):
     ref = Rotation.from_rotvec(rv.astype(dtype).astype(np.float64))
     if run("convert", src, WORK / f"rv_q_{dt}.arrow", "--to", "quat"):
         o = read(WORK / f"rv_q_{dt}.arrow")
-        q = np.stack([o["qw"], o["qx"], o["qy"], o["qz"]], axis=1)
+        q = quats_of(o)
         report(f"{dt} rotvec->quat vs from_rotvec", angle_between(ref, Rotation.from_quat(q, scalar_first=True)), tol)
         report(f"{dt} rotvec->quat unit norm", np.abs(np.linalg.norm(q, axis=1) - 1.0), tol)
     if run("convert", src, WORK / f"rv_m_{dt}.arrow", "--to", "matrix"):
@@ -152,7 +157,7 @@ def check_convert(dt):
     ref = Rotation.from_matrix(mats.astype(dtype).astype(np.float64))
     if run("convert", src, WORK / f"m_q_{dt}.arrow", "--to", "quat"):
         o = read(WORK / f"m_q_{dt}.arrow")
-        q = np.stack([o["qw"], o["qx"], o["qy"], o["qz"]], axis=1)
+        q = quats_of(o)
         report(f"{dt} matrix->quat vs from_matrix", angle_between(ref, Rotation.from_quat(q, scalar_first=True)), tol)
     if run("convert", src, WORK / f"m_e_{dt}.arrow", "--to", "euler-zyx"):
         o = read(WORK / f"m_e_{dt}.arrow")
@@ -172,7 +177,7 @@ def check_convert(dt):
     ref = Rotation.from_euler("ZYX", e[:, ::-1])
     if run("convert", src, WORK / f"e_q_{dt}.arrow", "--to", "quat"):
         o = read(WORK / f"e_q_{dt}.arrow")
-        q = np.stack([o["qw"], o["qx"], o["qy"], o["qz"]], axis=1)
+        q = quats_of(o)
         report(f"{dt} euler-zyx->quat vs from_euler('ZYX')", angle_between(ref, Rotation.from_quat(q, scalar_first=True)), tol)
 
 
@@ -193,20 +198,20 @@ def check_compose_transform(dt):
     b = pose_file(f"pb_{dt}", tb, qb)
     # What the files hold (f32 rounds the inputs).
     ia, ib = read(a), read(b)
-    ra = Rotation.from_quat(np.stack([ia["qw"], ia["qx"], ia["qy"], ia["qz"]], axis=1), scalar_first=True)
-    rb = Rotation.from_quat(np.stack([ib["qw"], ib["qx"], ib["qy"], ib["qz"]], axis=1), scalar_first=True)
+    ra = Rotation.from_quat(quats_of(ia), scalar_first=True)
+    rb = Rotation.from_quat(quats_of(ib), scalar_first=True)
     pa_ = np.stack([ia["tx"], ia["ty"], ia["tz"]], axis=1)
     pb_ = np.stack([ib["tx"], ib["ty"], ib["tz"]], axis=1)
     if run("compose", a, b, WORK / f"pab_{dt}.arrow"):
         o = read(WORK / f"pab_{dt}.arrow")
-        r = Rotation.from_quat(np.stack([o["qw"], o["qx"], o["qy"], o["qz"]], axis=1), scalar_first=True)
+        r = Rotation.from_quat(quats_of(o), scalar_first=True)
         t = np.stack([o["tx"], o["ty"], o["tz"]], axis=1)
         report(f"{dt} compose rotation vs scipy product", angle_between(ra * rb, r), tol)
         scale = np.maximum(1.0, np.linalg.norm(pa_, axis=1) + np.linalg.norm(pb_, axis=1))
         report(f"{dt} compose translation (relative)", np.linalg.norm(t - (ra.apply(pb_) + pa_), axis=1) / scale, tol)
     if run("invert", a, WORK / f"pinv_{dt}.arrow"):
         o = read(WORK / f"pinv_{dt}.arrow")
-        r = Rotation.from_quat(np.stack([o["qw"], o["qx"], o["qy"], o["qz"]], axis=1), scalar_first=True)
+        r = Rotation.from_quat(quats_of(o), scalar_first=True)
         t = np.stack([o["tx"], o["ty"], o["tz"]], axis=1)
         report(f"{dt} invert rotation vs inv()", angle_between(ra.inv(), r), tol)
         scale = np.maximum(1.0, np.linalg.norm(pa_, axis=1))
@@ -252,7 +257,7 @@ def check_se3(dt):
     g = np.array([expm(h) for h in twist_hat(z)])
     if run("convert", src, WORK / f"tw_p_{dt}.arrow", "--to", "pose"):
         o = read(WORK / f"tw_p_{dt}.arrow")
-        r = Rotation.from_quat(np.stack([o["qw"], o["qx"], o["qy"], o["qz"]], axis=1), scalar_first=True)
+        r = Rotation.from_quat(quats_of(o), scalar_first=True)
         t = np.stack([o["tx"], o["ty"], o["tz"]], axis=1)
         report(f"{dt} twist->pose (SE3 exp) rotation vs expm", angle_between(Rotation.from_matrix(g[:, :3, :3]), r), tol)
         scale = np.maximum(1.0, np.linalg.norm(z[:, :3], axis=1))
@@ -266,7 +271,7 @@ def check_se3(dt):
     src = write(f"pose_{dt}", cols, dtype)
     held = read(src)
     p = np.stack([held["tx"], held["ty"], held["tz"]], axis=1)
-    rp = Rotation.from_quat(np.stack([held["qw"], held["qx"], held["qy"], held["qz"]], axis=1), scalar_first=True)
+    rp = Rotation.from_quat(quats_of(held), scalar_first=True)
     if run("convert", src, WORK / f"pose_tw_{dt}.arrow", "--to", "twist"):
         o = read(WORK / f"pose_tw_{dt}.arrow")
         zz = np.stack([o[n] for n in names], axis=1)
@@ -312,7 +317,7 @@ def check_average(dt):
     wf = w.astype(dtype).astype(np.float64)
     if run("average", path, WORK / f"avg_c_{dt}.arrow", "--group", "group", "--weight", "weight", "--method", "chordal"):
         o = read(WORK / f"avg_c_{dt}.arrow")
-        got = Rotation.from_quat(np.stack([o["qw"], o["qx"], o["qy"], o["qz"]], axis=1), scalar_first=True)
+        got = Rotation.from_quat(quats_of(o), scalar_first=True)
         keys = o["group"].astype(np.int64)
         want = Rotation.concatenate([
             Rotation.from_quat(qf[gid == k], scalar_first=True).mean(weights=wf[gid == k]) for k in keys
@@ -321,7 +326,7 @@ def check_average(dt):
     if run("average", path, WORK / f"avg_g_{dt}.arrow", "--group", "group", "--weight", "weight"):
         o = read(WORK / f"avg_g_{dt}.arrow")
         keys = o["group"].astype(np.int64)
-        got = Rotation.from_quat(np.stack([o["qw"], o["qx"], o["qy"], o["qz"]], axis=1), scalar_first=True)
+        got = Rotation.from_quat(quats_of(o), scalar_first=True)
         # The geodesic (Karcher) mean's defining property: the weighted mean of the error
         # rotation vectors log(avg⁻¹ qᵢ) vanishes.
         res = []
