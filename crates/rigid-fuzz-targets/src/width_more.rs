@@ -1514,13 +1514,16 @@ fn registration(v: &[Real], par: Par) {
         }
     }
     if let (Ok(x), Ok(c)) = (&r, &s) {
-        // The rotation is conditioned by the singular values: δR ~ ε σ₁ / (σ₂ + σ₃).
+        // The rotation is conditioned by the singular values: δR ~ ε σ₁ / (σ₂ + σ₃), plus the
+        // sums' absolute rounding (the noise floor, for weights concentrated on one point).
         let sv = c.singular_values;
-        let cond = sv[0] / (sv[1] + sv[2]).max(f64::MIN_POSITIVE);
+        let across = (sv[1] + sv[2]).max(f64::MIN_POSITIVE);
+        let cond = sv[0] / across;
         if cond < 1e3 {
+            let floor = core::registration::moments(&ga, &gb, w).noise_floor();
             let q = quat_arr(x.rotation);
             let e = qdist(q64(q), gq64(c.pose.quaternion()));
-            let rt = 64.0 * TOL * (1.0 + cond);
+            let rt = 64.0 * TOL * (1.0 + cond) + 8.0 * floor / across;
             assert!(
                 close(e, rt),
                 "register: {x:?} vs core {c:?}: rotation {e:e} (cond {cond:e})"

@@ -72,7 +72,9 @@ pub enum RegistrationError {
     /// The weights sum to zero.
     ZeroWeight,
     /// The points are collinear or coincide: the singular values of the centred
-    /// cross-covariance `H` (descending) have `σ₁ ≤ DEGENERATE_RTOL · σ₀`.
+    /// cross-covariance `H` (descending) have `σ₁ ≤ DEGENERATE_RTOL · σ₀`, or `σ₁` is no
+    /// larger than the rounding noise of the sums ([`Moments::noise_floor`]: weights that
+    /// put nearly all the mass on one or two points).
     Degenerate {
         /// The singular values of `H`, descending.
         singular_values: [f64; 3],
@@ -122,6 +124,21 @@ pub struct Moments {
     pub sum_sq_a: f64,
     /// `Σ α_i ‖b_i − b̄‖²` (pass 2).
     pub sum_sq_b: f64,
+}
+
+impl Moments {
+    /// The size below which a singular value of `H = cov / W` is rounding noise of the f64
+    /// passes: `(n ε)² (|ā| + σ_a)(|b̄| + σ_b)`, with `n` the count, `ε` f64's epsilon and
+    /// `σ² = Σ α ‖ã‖² / W`. A centroid rounded by `δ ≲ n ε (|ā| + σ_a)` adds `δ_a δ_bᵀ` to
+    /// `H`; this matters when the weights put nearly all the mass on one point (the centred
+    /// values are then the centroid's rounding). NaN when the moments are not finite.
+    #[inline]
+    #[must_use]
+    pub fn noise_floor(&self) -> f64 {
+        let size = |m: [f64; 3], sq: f64| DVec3::from_array(m).length() + (sq / self.weight).sqrt();
+        let ne = self.count as f64 * f64::EPSILON;
+        ne * ne * size(self.mean_a, self.sum_sq_a) * size(self.mean_b, self.sum_sq_b)
+    }
 }
 
 /// The result of a registration: the pose mapping A onto B, the scale and the residual.
@@ -241,8 +258,10 @@ pub fn from_moments(m: &Moments, with_scale: bool) -> Result<Registration, Regis
     }
     let (u, sig, v) = svd3(h);
     let singular_values = sig.to_array();
-    // σ are finite here (h is): σ₀ = 0 is all points coincident.
-    if sig.x <= 0.0 || sig.y <= DEGENERATE_RTOL as f64 * sig.x {
+    // σ are finite here (h is): σ₀ = 0 is all points coincident; σ at or below the noise
+    // floor are rounding, not the points' shape.
+    let floor = m.noise_floor();
+    if sig.x <= floor || sig.y <= (DEGENERATE_RTOL as f64 * sig.x).max(floor) {
         return Err(RegistrationError::Degenerate { singular_values });
     }
     // H = Σ ã b̃ᵀ = U Σ Vᵀ; R = V D Uᵀ maximises tr(R H).
@@ -548,6 +567,33 @@ mod tests {
         let r = register(&a, &b, None, false).unwrap();
         assert!((r.pose.rotation_matrix().determinant() - 1.0).abs() < 1e-5);
         assert!(r.rmsd > 0.1);
+    }
+
+    /// One point carrying nearly all the weight: what is left of the centred values is the
+    /// centroid's rounding, and the answer is noise (found by fuzzing, in f32 and in f64).
+    #[test]
+    fn weight_on_one_point_is_degenerate() {
+        let rot =
+            Se3::from_parts(Vec3::new(1e-4, 0.0, 0.0), GlamQuat::from_rotation_z(0.7)).unwrap();
+        let a = [
+            Vec3::new(7.1e-4, 9.0e-9, 7.1e-4),
+            Vec3::new(9.4e-4, 0.0, 2.5e-4),
+            Vec3::new(1.8e-4, 1.8e-4, 1.8e-4),
+            Vec3::new(1.8e-4, -3.0e-4, 1.8e-4),
+            Vec3::new(1.8e-4, 1.8e-4, 0.0),
+            Vec3::new(7.1e-4, 0.0, 7.1e-4),
+        ];
+        let b = apply(&rot, 1.0, &a);
+        let mut w = [7.1e-4, 1.8e-4, 1.8e-4, 1.8e-4, 7.1e-4, 5.0e33];
+        assert!(matches!(
+            register(&a, &b, Some(&w), false),
+            Err(RegistrationError::Degenerate { .. })
+        ));
+        // A weight ratio of 1e6 leaves the set well conditioned, and the rotation is recovered.
+        w[5] = 1e3;
+        let r = register(&a, &b, Some(&w), false).unwrap();
+        let (ea, _) = pose_error(&r.pose, &rot);
+        assert!(ea < if F32 { 1e-3 } else { 1e-9 }, "angle {ea:e}");
     }
 
     #[test]
