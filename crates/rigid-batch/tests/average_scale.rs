@@ -112,13 +112,14 @@ macro_rules! weight_tests {
         #[test]
         #[allow(clippy::unnecessary_cast)]
         fn $name() {
-            // Weights near the width's largest value (their total still finite): the average of
-            // two rotations 3 rad apart must be their midpoint, as with weights 1 and 1
-            // (`αᵢ eᵢ` once overflowed to ∞ and gave NaN).
+            // Weights near the width's largest value: the average of two rotations 3 rad apart
+            // must be their midpoint, as with weights 1 and 1 (`αᵢ eᵢ` once overflowed to ∞ and
+            // gave NaN, and a total beyond the width's largest value was refused) — in the
+            // batch (one set and grouped) and in the core.
             use rigid_batch::$w::Quats;
-            use rigid_batch::$w::average::average_quats;
-            use rigid_core::$w::Real;
-            use rigid_core::$w::average::{AverageOptions, AverageStart};
+            use rigid_batch::$w::average::{GroupIndex, average_quats, average_quats_grouped};
+            use rigid_core::$w::average::{AverageOptions, AverageStart, average};
+            use rigid_core::$w::{Real, UnitQuat};
             let _turn = LEVEL
                 .lock()
                 .unwrap_or_else(std::sync::PoisonError::into_inner);
@@ -133,29 +134,59 @@ macro_rules! weight_tests {
             let want = average_quats(q.as_ref(), Some(&[1.0, 1.0]), &opt, Par::Seq).unwrap();
             // … and weights so small (subnormal) that `αᵢ eᵢ` would underflow to zero.
             let tiny = Real::MIN_POSITIVE * Real::EPSILON * 4.0;
-            for wt in [big, tiny] {
-                let got = average_quats(q.as_ref(), Some(&[wt, wt]), &opt, Par::Seq).unwrap();
-                let (a, b) = (got.average.to_wxyz(), want.average.to_wxyz());
-                let d = dist64(a.map(|c| c as f64), b.map(|c| c as f64));
-                assert!(
-                    a.iter().all(|c| c.is_finite()) && d < 1e-6,
-                    "{wt:e}: {a:?} vs {b:?}"
-                );
-                assert!(got.converged && got.residual.is_finite());
+            let units = [
+                UnitQuat::from_wxyz(1.0, 0.0, 0.0, 0.0),
+                UnitQuat::from_wxyz(h.1, 0.0, h.0, 0.0),
+            ];
+            let one_group = GroupIndex::from_u32(&[7, 7]);
+            for wt in [big, Real::MAX / 1.5, Real::MAX, tiny] {
+                let ws = [wt, wt];
+                let got = average_quats(q.as_ref(), Some(&ws), &opt, Par::Seq).unwrap();
+                let core = average(&units, Some(&ws), &opt).unwrap();
+                let grouped =
+                    average_quats_grouped(&one_group, q.as_ref(), Some(&ws), &opt, Par::Seq)
+                        .unwrap();
+                let b = want.average.to_wxyz();
+                for (what, a, converged) in [
+                    ("batch", got.average.to_wxyz(), got.converged),
+                    ("core", core.average.to_wxyz(), core.converged),
+                    (
+                        "grouped",
+                        grouped.averages.row(0).unwrap(),
+                        grouped.converged[0],
+                    ),
+                ] {
+                    let d = dist64(a.map(|c| c as f64), b.map(|c| c as f64));
+                    assert!(
+                        a.iter().all(|c| c.is_finite()) && d < 1e-6 && converged,
+                        "{what} {wt:e}: {a:?} vs {b:?}"
+                    );
+                }
+                assert!(got.residual.is_finite() && core.residual.is_finite());
             }
             // The angle mean: one angle of subnormal weight is its own mean.
+            // Two angles of huge weight average to their midpoint, in the batch and the core.
             let beta: Real = -4.8215e-4;
-            let m = rigid_batch::$w::average::angle_mean_batch(
-                &[beta],
-                Some(&[tiny]),
-                &rigid_core::$w::angle::AngleMeanOptions::default(),
-                Par::Seq,
-            )
-            .unwrap();
+            let ao = rigid_core::$w::angle::AngleMeanOptions::default();
+            let m =
+                rigid_batch::$w::average::angle_mean_batch(&[beta], Some(&[tiny]), &ao, Par::Seq)
+                    .unwrap();
             assert!(
                 (m.mean - beta).abs() <= 4.0 * Real::EPSILON * beta.abs(),
                 "{m:?}"
             );
+            for wt in [tiny, Real::MAX] {
+                let (pair, ws) = ([0.25 as Real, 0.75], [wt, wt]);
+                let b = rigid_batch::$w::average::angle_mean_batch(&pair, Some(&ws), &ao, Par::Seq)
+                    .unwrap();
+                let c = rigid_core::$w::angle::angle_mean(&pair, Some(&ws), ao).unwrap();
+                for (what, mean) in [("batch", b.mean), ("core", c.mean)] {
+                    assert!(
+                        (mean - 0.5).abs() < 1e-6,
+                        "angle mean {what} {wt:e}: {mean}"
+                    );
+                }
+            }
         }
     };
 }

@@ -888,20 +888,9 @@ impl AverageRows {
                     let g = (0..index.groups())
                         .find(|&g| index.group_rows(g).first() == Some(&row))
                         .unwrap_or(0);
-                    // The group's total in f64 (the kernel's width for sums).
-                    #[allow(clippy::useless_conversion)] // the identity in the f64 build
-                    let total: f64 = match &w {
-                        Some(w) => index.group_rows(g).iter().map(|&r| f64::from(w[r])).sum(),
-                        None => 0.0,
-                    };
                     AverageFailure::Group {
                         key: group_key(index.keys(), g),
-                        what: if total.is_finite() {
-                            "all weights are zero"
-                        } else {
-                            "the sum of the weights overflows"
-                        }
-                        .to_owned(),
+                        what: "all weights are zero".to_owned(),
                     }
                 }
                 e => AverageFailure::Set(e.to_string()),

@@ -1149,8 +1149,8 @@ fn check_average(
         .iter()
         .map(|q| core::UnitQuat::from_glam(unit_exact(*q)))
         .collect();
-    // The core rejects only what the batch rejects (weights) or a total that overflows in the
-    // width, which the caller has excluded.
+    // The core rejects only what the batch rejects (weights); both scale weights near the
+    // width's overflow or underflow.
     let s = core::average::average(&us, w, opt).expect("the core averages a valid set");
     if opt.method == core::average::AverageMethod::Chordal {
         // The chordal average maximises qᵀMq, M = Σ αᵢ qᵢqᵢᵀ / Σ αᵢ (unit qᵢ): compare the
@@ -1217,16 +1217,6 @@ fn average_quats(v: &[Real], par: Par) {
             Err(E::ZeroTotalWeight),
             "average_quats weights {ws:?}"
         );
-        return;
-    }
-    if weighted && !total.is_finite() {
-        // The sum overflows in the width: an overflow error (or, summed otherwise, a result).
-        if let Err(e) = r {
-            assert!(
-                matches!(e, E::TotalWeightOverflow | E::InvalidQuaternion { .. }),
-                "average_quats: {e:?}"
-            );
-        }
         return;
     }
     let inv: Vec<Option<bool>> = qs.iter().map(|q| quat_invalid(*q)).collect();
@@ -1302,10 +1292,9 @@ fn average_grouped(v: &[Real], par: Par) {
             assert!(weighted, "ZeroGroupWeight without weights");
             let g = (0..index.groups()).find(|&g| index.group_rows(g).first() == Some(&row));
             let g = g.expect("the row of ZeroGroupWeight starts a group");
-            let sum: Real = index.group_rows(g).iter().map(|&i| ws[i]).sum();
             assert!(
-                sum == 0.0 || !sum.is_finite(),
-                "ZeroGroupWeight for a group of weight {sum}"
+                index.group_rows(g).iter().all(|&i| ws[i] == 0.0),
+                "ZeroGroupWeight for a group with a non-zero weight"
             );
             return;
         }
@@ -1330,9 +1319,8 @@ fn average_grouped(v: &[Real], par: Par) {
             converged: r.converged[g],
             unique: r.unique[g],
         };
-        let sum: Real = gw.iter().sum();
         let valid = gq.iter().all(|q| quat_invalid(*q) == Some(false));
-        if valid && (!weighted || sum.is_finite()) {
+        if valid {
             let gw = weighted.then_some(&gw[..]);
             check_average(&a, &gq, gw, &opt, "average_quats_grouped");
         } else {
@@ -1419,14 +1407,8 @@ fn angle_means(v: &[Real], par: Par) {
             }
         }
         (Err(_), Err(_)) => {}
-        // A total weight at the width's overflow edge may be summed differently.
-        _ => {
-            let total: f64 = ws.iter().map(|x| *x as f64).sum();
-            assert!(
-                weighted && total > Real::MAX as f64 / 4.0,
-                "angle_mean_batch {r:?} vs core {s:?}"
-            );
-        }
+        // Both scale weights near the width's overflow the same way: they agree on errors.
+        _ => panic!("angle_mean_batch {r:?} vs core {s:?}"),
     }
     let index = batch::average::GroupIndex::from_u32(&keys);
     match batch::average::angle_mean_grouped(&index, &an, w, &opt, par) {

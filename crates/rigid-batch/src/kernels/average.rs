@@ -48,6 +48,7 @@ use super::core_width::angle::{
 };
 use super::core_width::average::{
     AverageMethod, AverageOptions, AverageStart, QuatAverage, UNIQUENESS_GAP, chordal_from_moment,
+    rescaled_weights,
 };
 use super::lanemath::sin_cos_m;
 use super::rotations::log_quat_lane;
@@ -86,7 +87,8 @@ pub enum BatchAverageError {
     },
     /// All weights are zero.
     ZeroTotalWeight,
-    /// The weights are finite but their sum overflows.
+    /// The weights are finite but their sum overflows even once they are scaled to a largest
+    /// weight in `[1, 2)` (which needs more than about 2¹²⁷ rows in f32).
     TotalWeightOverflow,
     /// Every weight of the group that contains this row (its first row) is zero.
     ZeroGroupWeight {
@@ -521,19 +523,15 @@ fn first_bad_row(q: QuatsRef<'_>, weights: Option<&[Real]>) -> Result<(), BatchA
     Ok(())
 }
 
-/// The power of two to scale the weights `w` (total `total`, finite and positive) by before
-/// the sums `Σ αᵢ eᵢ` are formed in the width: `None` when they are safe as they are (or the
-/// set is unweighted).
-fn weight_rescale(w: &[Real], total: f64) -> Option<Real> {
-    let f32_width = Real::EPSILON > 1e-10;
-    if w.is_empty() {
+/// The core's [`rescaled_weights`] of `w` (its total `total` summed in f64), looked for only
+/// when the total lies outside `[2⁻³², 2³²]`: inside, the largest weight is at most 2³² and no
+/// weight is small enough for `αᵢ eᵢ` to underflow, so the sums are safe as they are.
+fn rescaled_if_needed(w: &[Real], total: f64) -> Option<Vec<Real>> {
+    let bound = 2.0f64.powi(32);
+    if w.is_empty() || (total >= 1.0 / bound && total <= bound) {
         None
-    } else if total > wide(Real::MAX) / 16.0 {
-        Some((2.0 as Real).powi(if f32_width { -64 } else { -600 }))
-    } else if total < if f32_width { 1e-19 } else { 1e-280 } {
-        Some((2.0 as Real).powi(if f32_width { 64 } else { 600 }))
     } else {
-        None
+        rescaled_weights(w)
     }
 }
 
@@ -670,22 +668,23 @@ pub fn average_quats(
     if w.is_empty() {
         total = n as f64;
     }
-    if bad > 0 {
+    if bad > 0
+        && let Some(row) = w.iter().position(|&a| !weight_ok(a))
+    {
         // Weights first, as the core does; the zero total is checked between the two.
-        if let Some(row) = w.iter().position(|&a| !weight_ok(a)) {
-            return Err(BatchAverageError::InvalidWeight { row });
-        }
+        return Err(BatchAverageError::InvalidWeight { row });
+    }
+    if let Some(scaled) = rescaled_if_needed(w, total) {
+        // Weights near the width's overflow (`αᵢ eᵢ` or the total could overflow) or so small
+        // that the products underflow: the same weights scaled by a power of two, as the core
+        // scales them (exact but for weights negligible against the total anyway).
+        return average_quats(quats, Some(&scaled), options, par);
+    }
+    if bad > 0 {
         check_total(total)?;
         first_bad_row(quats, None)?;
     }
     check_total(total)?;
-    if let Some(scale) = weight_rescale(w, total) {
-        // Weights near the width's overflow (`αᵢ eᵢ` in the width could overflow) or so small
-        // that the products underflow: the same weights scaled by a power of two (exact but
-        // for weights that are negligible against the total anyway) give the same average.
-        let scaled: Vec<Real> = w.iter().map(|&a| a * scale).collect();
-        return average_quats(quats, Some(&scaled), options, par);
-    }
     if odd > 0 {
         // Rows far from unit norm (all valid): average their normalised copy, whose rows the
         // error pass can take as they are (same rotations, same weights, same result).
@@ -862,13 +861,12 @@ pub fn angle_mean_batch(
     } else {
         w.iter().fold(0.0f64, |s, &a| s + wide(a))
     };
-    check_total(total)?;
-    if let Some(scale) = weight_rescale(w, total) {
+    if let Some(scaled) = rescaled_if_needed(w, total) {
         // As in `average_quats`: weights whose products with the angles would overflow or
         // underflow in the width, scaled by a power of two.
-        let scaled: Vec<Real> = w.iter().map(|&a| a * scale).collect();
         return angle_mean_batch(angles, Some(&scaled), options, par);
     }
+    check_total(total)?;
     let start = match options.start {
         AngleMeanStart::Given(s) => wrap_angle(s),
         AngleMeanStart::Circular => {
@@ -1451,6 +1449,12 @@ fn group_unit<M: Madd>(u: GroupUnit<'_>, out: &mut UnitOut) {
     for g in 0..ng {
         let s = idx.offsets[u.g0 + g] - base;
         let e = idx.offsets[u.g0 + g + 1] - base;
+        if !ba.is_empty()
+            && let Some(scaled) = rescaled_weights(&ba[s..e])
+        {
+            // As the core: weights near the width's overflow or underflow, scaled exactly.
+            ba[s..e].copy_from_slice(&scaled);
+        }
         let total: Real = if ba.is_empty() {
             (e - s) as Real
         } else {
@@ -1639,7 +1643,7 @@ fn group_units(index: &GroupIndex) -> Vec<(usize, usize)> {
 /// [`BatchAverageError::Length`] (`groups` or `weights`), the first invalid weight row, the
 /// first invalid quaternion row (0-based, input order), then
 /// [`BatchAverageError::ZeroGroupWeight`] naming the first row of the first group (in key
-/// order) whose weights are all zero (or sum to infinity).
+/// order) whose weights are all zero.
 #[inline]
 pub fn average_quats_grouped(
     index: &GroupIndex,

@@ -4,6 +4,7 @@
 //! The wrap is `r(θ) = −π + mod(θ + π, 2π)` with a FLOORED mod (`rem_euclid`, not `%`), so every
 //! result lies in `[−π, π)`: `π` itself comes back as `−π`.
 
+use super::average::rescaled_weights;
 use super::{Real, consts};
 
 /// Default stopping tolerance of [`angle_mean`] on `|step|`: `1e-12` in f64, `1e-6` in f32.
@@ -49,6 +50,9 @@ pub fn circular_mean(angles: &[Real], weights: Option<&[Real]>) -> Option<Real> 
         && w.len() != angles.len()
     {
         return None;
+    }
+    if let Some(scaled) = weights.and_then(rescaled_weights) {
+        return circular_mean(angles, Some(&scaled));
     }
     let (mut s, mut c) = (0.0, 0.0);
     for (j, &b) in angles.iter().enumerate() {
@@ -190,6 +194,10 @@ pub fn angle_mean(
             }
             if let Some(index) = w.iter().position(|a| !a.is_finite() || *a < 0.0) {
                 return Err(AngleMeanError::InvalidWeight { index });
+            }
+            if let Some(scaled) = rescaled_weights(w) {
+                // Weights near the width's overflow or underflow: the same weights, scaled.
+                return angle_mean(angles, Some(&scaled), options);
             }
             let total: Real = w.iter().sum();
             if total <= 0.0 {

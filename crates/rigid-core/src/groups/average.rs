@@ -171,6 +171,32 @@ pub fn check_weights(n: usize, weights: Option<&[Real]>) -> Result<Real, Average
     Ok(total)
 }
 
+/// The weights brought to a safe size for the width's sums `Σ αᵢ` and `Σ αᵢ eᵢ`: when the
+/// largest weight lies outside `[2⁻³², 2³²]`, the weights times the power of two that puts
+/// the largest one in `[1, 2)`. That is exact, and the same average, except for weights below
+/// about `2⁻¹⁴⁹` (f32) or `2⁻¹⁰⁷⁴` (f64) of the largest, which lose bits or vanish (their
+/// share of the total is below rounding anyway). `None` when the weights are fine as they are,
+/// all zero, or not all finite and non-negative (the caller's validation reports those).
+#[must_use]
+pub fn rescaled_weights(weights: &[Real]) -> Option<Vec<Real>> {
+    let mut max: Real = 0.0;
+    for &a in weights {
+        if !(a.is_finite() && a >= 0.0) {
+            return None;
+        }
+        max = max.max(a);
+    }
+    let bound = (2.0 as Real).powi(32);
+    if max == 0.0 || (max >= 1.0 / bound && max <= bound) {
+        return None;
+    }
+    // 2^(−k), k = ⌊log₂ max⌋, as two factors so that neither overflows (max may be subnormal).
+    let k = max.log2().floor() as i32;
+    let half = -k / 2;
+    let (s1, s2) = ((2.0 as Real).powi(half), (2.0 as Real).powi(-k - half));
+    Some(weights.iter().map(|&a| a * s1 * s2).collect())
+}
+
 /// The weighted error rotation vector `e = Σ αᵢ 2 log(q̃⁻¹ ∘ qᵢ)` (weights normalised by
 /// `total`), each angle wrapped to `[−π, π)`, and the largest angle `‖eᵢ‖` among elements of
 /// non-zero weight.
@@ -220,6 +246,9 @@ pub fn chordal_average(
 ) -> Result<(UnitQuat, Real), AverageError> {
     if quats.is_empty() {
         return Err(AverageError::Empty);
+    }
+    if let Some(scaled) = weights.and_then(rescaled_weights) {
+        return chordal_average(quats, Some(&scaled));
     }
     let total = check_weights(quats.len(), weights)?;
     let mut m = [[0.0 as Real; 4]; 4];
@@ -278,6 +307,10 @@ pub fn average(
     weights: Option<&[Real]>,
     options: &AverageOptions,
 ) -> Result<QuatAverage, AverageError> {
+    if let Some(scaled) = weights.and_then(rescaled_weights) {
+        // Weights near the width's overflow or underflow: the same weights, safely scaled.
+        return average(quats, Some(&scaled), options);
+    }
     let (chordal, gap) = chordal_average(quats, weights)?;
     let total = check_weights(quats.len(), weights)?;
     let gap_ok = gap > UNIQUENESS_GAP;
