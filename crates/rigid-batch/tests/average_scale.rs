@@ -1,8 +1,9 @@
 //! Averages of quaternions far from unit norm: every row of a clustered set scaled by an exact
-//! power of two from 2^-515 to 2^500 (f32: 2^-100 … 2^120; the rotations are unchanged) must
+//! power of two from 2^-1000 to 2^1020 (f32: 2^-100 … 2^120; the rotations are unchanged) must
 //! average to what the unit rows average to — finite, unit, the same rotation — for one set
 //! (geodesic and chordal) and grouped, at every SIMD level. A squared norm that overflows or
-//! underflows in the width once gave a NaN or a wrongly weighted average here.
+//! underflows in the width once gave a NaN or a wrongly weighted average here, or (f64, beyond
+//! 2^±511) had the row refused as invalid.
 
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -104,7 +105,7 @@ macro_rules! scale_tests {
     };
 }
 
-scale_tests!(far_from_unit_norm_f64, f64, -515, 500, 1e-12);
+scale_tests!(far_from_unit_norm_f64, f64, -1000, 1020, 1e-12);
 scale_tests!(far_from_unit_norm_f32, f32, -100, 120, 2e-6);
 
 macro_rules! weight_tests {

@@ -377,7 +377,12 @@ fn mats_to_quats(v: &[Real], par: Par) {
 }
 
 fn normalize_quats(v: &[Real], par: Par) {
-    let src = elements(v, scale_quat);
+    // Folded into the usual domain, and raw (any finite size normalises).
+    normalize_quats_of(&elements(v, scale_quat), par);
+    normalize_quats_of(&elements::<4>(v, |e| e), par);
+}
+
+fn normalize_quats_of(src: &[[Real; 4]], par: Par) {
     let input = soa!(Quats, src, [0, 1, 2, 3]);
     let mut out = batch::Quats::zeros(src.len());
     batch::rotations::normalize_quats(input.as_ref(), out.as_mut(), par).expect("lengths");
@@ -388,7 +393,15 @@ fn normalize_quats(v: &[Real], par: Par) {
         }
         assert_finite(n, "normalize_quats", q);
         assert_unit(q64(*n), "normalize_quats");
-        let want = q64(*q).normalize();
+        // In f64, scaled by the largest component first (the row may be of any size).
+        let m = q.iter().fold(0.0f64, |a, c| a.max((*c as f64).abs()));
+        let want = DQuat::from_xyzw(
+            q[1] as f64 / m,
+            q[2] as f64 / m,
+            q[3] as f64 / m,
+            q[0] as f64 / m,
+        )
+        .normalize();
         let e = (q64(*n) - want).length();
         assert!(close(e, 8.0 * EPS), "normalize_quats({q:?}) = {n:?}, want {want:?}: {e:e}");
     }

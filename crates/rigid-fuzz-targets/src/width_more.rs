@@ -1075,20 +1075,12 @@ fn sample_deskew(v: &[Real], par: Par) {
 
 // ------------------------------------------------------------------------------- averaging
 
-/// Whether a quaternion's squared norm is clearly zero, NaN or infinite in this width
-/// (`Some(true)`), clearly fine (`Some(false)`), or within rounding of the under/overflow
-/// limits (`None`).
+/// Whether a quaternion row cannot be averaged (`Some(true)`: a component not finite, or all
+/// zero) or can (`Some(false)`: any other size is a rotation, whatever its squared norm).
+/// `None` is kept for a row whose validity is a matter of rounding (there is none now).
 fn quat_invalid(q: [Real; 4]) -> Option<bool> {
-    let n2: f64 = q.iter().map(|c| (*c as f64) * (*c as f64)).sum();
-    if !n2.is_finite() || n2 == 0.0 || !finite(&q) {
-        return Some(true);
-    }
-    if n2 > (Real::MAX as f64) / 4.0 || n2 < 4.0 * (Real::MIN_POSITIVE as f64) {
-        return None;
-    }
-    Some(false)
+    Some(!finite(&q) || q.iter().all(|c| *c == 0.0))
 }
-
 
 /// The rotation of the raw row `q` (finite, non-zero) as the kernels see it: normalised
 /// after a scaling by its largest component (no folding into a domain, unlike `unit`).

@@ -95,7 +95,7 @@ pub enum BatchAverageError {
         /// 0-based first row of the group.
         row: usize,
     },
-    /// The quaternion of this row has a zero, NaN or infinite squared norm.
+    /// The quaternion of this row has a NaN or infinite component, or is zero.
     InvalidQuaternion {
         /// 0-based row.
         row: usize,
@@ -353,7 +353,7 @@ impl<'a, 'c, const W: bool> Body<(QuatsRef<'a>, &'a [Real], &'c mut MomentPartia
                 let (w, x, y, z) = (wide(cw[i]), wide(cx[i]), wide(cy[i]), wide(cz[i]));
                 let a = if W { wide(cwt[i]) } else { 1.0 };
                 let n2 = M::madd(w, w, M::madd(x, x, M::madd(y, y, z * z)));
-                let ok_q = (n2 > 0.0) & (n2 < f64::INFINITY);
+                let ok_q = quat_ok(cw[i], cx[i], cy[i], cz[i]);
                 #[allow(clippy::manual_range_contains)] // `&`: no branch in the lane loop
                 let ok_w = (a >= 0.0) & (a < f64::INFINITY);
                 bad += (!(ok_q & ok_w)) as u32;
@@ -477,12 +477,15 @@ impl<'a, 'c, const W: bool> Body<(QuatsRef<'a>, &'a [Real], &'c mut ErrorPartial
 // Validation (scalar; run only to name the offending row)
 // ---------------------------------------------------------------------------------------------
 
-/// Whether a quaternion row has a finite positive squared norm (the test of the moment pass).
-#[inline]
+/// Whether a quaternion row can be averaged: every component finite and not all zero (the
+/// test of the moment pass; a squared norm that under- or overflows is still a rotation).
+#[inline(always)]
 fn quat_ok(w: Real, x: Real, y: Real, z: Real) -> bool {
-    let (w, x, y, z) = (wide(w), wide(x), wide(y), wide(z));
-    let n2 = w * w + x * x + y * y + z * z;
-    n2 > 0.0 && n2 < f64::INFINITY
+    let finite = (w.abs() < Real::INFINITY)
+        & (x.abs() < Real::INFINITY)
+        & (y.abs() < Real::INFINITY)
+        & (z.abs() < Real::INFINITY);
+    finite & ((w != 0.0) | (x != 0.0) | (y != 0.0) | (z != 0.0))
 }
 
 /// Whether a weight is finite and ≥ 0.

@@ -192,12 +192,49 @@ fn shepperd_lane<M: Madd>(
     [w, x, y, z]
 }
 
-/// The unit quaternion `q / |q|`. A zero quaternion gives NaN (it is no rotation).
+/// The unit quaternion `q / |q|` for `q` near unit size (its squared norm must neither
+/// overflow nor underflow). A zero quaternion gives NaN (it is no rotation).
 #[inline(always)]
 pub(crate) fn normalize_lane<M: Madd>(w: Real, x: Real, y: Real, z: Real) -> [Real; 4] {
     let n2 = M::madd(w, w, M::madd(x, x, M::madd(y, y, z * z)));
     let inv = 1.0 / n2.sqrt();
     [w * inv, x * inv, y * inv, z * inv]
+}
+
+/// Where [`normalize_any_lane`] rescales: largest components above `.0` are multiplied by
+/// `.1`, below `.2` by `.3` (powers of two, so the scaling is exact; the products' squares
+/// and their sum then stay well inside the width's range).
+const RESCALE: (Real, Real, Real, Real) = if Real::EPSILON > 1e-10 {
+    (pow2(60), pow2(-70), pow2(-60), pow2(100))
+} else {
+    (pow2(500), pow2(-600), pow2(-500), pow2(600))
+};
+
+/// `2^e` in the width (`e` within its normal exponent range), exact.
+#[allow(clippy::cast_sign_loss, clippy::unnecessary_cast)]
+const fn pow2(e: i32) -> Real {
+    if Real::EPSILON > 1e-10 {
+        f32::from_bits(((127 + e) as u32) << 23) as Real
+    } else {
+        f64::from_bits(((1023 + e) as u64) << 52) as Real
+    }
+}
+
+/// `q / |q|` for a quaternion of any finite size: one whose largest component is far from 1
+/// is first scaled by a power of two, so that its squared norm neither overflows nor
+/// underflows (the same result as [`normalize_lane`] wherever that one is exact). A zero
+/// quaternion gives NaN.
+#[inline(always)]
+pub(crate) fn normalize_any_lane<M: Madd>(w: Real, x: Real, y: Real, z: Real) -> [Real; 4] {
+    let m = w.abs().max(x.abs()).max(y.abs().max(z.abs()));
+    let k = if m > RESCALE.0 {
+        RESCALE.1
+    } else if m < RESCALE.2 {
+        RESCALE.3
+    } else {
+        1.0
+    };
+    normalize_lane::<M>(w * k, x * k, y * k, z * k)
 }
 
 /// The canonical sign of a quaternion (`rodrigues::canonical_quat`).
@@ -262,8 +299,8 @@ lanewise!(QuatToMat: QuatsRef [w: w, x: x, y: y, z: z]
     quat_to_matrix_lane);
 lanewise!(MatToQuat: MatsRef [r00: r00, r01: r01, r02: r02, r10: r10, r11: r11, r12: r12, r20: r20, r21: r21, r22: r22]
     => QuatsMut [w: w, x: x, y: y, z: z], matrix_to_quat_lane);
-lanewise!(Normalize: QuatsRef [w: iw, x: ix, y: iy, z: iz] => QuatsMut [w: ow, x: ox, y: oy, z: oz], normalize_lane);
-lanewise!(NormalizeInPlace: inplace QuatsMut [w: w, x: x, y: y, z: z], normalize_lane);
+lanewise!(Normalize: QuatsRef [w: iw, x: ix, y: iy, z: iz] => QuatsMut [w: ow, x: ox, y: oy, z: oz], normalize_any_lane);
+lanewise!(NormalizeInPlace: inplace QuatsMut [w: w, x: x, y: y, z: z], normalize_any_lane);
 lanewise!(Canonical: QuatsRef [w: iw, x: ix, y: iy, z: iz] => QuatsMut [w: ow, x: ox, y: oy, z: oz], canonical_lane);
 lanewise!(CanonicalInPlace: inplace QuatsMut [w: w, x: x, y: y, z: z], canonical_lane);
 
@@ -367,7 +404,8 @@ pub fn mats_to_quats(src: MatsRef<'_>, out: QuatsMut<'_>, par: Par) -> Result<()
     Ok(())
 }
 
-/// Each quaternion divided by its norm. A zero quaternion gives NaN.
+/// Each quaternion divided by its norm, at any finite size (one whose squared norm would
+/// overflow or underflow is scaled by a power of two first). A zero quaternion gives NaN.
 ///
 /// # Errors
 /// [`LengthMismatch`] (`out`) if `out` differs in length from `src`.
@@ -917,6 +955,52 @@ mod tests {
         let mut q = Quats::zeros(4);
         let e = exp_to_quats(a.as_ref(), q.as_mut(), Par::Seq).unwrap_err();
         assert_eq!(e.to_string(), "slice `out` has 4 elements, expected 3");
+    }
+
+    /// Quaternions of any finite size normalise to the core's unit quaternion: rows scaled by
+    /// powers of two across the width's range, subnormal rows included (a squared norm that
+    /// overflowed gave 0, one that underflowed gave ∞ or NaN).
+    #[test]
+    fn normalize_takes_any_finite_size() {
+        let base = [0.3 as Real, -0.5, 0.1, 0.8];
+        let exps: Vec<i32> = if F32 {
+            vec![-140, -126, -100, -64, -61, -59, 0, 59, 61, 64, 100, 126]
+        } else {
+            vec![-1060, -1022, -800, -501, -499, 0, 499, 501, 800, 1020]
+        };
+        let rows: Vec<[Real; 4]> = exps
+            .iter()
+            .map(|&e| base.map(|c| c * (2.0 as Real).powi(e / 2) * (2.0 as Real).powi(e - e / 2)))
+            .collect();
+        let col = |k: usize| rows.iter().map(|r| r[k]).collect::<Vec<Real>>();
+        let src = Quats::from_slices(&col(0), &col(1), &col(2), &col(3)).unwrap();
+        each_level(|level| {
+            let mut out = Quats::zeros(rows.len());
+            normalize_quats(src.as_ref(), out.as_mut(), Par::Seq).unwrap();
+            let mut inplace = src.clone();
+            normalize_quats_in_place(inplace.as_mut(), Par::Seq);
+            for (i, r) in rows.iter().enumerate() {
+                let want =
+                    super::super::core_width::UnitQuat::try_from_wxyz(r[0], r[1], r[2], r[3])
+                        .unwrap()
+                        .to_wxyz();
+                for got in [
+                    out.as_ref().row(i).unwrap(),
+                    inplace.as_ref().row(i).unwrap(),
+                ] {
+                    let e = got
+                        .iter()
+                        .zip(want)
+                        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs() as f64));
+                    // Subnormal rows carry fewer bits: the reference sees the same rounded row.
+                    assert!(
+                        e <= 4.0 * TOL,
+                        "{level:?} 2^{}: {got:?} vs {want:?}",
+                        exps[i]
+                    );
+                }
+            }
+        });
     }
 
     fn naive_continuity(q: &[GlamQuat]) -> Vec<GlamQuat> {

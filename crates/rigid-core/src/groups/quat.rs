@@ -368,14 +368,27 @@ impl UnitQuat {
         Self::try_from_wxyz(w, x, y, z).unwrap_or(Self::IDENTITY)
     }
 
-    /// The rotation of `[w, x, y, z]` (scalar first), normalised; `None` when the norm is zero
-    /// or any component is not finite.
+    /// The rotation of `[w, x, y, z]` (scalar first), normalised; `None` when all components
+    /// are zero or any is not finite. Any other size is normalised: a quaternion whose squared
+    /// norm would under- or overflow is scaled by its largest component first.
     #[inline]
     #[must_use]
     pub fn try_from_wxyz(w: Real, x: Real, y: Real, z: Real) -> Option<Self> {
         let q = GlamQuat::from_xyzw(x, y, z, w);
-        let n = q.length();
-        (q.is_finite() && n > 0.0 && n.is_finite()).then(|| Self { q: q * (1.0 / n) })
+        let n2 = q.length_squared();
+        if (Real::MIN_POSITIVE..Real::INFINITY).contains(&n2) {
+            return Some(Self {
+                q: q * (1.0 / n2.sqrt()),
+            });
+        }
+        let m = w.abs().max(x.abs()).max(y.abs()).max(z.abs());
+        if !q.is_finite() || m == 0.0 {
+            return None;
+        }
+        let s = GlamQuat::from_xyzw(x / m, y / m, z / m, w / m);
+        Some(Self {
+            q: s * (1.0 / s.length()),
+        })
     }
 
     /// `[w, x, y, z]` taken as it is, without normalising: the caller guarantees a unit norm.
@@ -937,6 +950,17 @@ mod tests {
         let q = UnitQuat::from_wxyz(2.0, 0.0, 0.0, 0.0);
         assert_eq!(q, UnitQuat::IDENTITY);
         assert!(UnitQuat::try_from_wxyz(0.0, 0.0, 0.0, 0.0).is_none());
+        // Finite quaternions whose squared norm over- or underflows are rotations too.
+        for s in [Real::MAX / 2.0, Real::MIN_POSITIVE * Real::EPSILON * 3.0] {
+            let q = UnitQuat::try_from_wxyz(s, -s, 0.0, s).expect("finite, non-zero");
+            assert!(q.is_valid(4.0 * Real::EPSILON), "{s:e}: {q:?}");
+            let k = 1.0 / (3.0 as Real).sqrt();
+            assert!(
+                (q.to_wxyz()[0] - k).abs() < 4.0 * Real::EPSILON,
+                "{s:e}: {q:?}"
+            );
+        }
+        assert!(UnitQuat::try_from_wxyz(Real::MAX, Real::NAN, 0.0, 0.0).is_none());
         assert!(UnitQuat::try_from_wxyz(Real::NAN, 0.0, 0.0, 1.0).is_none());
         assert!(UnitQuat::try_from_wxyz(Real::INFINITY, 0.0, 0.0, 1.0).is_none());
         assert_eq!(UnitQuat::from_wxyz(0.0, 0.0, 0.0, 0.0), UnitQuat::IDENTITY);
