@@ -24,6 +24,7 @@
 // what vectorizes (and read like the sums they are).
 #![allow(clippy::unnecessary_cast, clippy::needless_range_loop)]
 
+use super::core_width::average::rescaled_weights;
 use super::soa::PointsRef;
 use super::{GlamQuat, Real, Vec3};
 use crate::exec::{Body, PARALLEL_THRESHOLD, Par, run_at};
@@ -334,6 +335,11 @@ pub fn moments(
     par: Par,
 ) -> Result<Moments, RegistrationError> {
     check_lengths(a, b, weights)?;
+    if let Some(scaled) = weights.and_then(rescaled_weights) {
+        // As the core: weights far from 1 (subnormal, or near the width's overflow) scaled by a
+        // power of two, so that the sums keep their bits and 1/W stays finite.
+        return moments(a, b, Some(&scaled), par);
+    }
     let mut s1 = [0.0; 9];
     s1[8] = f64::INFINITY;
     for c in chunk_sums::<9, _>(a, b, weights, Pass1, par) {
@@ -494,6 +500,42 @@ mod tests {
     fn angle(a: GlamQuat, b: GlamQuat) -> Real {
         let d = a.inverse() * b;
         2.0 * d.xyz().length().atan2(d.w.abs())
+    }
+
+    /// Weights of any finite size give what weights near 1 give, in `register` and in
+    /// `register_many`: subnormal ones (1/W overflowed to ∞: a NonFinite error, found by
+    /// fuzzing) and ones near the width's largest value.
+    #[test]
+    fn weights_of_any_size() {
+        let mut rng = StdRng::seed_from_u64(5);
+        let (a, b, q, _) = setup(&mut rng, 1001, Vec3::new(3.0, 0.0, -1.0), 4.0);
+        let w: Vec<Real> = (0..a.len()).map(|i| 1.0 + (i % 7) as Real).collect();
+        let want = register(a.as_ref(), b.as_ref(), Some(&w), true, Par::Seq).unwrap();
+        assert!(angle(want.rotation, q) < if F32 { 2e-6 } else { 1e-12 });
+        for s in [Real::MIN_POSITIVE * Real::EPSILON * 64.0, Real::MAX / 1e4] {
+            let ws: Vec<Real> = w.iter().map(|x| x * s).collect();
+            let r = register(a.as_ref(), b.as_ref(), Some(&ws), true, Par::Seq)
+                .unwrap_or_else(|e| panic!("{s:e}: {e}"));
+            let m = register_many(
+                a.as_ref(),
+                b.as_ref(),
+                Some(&ws),
+                &[0, a.len()],
+                true,
+                Par::Seq,
+            )
+            .unwrap();
+            let m = m[0].as_ref().unwrap_or_else(|e| panic!("many {s:e}: {e}"));
+            for x in [&r, m] {
+                let tol = if F32 { 1e-5 } else { 1e-11 };
+                assert!(angle(x.rotation, want.rotation) < tol, "{s:e}: {x:?}");
+                assert!(
+                    (x.translation - want.translation).length() < 10.0 * tol,
+                    "{s:e}"
+                );
+                assert!((x.scale - want.scale).abs() < tol, "{s:e}: {x:?}");
+            }
+        }
     }
 
     #[test]

@@ -28,6 +28,7 @@
 // One source, two widths: `as f64` is a no-op in the f64 build.
 #![allow(clippy::unnecessary_cast)]
 
+use super::average::rescaled_weights;
 use super::se3::Se3;
 use super::{GlamQuat, Real, Vec3};
 use crate::f64::linalg::svd3;
@@ -112,7 +113,9 @@ impl std::error::Error for RegistrationError {}
 pub struct Moments {
     /// Points with a positive weight.
     pub count: usize,
-    /// `W = Σ α_i`.
+    /// `W = Σ α_i`, of the weights as the sums saw them: weights whose largest is far from 1
+    /// are first scaled by a power of two ([`rescaled_weights`]), which changes `W` and every
+    /// weighted sum by that factor and nothing the solve derives from them.
     pub weight: f64,
     /// The centroid `ā` (pass 1).
     pub mean_a: [f64; 3],
@@ -194,6 +197,9 @@ fn to_d(v: Vec3) -> DVec3 {
 #[inline]
 #[must_use]
 pub fn moments(a: &[Vec3], b: &[Vec3], weights: Option<&[Real]>) -> Moments {
+    if let Some(scaled) = weights.and_then(rescaled_weights) {
+        return moments(a, b, Some(&scaled));
+    }
     let n = a.len().min(b.len());
     let wt = |i: usize| weights.map_or(1.0, |w| w[i] as f64);
     let (mut w_sum, mut sa, mut sb, mut count) = (0.0, DVec3::ZERO, DVec3::ZERO, 0usize);
@@ -567,6 +573,31 @@ mod tests {
         let r = register(&a, &b, None, false).unwrap();
         assert!((r.pose.rotation_matrix().determinant() - 1.0).abs() < 1e-5);
         assert!(r.rmsd > 0.1);
+    }
+
+    /// Weights of any finite size register as weights near 1 do: all of them subnormal (1/W
+    /// once overflowed), or near the width's largest value (W once overflowed).
+    #[test]
+    fn weights_of_any_size() {
+        let mut rng = StdRng::seed_from_u64(21);
+        let g = Se3::random(&mut rng, 3.0);
+        let a = rand_points(&mut rng, 40, 2.0, Vec3::new(5.0, -1.0, 2.0));
+        let b = apply(&g, 1.0, &a);
+        let w: Vec<Real> = (0..a.len()).map(|i| 1.0 + (i % 5) as Real).collect();
+        let want = register(&a, &b, Some(&w), true).unwrap();
+        let tiny = Real::MIN_POSITIVE * Real::EPSILON * 64.0;
+        for s in [tiny, Real::MAX / 100.0] {
+            let ws: Vec<Real> = w.iter().map(|x| x * s).collect();
+            let r = register(&a, &b, Some(&ws), true).unwrap_or_else(|e| panic!("{s:e}: {e}"));
+            let (ea, et) = pose_error(&r.pose, &want.pose);
+            let tol = if F32 { 1e-4 } else { 1e-10 };
+            assert!(ea < tol && et < tol * 10.0, "{s:e}: {ea:e} {et:e}");
+            assert!(
+                (r.scale - want.scale).abs() < tol,
+                "{s:e}: scale {}",
+                r.scale
+            );
+        }
     }
 
     /// One point carrying nearly all the weight: what is left of the centred values is the
