@@ -107,6 +107,18 @@ struct Aligned {
     f32: bool,
 }
 
+impl Aligned {
+    /// Widens a registration result of either width (`f32`: it came from Float32 points).
+    fn new<R: Into<f64>>(t: [R; 3], q: [R; 4], scale: R, f32: bool) -> Self {
+        Aligned {
+            t: t.map(Into::into),
+            q: q.map(Into::into),
+            scale: scale.into(),
+            f32,
+        }
+    }
+}
+
 /// `rigid align`: returns the number of correspondences.
 pub fn align(
     ctx: &Ctx,
@@ -129,53 +141,35 @@ pub fn align(
         CliError::data(format!("{fa}, {fb}: cannot align{w}: {e}"))
     };
     let both_f32 = matches!((&pa, &pb), (Columns::F32(_), Columns::F32(_)));
-    // The points in f64 for the exact residual (and the f64 registration).
+    // Registers in the width `$w` (`$V` its `Columns` variant, `$into` the conversion to it):
+    // the result, and the points and weights in f64 for the exact residual (a move for f64).
+    macro_rules! register_as {
+        ($w:ident, $V:ident, $into:ident) => {{
+            let (ax, bx) = (pa.$into(), pb.$into());
+            let w = wa.map(Columns::$into).map(|mut v| v.swap_remove(0));
+            use rigid_batch::$w::{PointsRef, registration::register};
+            let r = register(
+                PointsRef::new(&ax[0], &ax[1], &ax[2])
+                    .map_err(|e| CliError::data(format!("{fa}: {e}")))?,
+                PointsRef::new(&bx[0], &bx[1], &bx[2])
+                    .map_err(|e| CliError::data(format!("{fb}: {e}")))?,
+                w.as_deref(),
+                with_scale,
+                Par::Rayon(0),
+            )
+            .map_err(fail)?;
+            let q = r.rotation;
+            let t = r.translation.to_array();
+            let res = Aligned::new(t, [q.w, q.x, q.y, q.z], r.scale, both_f32);
+            let wide = |v| Columns::$V(v).into_f64();
+            let w64 = w.map(|w| wide(vec![w]).swap_remove(0));
+            (res, wide(ax), wide(bx), w64)
+        }};
+    }
     let (res, a64, b64, w64) = if both_f32 {
-        let (ax, bx) = (pa.into_f32(), pb.into_f32());
-        let w = wa.map(Columns::into_f32).map(|mut v| v.swap_remove(0));
-        use rigid_batch::f32::{PointsRef, registration::register};
-        let r = register(
-            PointsRef::new(&ax[0], &ax[1], &ax[2])
-                .map_err(|e| CliError::data(format!("{fa}: {e}")))?,
-            PointsRef::new(&bx[0], &bx[1], &bx[2])
-                .map_err(|e| CliError::data(format!("{fb}: {e}")))?,
-            w.as_deref(),
-            with_scale,
-            Par::Rayon(0),
-        )
-        .map_err(fail)?;
-        let q = r.rotation;
-        let res = Aligned {
-            t: r.translation.to_array().map(f64::from),
-            q: [q.w, q.x, q.y, q.z].map(f64::from),
-            scale: f64::from(r.scale),
-            f32: true,
-        };
-        let wide = |v: Vec<Vec<f32>>| Columns::F32(v).into_f64();
-        let w64 = w.map(|w| w.into_iter().map(f64::from).collect::<Vec<f64>>());
-        (res, wide(ax), wide(bx), w64)
+        register_as!(f32, F32, into_f32)
     } else {
-        let (ax, bx) = (pa.into_f64(), pb.into_f64());
-        let w = wa.map(Columns::into_f64).map(|mut v| v.swap_remove(0));
-        use rigid_batch::f64::{PointsRef, registration::register};
-        let r = register(
-            PointsRef::new(&ax[0], &ax[1], &ax[2])
-                .map_err(|e| CliError::data(format!("{fa}: {e}")))?,
-            PointsRef::new(&bx[0], &bx[1], &bx[2])
-                .map_err(|e| CliError::data(format!("{fb}: {e}")))?,
-            w.as_deref(),
-            with_scale,
-            Par::Rayon(0),
-        )
-        .map_err(fail)?;
-        let q = r.rotation;
-        let res = Aligned {
-            t: r.translation.to_array(),
-            q: [q.w, q.x, q.y, q.z],
-            scale: r.scale,
-            f32: false,
-        };
-        (res, ax, bx, w)
+        register_as!(f64, F64, into_f64)
     };
     let rmsd = exact_rmsd(&a64, &b64, w64.as_deref(), &res);
     write(ctx, output, &[a, b], &res, rmsd, with_scale)?;
