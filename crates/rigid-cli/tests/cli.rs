@@ -40,15 +40,22 @@ fn quats_of(n: usize, seed: u64) -> Vec<[f64; 4]> {
     out
 }
 
+/// A Float64 column, or (`f32`) the same values rounded to a Float32 one.
+fn floats(v: &[f64], f32: bool) -> ArrayRef {
+    if f32 {
+        f32s(&v.iter().map(|&x| x as f32).collect::<Vec<_>>())
+    } else {
+        f64s(v)
+    }
+}
+
+/// A batch of Float64 columns of one length.
+fn f64_batch<const N: usize>(cols: &[(&str, [f64; N])]) -> RecordBatch {
+    batch(cols.iter().map(|(n, v)| (*n, f64s(v))).collect())
+}
+
 fn quat_batch(q: &[[f64; 4]], f32: bool) -> RecordBatch {
-    let c = |k: usize| -> ArrayRef {
-        let v: Vec<f64> = q.iter().map(|x| x[k]).collect();
-        if f32 {
-            f32s(&v.iter().map(|&x| x as f32).collect::<Vec<_>>())
-        } else {
-            f64s(&v)
-        }
-    };
+    let c = |k: usize| floats(&q.iter().map(|x| x[k]).collect::<Vec<_>>(), f32);
     let id: ArrayRef = Arc::new(Int64Array::from_iter_values(0..q.len() as i64));
     batch(vec![
         ("id", id),
@@ -61,6 +68,16 @@ fn quat_batch(q: &[[f64; 4]], f32: bool) -> RecordBatch {
 
 fn uq(q: [f64; 4]) -> UnitQuat {
     UnitQuat::from_wxyz(q[0], q[1], q[2], q[3])
+}
+
+/// Row `i` of the columns qw, qx, qy, qz of a file's batches.
+fn wxyz_at(b: &[RecordBatch], i: usize) -> [f64; 4] {
+    ["qw", "qx", "qy", "qz"].map(|n| col(b, n)[i])
+}
+
+/// The quaternion of row `i` of the columns qw..qz.
+fn quat_at(b: &[RecordBatch], i: usize) -> UnitQuat {
+    uq(wxyz_at(b, i))
 }
 
 #[test]
@@ -91,12 +108,13 @@ fn version_and_help() {
         assert!(h.contains("Example:") && h.contains("rigid"), "{sub}: {h}");
     }
     // Usage errors exit 2.
-    let o = rigid(&["convert", "a.arrow"]);
-    assert_eq!(o.status.code(), Some(2));
-    let o = rigid(&["frobnicate"]);
-    assert_eq!(o.status.code(), Some(2));
-    let o = rigid(&["convert", "a", "b", "--to", "quaternion"]);
-    assert_eq!(o.status.code(), Some(2));
+    for args in [
+        &["convert", "a.arrow"][..],
+        &["frobnicate"],
+        &["convert", "a", "b", "--to", "quaternion"],
+    ] {
+        assert_eq!(rigid(args).status.code(), Some(2), "{args:?}");
+    }
 }
 
 /// quat → matrix → rotvec → euler → quat, both widths, against the core; pass-through intact.
@@ -106,17 +124,10 @@ fn convert_chain_both_widths() {
         let t = Tmp::new();
         let q = quats_of(200, 1);
         let b = quat_batch(&q, f32);
-        write1(&t.path("q.arrow"), &b);
+        t.write1("q.arrow", &b);
         let tol = if f32 { 2e-6 } else { 1e-12 };
-        ok(&rigid(&[
-            "convert",
-            &t.path("q.arrow"),
-            &t.path("m.arrow"),
-            "--to",
-            "matrix",
-        ]));
-        let (s, m) = read(&t.path("m.arrow"));
-        let names: Vec<&str> = s.fields().iter().map(|f| f.name().as_str()).collect();
+        let (s, m) = t.run_read("convert", &["q.arrow", "m.arrow"], &["--to", "matrix"]);
+        let names = names(&s);
         assert_eq!(names[0], "id");
         assert_eq!(&names[1..], Role9::NAMES);
         let ft = if f32 {
@@ -133,49 +144,27 @@ fn convert_chain_both_widths() {
             }
         }
         assert_eq!(m[0].column(0).as_ref(), b.column(0).as_ref());
-        ok(&rigid(&[
-            "convert",
-            &t.path("m.arrow"),
-            &t.path("v.arrow"),
-            "--to",
-            "rotvec",
-        ]));
-        let (_, v) = read(&t.path("v.arrow"));
+        let (_, v) = t.run_read("convert", &["m.arrow", "v.arrow"], &["--to", "rotvec"]);
         for (i, qi) in q.iter().enumerate() {
             let w = Vec3::new(col(&v, "rx")[i], col(&v, "ry")[i], col(&v, "rz")[i]);
             assert!(w.length() <= std::f64::consts::PI + 1e-6);
             let back = UnitQuat::exp(So3Tangent(w));
             assert!(back.angle_to(uq(*qi)) < 8.0 * tol, "rotvec {i}");
         }
-        ok(&rigid(&[
-            "convert",
-            &t.path("v.arrow"),
-            &t.path("e.arrow"),
-            "--to",
-            "euler-zyx",
-        ]));
-        let (s, e) = read(&t.path("e.arrow"));
+        let (s, e) = t.run_read("convert", &["v.arrow", "e.arrow"], &["--to", "euler-zyx"]);
         assert!(s.index_of("gimbal_lock").is_ok());
         for (i, qi) in q.iter().enumerate() {
             let a = EulerZyx::new(col(&e, "roll")[i], col(&e, "pitch")[i], col(&e, "yaw")[i]);
             assert!(a.to_quat().angle_to(uq(*qi)) < 16.0 * tol, "euler {i}");
         }
-        ok(&rigid(&[
-            "convert",
-            &t.path("e.arrow"),
-            &t.path("q2.arrow"),
-            "--to",
-            "quat",
-        ]));
-        let (s, q2) = read(&t.path("q2.arrow"));
+        let (s, q2) = t.run_read("convert", &["e.arrow", "q2.arrow"], &["--to", "quat"]);
         assert!(
             s.index_of("gimbal_lock").is_ok(),
             "other columns pass through"
         );
         for (i, qi) in q.iter().enumerate() {
-            let w = col(&q2, "qw")[i];
-            let x = col(&q2, "qx")[i];
-            let got = [w, x, col(&q2, "qy")[i], col(&q2, "qz")[i]];
+            let got = wxyz_at(&q2, i);
+            let w = got[0];
             // canonical: w > 0, or w = 0 and first non-zero positive
             assert!(w > 0.0 || (w == 0.0 && got[1..].iter().find(|v| **v != 0.0).unwrap() > &0.0));
             assert!(uq(got).angle_to(uq(*qi)) < 16.0 * tol, "quat {i}");
@@ -190,23 +179,32 @@ impl Role9 {
     ];
 }
 
+/// Rotation matrices (rows of rows) as the Float64 columns r00..r22.
+fn matrix_batch(rows: &[[[f64; 3]; 3]]) -> RecordBatch {
+    batch(
+        Role9::NAMES
+            .iter()
+            .enumerate()
+            .map(|(k, n)| {
+                let v: Vec<f64> = rows.iter().map(|m| m[k / 3][k % 3]).collect();
+                (*n, f64s(&v))
+            })
+            .collect(),
+    )
+}
+
 #[test]
 fn gimbal_lock_is_flagged() {
     let t = Tmp::new();
-    let b = batch(vec![
-        ("roll", f64s(&[0.3, 0.1])),
-        ("pitch", f64s(&[std::f64::consts::FRAC_PI_2, 0.2])),
-        ("yaw", f64s(&[0.5, 0.3])),
-    ]);
-    write1(&t.path("e.arrow"), &b);
-    ok(&rigid(&[
-        "convert",
-        &t.path("e.arrow"),
-        &t.path("e2.arrow"),
-        "--to",
-        "euler-zyx",
-    ]));
-    let (_, e) = read(&t.path("e2.arrow"));
+    t.write1(
+        "e.arrow",
+        &f64_batch(&[
+            ("roll", [0.3, 0.1]),
+            ("pitch", [std::f64::consts::FRAC_PI_2, 0.2]),
+            ("yaw", [0.5, 0.3]),
+        ]),
+    );
+    let (_, e) = t.run_read("convert", &["e.arrow", "e2.arrow"], &["--to", "euler-zyx"]);
     let g = e[0]
         .column_by_name("gimbal_lock")
         .unwrap()
@@ -235,37 +233,15 @@ fn non_orthogonal_matrix_gives_nearest_rotation() {
         m[1][1] *= 1.0 + eps;
         rows.push(m);
     }
-    let cols: Vec<(&str, ArrayRef)> = Role9::NAMES
-        .iter()
-        .enumerate()
-        .map(|(k, n)| {
-            (
-                *n,
-                f64s(&rows.iter().map(|m| m[k / 3][k % 3]).collect::<Vec<_>>()),
-            )
-        })
-        .collect();
-    write1(&t.path("m.arrow"), &batch(cols));
-    ok(&rigid(&[
-        "convert",
-        &t.path("m.arrow"),
-        &t.path("q.arrow"),
-        "--to",
-        "quat",
-    ]));
-    let (_, q) = read(&t.path("q.arrow"));
+    t.write1("m.arrow", &matrix_batch(&rows));
+    let (_, q) = t.run_read("convert", &["m.arrow", "q.arrow"], &["--to", "quat"]);
     for (i, m) in rows.iter().enumerate() {
         let mut r = Mat3::from_cols_array_2d(m).transpose();
         for _ in 0..60 {
             r = (r + r.inverse().transpose()) * 0.5;
         }
         let want = So3::from_matrix(r, 1e-9).unwrap().to_quat();
-        let got = uq([
-            col(&q, "qw")[i],
-            col(&q, "qx")[i],
-            col(&q, "qy")[i],
-            col(&q, "qz")[i],
-        ]);
+        let got = quat_at(&q, i);
         let mm = Mat3::from_cols_array_2d(m).transpose();
         let defect = (mm.transpose() * mm - Mat3::IDENTITY)
             .to_cols_array()
@@ -285,28 +261,17 @@ fn non_orthogonal_matrix_gives_nearest_rotation() {
 fn bad_rotation_values_name_the_row() {
     let t = Tmp::new();
     // A matrix with det < 0 at row 1.
-    let mut rows = vec![[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]; 3];
-    rows[1][8] = -1.0;
-    let cols: Vec<(&str, ArrayRef)> = Role9::NAMES
-        .iter()
-        .enumerate()
-        .map(|(k, n)| (*n, f64s(&rows.iter().map(|m| m[k]).collect::<Vec<_>>())))
-        .collect();
-    write1(&t.path("m.arrow"), &batch(cols));
-    let out = t.path("q.arrow");
-    let o = rigid(&["convert", &t.path("m.arrow"), &out, "--to", "quat"]);
-    fails(&o, 1, &["m.arrow", "r00..r22", "row 1", "determinant"]);
-    assert!(!exists(&out));
-    ok(&rigid(&[
+    let mut rows = vec![[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]; 3];
+    rows[1][2][2] = -1.0;
+    t.write1("m.arrow", &matrix_batch(&rows));
+    let files = ["m.arrow", "q.arrow"];
+    t.run_fails_no_output(
         "convert",
-        &t.path("m.arrow"),
-        &out,
-        "--to",
-        "quat",
-        "--invalid",
-        "nan",
-    ]));
-    let (_, q) = read(&out);
+        &files,
+        &["--to", "quat"],
+        &["m.arrow", "r00..r22", "row 1", "determinant"],
+    );
+    let (_, q) = t.run_read("convert", &files, &["--to", "quat", "--invalid", "nan"]);
     assert!(col(&q, "qw")[1].is_nan() && col(&q, "qw")[0] == 1.0 && col(&q, "qw")[2] == 1.0);
 
     // Zero quaternion at row 2 of the second batch (row 5 of the file); NaN at row 0 of a
@@ -316,30 +281,26 @@ fn bad_rotation_values_name_the_row() {
         &[[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 3.0, 0.0], [0.0; 4]],
         false,
     );
-    write_file(&t.path("z.arrow"), &b1.schema(), &[b1.clone(), b2]);
-    let o = rigid(&[
+    t.write("z.arrow", &[b1.clone(), b2]);
+    t.run_fails_no_output(
         "convert",
-        &t.path("z.arrow"),
-        &t.path("z2.arrow"),
-        "--to",
-        "rotvec",
-    ]);
-    fails(&o, 1, &["z.arrow", "qw..qz", "row 5", "zero norm"]);
-    assert!(!exists(&t.path("z2.arrow")));
+        &["z.arrow", "z2.arrow"],
+        &["--to", "rotvec"],
+        &["z.arrow", "qw..qz", "row 5", "zero norm"],
+    );
     let nan = quat_batch(&[[1.0, f64::NAN, 0.0, 0.0]], false);
-    write_file(&t.path("n.arrow"), &nan.schema(), &[b1.clone(), nan]);
-    let o = rigid(&["invert", &t.path("n.arrow"), &t.path("n2.arrow")]);
-    fails(&o, 1, &["row 3", "non-finite"]);
-    ok(&rigid(&[
+    t.write("n.arrow", &[b1.clone(), nan]);
+    t.run_fails(
+        "invert",
+        &["n.arrow", "n2.arrow"],
+        &[],
+        &["row 3", "non-finite"],
+    );
+    let (_, u) = t.run_read(
         "convert",
-        &t.path("z.arrow").replace("z.arrow", "n.arrow"),
-        &t.path("u.arrow"),
-        "--to",
-        "quat",
-        "--invalid",
-        "nan",
-    ]));
-    let (_, u) = read(&t.path("u.arrow"));
+        &["n.arrow", "u.arrow"],
+        &["--to", "quat", "--invalid", "nan"],
+    );
     assert_eq!(col(&u, "qw")[..3], [1.0, 1.0, 1.0]);
     assert!(col(&u, "qw")[3].is_nan());
 }
@@ -348,36 +309,21 @@ fn bad_rotation_values_name_the_row() {
 fn convert_infers_or_asks() {
     let t = Tmp::new();
     // A pose is a pose, not a quaternion.
-    let pose = batch(vec![
-        ("tx", f64s(&[1.0, 0.0])),
-        ("ty", f64s(&[2.0, 0.0])),
-        ("tz", f64s(&[3.0, 0.0])),
-        ("qw", f64s(&[0.0, 1.0])),
-        ("qx", f64s(&[0.0, 0.0])),
-        ("qy", f64s(&[0.0, 0.0])),
-        ("qz", f64s(&[1.0, 0.0])),
-        ("t", f64s(&[0.5, 0.6])),
+    let pose = f64_batch(&[
+        ("tx", [1.0, 0.0]),
+        ("ty", [2.0, 0.0]),
+        ("tz", [3.0, 0.0]),
+        ("qw", [0.0, 1.0]),
+        ("qx", [0.0, 0.0]),
+        ("qy", [0.0, 0.0]),
+        ("qz", [1.0, 0.0]),
+        ("t", [0.5, 0.6]),
     ]);
-    write1(&t.path("p.arrow"), &pose);
-    ok(&rigid(&[
-        "convert",
-        &t.path("p.arrow"),
-        &t.path("tw.arrow"),
-        "--to",
-        "twist",
-    ]));
-    let (s, tw) = read(&t.path("tw.arrow"));
-    let names: Vec<&str> = s.fields().iter().map(|f| f.name().as_str()).collect();
-    assert_eq!(names, ["vx", "vy", "vz", "wx", "wy", "wz", "t"]);
+    t.write1("p.arrow", &pose);
+    let (s, tw) = t.run_read("convert", &["p.arrow", "tw.arrow"], &["--to", "twist"]);
+    assert_eq!(names(&s), ["vx", "vy", "vz", "wx", "wy", "wz", "t"]);
     assert!((col(&tw, "wz")[0].abs() - std::f64::consts::PI).abs() < 1e-12);
-    ok(&rigid(&[
-        "convert",
-        &t.path("tw.arrow"),
-        &t.path("p2.arrow"),
-        "--to",
-        "pose",
-    ]));
-    let (_, p2) = read(&t.path("p2.arrow"));
+    let (_, p2) = t.run_read("convert", &["tw.arrow", "p2.arrow"], &["--to", "pose"]);
     for (k, name) in ["tx", "ty", "tz"].iter().enumerate() {
         assert!(
             (col(&p2, name)[0] - [1.0, 2.0, 3.0][k]).abs() < 1e-12,
@@ -386,75 +332,52 @@ fn convert_infers_or_asks() {
     }
     assert!((col(&p2, "qz")[0] - 1.0).abs() < 1e-12);
     // Pose to quat: a different group.
-    let o = rigid(&[
+    t.run_fails(
         "convert",
-        &t.path("p.arrow"),
-        &t.path("x.arrow"),
-        "--to",
-        "quat",
-    ]);
-    fails(&o, 1, &["cannot convert pose to quat"]);
+        &["p.arrow", "x.arrow"],
+        &["--to", "quat"],
+        &["cannot convert pose to quat"],
+    );
     // Two representations: ask for --from.
-    let both = batch(vec![
-        ("qw", f64s(&[1.0])),
-        ("qx", f64s(&[0.0])),
-        ("qy", f64s(&[0.0])),
-        ("qz", f64s(&[0.0])),
-        ("rx", f64s(&[0.1])),
-        ("ry", f64s(&[0.0])),
-        ("rz", f64s(&[0.0])),
+    let both = f64_batch(&[
+        ("qw", [1.0]),
+        ("qx", [0.0]),
+        ("qy", [0.0]),
+        ("qz", [0.0]),
+        ("rx", [0.1]),
+        ("ry", [0.0]),
+        ("rz", [0.0]),
     ]);
-    write1(&t.path("b.arrow"), &both);
-    let o = rigid(&[
+    t.write1("b.arrow", &both);
+    let files = ["b.arrow", "x.arrow"];
+    t.run_fails(
         "convert",
-        &t.path("b.arrow"),
-        &t.path("x.arrow"),
-        "--to",
-        "matrix",
-    ]);
-    fails(&o, 1, &["--from", "quat", "rotvec"]);
-    ok(&rigid(&[
-        "convert",
-        &t.path("b.arrow"),
-        &t.path("x.arrow"),
-        "--to",
-        "matrix",
-        "--from",
-        "rotvec",
-    ]));
-    let (s, _) = read(&t.path("x.arrow"));
+        &files,
+        &["--to", "matrix"],
+        &["--from", "quat", "rotvec"],
+    );
+    let (s, _) = t.run_read("convert", &files, &["--to", "matrix", "--from", "rotvec"]);
     assert!(s.index_of("qw").is_ok() && s.index_of("r00").is_ok() && s.index_of("rx").is_err());
     // Nothing to convert.
-    let none = batch(vec![("a", f64s(&[1.0]))]);
-    write1(&t.path("n.arrow"), &none);
-    let o = rigid(&[
+    t.write1("n.arrow", &f64_batch(&[("a", [1.0])]));
+    t.run_fails_no_output(
         "convert",
-        &t.path("n.arrow"),
-        &t.path("x2.arrow"),
-        "--to",
-        "matrix",
-    ]);
-    fails(&o, 1, &["n.arrow", "no rotation or pose columns"]);
-    assert!(!exists(&t.path("x2.arrow")));
+        &["n.arrow", "x2.arrow"],
+        &["--to", "matrix"],
+        &["n.arrow", "no rotation or pose columns"],
+    );
 }
 
 fn points_flat(names: [&str; 3], f32: bool) -> RecordBatch {
     let xs = [1.0, f64::NAN, -2.5, 0.0];
     let ys = [0.0, 1.0, 4.0, -0.0];
     let zs = [2.0, 3.0, 1e-3, 7.0];
-    let c = |v: &[f64]| -> ArrayRef {
-        if f32 {
-            f32s(&v.iter().map(|&x| x as f32).collect::<Vec<_>>())
-        } else {
-            f64s(v)
-        }
-    };
     let tag: ArrayRef = Arc::new(StringArray::from(vec!["a", "b", "c", "d"]));
     batch(vec![
         ("tag", tag),
-        (names[0], c(&xs)),
-        (names[1], c(&ys)),
-        (names[2], c(&zs)),
+        (names[0], floats(&xs, f32)),
+        (names[1], floats(&ys, f32)),
+        (names[2], floats(&zs, f32)),
     ])
 }
 
@@ -486,23 +409,18 @@ fn transform_layouts_and_widths() {
         let tol = if f32 { 1e-5 } else { 1e-13 };
         for names in [["x", "y", "z"], ["X", "Y", "Z"]] {
             let b = points_flat(names, f32);
-            let (i, o) = (t.path("p.arrow"), t.path("o.arrow"));
-            write1(&i, &b);
+            t.write1("p.arrow", &b);
             for inverse in [false, true] {
-                let mut args = vec!["transform", &i, &o, "--pose", POSE];
-                if inverse {
-                    args.push("--inverse");
-                }
-                ok(&rigid(&args));
-                let (s, out) = read(&o);
+                let flags: &[&str] = if inverse {
+                    &["--pose", POSE, "--inverse"]
+                } else {
+                    &["--pose", POSE]
+                };
+                let (s, out) = t.run_read("transform", &["p.arrow", "o.arrow"], flags);
                 assert_eq!(s.field(1).name(), names[0], "layout kept");
                 assert_eq!(out[0].column(0).as_ref(), b.column(0).as_ref());
                 for (r, p) in pts.iter().enumerate() {
-                    let got = [
-                        col(&out, names[0])[r],
-                        col(&out, names[1])[r],
-                        col(&out, names[2])[r],
-                    ];
+                    let got = names.map(|n| col(&out, n)[r]);
                     if p[0].is_nan() {
                         assert!(got.iter().all(|v| v.is_nan()), "NaN point stays NaN");
                         continue;
@@ -519,22 +437,11 @@ fn transform_layouts_and_widths() {
         }
         // FixedSizeList<3> and Struct{x, y, z}.
         let flat: Vec<f64> = pts.iter().flatten().copied().collect();
-        let values: ArrayRef = if f32 {
-            f32s(&flat.iter().map(|&x| x as f32).collect::<Vec<_>>())
-        } else {
-            f64s(&flat)
-        };
+        let values = floats(&flat, f32);
         let item = Arc::new(Field::new("item", values.data_type().clone(), false));
         let list: ArrayRef =
             Arc::new(FixedSizeListArray::try_new(item, 3, values.clone(), None).unwrap());
-        let comp = |k: usize| -> ArrayRef {
-            let v: Vec<f64> = pts.iter().map(|p| p[k]).collect();
-            if f32 {
-                f32s(&v.iter().map(|&x| x as f32).collect::<Vec<_>>())
-            } else {
-                f64s(&v)
-            }
-        };
+        let comp = |k: usize| floats(&pts.iter().map(|p| p[k]).collect::<Vec<_>>(), f32);
         let ft = values.data_type().clone();
         let strukt: ArrayRef = Arc::new(
             StructArray::try_new(
@@ -549,32 +456,22 @@ fn transform_layouts_and_widths() {
             .unwrap(),
         );
         for (label, arr) in [("list", list), ("struct", strukt)] {
-            let b = batch(vec![("pos", arr.clone()), ("k", comp(0))]);
-            let (i, o) = (t.path("l.arrow"), t.path("lo.arrow"));
-            write1(&i, &b);
-            ok(&rigid(&[
+            t.write1(
+                "l.arrow",
+                &batch(vec![("pos", arr.clone()), ("k", comp(0))]),
+            );
+            let (s, out) = t.run_read(
                 "transform",
-                &i,
-                &o,
-                "--pose",
-                POSE,
-                "--points",
-                "pos",
-            ]));
-            let (s, out) = read(&o);
+                &["l.arrow", "lo.arrow"],
+                &["--pose", POSE, "--points", "pos"],
+            );
             assert_eq!(
                 s.field(0).data_type(),
                 arr.data_type(),
                 "{label} layout kept"
             );
             // Also found without --points when it is the only candidate.
-            ok(&rigid(&[
-                "transform",
-                &i,
-                &t.path("lo2.arrow"),
-                "--pose",
-                POSE,
-            ]));
+            ok(&t.run("transform", &["l.arrow", "lo2.arrow"], &["--pose", POSE]));
             let a = out[0].column(0);
             let got: Vec<[f64; 3]> = (0..4)
                 .map(|r| {
@@ -611,87 +508,61 @@ fn transform_layouts_and_widths() {
 #[test]
 fn transform_by_indexed_poses() {
     let t = Tmp::new();
-    let poses = batch(vec![
-        ("tx", f64s(&[0.0, 10.0])),
-        ("ty", f64s(&[0.0, 0.0])),
-        ("tz", f64s(&[0.0, 0.0])),
-        ("qw", f64s(&[1.0, 0.0])),
-        ("qx", f64s(&[0.0, 0.0])),
-        ("qy", f64s(&[0.0, 0.0])),
-        ("qz", f64s(&[0.0, 2.0])), // not unit: normalised
+    let poses = f64_batch(&[
+        ("tx", [0.0, 10.0]),
+        ("ty", [0.0, 0.0]),
+        ("tz", [0.0, 0.0]),
+        ("qw", [1.0, 0.0]),
+        ("qx", [0.0, 0.0]),
+        ("qy", [0.0, 0.0]),
+        ("qz", [0.0, 2.0]), // not unit: normalised
     ]);
-    write1(&t.path("poses.arrow"), &poses);
-    let frame: ArrayRef = Arc::new(UInt32Array::from(vec![1, 0, 1]));
-    let pts = batch(vec![
-        ("x", f32s(&[1.0, 1.0, 0.0])),
-        ("y", f32s(&[0.0, 0.0, 1.0])),
-        ("z", f32s(&[0.0, 0.0, 0.0])),
-        ("frame", frame),
-    ]);
-    write1(&t.path("pts.arrow"), &pts);
-    let o = t.path("o.arrow");
-    ok(&rigid(&[
+    t.write1("poses.arrow", &poses);
+    // Three Float32 points and their pose index.
+    let points = |frame: ArrayRef| {
+        batch(vec![
+            ("x", f32s(&[1.0, 1.0, 0.0])),
+            ("y", f32s(&[0.0, 0.0, 1.0])),
+            ("z", f32s(&[0.0, 0.0, 0.0])),
+            ("frame", frame),
+        ])
+    };
+    t.write1(
+        "pts.arrow",
+        &points(Arc::new(UInt32Array::from(vec![1, 0, 1]))),
+    );
+    let poses = t.path("poses.arrow");
+    let (_, out) = t.run_read(
         "transform",
-        &t.path("pts.arrow"),
-        &o,
-        "--poses",
-        &t.path("poses.arrow"),
-        "--index",
-        "frame",
-    ]));
-    let (_, out) = read(&o);
+        &["pts.arrow", "o.arrow"],
+        &["--poses", &poses, "--index", "frame"],
+    );
     let x = col(&out, "x");
     let y = col(&out, "y");
     assert!((x[0] - 9.0).abs() < 1e-6 && y[0].abs() < 1e-6);
     assert!((x[1] - 1.0).abs() < 1e-6);
     assert!((x[2] - 10.0).abs() < 1e-6 && (y[2] + 1.0).abs() < 1e-6);
     // Out of range: the point's row is named, no output.
-    let frame: ArrayRef = Arc::new(Int32Array::from(vec![0, 0, 2]));
-    let bad = batch(vec![
-        ("x", f32s(&[1.0, 1.0, 0.0])),
-        ("y", f32s(&[0.0, 0.0, 1.0])),
-        ("z", f32s(&[0.0, 0.0, 0.0])),
-        ("frame", frame),
-    ]);
-    write_file(
-        &t.path("bad.arrow"),
-        &bad.schema(),
-        &[bad.clone(), bad.clone()],
-    );
-    let o2 = t.path("o2.arrow");
-    let out = rigid(&[
+    let bad = points(Arc::new(Int32Array::from(vec![0, 0, 2])));
+    t.write("bad.arrow", &[bad.clone(), bad]);
+    t.run_fails_no_output(
         "transform",
-        &t.path("bad.arrow"),
-        &o2,
-        "--poses",
-        &t.path("poses.arrow"),
-        "--index",
-        "frame",
-    ]);
-    fails(
-        &out,
-        1,
+        &["bad.arrow", "o2.arrow"],
+        &["--poses", &poses, "--index", "frame"],
         &["bad.arrow", "'frame'", "row 2", "index 2", "out of range"],
     );
-    assert!(!exists(&o2));
-    let out = rigid(&[
+    t.run_fails(
         "transform",
-        &t.path("pts.arrow"),
-        &o2,
-        "--poses",
-        &t.path("poses.arrow"),
-        "--index",
-        "nope",
-    ]);
-    fails(&out, 1, &["missing index column 'nope'"]);
+        &["pts.arrow", "o2.arrow"],
+        &["--poses", &poses, "--index", "nope"],
+        &["missing index column 'nope'"],
+    );
     // Usage: --poses without --index.
-    let out = rigid(&[
+    let out = t.run(
         "transform",
-        &t.path("pts.arrow"),
-        &o2,
-        "--poses",
-        &t.path("poses.arrow"),
-    ]);
+        &["pts.arrow", "o2.arrow"],
+        &["--poses", &poses],
+    );
     assert_eq!(out.status.code(), Some(2));
 }
 
@@ -704,39 +575,26 @@ fn list_quaternions_need_an_order_and_tensors_are_read() {
     let item = Arc::new(Field::new("item", DataType::Float64, false));
     let list: ArrayRef =
         Arc::new(FixedSizeListArray::try_new(item.clone(), 4, values, None).unwrap());
-    write1(&t.path("l.arrow"), &batch(vec![("rot", list)]));
-    let o = rigid(&[
+    t.write1("l.arrow", &batch(vec![("rot", list)]));
+    let files = ["l.arrow", "m.arrow"];
+    t.run_fails(
         "convert",
-        &t.path("l.arrow"),
-        &t.path("m.arrow"),
-        "--to",
-        "matrix",
-    ]);
-    fails(&o, 1, &["'rot'", "--quat-order"]);
-    ok(&rigid(&[
+        &files,
+        &["--to", "matrix"],
+        &["'rot'", "--quat-order"],
+    );
+    let (_, m) = t.run_read(
         "convert",
-        &t.path("l.arrow"),
-        &t.path("m.arrow"),
-        "--to",
-        "matrix",
-        "--quat-order",
-        "xyzw",
-    ]));
-    let (_, m) = read(&t.path("m.arrow"));
+        &files,
+        &["--to", "matrix", "--quat-order", "xyzw"],
+    );
     assert!((col(&m, "r01")[0] + 1.0).abs() < 1e-15 && (col(&m, "r10")[0] - 1.0).abs() < 1e-15);
     // Converting to quat in place keeps the list layout (and its order).
-    ok(&rigid(&[
+    let (sq, _) = t.run_read(
         "convert",
-        &t.path("l.arrow"),
-        &t.path("q.arrow"),
-        "--to",
-        "quat",
-        "--quat-order",
-        "xyzw",
-        "--quat",
-        "rot",
-    ]));
-    let (sq, _) = read(&t.path("q.arrow"));
+        &["l.arrow", "q.arrow"],
+        &["--to", "quat", "--quat-order", "xyzw", "--quat", "rot"],
+    );
     assert!(matches!(
         sq.field(0).data_type(),
         DataType::FixedSizeList(_, 4)
@@ -757,15 +615,8 @@ fn list_quaternions_need_an_order_and_tensors_are_read() {
     );
     let f = Field::new("R", arr.data_type().clone(), false).with_metadata(md);
     let b = RecordBatch::try_new(Arc::new(Schema::new(vec![f])), vec![arr]).unwrap();
-    write1(&t.path("t.arrow"), &b);
-    ok(&rigid(&[
-        "convert",
-        &t.path("t.arrow"),
-        &t.path("tq.arrow"),
-        "--to",
-        "quat",
-    ]));
-    let (s, q) = read(&t.path("tq.arrow"));
+    t.write1("t.arrow", &b);
+    let (s, q) = t.run_read("convert", &["t.arrow", "tq.arrow"], &["--to", "quat"]);
     assert_eq!(s.field(0).data_type(), &DataType::Float32);
     assert!((col(&q, "qw")[0] - s_f32()).abs() < 1e-6 && (col(&q, "qx")[0] - s_f32()).abs() < 1e-6);
 }
@@ -803,8 +654,7 @@ fn streams_through_stdin_and_stdout() {
     assert_eq!(ids, want, "rows stay in order");
     // The file format on stdin is read too; inspect reports it.
     let t = Tmp::new();
-    let b = quat_batch(&q, true);
-    write1(&t.path("q.arrow"), &b);
+    t.write1("q.arrow", &quat_batch(&q, true));
     let bytes = std::fs::read(t.path("q.arrow")).unwrap();
     let o = rigid_stdin(&["inspect", "-", "--json"], &bytes);
     ok(&o);
@@ -820,51 +670,28 @@ fn empty_inputs() {
     let t = Tmp::new();
     let b = quat_batch(&[], false);
     write_file(&t.path("e.arrow"), &b.schema(), &[]);
-    ok(&rigid(&[
-        "convert",
-        &t.path("e.arrow"),
-        &t.path("m.arrow"),
-        "--to",
-        "matrix",
-    ]));
-    let (s, m) = read(&t.path("m.arrow"));
+    let (s, m) = t.run_read("convert", &["e.arrow", "m.arrow"], &["--to", "matrix"]);
     assert!(m.is_empty() && s.index_of("r22").is_ok());
-    ok(&rigid(&[
-        "accumulate",
-        &t.path("e.arrow"),
-        &t.path("a.arrow"),
-    ]));
-    ok(&rigid(&[
-        "average",
-        &t.path("e.arrow"),
-        &t.path("g.arrow"),
-        "--group",
-        "id",
-    ]));
-    let (_, g) = read(&t.path("g.arrow"));
+    ok(&t.run("accumulate", &["e.arrow", "a.arrow"], &[]));
+    let (_, g) = t.run_read("average", &["e.arrow", "g.arrow"], &["--group", "id"]);
     assert_eq!(g.iter().map(|b| b.num_rows()).sum::<usize>(), 0);
-    let o = rigid(&["average", &t.path("e.arrow"), &t.path("g2.arrow")]);
-    fails(&o, 1, &["no rotations"]);
-    assert!(!exists(&t.path("g2.arrow")));
+    t.run_fails_no_output("average", &["e.arrow", "g2.arrow"], &[], &["no rotations"]);
     // A zero-byte file is not Arrow.
     std::fs::write(t.path("zero.arrow"), b"").unwrap();
-    let o = rigid(&[
+    t.run_fails_no_output(
         "convert",
-        &t.path("zero.arrow"),
-        &t.path("x.arrow"),
-        "--to",
-        "matrix",
-    ]);
-    fails(&o, 1, &["zero.arrow"]);
-    assert!(!exists(&t.path("x.arrow")));
+        &["zero.arrow", "x.arrow"],
+        &["--to", "matrix"],
+        &["zero.arrow"],
+    );
 }
 
 #[test]
 fn bad_inputs_fail_cleanly() {
     let t = Tmp::new();
     let q = quat_batch(&quats_of(10, 5), false);
+    t.write("good.arrow", &[q.clone(), q.clone()]);
     let good = t.path("good.arrow");
-    write_file(&good, &q.schema(), &[q.clone(), q.clone()]);
     let out = t.path("out.arrow");
     let check = |o: std::process::Output, needles: &[&str]| {
         fails(&o, 1, needles);
@@ -875,35 +702,25 @@ fn bad_inputs_fail_cleanly() {
             "no temp files"
         );
     };
+    // `rigid convert NAME out.arrow FLAG…`, NAME a file of the folder.
+    let convert = |input: &str, flags: &[&str]| t.run("convert", &[input, "out.arrow"], flags);
     // Missing column.
-    let b = batch(vec![
-        ("qw", f64s(&[1.0])),
-        ("qx", f64s(&[0.0])),
-        ("qy", f64s(&[0.0])),
-    ]);
-    write1(&t.path("miss.arrow"), &b);
+    let b = f64_batch(&[("qw", [1.0]), ("qx", [0.0]), ("qy", [0.0])]);
+    t.write1("miss.arrow", &b);
     check(
-        rigid(&[
-            "convert",
-            &t.path("miss.arrow"),
-            &out,
-            "--to",
-            "matrix",
-            "--from",
-            "quat",
-        ]),
+        convert("miss.arrow", &["--to", "matrix", "--from", "quat"]),
         &["miss.arrow", "'qz'"],
     );
     check(
-        rigid(&["invert", &t.path("miss.arrow"), &out]),
+        t.run("invert", &["miss.arrow", "out.arrow"], &[]),
         &["miss.arrow", "qz"],
     );
     // Mistyped column.
     let x: ArrayRef = Arc::new(Int32Array::from(vec![1]));
     let b = batch(vec![("x", x), ("y", f64s(&[0.0])), ("z", f64s(&[0.0]))]);
-    write1(&t.path("type.arrow"), &b);
+    t.write1("type.arrow", &b);
     check(
-        rigid(&["transform", &t.path("type.arrow"), &out, "--pose", POSE]),
+        t.run("transform", &["type.arrow", "out.arrow"], &["--pose", POSE]),
         &["type.arrow", "'x'", "Int32"],
     );
     // Nulls.
@@ -914,29 +731,24 @@ fn bad_inputs_fail_cleanly() {
         ("qy", qy),
         ("qz", f64s(&[0.0; 3])),
     ]);
-    write_file(&t.path("null.arrow"), &b.schema(), &[b.clone(), b.clone()]);
+    t.write("null.arrow", &[b.clone(), b.clone()]);
     check(
-        rigid(&["convert", &t.path("null.arrow"), &out, "--to", "rotvec"]),
+        convert("null.arrow", &["--to", "rotvec"]),
         &["null.arrow", "'qy'", "row 1", "null"],
     );
     // ... or passed through on request, keeping the null bit.
-    ok(&rigid(&[
+    let (_, r) = t.run_read(
         "convert",
-        &t.path("null.arrow"),
-        &out,
-        "--to",
-        "rotvec",
-        "--nulls",
-        "pass",
-    ]));
-    let (_, r) = read(&out);
+        &["null.arrow", "out.arrow"],
+        &["--to", "rotvec", "--nulls", "pass"],
+    );
     assert!(r[0].column_by_name("rx").unwrap().is_null(1));
     std::fs::remove_file(&out).unwrap();
     // Truncated and corrupted files.
     let bytes = std::fs::read(&good).unwrap();
     std::fs::write(t.path("trunc.arrow"), &bytes[..bytes.len() / 2]).unwrap();
     check(
-        rigid(&["convert", &t.path("trunc.arrow"), &out, "--to", "matrix"]),
+        convert("trunc.arrow", &["--to", "matrix"]),
         &["trunc.arrow"],
     );
     let mut corrupt = bytes.clone();
@@ -945,7 +757,7 @@ fn bad_inputs_fail_cleanly() {
         *b ^= 0x5a;
     }
     std::fs::write(t.path("corrupt.arrow"), &corrupt).unwrap();
-    let o = rigid(&["convert", &t.path("corrupt.arrow"), &out, "--to", "matrix"]);
+    let o = convert("corrupt.arrow", &["--to", "matrix"]);
     // Flipped bits inside float data are valid floats; elsewhere they are an error. Either way:
     // no panic, one line, and no output unless it succeeded.
     if !o.status.success() {
@@ -961,16 +773,20 @@ fn bad_inputs_fail_cleanly() {
     check(o, &["-"]);
     std::fs::write(t.path("text.arrow"), b"hello, this is not arrow").unwrap();
     check(
-        rigid(&["convert", &t.path("text.arrow"), &out, "--to", "matrix"]),
+        convert("text.arrow", &["--to", "matrix"]),
         &["text.arrow", "not"],
     );
     check(
-        rigid(&["convert", &t.path("nope.arrow"), &out, "--to", "matrix"]),
+        convert("nope.arrow", &["--to", "matrix"]),
         &["nope.arrow", "cannot open"],
     );
     // OUT = IN.
-    let o = rigid(&["convert", &good, &good, "--to", "matrix"]);
-    fails(&o, 1, &["overwrite the input"]);
+    t.run_fails(
+        "convert",
+        &["good.arrow", "good.arrow"],
+        &["--to", "matrix"],
+        &["overwrite the input"],
+    );
     assert_eq!(std::fs::read(&good).unwrap(), bytes);
     // An unwritable folder (a file standing where the folder should be; chmod does not stop root).
     let o = rigid(&[
@@ -991,13 +807,7 @@ fn bad_inputs_fail_cleanly() {
 
 fn pose_batch(n: usize, seed: u64, f32: bool) -> RecordBatch {
     let q = quats_of(n, seed);
-    let c = |v: Vec<f64>| -> ArrayRef {
-        if f32 {
-            f32s(&v.iter().map(|&x| x as f32).collect::<Vec<_>>())
-        } else {
-            f64s(&v)
-        }
-    };
+    let c = |v: Vec<f64>| floats(&v, f32);
     let id: ArrayRef = Arc::new(Int64Array::from_iter_values(0..n as i64));
     batch(vec![
         ("id", id),
@@ -1032,21 +842,10 @@ fn compose_invert_relative_accumulate() {
         let tol = if f32 { 1e-4 } else { 1e-11 };
         let t = Tmp::new();
         let a = pose_batch(30, 7, f32);
-        let (a1, a2) = (a.slice(0, 13), a.slice(13, 17));
-        write_file(&t.path("a.arrow"), &a.schema(), &[a1, a2]);
+        t.write("a.arrow", &[a.slice(0, 13), a.slice(13, 17)]);
         let b = pose_batch(30, 8, !f32);
-        write_file(
-            &t.path("b.arrow"),
-            &b.schema(),
-            &[b.slice(0, 5), b.slice(5, 25)],
-        );
-        ok(&rigid(&[
-            "compose",
-            &t.path("a.arrow"),
-            &t.path("b.arrow"),
-            &t.path("ab.arrow"),
-        ]));
-        let (_, ab) = read(&t.path("ab.arrow"));
+        t.write("b.arrow", &[b.slice(0, 5), b.slice(5, 25)]);
+        let (_, ab) = t.run_read("compose", &["a.arrow", "b.arrow", "ab.arrow"], &[]);
         let (pa, pb, pab) = (
             pose_rows(std::slice::from_ref(&a)),
             pose_rows(std::slice::from_ref(&b)),
@@ -1059,55 +858,35 @@ fn compose_invert_relative_accumulate() {
             assert!(pab[i].1.angle_to(want_q) < tol, "{i}");
         }
         // Broadcast B of one row.
-        write1(&t.path("b1.arrow"), &b.slice(3, 1));
-        ok(&rigid(&[
-            "compose",
-            &t.path("a.arrow"),
-            &t.path("b1.arrow"),
-            &t.path("ab1.arrow"),
-        ]));
-        let (_, ab1) = read(&t.path("ab1.arrow"));
+        t.write1("b1.arrow", &b.slice(3, 1));
+        let (_, ab1) = t.run_read("compose", &["a.arrow", "b1.arrow", "ab1.arrow"], &[]);
         let pab1 = pose_rows(&ab1);
         for i in 0..30 {
             assert!(pab1[i].1.angle_to(pa[i].1.compose(pb[3].1)) < tol);
         }
         // B shorter or longer: an error, no output.
-        write1(&t.path("b2.arrow"), &b.slice(0, 29));
-        let o = rigid(&[
+        t.write1("b2.arrow", &b.slice(0, 29));
+        t.run_fails(
             "compose",
-            &t.path("a.arrow"),
-            &t.path("b2.arrow"),
-            &t.path("x.arrow"),
-        ]);
-        fails(&o, 1, &["b2.arrow", "fewer"]);
-        let long = pose_batch(31, 8, f32);
-        write1(&t.path("b3.arrow"), &long);
-        let o = rigid(&[
+            &["a.arrow", "b2.arrow", "x.arrow"],
+            &[],
+            &["b2.arrow", "fewer"],
+        );
+        t.write1("b3.arrow", &pose_batch(31, 8, f32));
+        t.run_fails_no_output(
             "compose",
-            &t.path("a.arrow"),
-            &t.path("b3.arrow"),
-            &t.path("x.arrow"),
-        ]);
-        fails(&o, 1, &["b3.arrow", "more rows"]);
-        assert!(!exists(&t.path("x.arrow")));
+            &["a.arrow", "b3.arrow", "x.arrow"],
+            &[],
+            &["b3.arrow", "more rows"],
+        );
         // invert: a ∘ a⁻¹ = identity.
-        ok(&rigid(&["invert", &t.path("a.arrow"), &t.path("ai.arrow")]));
-        ok(&rigid(&[
-            "compose",
-            &t.path("a.arrow"),
-            &t.path("ai.arrow"),
-            &t.path("id.arrow"),
-        ]));
-        for (p, q) in pose_rows(&read(&t.path("id.arrow")).1) {
+        ok(&t.run("invert", &["a.arrow", "ai.arrow"], &[]));
+        let (_, id) = t.run_read("compose", &["a.arrow", "ai.arrow", "id.arrow"], &[]);
+        for (p, q) in pose_rows(&id) {
             assert!(p.length() < tol * 100.0 && q.angle() < tol * 10.0);
         }
         // relative then accumulate over several batches gives the trajectory back.
-        ok(&rigid(&[
-            "relative",
-            &t.path("a.arrow"),
-            &t.path("r.arrow"),
-        ]));
-        let (_, r) = read(&t.path("r.arrow"));
+        let (_, r) = t.run_read("relative", &["a.arrow", "r.arrow"], &[]);
         let pr = pose_rows(&r);
         assert!((pr[0].0 - pa[0].0).length() == 0.0, "row 0 is x_0");
         let step = pa[12].1.inverse().compose(pa[13].1);
@@ -1115,12 +894,7 @@ fn compose_invert_relative_accumulate() {
             pr[13].1.angle_to(step) < tol,
             "the step across the batch boundary"
         );
-        ok(&rigid(&[
-            "accumulate",
-            &t.path("r.arrow"),
-            &t.path("acc.arrow"),
-        ]));
-        let (_, acc) = read(&t.path("acc.arrow"));
+        let (_, acc) = t.run_read("accumulate", &["r.arrow", "acc.arrow"], &[]);
         for (i, (p, q)) in pose_rows(&acc).into_iter().enumerate() {
             assert!((p - pa[i].0).length() < tol * 100.0, "{i}");
             assert!(q.angle_to(pa[i].1) < tol * 10.0, "{i}");
@@ -1133,29 +907,14 @@ fn quaternion_compose_and_accumulate() {
     let t = Tmp::new();
     let q = quats_of(20, 11);
     let b = quat_batch(&q, false);
-    write_file(
-        &t.path("q.arrow"),
-        &b.schema(),
-        &[b.slice(0, 7), b.slice(7, 13)],
-    );
-    ok(&rigid(&[
-        "accumulate",
-        &t.path("q.arrow"),
-        &t.path("acc.arrow"),
-    ]));
-    let (_, acc) = read(&t.path("acc.arrow"));
+    t.write("q.arrow", &[b.slice(0, 7), b.slice(7, 13)]);
+    let (_, acc) = t.run_read("accumulate", &["q.arrow", "acc.arrow"], &[]);
     let mut run = uq(q[0]);
     for i in 0..20 {
         if i > 0 {
             run = run.compose(uq(q[i]));
         }
-        let got = uq([
-            col(&acc, "qw")[i],
-            col(&acc, "qx")[i],
-            col(&acc, "qy")[i],
-            col(&acc, "qz")[i],
-        ]);
-        assert!(got.angle_to(run) < 1e-12, "{i}");
+        assert!(quat_at(&acc, i).angle_to(run) < 1e-12, "{i}");
     }
 }
 
@@ -1172,43 +931,23 @@ fn integrate_world_body_dt_and_time() {
         time.push(time[i - 1] + dt[i]);
     }
     let mk = |lo: usize, hi: usize| {
+        let omega = |k: usize| f64s(&w[lo..hi].iter().map(|v| v[k]).collect::<Vec<_>>());
         batch(vec![
-            (
-                "wx",
-                f64s(&w[lo..hi].iter().map(|v| v[0]).collect::<Vec<_>>()),
-            ),
-            (
-                "wy",
-                f64s(&w[lo..hi].iter().map(|v| v[1]).collect::<Vec<_>>()),
-            ),
-            (
-                "wz",
-                f64s(&w[lo..hi].iter().map(|v| v[2]).collect::<Vec<_>>()),
-            ),
+            ("wx", omega(0)),
+            ("wy", omega(1)),
+            ("wz", omega(2)),
             ("dt", f64s(&dt[lo..hi])),
             ("t", f64s(&time[lo..hi])),
         ])
     };
-    let (b1, b2) = (mk(0, 17), mk(17, n));
-    write_file(&t.path("w.arrow"), &b1.schema(), &[b1, b2]);
+    t.write("w.arrow", &[mk(0, 17), mk(17, n)]);
     let q0 = UnitQuat::from_wxyz(0.9, 0.1, -0.3, 0.2);
     for (frame, time_col) in [("world", false), ("body", false), ("body", true)] {
-        let o = t.path("q.arrow");
-        let pw = t.path("w.arrow");
-        let mut args = vec![
-            "integrate",
-            &pw,
-            &o,
-            "--frame",
-            frame,
-            "--initial",
-            "0.9,0.1,-0.3,0.2",
-        ];
+        let mut flags = vec!["--frame", frame, "--initial", "0.9,0.1,-0.3,0.2"];
         if time_col {
-            args.extend(["--time", "t"]);
+            flags.extend(["--time", "t"]);
         }
-        ok(&rigid(&args));
-        let (s, out) = read(&o);
+        let (s, out) = t.run_read("integrate", &["w.arrow", "q.arrow"], &flags);
         assert_eq!(s.fields().len(), 9, "input kept, qw..qz appended");
         let mut q = q0;
         for i in 0..n {
@@ -1223,25 +962,16 @@ fn integrate_world_body_dt_and_time() {
             } else {
                 q.compose(e)
             };
-            let got = uq([
-                col(&out, "qw")[i],
-                col(&out, "qx")[i],
-                col(&out, "qy")[i],
-                col(&out, "qz")[i],
-            ]);
+            let got = quat_at(&out, i);
             assert!(got.angle_to(q) < 1e-12, "{frame} {time_col} {i}");
         }
     }
-    let o = rigid(&[
+    t.run_fails(
         "integrate",
-        &t.path("w.arrow"),
-        &t.path("x.arrow"),
-        "--frame",
-        "world",
-        "--dt",
-        "nope",
-    ]);
-    fails(&o, 1, &["missing column 'nope'"]);
+        &["w.arrow", "x.arrow"],
+        &["--frame", "world", "--dt", "nope"],
+        &["missing column 'nope'"],
+    );
 }
 
 #[test]
@@ -1275,32 +1005,26 @@ fn average_groups_weights_methods() {
                 r.iter().map(|x| 10 - x.0 as i32).collect::<Vec<_>>(),
             ))
         };
+        let q = |k: usize| f64s(&r.iter().map(|x| x.1[k]).collect::<Vec<_>>());
         batch(vec![
             ("g", g),
-            ("qw", f64s(&r.iter().map(|x| x.1[0]).collect::<Vec<_>>())),
-            ("qx", f64s(&r.iter().map(|x| x.1[1]).collect::<Vec<_>>())),
-            ("qy", f64s(&r.iter().map(|x| x.1[2]).collect::<Vec<_>>())),
-            ("qz", f64s(&r.iter().map(|x| x.1[3]).collect::<Vec<_>>())),
+            ("qw", q(0)),
+            ("qx", q(1)),
+            ("qy", q(2)),
+            ("qz", q(3)),
             ("w", f64s(&r.iter().map(|x| x.2).collect::<Vec<_>>())),
         ])
     };
     for strings in [false, true] {
-        let (b1, b2) = (b(0, 25, strings), b(25, 60, strings));
-        write_file(&t.path("r.arrow"), &b1.schema(), &[b1, b2]);
+        t.write("r.arrow", &[b(0, 25, strings), b(25, 60, strings)]);
         for (method, weighted) in [("geodesic", false), ("geodesic", true), ("chordal", true)] {
-            let o = t.path("avg.arrow");
-            let mut args = vec!["average", "", "", "--group", "g", "--method", method];
-            let (i, oo) = (t.path("r.arrow"), o.clone());
-            args[1] = &i;
-            args[2] = &oo;
+            let mut flags = vec!["--group", "g", "--method", method];
             if weighted {
-                args.extend(["--weight", "w"]);
+                flags.extend(["--weight", "w"]);
             }
-            ok(&rigid(&args));
-            let (s, out) = read(&o);
-            let names: Vec<&str> = s.fields().iter().map(|f| f.name().as_str()).collect();
+            let (s, out) = t.run_read("average", &["r.arrow", "avg.arrow"], &flags);
             assert_eq!(
-                names,
+                names(&s),
                 [
                     "g",
                     "qw",
@@ -1334,12 +1058,7 @@ fn average_groups_weights_methods() {
                     &opts,
                 )
                 .unwrap();
-                let got = uq([
-                    col(&out, "qw")[row],
-                    col(&out, "qx")[row],
-                    col(&out, "qy")[row],
-                    col(&out, "qz")[row],
-                ]);
+                let got = quat_at(&out, row);
                 assert!(
                     got.angle_to(want.average) < 1e-12,
                     "{strings} {method} {weighted} {row}"
@@ -1349,44 +1068,30 @@ fn average_groups_weights_methods() {
         }
     }
     // Without --group: one row; a negative weight names its row.
-    let bb = batch(vec![
-        ("qw", f64s(&[1.0, 1.0])),
-        ("qx", f64s(&[0.0, 0.1])),
-        ("qy", f64s(&[0.0, 0.0])),
-        ("qz", f64s(&[0.0, 0.0])),
-        ("w", f64s(&[1.0, -1.0])),
+    let bb = f64_batch(&[
+        ("qw", [1.0, 1.0]),
+        ("qx", [0.0, 0.1]),
+        ("qy", [0.0, 0.0]),
+        ("qz", [0.0, 0.0]),
+        ("w", [1.0, -1.0]),
     ]);
-    write1(&t.path("n.arrow"), &bb);
-    ok(&rigid(&[
+    t.write1("n.arrow", &bb);
+    let (_, one) = t.run_read("average", &["n.arrow", "one.arrow"], &[]);
+    assert_eq!(one[0].num_rows(), 1);
+    t.run_fails_no_output(
         "average",
-        &t.path("n.arrow"),
-        &t.path("one.arrow"),
-    ]));
-    assert_eq!(read(&t.path("one.arrow")).1[0].num_rows(), 1);
-    let o = rigid(&[
-        "average",
-        &t.path("n.arrow"),
-        &t.path("x.arrow"),
-        "--weight",
-        "w",
-    ]);
-    fails(&o, 1, &["'w'", "row 1", "negative"]);
-    assert!(!exists(&t.path("x.arrow")));
+        &["n.arrow", "x.arrow"],
+        &["--weight", "w"],
+        &["'w'", "row 1", "negative"],
+    );
 }
 
 #[test]
 fn generate_and_inspect() {
     let t = Tmp::new();
-    for (kind, cols) in [
-        ("points", &["x", "y", "z", "intensity", "frame"][..]),
-        ("rotations", &["group", "qw", "qx", "qy", "qz"][..]),
-        (
-            "poses",
-            &["t", "tx", "ty", "tz", "qw", "qx", "qy", "qz"][..],
-        ),
-        ("twists", &["vx", "vy", "vz", "wx", "wy", "wz", "dt"][..]),
-    ] {
-        let p = t.path(&format!("{kind}.arrow"));
+    // `rigid generate KIND NAME` (1000 rows, seed 3, batches of 300, f32), read back.
+    let generate = |kind: &str, name: &str| {
+        let p = t.path(name);
         ok(&rigid(&[
             "generate",
             kind,
@@ -1400,33 +1105,30 @@ fn generate_and_inspect() {
             "--float",
             "f32",
         ]));
-        let (s, b) = read(&p);
-        let names: Vec<&str> = s.fields().iter().map(|f| f.name().as_str()).collect();
-        assert_eq!(names, cols, "{kind}");
+        read(&p)
+    };
+    for (kind, cols) in [
+        ("points", &["x", "y", "z", "intensity", "frame"][..]),
+        ("rotations", &["group", "qw", "qx", "qy", "qz"][..]),
+        (
+            "poses",
+            &["t", "tx", "ty", "tz", "qw", "qx", "qy", "qz"][..],
+        ),
+        ("twists", &["vx", "vy", "vz", "wx", "wy", "wz", "dt"][..]),
+    ] {
+        let name = format!("{kind}.arrow");
+        let (s, b) = generate(kind, &name);
+        assert_eq!(names(&s), cols, "{kind}");
         assert_eq!(b.len(), 4);
         assert_eq!(b.iter().map(|x| x.num_rows()).sum::<usize>(), 1000);
-        let o = rigid(&["inspect", &p]);
+        let o = t.run("inspect", &[name.as_str()], &[]);
         ok(&o);
         let text = String::from_utf8_lossy(&o.stdout);
         assert!(text.contains("1000 rows in 4 batches"), "{text}");
         // Same seed, same data.
-        let p2 = t.path("again.arrow");
-        ok(&rigid(&[
-            "generate",
-            kind,
-            &p2,
-            "--n",
-            "1000",
-            "--seed",
-            "3",
-            "--batch-size",
-            "300",
-            "--float",
-            "f32",
-        ]));
-        assert_eq!(read(&p2).1, b);
+        assert_eq!(generate(kind, "again.arrow").1, b);
     }
-    let o = rigid(&["inspect", &t.path("poses.arrow"), "--json"]);
+    let o = t.run("inspect", &["poses.arrow"], &["--json"]);
     ok(&o);
     let j = String::from_utf8_lossy(&o.stdout);
     assert!(
@@ -1434,14 +1136,11 @@ fn generate_and_inspect() {
         "{j}"
     );
     // generate + convert + average on generated rotations.
-    ok(&rigid(&[
+    let (_, a) = t.run_read(
         "average",
-        &t.path("rotations.arrow"),
-        &t.path("avg.arrow"),
-        "--group",
-        "group",
-    ]));
-    let (_, a) = read(&t.path("avg.arrow"));
+        &["rotations.arrow", "avg.arrow"],
+        &["--group", "group"],
+    );
     assert!(a[0].num_rows() > 1);
 }
 
@@ -1484,17 +1183,12 @@ fn million_rows_pass_through_bit_exact() {
         .step_by(250_000)
         .map(|lo| mk(lo, lo + 250_000))
         .collect();
-    write_file(&t.path("big.arrow"), &batches[0].schema(), &batches);
-    ok(&rigid(&[
+    t.write("big.arrow", &batches);
+    let (_, out) = t.run_read(
         "transform",
-        &t.path("big.arrow"),
-        &t.path("out.arrow"),
-        "--pose",
-        "0,0,0,1,0,0,0",
-        "--compression",
-        "zstd",
-    ]));
-    let (_, out) = read(&t.path("out.arrow"));
+        &["big.arrow", "out.arrow"],
+        &["--pose", "0,0,0,1,0,0,0", "--compression", "zstd"],
+    );
     let mut got = Vec::with_capacity(n);
     let mut got32 = Vec::with_capacity(n);
     for b in &out {
@@ -1556,23 +1250,13 @@ fn python_clients_read_the_output() {
     };
     let t = Tmp::new();
     let q = quats_of(100, 2);
-    write1(&t.path("q.arrow"), &quat_batch(&q, false));
-    ok(&rigid(&[
+    t.write1("q.arrow", &quat_batch(&q, false));
+    ok(&t.run("convert", &["q.arrow", "m.arrow"], &["--to", "matrix"]));
+    ok(&t.run(
         "convert",
-        &t.path("q.arrow"),
-        &t.path("m.arrow"),
-        "--to",
-        "matrix",
-    ]));
-    ok(&rigid(&[
-        "convert",
-        &t.path("q.arrow"),
-        &t.path("v.arrows"),
-        "--to",
-        "rotvec",
-        "--compression",
-        "lz4",
-    ]));
+        &["q.arrow", "v.arrows"],
+        &["--to", "rotvec", "--compression", "lz4"],
+    ));
     let script = format!(
         r#"
 import math, sys

@@ -44,6 +44,61 @@ impl Tmp {
         v.sort();
         v
     }
+
+    /// `rigid SUB FILE… FLAG…`, each FILE a name in this folder, FLAGs as given.
+    pub fn run(&self, sub: &str, files: &[&str], flags: &[&str]) -> Output {
+        let paths: Vec<String> = files.iter().map(|f| self.path(f)).collect();
+        let mut args = vec![sub];
+        args.extend(paths.iter().map(String::as_str));
+        args.extend(flags);
+        rigid(&args)
+    }
+
+    /// [`Tmp::run`], which must succeed; then the last FILE (the output) read back.
+    #[track_caller]
+    pub fn run_read(
+        &self,
+        sub: &str,
+        files: &[&str],
+        flags: &[&str],
+    ) -> (SchemaRef, Vec<RecordBatch>) {
+        ok(&self.run(sub, files, flags));
+        self.read(files.last().expect("an output file"))
+    }
+
+    /// [`Tmp::run`], which must exit 1 with one line naming every needle (see [`fails`]).
+    #[track_caller]
+    pub fn run_fails(&self, sub: &str, files: &[&str], flags: &[&str], needles: &[&str]) {
+        fails(&self.run(sub, files, flags), 1, needles);
+    }
+
+    /// [`Tmp::run_fails`], and the last FILE (the output) is not left behind.
+    #[track_caller]
+    pub fn run_fails_no_output(&self, sub: &str, files: &[&str], flags: &[&str], needles: &[&str]) {
+        self.run_fails(sub, files, flags, needles);
+        let out = files.last().expect("an output file");
+        assert!(!self.has(out), "{out} was left behind");
+    }
+
+    /// The schema and all batches of the file `name` in this folder.
+    pub fn read(&self, name: &str) -> (SchemaRef, Vec<RecordBatch>) {
+        read(&self.path(name))
+    }
+
+    /// Writes one batch as the file `name` in this folder.
+    pub fn write1(&self, name: &str, b: &RecordBatch) {
+        write1(&self.path(name), b);
+    }
+
+    /// Writes batches (at least one; the schema is the first's) as the file `name`.
+    pub fn write(&self, name: &str, batches: &[RecordBatch]) {
+        write_file(&self.path(name), &batches[0].schema(), batches);
+    }
+
+    /// Whether the file `name` is in this folder.
+    pub fn has(&self, name: &str) -> bool {
+        exists(&self.path(name))
+    }
 }
 
 impl Drop for Tmp {
@@ -198,4 +253,9 @@ pub fn fails(o: &Output, code: i32, needles: &[&str]) {
 
 pub fn exists(p: &str) -> bool {
     Path::new(p).exists()
+}
+
+/// The column names of a schema, in order.
+pub fn names(s: &Schema) -> Vec<&str> {
+    s.fields().iter().map(|f| f.name().as_str()).collect()
 }
