@@ -1,6 +1,7 @@
 //! The suite for one width (compiled once per width from `f32.rs` / `f64.rs`): input
-//! generators, the glam baselines a user would write, and one function per op that times the
-//! `rigid`, `glam`, `scalar` and `copy` implementations at one size.
+//! generators, the glam baselines a user would write, and the table of ops, each with a body
+//! that times its `rigid`, `glam` and `scalar` implementations at one size (the `copy` entry is
+//! timed by the frame around it).
 //!
 //! Buffers live only as long as their implementation's phase: the SoA input and output of
 //! `rigid`, then the arrays of glam values shared by `glam` and `scalar`, then the copy buffers.
@@ -12,34 +13,220 @@ use super::{DTYPE, GlamQuat, Mat3, Real, Vec2, Vec3, batch, core_w};
 use crate::Impl;
 use crate::timing::{Ctx, Rng, map_into, map2_into, sum_chunks};
 use core_w::average::{AverageMethod, AverageOptions};
+use rigid_batch::Par;
+use std::fmt::Debug;
 use std::hint::black_box;
 
 const SIZE: usize = size_of::<Real>();
 const SEED: u64 = 0x5EED_2024_0007;
 
-/// Runs every op at `n` elements.
+/// The ops, in the order of [`crate::OPS`], with the scalars per element each reads and writes.
+const SUITE: [Op; crate::OPS.len()] = [
+    Op::new("transform_points", 3, 3, transform_points),
+    Op::new("rotate_points", 3, 3, rotate_points),
+    Op::new("so3_exp", 3, 4, so3_exp),
+    Op::new("so3_log", 4, 3, so3_log),
+    Op::new("quat_to_matrix", 4, 9, quat_to_matrix),
+    Op::new("matrix_to_quat", 9, 4, matrix_to_quat),
+    Op::new("quat_to_euler", 4, 3, quat_to_euler),
+    Op::new("euler_to_quat", 3, 4, euler_to_quat),
+    Op::new("matrix_to_euler", 9, 3, matrix_to_euler),
+    Op::new("euler_to_matrix", 3, 9, euler_to_matrix),
+    Op::new("compose_poses", 14, 7, compose_poses),
+    Op::new("invert_poses", 7, 7, invert_poses),
+    Op::new("se3_exp", 6, 7, se3_exp),
+    Op::new("se3_log", 7, 6, se3_log),
+    Op::new("transform_by_poses", 10, 3, transform_by_poses),
+    Op::new("relative_poses", 7, 7, relative_poses),
+    Op::new("accumulate_poses", 7, 7, accumulate_poses),
+    Op::new("se2_compose", 6, 3, se2_compose),
+    Op::new("se2_exp", 3, 3, se2_exp),
+    // The scalar phases of the averages hold the glam array and the core's array of unit
+    // quaternions: twice the input.
+    Op {
+        held: 2 * 4,
+        ..Op::new("average_iteration", 4, 0, average_iteration)
+    },
+    Op {
+        held: 2 * 4,
+        ..Op::new("chordal_average", 4, 0, chordal_average)
+    },
+];
+
+/// Runs every op at `n` elements: the op's body (its `rigid`, `glam` and `scalar` entries),
+/// then its `copy` entry, if the case passes the filter and fits in memory.
 pub(crate) fn run_all(ctx: &mut Ctx<'_>, n: usize) {
-    transform_points(ctx, n);
-    rotate_points(ctx, n);
-    so3_exp(ctx, n);
-    so3_log(ctx, n);
-    quat_to_matrix(ctx, n);
-    matrix_to_quat(ctx, n);
-    quat_to_euler(ctx, n);
-    euler_to_quat(ctx, n);
-    matrix_to_euler(ctx, n);
-    euler_to_matrix(ctx, n);
-    compose_poses(ctx, n);
-    invert_poses(ctx, n);
-    se3_exp(ctx, n);
-    se3_log(ctx, n);
-    transform_by_poses(ctx, n);
-    relative_poses(ctx, n);
-    accumulate_poses(ctx, n);
-    se2_compose(ctx, n);
-    se2_exp(ctx, n);
-    average_iteration(ctx, n);
-    chordal_average(ctx, n);
+    for op in &SUITE {
+        if !ctx.begin(op.name, DTYPE, n, needed(n, op.held)) {
+            continue;
+        }
+        let mut case = Case {
+            op: op.name,
+            n,
+            bytes: bytes(op.read, op.write),
+            par: ctx.par,
+            parallel: ctx.parallel,
+            ctx: &mut *ctx,
+        };
+        (op.body)(&mut case);
+        ctx.copy(op.name, DTYPE, n, op.read, op.write);
+    }
+}
+
+/// One op of the suite: its name, the scalars per element it reads and writes (the bytes of
+/// its entries and of its `copy` entry), the scalars per element its largest phase holds (the
+/// memory it needs), and the body that times its `rigid`, `glam` and `scalar` entries.
+struct Op {
+    name: &'static str,
+    read: usize,
+    write: usize,
+    held: usize,
+    body: fn(&mut Case<'_, '_>),
+}
+
+impl Op {
+    /// An op whose largest phase holds its input and its output.
+    const fn new(name: &'static str, read: usize, write: usize, body: fn(&mut Case<'_, '_>)) -> Op {
+        Op {
+            name,
+            read,
+            write,
+            held: read + write,
+            body,
+        }
+    }
+}
+
+/// Memory a case needs: `held` scalars per element (the largest phase), with 20% for the
+/// array-of-values layouts.
+fn needed(n: usize, held: usize) -> u64 {
+    (1.2 * (held * SIZE) as f64 * n as f64) as u64
+}
+
+fn bytes(read: usize, write: usize) -> f64 {
+    ((read + write) * SIZE) as f64
+}
+
+/// One op at one size while it runs: the entries' op, size and bytes per element, and the
+/// parallelism of the rigid kernels (`par`) and of the baselines (`parallel`).
+struct Case<'a, 'c> {
+    ctx: &'a mut Ctx<'c>,
+    op: &'static str,
+    n: usize,
+    bytes: f64,
+    par: Par,
+    parallel: bool,
+}
+
+impl Case<'_, '_> {
+    /// Whether the entry of `imp` passes the filter.
+    fn wants(&self, imp: Impl) -> bool {
+        self.ctx.wants(self.op, imp, DTYPE, self.n)
+    }
+
+    /// Whether the `glam` or the `scalar` entry passes the filter (they share their inputs).
+    fn wants_baselines(&self) -> bool {
+        self.wants(Impl::Glam) || self.wants(Impl::Scalar)
+    }
+
+    /// Times `f` (one call over the whole batch) as the entry of `imp`.
+    fn bench(&mut self, imp: Impl, f: impl FnMut()) {
+        self.ctx.bench(self.op, imp, DTYPE, self.n, self.bytes, f);
+    }
+
+    /// Times one iteration of `f(iterations)` by difference as the entry of `imp`.
+    fn bench_diff(&mut self, imp: Impl, f: impl FnMut(usize)) {
+        self.ctx
+            .bench_diff(self.op, imp, DTYPE, self.n, self.bytes, f);
+    }
+
+    /// Times the `rigid` kernel call `f(&src, &mut dst)` on the SoA input `src()` and the
+    /// output `dst(n)`, both built only if the entry passes the filter (the input first, its
+    /// temporaries dropped before the output is allocated).
+    fn rigid<S, D, E: Debug>(
+        &mut self,
+        src: impl FnOnce() -> S,
+        dst: impl FnOnce(usize) -> D,
+        mut f: impl FnMut(&S, &mut D) -> Result<(), E>,
+    ) {
+        if !self.wants(Impl::Rigid) {
+            return;
+        }
+        let src = src();
+        let mut dst = dst(self.n);
+        self.bench(Impl::Rigid, || {
+            f(&src, &mut dst).expect("equal lengths");
+            black_box(&mut dst);
+        });
+    }
+
+    /// Times the baseline `dst[i] = f(&src[i])` (under [`map_into`]) as the entry of `imp`.
+    fn map<S: Sync, D: Send>(
+        &mut self,
+        imp: Impl,
+        src: &[S],
+        dst: &mut [D],
+        f: impl Fn(&S) -> D + Sync,
+    ) {
+        let parallel = self.parallel;
+        self.bench(imp, || {
+            map_into(parallel, black_box(src), &mut *dst, &f);
+            black_box(&mut *dst);
+        });
+    }
+
+    /// Times the baseline `dst[i] = f(&a[i], &b[i])` (under [`map2_into`]) as the entry of
+    /// `imp`.
+    fn map2<A: Sync, B: Sync, D: Send>(
+        &mut self,
+        imp: Impl,
+        a: &[A],
+        b: &[B],
+        dst: &mut [D],
+        f: impl Fn(&A, &B) -> D + Sync,
+    ) {
+        let parallel = self.parallel;
+        self.bench(imp, || {
+            map2_into(parallel, black_box(a), black_box(b), &mut *dst, &f);
+            black_box(&mut *dst);
+        });
+    }
+
+    /// Times the `glam` and the `scalar` baselines `dst[i] = glam(&src[i])` and `dst[i] =
+    /// scalar(&src[i])` (under [`map_into`]) on the input `src()` and one output of `n`
+    /// copies of `init`, both built only if one of the entries passes the filter.
+    fn baselines<S: Sync, D: Send + Clone>(
+        &mut self,
+        src: impl FnOnce() -> Vec<S>,
+        init: D,
+        glam: impl Fn(&S) -> D + Sync,
+        scalar: impl Fn(&S) -> D + Sync,
+    ) {
+        if !self.wants_baselines() {
+            return;
+        }
+        let src = src();
+        let mut dst = vec![init; self.n];
+        self.map(Impl::Glam, &src, &mut dst, glam);
+        self.map(Impl::Scalar, &src, &mut dst, scalar);
+    }
+
+    /// [`Case::baselines`] on two inputs `src()` (under [`map2_into`]).
+    fn baselines2<A: Sync, B: Sync, D: Send + Clone>(
+        &mut self,
+        src: impl FnOnce() -> (Vec<A>, Vec<B>),
+        init: D,
+        glam: impl Fn(&A, &B) -> D + Sync,
+        scalar: impl Fn(&A, &B) -> D + Sync,
+    ) {
+        if !self.wants_baselines() {
+            return;
+        }
+        let (a, b) = src();
+        let mut dst = vec![init; self.n];
+        self.map2(Impl::Glam, &a, &b, &mut dst, glam);
+        self.map2(Impl::Scalar, &a, &b, &mut dst, scalar);
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -218,13 +405,26 @@ fn uq(q: GlamQuat) -> core_w::UnitQuat {
     core_w::UnitQuat::from_wxyz_unchecked(q.w, q.x, q.y, q.z)
 }
 
-/// Memory a case needs (the largest phase, with 20% for the array-of-values layouts).
-fn needed(n: usize, read: usize, write: usize) -> u64 {
-    (1.2 * ((read + write) * SIZE) as f64 * n as f64) as u64
+/// The rotation matrices of [`gen_quats`].
+fn gen_mats(n: usize, seed: u64) -> Vec<Mat3> {
+    gen_quats(n, seed)
+        .into_iter()
+        .map(Mat3::from_quat)
+        .collect()
 }
 
-fn bytes(read: usize, write: usize) -> f64 {
-    ((read + write) * SIZE) as f64
+/// Euler angles as the roll, pitch and yaw columns the batch kernels take.
+fn euler_columns(e: &[Vec3]) -> (Vec<Real>, Vec<Real>, Vec<Real>) {
+    (
+        e.iter().map(|v| v.x).collect(),
+        e.iter().map(|v| v.y).collect(),
+        e.iter().map(|v| v.z).collect(),
+    )
+}
+
+/// The outputs of the batch kernels to Euler angles: roll, pitch, yaw and the gimbal-lock flags.
+fn euler_outputs(n: usize) -> (Vec<Real>, Vec<Real>, Vec<Real>, Vec<u8>) {
+    (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0u8; n])
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -320,629 +520,318 @@ fn glam_chordal(parallel: bool, q: &[GlamQuat]) -> (GlamQuat, [f64; 3]) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The ops
+// The ops (the bodies of `SUITE`)
 // ---------------------------------------------------------------------------------------------
 
-fn transform_points(ctx: &mut Ctx<'_>, n: usize) {
-    const OP: &str = "transform_points";
-    let (r, w) = (3, 3);
-    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
-        return;
-    }
+fn transform_points(c: &mut Case<'_, '_>) {
+    let (n, par) = (c.n, c.par);
     let (q, t) = fixed_pose();
-    let (par, parallel) = (ctx.par, ctx.parallel);
-    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
-        let src = batch::Points::from_glam(&gen_vec3(n, SEED, 10.0));
-        let mut dst = batch::Points::zeros(n);
-        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
-            batch::points::transform(q, t, black_box(src.as_ref()), dst.as_mut(), par)
-                .expect("equal lengths");
-            black_box(&mut dst);
-        });
-    }
-    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
-        let src = gen_vec3(n, SEED, 10.0);
-        let mut dst = vec![Vec3::ZERO; n];
-        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |p| q * *p + t);
-            black_box(&mut dst);
-        });
-        let pose = core_w::Se3::new(t, uq(q));
-        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |p| pose.act(*p));
-            black_box(&mut dst);
-        });
-    }
-    ctx.copy(OP, DTYPE, n, r, w);
+    c.rigid(
+        || batch::Points::from_glam(&gen_vec3(n, SEED, 10.0)),
+        batch::Points::zeros,
+        |src, dst| batch::points::transform(q, t, black_box(src.as_ref()), dst.as_mut(), par),
+    );
+    let pose = core_w::Se3::new(t, uq(q));
+    c.baselines(
+        || gen_vec3(n, SEED, 10.0),
+        Vec3::ZERO,
+        |p| q * *p + t,
+        |p| pose.act(*p),
+    );
 }
 
-fn rotate_points(ctx: &mut Ctx<'_>, n: usize) {
-    const OP: &str = "rotate_points";
-    let (r, w) = (3, 3);
-    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
-        return;
-    }
+fn rotate_points(c: &mut Case<'_, '_>) {
+    let (n, par) = (c.n, c.par);
     let (q, _) = fixed_pose();
-    let (par, parallel) = (ctx.par, ctx.parallel);
-    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
-        let src = batch::Points::from_glam(&gen_vec3(n, SEED, 10.0));
-        let mut dst = batch::Points::zeros(n);
-        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
-            batch::points::rotate(q, black_box(src.as_ref()), dst.as_mut(), par)
-                .expect("equal lengths");
-            black_box(&mut dst);
-        });
-    }
-    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
-        let src = gen_vec3(n, SEED, 10.0);
-        let mut dst = vec![Vec3::ZERO; n];
-        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |p| q * *p);
-            black_box(&mut dst);
-        });
-        let rot = uq(q);
-        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |p| rot.act(*p));
-            black_box(&mut dst);
-        });
-    }
-    ctx.copy(OP, DTYPE, n, r, w);
+    c.rigid(
+        || batch::Points::from_glam(&gen_vec3(n, SEED, 10.0)),
+        batch::Points::zeros,
+        |src, dst| batch::points::rotate(q, black_box(src.as_ref()), dst.as_mut(), par),
+    );
+    let rot = uq(q);
+    c.baselines(
+        || gen_vec3(n, SEED, 10.0),
+        Vec3::ZERO,
+        |p| q * *p,
+        |p| rot.act(*p),
+    );
 }
 
-fn so3_exp(ctx: &mut Ctx<'_>, n: usize) {
-    const OP: &str = "so3_exp";
-    let (r, w) = (3, 4);
-    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
-        return;
-    }
-    let (par, parallel) = (ctx.par, ctx.parallel);
-    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
-        let src = batch::RotVecs::from_glam(&gen_rotvecs(n, SEED));
-        let mut dst = batch::Quats::zeros(n);
-        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
-            batch::rotations::exp_to_quats(black_box(src.as_ref()), dst.as_mut(), par)
-                .expect("equal lengths");
-            black_box(&mut dst);
-        });
-    }
-    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
-        let src = gen_rotvecs(n, SEED);
-        let mut dst = vec![GlamQuat::IDENTITY; n];
-        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |v| {
-                GlamQuat::from_scaled_axis(*v)
-            });
-            black_box(&mut dst);
-        });
-        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |v| {
-                core_w::UnitQuat::exp(core_w::So3Tangent(*v)).as_glam()
-            });
-            black_box(&mut dst);
-        });
-    }
-    ctx.copy(OP, DTYPE, n, r, w);
+fn so3_exp(c: &mut Case<'_, '_>) {
+    let (n, par) = (c.n, c.par);
+    c.rigid(
+        || batch::RotVecs::from_glam(&gen_rotvecs(n, SEED)),
+        batch::Quats::zeros,
+        |src, dst| batch::rotations::exp_to_quats(black_box(src.as_ref()), dst.as_mut(), par),
+    );
+    c.baselines(
+        || gen_rotvecs(n, SEED),
+        GlamQuat::IDENTITY,
+        |v| GlamQuat::from_scaled_axis(*v),
+        |v| core_w::UnitQuat::exp(core_w::So3Tangent(*v)).as_glam(),
+    );
 }
 
-fn so3_log(ctx: &mut Ctx<'_>, n: usize) {
-    const OP: &str = "so3_log";
-    let (r, w) = (4, 3);
-    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
-        return;
-    }
-    let (par, parallel) = (ctx.par, ctx.parallel);
-    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
-        let src = batch::Quats::from_glam(&gen_quats(n, SEED));
-        let mut dst = batch::RotVecs::zeros(n);
-        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
-            batch::rotations::log_from_quats(black_box(src.as_ref()), dst.as_mut(), par)
-                .expect("equal lengths");
-            black_box(&mut dst);
-        });
-    }
-    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
-        let src = gen_quats(n, SEED);
-        let mut dst = vec![Vec3::ZERO; n];
-        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |q| {
-                let q = if q.w < 0.0 { -*q } else { *q };
-                q.to_scaled_axis()
-            });
-            black_box(&mut dst);
-        });
-        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |q| uq(*q).log().0);
-            black_box(&mut dst);
-        });
-    }
-    ctx.copy(OP, DTYPE, n, r, w);
+fn so3_log(c: &mut Case<'_, '_>) {
+    let (n, par) = (c.n, c.par);
+    c.rigid(
+        || batch::Quats::from_glam(&gen_quats(n, SEED)),
+        batch::RotVecs::zeros,
+        |src, dst| batch::rotations::log_from_quats(black_box(src.as_ref()), dst.as_mut(), par),
+    );
+    c.baselines(
+        || gen_quats(n, SEED),
+        Vec3::ZERO,
+        |q| {
+            let q = if q.w < 0.0 { -*q } else { *q };
+            q.to_scaled_axis()
+        },
+        |q| uq(*q).log().0,
+    );
 }
 
-fn quat_to_matrix(ctx: &mut Ctx<'_>, n: usize) {
-    const OP: &str = "quat_to_matrix";
-    let (r, w) = (4, 9);
-    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
-        return;
-    }
-    let (par, parallel) = (ctx.par, ctx.parallel);
-    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
-        let src = batch::Quats::from_glam(&gen_quats(n, SEED));
-        let mut dst = batch::Mats::zeros(n);
-        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
-            batch::rotations::quats_to_mats(black_box(src.as_ref()), dst.as_mut(), par)
-                .expect("equal lengths");
-            black_box(&mut dst);
-        });
-    }
-    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
-        let src = gen_quats(n, SEED);
-        let mut dst = vec![Mat3::IDENTITY; n];
-        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |q| Mat3::from_quat(*q));
-            black_box(&mut dst);
-        });
-        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |q| {
-                core_w::rodrigues::quat_to_matrix(*q)
-            });
-            black_box(&mut dst);
-        });
-    }
-    ctx.copy(OP, DTYPE, n, r, w);
+fn quat_to_matrix(c: &mut Case<'_, '_>) {
+    let (n, par) = (c.n, c.par);
+    c.rigid(
+        || batch::Quats::from_glam(&gen_quats(n, SEED)),
+        batch::Mats::zeros,
+        |src, dst| batch::rotations::quats_to_mats(black_box(src.as_ref()), dst.as_mut(), par),
+    );
+    c.baselines(
+        || gen_quats(n, SEED),
+        Mat3::IDENTITY,
+        |q| Mat3::from_quat(*q),
+        |q| core_w::rodrigues::quat_to_matrix(*q),
+    );
 }
 
-fn matrix_to_quat(ctx: &mut Ctx<'_>, n: usize) {
-    const OP: &str = "matrix_to_quat";
-    let (r, w) = (9, 4);
-    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
-        return;
-    }
-    let (par, parallel) = (ctx.par, ctx.parallel);
-    let mats = |n| -> Vec<Mat3> {
-        gen_quats(n, SEED)
-            .into_iter()
-            .map(Mat3::from_quat)
-            .collect()
-    };
-    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
-        let src = batch::Mats::from_glam(&mats(n));
-        let mut dst = batch::Quats::zeros(n);
-        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
-            batch::rotations::mats_to_quats(black_box(src.as_ref()), dst.as_mut(), par)
-                .expect("equal lengths");
-            black_box(&mut dst);
-        });
-    }
-    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
-        let src = mats(n);
-        let mut dst = vec![GlamQuat::IDENTITY; n];
-        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, GlamQuat::from_mat3);
-            black_box(&mut dst);
-        });
-        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |m| {
-                core_w::rodrigues::matrix_to_quat(*m)
-            });
-            black_box(&mut dst);
-        });
-    }
-    ctx.copy(OP, DTYPE, n, r, w);
+fn matrix_to_quat(c: &mut Case<'_, '_>) {
+    let (n, par) = (c.n, c.par);
+    c.rigid(
+        || batch::Mats::from_glam(&gen_mats(n, SEED)),
+        batch::Quats::zeros,
+        |src, dst| batch::rotations::mats_to_quats(black_box(src.as_ref()), dst.as_mut(), par),
+    );
+    c.baselines(
+        || gen_mats(n, SEED),
+        GlamQuat::IDENTITY,
+        GlamQuat::from_mat3,
+        |m| core_w::rodrigues::matrix_to_quat(*m),
+    );
 }
 
-fn quat_to_euler(ctx: &mut Ctx<'_>, n: usize) {
-    const OP: &str = "quat_to_euler";
-    let (r, w) = (4, 3);
-    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
-        return;
-    }
-    let (par, parallel) = (ctx.par, ctx.parallel);
-    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
-        let src = batch::Quats::from_glam(&gen_quats(n, SEED));
-        let (mut ro, mut pi, mut ya) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let mut lock = vec![0u8; n];
-        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
-            batch::euler::quats_to_euler(
-                black_box(src.as_ref()),
-                &mut ro,
-                &mut pi,
-                &mut ya,
-                &mut lock,
-                par,
-            )
-            .expect("equal lengths");
-            black_box((&mut ro, &mut pi, &mut ya, &mut lock));
-        });
-    }
-    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
+fn quat_to_euler(c: &mut Case<'_, '_>) {
+    let (n, par) = (c.n, c.par);
+    c.rigid(
+        || batch::Quats::from_glam(&gen_quats(n, SEED)),
+        euler_outputs,
+        |src, (ro, pi, ya, lock)| {
+            batch::euler::quats_to_euler(black_box(src.as_ref()), ro, pi, ya, lock, par)
+        },
+    );
+    // glam and the core return different types: each gets its own output.
+    if c.wants_baselines() {
         let src = gen_quats(n, SEED);
         let mut dst = vec![(0.0, 0.0, 0.0); n];
-        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |q| {
-                q.to_euler(glam::EulerRot::ZYX)
-            });
-            black_box(&mut dst);
+        c.map(Impl::Glam, &src, &mut dst, |q| {
+            q.to_euler(glam::EulerRot::ZYX)
         });
         drop(dst);
         let mut dst = vec![Default::default(); n];
-        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |q| {
-                core_w::EulerZyx::from_quat(&uq(*q))
-            });
-            black_box(&mut dst);
+        c.map(Impl::Scalar, &src, &mut dst, |q| {
+            core_w::EulerZyx::from_quat(&uq(*q))
         });
     }
-    ctx.copy(OP, DTYPE, n, r, w);
 }
 
-fn euler_to_quat(ctx: &mut Ctx<'_>, n: usize) {
-    const OP: &str = "euler_to_quat";
-    let (r, w) = (3, 4);
-    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
-        return;
-    }
-    let (par, parallel) = (ctx.par, ctx.parallel);
-    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
-        let e = gen_euler(n, SEED);
-        let ro: Vec<Real> = e.iter().map(|v| v.x).collect();
-        let pi: Vec<Real> = e.iter().map(|v| v.y).collect();
-        let ya: Vec<Real> = e.iter().map(|v| v.z).collect();
-        drop(e);
-        let mut dst = batch::Quats::zeros(n);
-        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
-            batch::euler::euler_to_quats(black_box(&ro), &pi, &ya, dst.as_mut(), par)
-                .expect("equal lengths");
-            black_box(&mut dst);
-        });
-    }
-    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
-        let src = gen_euler(n, SEED);
-        let mut dst = vec![GlamQuat::IDENTITY; n];
-        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |e| {
-                GlamQuat::from_euler(glam::EulerRot::ZYX, e.z, e.y, e.x)
-            });
-            black_box(&mut dst);
-        });
-        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |e| {
-                core_w::EulerZyx::new(e.x, e.y, e.z).to_quat().as_glam()
-            });
-            black_box(&mut dst);
-        });
-    }
-    ctx.copy(OP, DTYPE, n, r, w);
+fn euler_to_quat(c: &mut Case<'_, '_>) {
+    let (n, par) = (c.n, c.par);
+    c.rigid(
+        || euler_columns(&gen_euler(n, SEED)),
+        batch::Quats::zeros,
+        |(ro, pi, ya), dst| batch::euler::euler_to_quats(black_box(ro), pi, ya, dst.as_mut(), par),
+    );
+    c.baselines(
+        || gen_euler(n, SEED),
+        GlamQuat::IDENTITY,
+        |e| GlamQuat::from_euler(glam::EulerRot::ZYX, e.z, e.y, e.x),
+        |e| core_w::EulerZyx::new(e.x, e.y, e.z).to_quat().as_glam(),
+    );
 }
 
-fn matrix_to_euler(ctx: &mut Ctx<'_>, n: usize) {
-    const OP: &str = "matrix_to_euler";
-    let (r, w) = (9, 3);
-    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
-        return;
-    }
-    let (par, parallel) = (ctx.par, ctx.parallel);
-    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
-        let mats: Vec<Mat3> = gen_quats(n, SEED)
-            .into_iter()
-            .map(Mat3::from_quat)
-            .collect();
-        let src = batch::Mats::from_glam(&mats);
-        drop(mats);
-        let (mut ro, mut pi, mut ya) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let mut lock = vec![0u8; n];
-        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
-            batch::euler::mats_to_euler(
-                black_box(src.as_ref()),
-                &mut ro,
-                &mut pi,
-                &mut ya,
-                &mut lock,
-                par,
-            )
-            .expect("equal lengths");
-            black_box((&mut ro, &mut pi, &mut ya, &mut lock));
-        });
-    }
-    if ctx.wants(OP, Impl::Glam, DTYPE, n) {
-        let src: Vec<Mat3> = gen_quats(n, SEED)
-            .into_iter()
-            .map(Mat3::from_quat)
-            .collect();
+fn matrix_to_euler(c: &mut Case<'_, '_>) {
+    let (n, par) = (c.n, c.par);
+    c.rigid(
+        || batch::Mats::from_glam(&gen_mats(n, SEED)),
+        euler_outputs,
+        |src, (ro, pi, ya, lock)| {
+            batch::euler::mats_to_euler(black_box(src.as_ref()), ro, pi, ya, lock, par)
+        },
+    );
+    // glam and the core take different matrix types: each builds its own input.
+    if c.wants(Impl::Glam) {
+        let src = gen_mats(n, SEED);
         let mut dst = vec![(0.0, 0.0, 0.0); n];
-        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |m| {
-                m.to_euler(glam::EulerRot::ZYX)
-            });
-            black_box(&mut dst);
+        c.map(Impl::Glam, &src, &mut dst, |m| {
+            m.to_euler(glam::EulerRot::ZYX)
         });
     }
-    if ctx.wants(OP, Impl::Scalar, DTYPE, n) {
+    if c.wants(Impl::Scalar) {
         let src: Vec<core_w::So3> = gen_quats(n, SEED)
             .into_iter()
             .map(|q| core_w::So3::from_quat(uq(q)))
             .collect();
         let mut dst = vec![Default::default(); n];
-        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |m| {
-                core_w::EulerZyx::from_matrix(m)
-            });
-            black_box(&mut dst);
+        c.map(Impl::Scalar, &src, &mut dst, |m| {
+            core_w::EulerZyx::from_matrix(m)
         });
     }
-    ctx.copy(OP, DTYPE, n, r, w);
 }
 
-fn euler_to_matrix(ctx: &mut Ctx<'_>, n: usize) {
-    const OP: &str = "euler_to_matrix";
-    let (r, w) = (3, 9);
-    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
-        return;
-    }
-    let (par, parallel) = (ctx.par, ctx.parallel);
-    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
-        let e = gen_euler(n, SEED);
-        let ro: Vec<Real> = e.iter().map(|v| v.x).collect();
-        let pi: Vec<Real> = e.iter().map(|v| v.y).collect();
-        let ya: Vec<Real> = e.iter().map(|v| v.z).collect();
-        drop(e);
-        let mut dst = batch::Mats::zeros(n);
-        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
-            batch::euler::euler_to_mats(black_box(&ro), &pi, &ya, dst.as_mut(), par)
-                .expect("equal lengths");
-            black_box(&mut dst);
-        });
-    }
-    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
+fn euler_to_matrix(c: &mut Case<'_, '_>) {
+    let (n, par) = (c.n, c.par);
+    c.rigid(
+        || euler_columns(&gen_euler(n, SEED)),
+        batch::Mats::zeros,
+        |(ro, pi, ya), dst| batch::euler::euler_to_mats(black_box(ro), pi, ya, dst.as_mut(), par),
+    );
+    // glam and the core return different types: each gets its own output.
+    if c.wants_baselines() {
         let src = gen_euler(n, SEED);
         let mut dst = vec![Mat3::IDENTITY; n];
-        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |e| {
-                Mat3::from_euler(glam::EulerRot::ZYX, e.z, e.y, e.x)
-            });
-            black_box(&mut dst);
+        c.map(Impl::Glam, &src, &mut dst, |e| {
+            Mat3::from_euler(glam::EulerRot::ZYX, e.z, e.y, e.x)
         });
         drop(dst);
         let mut dst = vec![core_w::So3::IDENTITY; n];
-        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |e| {
-                core_w::EulerZyx::new(e.x, e.y, e.z).to_matrix()
-            });
-            black_box(&mut dst);
+        c.map(Impl::Scalar, &src, &mut dst, |e| {
+            core_w::EulerZyx::new(e.x, e.y, e.z).to_matrix()
         });
     }
-    ctx.copy(OP, DTYPE, n, r, w);
 }
 
-fn compose_poses(ctx: &mut Ctx<'_>, n: usize) {
-    const OP: &str = "compose_poses";
-    let (r, w) = (14, 7);
-    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
-        return;
-    }
-    let (par, parallel) = (ctx.par, ctx.parallel);
-    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
-        let a = batch::Poses::from_glam(&gen_poses(n, SEED));
-        let b = batch::Poses::from_glam(&gen_poses(n, SEED + 1));
-        let mut dst = batch::Poses::zeros(n);
-        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
+fn compose_poses(c: &mut Case<'_, '_>) {
+    let (n, par) = (c.n, c.par);
+    c.rigid(
+        || {
+            let a = batch::Poses::from_glam(&gen_poses(n, SEED));
+            (a, batch::Poses::from_glam(&gen_poses(n, SEED + 1)))
+        },
+        batch::Poses::zeros,
+        |(a, b), dst| {
             batch::poses::compose(
                 black_box(a.as_ref()),
                 black_box(b.as_ref()),
                 dst.as_mut(),
                 par,
             )
-            .expect("equal lengths");
-            black_box(&mut dst);
-        });
-    }
-    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
-        let a = gen_poses(n, SEED);
-        let b = gen_poses(n, SEED + 1);
-        let mut dst = vec![(Vec3::ZERO, GlamQuat::IDENTITY); n];
-        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
-            map2_into(
-                parallel,
-                black_box(&a),
-                black_box(&b),
-                &mut dst,
-                |(ta, qa), (tb, qb)| (*qa * *tb + *ta, *qa * *qb),
-            );
-            black_box(&mut dst);
-        });
-        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
-            map2_into(
-                parallel,
-                black_box(&a),
-                black_box(&b),
-                &mut dst,
-                |(ta, qa), (tb, qb)| {
-                    let c = core_w::Se3::new(*ta, uq(*qa)).compose(&core_w::Se3::new(*tb, uq(*qb)));
-                    (c.translation(), c.quaternion())
-                },
-            );
-            black_box(&mut dst);
-        });
-    }
-    ctx.copy(OP, DTYPE, n, r, w);
+        },
+    );
+    c.baselines2(
+        || (gen_poses(n, SEED), gen_poses(n, SEED + 1)),
+        (Vec3::ZERO, GlamQuat::IDENTITY),
+        |(ta, qa), (tb, qb)| (*qa * *tb + *ta, *qa * *qb),
+        |(ta, qa), (tb, qb)| {
+            let c = core_w::Se3::new(*ta, uq(*qa)).compose(&core_w::Se3::new(*tb, uq(*qb)));
+            (c.translation(), c.quaternion())
+        },
+    );
 }
 
-fn invert_poses(ctx: &mut Ctx<'_>, n: usize) {
-    const OP: &str = "invert_poses";
-    let (r, w) = (7, 7);
-    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
-        return;
-    }
-    let (par, parallel) = (ctx.par, ctx.parallel);
-    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
-        let a = batch::Poses::from_glam(&gen_poses(n, SEED));
-        let mut dst = batch::Poses::zeros(n);
-        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
-            batch::poses::inverse(black_box(a.as_ref()), dst.as_mut(), par).expect("equal lengths");
-            black_box(&mut dst);
-        });
-    }
-    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
-        let a = gen_poses(n, SEED);
-        let mut dst = vec![(Vec3::ZERO, GlamQuat::IDENTITY); n];
-        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&a), &mut dst, |(t, q)| {
-                let qi = q.conjugate();
-                (qi * -*t, qi)
-            });
-            black_box(&mut dst);
-        });
-        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&a), &mut dst, |(t, q)| {
-                let g = core_w::Se3::new(*t, uq(*q)).inverse();
-                (g.translation(), g.quaternion())
-            });
-            black_box(&mut dst);
-        });
-    }
-    ctx.copy(OP, DTYPE, n, r, w);
+fn invert_poses(c: &mut Case<'_, '_>) {
+    let (n, par) = (c.n, c.par);
+    c.rigid(
+        || batch::Poses::from_glam(&gen_poses(n, SEED)),
+        batch::Poses::zeros,
+        |a, dst| batch::poses::inverse(black_box(a.as_ref()), dst.as_mut(), par),
+    );
+    c.baselines(
+        || gen_poses(n, SEED),
+        (Vec3::ZERO, GlamQuat::IDENTITY),
+        |(t, q)| {
+            let qi = q.conjugate();
+            (qi * -*t, qi)
+        },
+        |(t, q)| {
+            let g = core_w::Se3::new(*t, uq(*q)).inverse();
+            (g.translation(), g.quaternion())
+        },
+    );
 }
 
-fn se3_exp(ctx: &mut Ctx<'_>, n: usize) {
-    const OP: &str = "se3_exp";
-    let (r, w) = (6, 7);
-    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
-        return;
-    }
-    let (par, parallel) = (ctx.par, ctx.parallel);
-    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
-        let src = twists_soa(&gen_twists(n, SEED));
-        let mut dst = batch::Poses::zeros(n);
-        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
-            batch::poses::exp(black_box(src.as_ref()), dst.as_mut(), par).expect("equal lengths");
-            black_box(&mut dst);
-        });
-    }
-    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
-        let src = gen_twists(n, SEED);
-        let mut dst = vec![(Vec3::ZERO, GlamQuat::IDENTITY); n];
-        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |(v, w)| {
-                glam_se3_exp(*v, *w)
-            });
-            black_box(&mut dst);
-        });
-        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |(v, w)| {
-                let g = core_w::Se3::exp(core_w::Twist { v: *v, w: *w });
-                (g.translation(), g.quaternion())
-            });
-            black_box(&mut dst);
-        });
-    }
-    ctx.copy(OP, DTYPE, n, r, w);
+fn se3_exp(c: &mut Case<'_, '_>) {
+    let (n, par) = (c.n, c.par);
+    c.rigid(
+        || twists_soa(&gen_twists(n, SEED)),
+        batch::Poses::zeros,
+        |src, dst| batch::poses::exp(black_box(src.as_ref()), dst.as_mut(), par),
+    );
+    c.baselines(
+        || gen_twists(n, SEED),
+        (Vec3::ZERO, GlamQuat::IDENTITY),
+        |(v, w)| glam_se3_exp(*v, *w),
+        |(v, w)| {
+            let g = core_w::Se3::exp(core_w::Twist { v: *v, w: *w });
+            (g.translation(), g.quaternion())
+        },
+    );
 }
 
-fn se3_log(ctx: &mut Ctx<'_>, n: usize) {
-    const OP: &str = "se3_log";
-    let (r, w) = (7, 6);
-    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
-        return;
-    }
-    let (par, parallel) = (ctx.par, ctx.parallel);
-    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
-        let src = batch::Poses::from_glam(&gen_poses(n, SEED));
-        let mut dst = batch::Twists::zeros(n);
-        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
-            batch::poses::log(black_box(src.as_ref()), dst.as_mut(), par).expect("equal lengths");
-            black_box(&mut dst);
-        });
-    }
-    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
-        let src = gen_poses(n, SEED);
-        let mut dst = vec![(Vec3::ZERO, Vec3::ZERO); n];
-        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |(t, q)| {
-                glam_se3_log(*t, *q)
-            });
-            black_box(&mut dst);
-        });
-        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |(t, q)| {
-                let z = core_w::Se3::new(*t, uq(*q)).log();
-                (z.v, z.w)
-            });
-            black_box(&mut dst);
-        });
-    }
-    ctx.copy(OP, DTYPE, n, r, w);
+fn se3_log(c: &mut Case<'_, '_>) {
+    let (n, par) = (c.n, c.par);
+    c.rigid(
+        || batch::Poses::from_glam(&gen_poses(n, SEED)),
+        batch::Twists::zeros,
+        |src, dst| batch::poses::log(black_box(src.as_ref()), dst.as_mut(), par),
+    );
+    c.baselines(
+        || gen_poses(n, SEED),
+        (Vec3::ZERO, Vec3::ZERO),
+        |(t, q)| glam_se3_log(*t, *q),
+        |(t, q)| {
+            let z = core_w::Se3::new(*t, uq(*q)).log();
+            (z.v, z.w)
+        },
+    );
 }
 
-fn transform_by_poses(ctx: &mut Ctx<'_>, n: usize) {
-    const OP: &str = "transform_by_poses";
-    let (r, w) = (10, 3);
-    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
-        return;
-    }
-    let (par, parallel) = (ctx.par, ctx.parallel);
-    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
-        let g = batch::Poses::from_glam(&gen_poses(n, SEED));
-        let src = batch::Points::from_glam(&gen_vec3(n, SEED + 1, 10.0));
-        let mut dst = batch::Points::zeros(n);
-        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
+fn transform_by_poses(c: &mut Case<'_, '_>) {
+    let (n, par) = (c.n, c.par);
+    c.rigid(
+        || {
+            let g = batch::Poses::from_glam(&gen_poses(n, SEED));
+            (g, batch::Points::from_glam(&gen_vec3(n, SEED + 1, 10.0)))
+        },
+        batch::Points::zeros,
+        |(g, src), dst| {
             batch::points::transform_by_poses(
                 black_box(g.as_ref()),
                 black_box(src.as_ref()),
                 dst.as_mut(),
                 par,
             )
-            .expect("equal lengths");
-            black_box(&mut dst);
-        });
-    }
-    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
-        let g = gen_poses(n, SEED);
-        let src = gen_vec3(n, SEED + 1, 10.0);
-        let mut dst = vec![Vec3::ZERO; n];
-        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
-            map2_into(
-                parallel,
-                black_box(&g),
-                black_box(&src),
-                &mut dst,
-                |(t, q), p| *q * *p + *t,
-            );
-            black_box(&mut dst);
-        });
-        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
-            map2_into(
-                parallel,
-                black_box(&g),
-                black_box(&src),
-                &mut dst,
-                |(t, q), p| core_w::Se3::new(*t, uq(*q)).act(*p),
-            );
-            black_box(&mut dst);
-        });
-    }
-    ctx.copy(OP, DTYPE, n, r, w);
+        },
+    );
+    c.baselines2(
+        || (gen_poses(n, SEED), gen_vec3(n, SEED + 1, 10.0)),
+        Vec3::ZERO,
+        |(t, q), p| *q * *p + *t,
+        |(t, q), p| core_w::Se3::new(*t, uq(*q)).act(*p),
+    );
 }
 
-fn relative_poses(ctx: &mut Ctx<'_>, n: usize) {
-    const OP: &str = "relative_poses";
-    let (r, w) = (7, 7);
-    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
-        return;
-    }
-    let (par, parallel) = (ctx.par, ctx.parallel);
-    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
-        let x = batch::Poses::from_glam(&gen_poses(n, SEED));
-        let mut dst = batch::Poses::zeros(n);
-        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
-            batch::trajectory::relative(black_box(x.as_ref()), dst.as_mut(), par)
-                .expect("equal lengths");
-            black_box(&mut dst);
-        });
-    }
-    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
+fn relative_poses(c: &mut Case<'_, '_>) {
+    let (n, par, parallel) = (c.n, c.par, c.parallel);
+    c.rigid(
+        || batch::Poses::from_glam(&gen_poses(n, SEED)),
+        batch::Poses::zeros,
+        |x, dst| batch::trajectory::relative(black_box(x.as_ref()), dst.as_mut(), par),
+    );
+    if c.wants_baselines() {
         let x = gen_poses(n, SEED);
         let mut dst = vec![(Vec3::ZERO, GlamQuat::IDENTITY); n];
         // out[0] = x[0]; out[k] = x[k−1]⁻¹ x[k] over the neighbouring pairs.
-        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
+        c.bench(Impl::Glam, || {
             let x = black_box(&x);
             dst[0] = x[0];
             map2_into(
@@ -957,7 +846,7 @@ fn relative_poses(ctx: &mut Ctx<'_>, n: usize) {
             );
             black_box(&mut dst);
         });
-        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
+        c.bench(Impl::Scalar, || {
             let x = black_box(&x);
             dst[0] = x[0];
             map2_into(
@@ -973,31 +862,21 @@ fn relative_poses(ctx: &mut Ctx<'_>, n: usize) {
             black_box(&mut dst);
         });
     }
-    ctx.copy(OP, DTYPE, n, r, w);
 }
 
-fn accumulate_poses(ctx: &mut Ctx<'_>, n: usize) {
-    const OP: &str = "accumulate_poses";
-    let (r, w) = (7, 7);
-    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
-        return;
-    }
-    let par = ctx.par;
-    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
-        let s = batch::Poses::from_glam(&gen_steps(n, SEED));
-        let mut dst = batch::Poses::zeros(n);
-        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
-            batch::trajectory::accumulate(black_box(s.as_ref()), dst.as_mut(), par)
-                .expect("equal lengths");
-            black_box(&mut dst);
-        });
-    }
+fn accumulate_poses(c: &mut Case<'_, '_>) {
+    let (n, par) = (c.n, c.par);
+    c.rigid(
+        || batch::Poses::from_glam(&gen_steps(n, SEED)),
+        batch::Poses::zeros,
+        |s, dst| batch::trajectory::accumulate(black_box(s.as_ref()), dst.as_mut(), par),
+    );
     // The loops a user writes are a serial chain (each product needs the previous one): they
     // run on one thread whatever the thread count.
-    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
+    if c.wants_baselines() {
         let s = gen_steps(n, SEED);
         let mut dst = vec![(Vec3::ZERO, GlamQuat::IDENTITY); n];
-        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
+        c.bench(Impl::Glam, || {
             let mut acc = (Vec3::ZERO, GlamQuat::IDENTITY);
             for (o, (t, q)) in dst.iter_mut().zip(black_box(&s)) {
                 acc = (acc.1 * *t + acc.0, acc.1 * *q);
@@ -1012,7 +891,7 @@ fn accumulate_poses(ctx: &mut Ctx<'_>, n: usize) {
         drop(s);
         let id = core_w::Se3::new(Vec3::ZERO, uq(GlamQuat::IDENTITY));
         let mut dst = vec![id; n];
-        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
+        c.bench(Impl::Scalar, || {
             let mut acc = id;
             for (o, g) in dst.iter_mut().zip(black_box(&u)) {
                 acc = acc.compose(g);
@@ -1021,111 +900,72 @@ fn accumulate_poses(ctx: &mut Ctx<'_>, n: usize) {
             black_box(&mut dst);
         });
     }
-    ctx.copy(OP, DTYPE, n, r, w);
 }
 
-fn se2_compose(ctx: &mut Ctx<'_>, n: usize) {
-    const OP: &str = "se2_compose";
-    let (r, w) = (6, 3);
-    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
-        return;
-    }
-    let (par, parallel) = (ctx.par, ctx.parallel);
-    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
-        let a = planar_soa(&gen_planar(n, SEED));
-        let b = planar_soa(&gen_planar(n, SEED + 1));
-        let mut dst = batch::PlanarPoses::zeros(n);
-        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
+fn se2_compose(c: &mut Case<'_, '_>) {
+    let (n, par) = (c.n, c.par);
+    c.rigid(
+        || {
+            let a = planar_soa(&gen_planar(n, SEED));
+            (a, planar_soa(&gen_planar(n, SEED + 1)))
+        },
+        batch::PlanarPoses::zeros,
+        |(a, b), dst| {
             batch::planar::compose(
                 black_box(a.as_ref()),
                 black_box(b.as_ref()),
                 dst.as_mut(),
                 par,
             )
-            .expect("equal lengths");
-            black_box(&mut dst);
-        });
-    }
-    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
-        let a = gen_planar(n, SEED);
-        let b = gen_planar(n, SEED + 1);
-        let mut dst = vec![(Vec2::ZERO, 0.0); n];
-        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
-            map2_into(
-                parallel,
-                black_box(&a),
-                black_box(&b),
-                &mut dst,
-                |(pa, ta), (pb, tb)| (*pa + Vec2::from_angle(*ta).rotate(*pb), glam_wrap(ta + tb)),
-            );
-            black_box(&mut dst);
-        });
-        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
-            map2_into(
-                parallel,
-                black_box(&a),
-                black_box(&b),
-                &mut dst,
-                |(pa, ta), (pb, tb)| {
-                    let g = core_w::Se2::new(pa.x, pa.y, *ta)
-                        .compose(core_w::Se2::new(pb.x, pb.y, *tb));
-                    (g.translation(), g.theta())
-                },
-            );
-            black_box(&mut dst);
-        });
-    }
-    ctx.copy(OP, DTYPE, n, r, w);
+        },
+    );
+    c.baselines2(
+        || (gen_planar(n, SEED), gen_planar(n, SEED + 1)),
+        (Vec2::ZERO, 0.0),
+        |(pa, ta), (pb, tb)| (*pa + Vec2::from_angle(*ta).rotate(*pb), glam_wrap(ta + tb)),
+        |(pa, ta), (pb, tb)| {
+            let g = core_w::Se2::new(pa.x, pa.y, *ta).compose(core_w::Se2::new(pb.x, pb.y, *tb));
+            (g.translation(), g.theta())
+        },
+    );
 }
 
-fn se2_exp(ctx: &mut Ctx<'_>, n: usize) {
-    const OP: &str = "se2_exp";
-    let (r, w) = (3, 3);
-    if !ctx.begin(OP, DTYPE, n, needed(n, r, w)) {
-        return;
-    }
-    let (par, parallel) = (ctx.par, ctx.parallel);
-    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
-        let v = gen_planar(n, SEED);
-        let mut src = batch::PlanarTwists::zeros(n);
-        let mut m = src.as_mut();
-        for (i, (p, t)) in v.iter().enumerate() {
-            m.set_row(i, [p.x, p.y, *t]);
-        }
-        let mut dst = batch::PlanarPoses::zeros(n);
-        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
-            batch::planar::exp(black_box(src.as_ref()), dst.as_mut(), par).expect("equal lengths");
-            black_box(&mut dst);
-        });
-    }
-    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
-        let src = gen_planar(n, SEED);
-        let mut dst = vec![(Vec2::ZERO, 0.0); n];
-        // V(ω) v with (sin ω / ω, (1 − cos ω) / ω), written by hand on glam.
-        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |(v, w)| {
-                let (s, c) = w.sin_cos();
-                let (a, b) = if w.abs() < 1e-4 {
-                    (1.0 - w * w / 6.0, 0.5 * w)
-                } else {
-                    (s / w, (1.0 - c) / w)
-                };
-                (
-                    Vec2::new(a * v.x - b * v.y, b * v.x + a * v.y),
-                    glam_wrap(*w),
-                )
-            });
-            black_box(&mut dst);
-        });
-        ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
-            map_into(parallel, black_box(&src), &mut dst, |(v, w)| {
-                let g = core_w::Se2::exp(core_w::Se2Tangent::new(v.x, v.y, *w));
-                (g.translation(), g.theta())
-            });
-            black_box(&mut dst);
-        });
-    }
-    ctx.copy(OP, DTYPE, n, r, w);
+fn se2_exp(c: &mut Case<'_, '_>) {
+    let (n, par) = (c.n, c.par);
+    c.rigid(
+        || {
+            let v = gen_planar(n, SEED);
+            let mut src = batch::PlanarTwists::zeros(n);
+            let mut m = src.as_mut();
+            for (i, (p, t)) in v.iter().enumerate() {
+                m.set_row(i, [p.x, p.y, *t]);
+            }
+            src
+        },
+        batch::PlanarPoses::zeros,
+        |src, dst| batch::planar::exp(black_box(src.as_ref()), dst.as_mut(), par),
+    );
+    // glam: V(ω) v with (sin ω / ω, (1 − cos ω) / ω), written by hand.
+    c.baselines(
+        || gen_planar(n, SEED),
+        (Vec2::ZERO, 0.0),
+        |(v, w)| {
+            let (s, c) = w.sin_cos();
+            let (a, b) = if w.abs() < 1e-4 {
+                (1.0 - w * w / 6.0, 0.5 * w)
+            } else {
+                (s / w, (1.0 - c) / w)
+            };
+            (
+                Vec2::new(a * v.x - b * v.y, b * v.x + a * v.y),
+                glam_wrap(*w),
+            )
+        },
+        |(v, w)| {
+            let g = core_w::Se2::exp(core_w::Se2Tangent::new(v.x, v.y, *w));
+            (g.translation(), g.theta())
+        },
+    );
 }
 
 fn forced(iterations: usize) -> AverageOptions {
@@ -1136,76 +976,63 @@ fn forced(iterations: usize) -> AverageOptions {
     }
 }
 
-fn average_iteration(ctx: &mut Ctx<'_>, n: usize) {
-    const OP: &str = "average_iteration";
-    let (r, w) = (4, 0);
-    // The scalar phase holds the glam array and the core's array of unit quaternions.
-    if !ctx.begin(OP, DTYPE, n, needed(n, 2 * r, w)) {
-        return;
-    }
-    let (par, parallel) = (ctx.par, ctx.parallel);
-    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
+fn average_iteration(c: &mut Case<'_, '_>) {
+    let (n, par, parallel) = (c.n, c.par, c.parallel);
+    if c.wants(Impl::Rigid) {
         let q = batch::Quats::from_glam(&gen_clustered(n, SEED));
-        ctx.bench_diff(OP, Impl::Rigid, DTYPE, n, bytes(r, w), |k| {
+        c.bench_diff(Impl::Rigid, |k| {
             let a = batch::average::average_quats(black_box(q.as_ref()), None, &forced(k), par)
                 .expect("valid set");
             black_box(a);
         });
     }
-    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
+    if c.wants_baselines() {
         let q = gen_clustered(n, SEED);
         let mean = q[0];
-        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
+        c.bench(Impl::Glam, || {
             let e = glam_error_sum(parallel, black_box(&q), mean);
             black_box(e);
         });
-        if ctx.wants(OP, Impl::Scalar, DTYPE, n) {
+        if c.wants(Impl::Scalar) {
             let u: Vec<core_w::UnitQuat> = q.iter().map(|&x| uq(x)).collect();
             drop(q);
-            ctx.bench_diff(OP, Impl::Scalar, DTYPE, n, bytes(r, w), |k| {
+            c.bench_diff(Impl::Scalar, |k| {
                 let a =
                     core_w::average::average(black_box(&u), None, &forced(k)).expect("valid set");
                 black_box(a);
             });
         }
     }
-    ctx.copy(OP, DTYPE, n, r, w);
 }
 
-fn chordal_average(ctx: &mut Ctx<'_>, n: usize) {
-    const OP: &str = "chordal_average";
-    let (r, w) = (4, 0);
-    if !ctx.begin(OP, DTYPE, n, needed(n, 2 * r, w)) {
-        return;
-    }
-    let (par, parallel) = (ctx.par, ctx.parallel);
+fn chordal_average(c: &mut Case<'_, '_>) {
+    let (n, par, parallel) = (c.n, c.par, c.parallel);
     let options = AverageOptions {
         method: AverageMethod::Chordal,
         ..AverageOptions::default()
     };
-    if ctx.wants(OP, Impl::Rigid, DTYPE, n) {
+    if c.wants(Impl::Rigid) {
         let q = batch::Quats::from_glam(&gen_clustered(n, SEED));
-        ctx.bench(OP, Impl::Rigid, DTYPE, n, bytes(r, w), || {
+        c.bench(Impl::Rigid, || {
             let a = batch::average::average_quats(black_box(q.as_ref()), None, &options, par)
                 .expect("valid set");
             black_box(a);
         });
     }
-    if ctx.wants(OP, Impl::Glam, DTYPE, n) || ctx.wants(OP, Impl::Scalar, DTYPE, n) {
+    if c.wants_baselines() {
         let q = gen_clustered(n, SEED);
-        ctx.bench(OP, Impl::Glam, DTYPE, n, bytes(r, w), || {
+        c.bench(Impl::Glam, || {
             black_box(glam_chordal(parallel, black_box(&q)));
         });
-        if ctx.wants(OP, Impl::Scalar, DTYPE, n) {
+        if c.wants(Impl::Scalar) {
             let u: Vec<core_w::UnitQuat> = q.iter().map(|&x| uq(x)).collect();
             drop(q);
-            ctx.bench(OP, Impl::Scalar, DTYPE, n, bytes(r, w), || {
+            c.bench(Impl::Scalar, || {
                 let a = core_w::average::average(black_box(&u), None, &options).expect("valid set");
                 black_box(a);
             });
         }
     }
-    ctx.copy(OP, DTYPE, n, r, w);
 }
 
 #[cfg(test)]
@@ -1280,6 +1107,15 @@ mod tests {
                 glam_wrap(w + tb),
                 h.theta()
             );
+        }
+    }
+
+    #[test]
+    fn the_table_lists_the_ops_in_order() {
+        let names: Vec<&str> = SUITE.iter().map(|op| op.name).collect();
+        assert_eq!(names, crate::OPS);
+        for op in &SUITE {
+            assert!(op.held >= op.read + op.write, "{}", op.name);
         }
     }
 
