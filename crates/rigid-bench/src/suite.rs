@@ -161,16 +161,19 @@ impl Case<'_, '_> {
     }
 
     /// Times the baseline `dst[i] = f(&src[i])` (under [`map_into`]) as the entry of `imp`.
+    ///
+    /// `f` is `Copy` (a closure that borrows its captures) and handed to the loop by value on
+    /// each call, as a closure written inline is: behind a `&f` the point ops ran 1.4–2× slower.
     fn map<S: Sync, D: Send>(
         &mut self,
         imp: Impl,
         src: &[S],
         dst: &mut [D],
-        f: impl Fn(&S) -> D + Sync,
+        f: impl Fn(&S) -> D + Sync + Copy,
     ) {
         let parallel = self.parallel;
         self.bench(imp, || {
-            map_into(parallel, black_box(src), &mut *dst, &f);
+            map_into(parallel, black_box(src), &mut *dst, f);
             black_box(&mut *dst);
         });
     }
@@ -183,11 +186,11 @@ impl Case<'_, '_> {
         a: &[A],
         b: &[B],
         dst: &mut [D],
-        f: impl Fn(&A, &B) -> D + Sync,
+        f: impl Fn(&A, &B) -> D + Sync + Copy,
     ) {
         let parallel = self.parallel;
         self.bench(imp, || {
-            map2_into(parallel, black_box(a), black_box(b), &mut *dst, &f);
+            map2_into(parallel, black_box(a), black_box(b), &mut *dst, f);
             black_box(&mut *dst);
         });
     }
@@ -199,8 +202,8 @@ impl Case<'_, '_> {
         &mut self,
         src: impl FnOnce() -> Vec<S>,
         init: D,
-        glam: impl Fn(&S) -> D + Sync,
-        scalar: impl Fn(&S) -> D + Sync,
+        glam: impl Fn(&S) -> D + Sync + Copy,
+        scalar: impl Fn(&S) -> D + Sync + Copy,
     ) {
         if !self.wants_baselines() {
             return;
@@ -216,8 +219,8 @@ impl Case<'_, '_> {
         &mut self,
         src: impl FnOnce() -> (Vec<A>, Vec<B>),
         init: D,
-        glam: impl Fn(&A, &B) -> D + Sync,
-        scalar: impl Fn(&A, &B) -> D + Sync,
+        glam: impl Fn(&A, &B) -> D + Sync + Copy,
+        scalar: impl Fn(&A, &B) -> D + Sync + Copy,
     ) {
         if !self.wants_baselines() {
             return;
