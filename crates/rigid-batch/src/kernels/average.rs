@@ -51,7 +51,7 @@ use super::core_width::average::{
     rescaled_weights,
 };
 use super::lanemath::sin_cos_m;
-use super::rotations::log_quat_lane;
+use super::rotations::{log_quat_lane, normalize_any_lane, normalize_quats};
 use super::soa::{Quats, QuatsRef};
 use super::{GlamQuat, Real, Vec3, coeffs, consts, rodrigues};
 use crate::error::LengthMismatch;
@@ -538,26 +538,12 @@ fn rescaled_if_needed(w: &[Real], total: f64) -> Option<Vec<Real>> {
     }
 }
 
-/// The rows of `q` (finite, non-zero) normalised by [`unit_row`].
-fn normalized_copy(q: QuatsRef<'_>) -> Quats {
-    let n = q.len();
-    let mut out = Quats::zeros(n);
-    let mut o = out.as_mut();
-    for i in 0..n {
-        o.set_row(i, unit_row(q.w[i], q.x[i], q.y[i], q.z[i]));
-    }
+/// The rows of `q` (finite, non-zero, of any size) normalised by the batch kernel
+/// [`normalize_quats`], which scales a row whose squared norm would over- or underflow.
+fn normalized_copy(q: QuatsRef<'_>, par: Par) -> Quats {
+    let mut out = Quats::zeros(q.len());
+    normalize_quats(q, out.as_mut(), par).expect("equal lengths");
     out
-}
-
-/// The row `[w, x, y, z]` (finite, non-zero) normalised without overflow or underflow: scaled
-/// by its largest component first, so neither the squares of huge components overflow nor
-/// those of tiny ones underflow (the norm is summed x, y, z, w, as glam and the core do).
-#[inline(always)]
-fn unit_row(w: Real, x: Real, y: Real, z: Real) -> [Real; 4] {
-    let m = w.abs().max(x.abs()).max(y.abs()).max(z.abs());
-    let (w, x, y, z) = (w / m, x / m, y / m, z / m);
-    let s = 1.0 / (x * x + y * y + z * z + w * w).sqrt();
-    [w * s, x * s, y * s, z * s]
 }
 
 /// Checks a total weight: zero → [`BatchAverageError::ZeroTotalWeight`], overflow →
@@ -691,7 +677,7 @@ pub fn average_quats(
     if odd > 0 {
         // Rows far from unit norm (all valid): average their normalised copy, whose rows the
         // error pass can take as they are (same rotations, same weights, same result).
-        return average_quats(normalized_copy(quats).as_ref(), weights, options, par);
+        return average_quats(normalized_copy(quats, par).as_ref(), weights, options, par);
     }
     let upper: [[Real; 4]; 4] = {
         let e = |k: usize| (m[k] / total) as Real;
@@ -1437,7 +1423,7 @@ fn group_unit<M: Madd>(u: GroupUnit<'_>, out: &mut UnitOut) {
     {
         let (bw, bx, by, bz) = (&mut bw[..nr], &mut bx[..nr], &mut by[..nr], &mut bz[..nr]);
         for i in 0..nr {
-            [bw[i], bx[i], by[i], bz[i]] = unit_row(bw[i], bx[i], by[i], bz[i]);
+            [bw[i], bx[i], by[i], bz[i]] = normalize_any_lane::<M>(bw[i], bx[i], by[i], bz[i]);
         }
     }
     out.averages = vec![[0.0; 4]; ng];
