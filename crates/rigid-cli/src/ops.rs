@@ -80,23 +80,18 @@ pub fn quats_checked(
     let mut out = vecs(4, n);
     for i in 0..n {
         let q = [c[0][i], c[1][i], c[2][i], c[3][i]];
-        let m = q.iter().fold(0.0 as Real, |m, v| m.max(v.abs()));
-        let ok = if !q.iter().all(|v| v.is_finite()) {
-            rej.take(invalid, bad(i, "non-finite quaternion"))?;
-            false
-        } else if m == 0.0 {
-            rej.take(invalid, bad(i, "quaternion of zero norm"))?;
-            false
-        } else {
-            true
-        };
-        let q = if ok {
-            // Scale by the largest component first so tiny (subnormal) quaternions normalise too.
-            let s = q.map(|v| v / m);
-            let norm = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2] + s[3] * s[3]).sqrt();
-            s.map(|v| v / norm)
-        } else {
-            [1.0, 0.0, 0.0, 0.0]
+        // The core normalises any finite size (huge or subnormal components too).
+        let q = match rc::UnitQuat::try_from_wxyz(q[0], q[1], q[2], q[3]) {
+            Some(u) => u.to_wxyz(),
+            None => {
+                let what = if q.iter().all(|v| v.is_finite()) {
+                    "quaternion of zero norm"
+                } else {
+                    "non-finite quaternion"
+                };
+                rej.take(invalid, bad(i, what))?;
+                [1.0, 0.0, 0.0, 0.0]
+            }
         };
         for k in 0..4 {
             out[k][i] = q[k];

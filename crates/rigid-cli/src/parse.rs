@@ -33,8 +33,8 @@ pub fn parse_floats(s: &str, n: usize, flag: &str) -> Result<Vec<f64>, UsageErro
 }
 
 /// The unit quaternion `[w, x, y, z]` (scalar first, CONVENTIONS.md) of the finite `q` given
-/// for `flag`: `q / ‖q‖`, computed after dividing by the largest |component| so that huge
-/// (1e200) or tiny (1e-320) finite components neither overflow nor underflow.
+/// for `flag`: `q / ‖q‖` as the core's `UnitQuat::try_from_wxyz` computes it, which scales huge
+/// (1e200) or tiny (1e-320) finite components first so that they neither overflow nor underflow.
 ///
 /// # Errors
 /// [`UsageError`] when `q` does not hold 4 finite components or has zero norm.
@@ -50,13 +50,9 @@ pub fn unit_quat(q: &[f64], flag: &str) -> Result<[f64; 4], UsageError> {
             "{flag}: the quaternion has a non-finite component"
         )));
     }
-    let m = q.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-    if m == 0.0 {
-        return Err(UsageError(format!("{flag}: the quaternion has zero norm")));
-    }
-    let q = q.map(|v| v / m);
-    let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
-    Ok(q.map(|v| v / n))
+    rigid_core::f64::UnitQuat::try_from_wxyz(q[0], q[1], q[2], q[3])
+        .map(rigid_core::f64::UnitQuat::to_wxyz)
+        .ok_or_else(|| UsageError(format!("{flag}: the quaternion has zero norm")))
 }
 
 /// Parse `--pose "tx,ty,tz,qw,qx,qy,qz"` (world-from-body, CONVENTIONS.md): the translation
