@@ -20,15 +20,45 @@ pub enum Error {
         file: String,
         /// The role asked for.
         role: Role,
+        /// The file's columns, for the message ([`describe_columns`](crate::describe_columns)).
+        found: String,
     },
-    /// Some but not all columns of a role are present, or a named column does not exist.
+    /// Some but not all columns of a role are present, or a column named by an option does not
+    /// exist.
     MissingColumn {
         /// File name.
         file: String,
-        /// The role being looked up.
-        role: Role,
+        /// What the column is for: the role and the columns of it that are present
+        /// (`points: found x, y of x, y, z`), or the option that named it (`group (--group)`).
+        what: String,
         /// The missing column (or struct child, as `parent.child`).
         column: String,
+        /// The options that choose other columns for the role (`--points COL or --points
+        /// A,B,C`); empty when none does.
+        flags: &'static str,
+        /// The file's columns, for the message ([`describe_columns`](crate::describe_columns)).
+        found: String,
+    },
+    /// Half a pose: a translation without a usable quaternion, or a quaternion with a
+    /// translation that is partial. A file is read as quaternions only when it has no
+    /// translation-like column at all.
+    IncompletePose {
+        /// File name.
+        file: String,
+        /// What was found (`translation tx, ty, tz`).
+        found: String,
+        /// What is missing or unusable.
+        missing: String,
+        /// The file's columns, for the message ([`describe_columns`](crate::describe_columns)).
+        columns: String,
+    },
+    /// Columns chosen for a role cannot serve it as chosen: a name given twice, or one column
+    /// chosen for two parts of a role.
+    BadChoice {
+        /// File name.
+        file: String,
+        /// What is wrong.
+        reason: String,
     },
     /// A column has a type that cannot serve its role.
     WrongType {
@@ -126,15 +156,45 @@ pub enum Error {
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Error::NoRole { file, role } => write!(
-                f,
-                "{file}: no {} columns: expected {}",
-                role.name(),
-                role.flat_names().join(", ")
-            ),
-            Error::MissingColumn { file, role, column } => {
-                write!(f, "{file}: missing column '{column}' ({})", role.name())
+            Error::NoRole { file, role, found } => {
+                write!(
+                    f,
+                    "{file}: no {} columns: expected {}",
+                    role.name(),
+                    expected(*role)
+                )?;
+                let flags = role_flags(*role);
+                if !flags.is_empty() {
+                    write!(f, "; choose them with {flags}")?;
+                }
+                write!(f, "; {found}")
             }
+            Error::MissingColumn {
+                file,
+                what,
+                column,
+                flags,
+                found,
+            } => {
+                write!(f, "{file}: missing column '{column}' ({what})")?;
+                if !flags.is_empty() {
+                    write!(f, "; choose the columns with {flags}")?;
+                }
+                write!(f, "; {found}")
+            }
+            Error::IncompletePose {
+                file,
+                found,
+                missing,
+                columns,
+            } => write!(
+                f,
+                "{file}: half a pose: found {found} but {missing}; a pose needs a translation \
+                 (tx, ty, tz, or --translation COL or --translation A,B,C) and a quaternion \
+                 (qw, qx, qy, qz, or --quat COL or --quat A,B,C,D with --quat-order wxyz|xyzw); \
+                 {columns}"
+            ),
+            Error::BadChoice { file, reason } => write!(f, "{file}: {reason}"),
             Error::WrongType {
                 file,
                 column,
@@ -166,7 +226,11 @@ impl fmt::Display for Error {
             } => write!(
                 f,
                 "{file}: several columns could hold the {}: {}; name one with {option}",
-                role.name(),
+                if *option == "--translation" {
+                    "pose's translation"
+                } else {
+                    role.name()
+                },
                 candidates
                     .iter()
                     .map(|c| format!("'{c}'"))
@@ -198,6 +262,41 @@ impl fmt::Display for Error {
                 write!(f, "{}: cannot {op}: {source}", path.display())
             }
         }
+    }
+}
+
+/// What a role's columns look like, in words, for [`Error::NoRole`].
+fn expected(role: Role) -> String {
+    let flat = role.flat_names().join(", ");
+    match role {
+        Role::Points => format!(
+            "{flat} (or X, Y, Z, or one FixedSizeList<float, 3> or Struct{{x, y, z}} column)"
+        ),
+        Role::Quaternion => {
+            format!("{flat} (or one FixedSizeList<float, 4> column with --quat-order wxyz|xyzw)")
+        }
+        Role::Matrix => {
+            format!("{flat} (or one FixedSizeList<float, 9> or arrow.fixed_shape_tensor column)")
+        }
+        Role::Pose => "a translation (tx, ty, tz, or one FixedSizeList<float, 3> or \
+                       Struct{x, y, z} column) and a quaternion (qw, qx, qy, qz, or one \
+                       FixedSizeList<float, 4> column)"
+            .to_owned(),
+        _ => flat,
+    }
+}
+
+/// The options that choose a role's columns, in words (empty when none does).
+pub(crate) fn role_flags(role: Role) -> &'static str {
+    match role {
+        Role::Points => "--points COL or --points A,B,C",
+        Role::Quaternion => "--quat COL or --quat A,B,C,D, with --quat-order wxyz|xyzw",
+        Role::Matrix => "--matrix COL (and --matrix-order)",
+        Role::Pose => {
+            "--translation COL or --translation A,B,C, and --quat COL or --quat A,B,C,D \
+             with --quat-order wxyz|xyzw"
+        }
+        _ => "",
     }
 }
 

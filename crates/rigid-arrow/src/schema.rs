@@ -45,14 +45,15 @@ impl Component {
     }
 }
 
-/// How a role is stored, for reports (`rigid inspect`).
+/// How a role is stored, for reports (`rigid inspect`). A pose reports its quaternion's
+/// layout, or its translation's when the quaternion is flat.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Layout {
-    /// The project's own flat columns (`x, y, z`, `qw, qx, qy, qz`, …).
+    /// Flat columns: the project's own (`x, y, z`, `qw, qx, qy, qz`, …) or named by an option.
     Flat,
     /// Upper-case flat `X, Y, Z` (PDAL).
     UpperCase,
-    /// One `FixedSizeList<float, n>` column (for a pose: its quaternion part).
+    /// One `FixedSizeList<float, n>` column.
     FixedSizeList,
     /// One `Struct{x, y, z}` column.
     Struct,
@@ -60,15 +61,36 @@ pub enum Layout {
     Tensor,
 }
 
+/// Columns a flag chooses for a role: one column holding every component, or one flat
+/// column per component.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ColumnChoice {
+    /// One column: a `FixedSizeList<float, n>` (points and translations also a
+    /// `Struct{x, y, z}`).
+    One(String),
+    /// Flat Float32/Float64 columns, one per component, in the role's component order (`x, y,
+    /// z` for points and translations; for a quaternion in the order `quat_order` states).
+    Flat(Vec<String>),
+}
+
 /// Choices the caller states for recognition (the CLI's flags).
 #[derive(Clone, Debug, Default)]
 pub struct RecognizeOptions {
-    /// Column holding the points (`--points`): a `FixedSizeList<float, 3>` or `Struct{x, y, z}`.
-    pub points_column: Option<String>,
-    /// Column holding the quaternions (`--quat`): a `FixedSizeList<float, 4>`.
-    pub quat_column: Option<String>,
-    /// Order of a list-of-4 quaternion (`--quat-order`); no default.
+    /// The points (`--points COL` or `--points A,B,C`). Without it: `x, y, z`, else `X, Y, Z`,
+    /// else the one `FixedSizeList<float, 3>` / `Struct{x, y, z}` column.
+    pub points: Option<ColumnChoice>,
+    /// The quaternions (`--quat COL`, a `FixedSizeList<float, 4>`, or `--quat A,B,C,D`, four
+    /// flat columns); both need `quat_order`. Without it: `qw, qx, qy, qz`, else the one
+    /// `FixedSizeList<float, 4>` column.
+    pub quat: Option<ColumnChoice>,
+    /// Component order of a list-of-4 quaternion or of the flat columns of `quat`
+    /// (`--quat-order`); no default.
     pub quat_order: Option<QuatOrder>,
+    /// A pose's translation (`--translation COL`, a `FixedSizeList<float, 3>` or
+    /// `Struct{x, y, z}`, or `--translation A,B,C`). Without it: `tx, ty, tz`, else, when the
+    /// file has no `tx`/`ty`/`tz` column and a quaternion, its one `FixedSizeList<float, 3>` /
+    /// `Struct{x, y, z}` column (not the `points` column), as Rerun writes poses.
+    pub translation: Option<ColumnChoice>,
     /// Column holding the matrices (`--matrix`): a `FixedSizeList<float, 9>` or tensor.
     pub matrix_column: Option<String>,
     /// Element order of a list-of-9 matrix (`--matrix-order`); row-major unless stated.
@@ -124,7 +146,7 @@ pub struct Recognition {
     /// Roles present and usable, in [`Role::ALL`] order.
     pub roles: Vec<RoleColumns>,
     /// Roles whose columns are present but unusable as they stand (wrong type, mixed float
-    /// types, ambiguous, quaternion order not stated, bad tensor metadata).
+    /// types, ambiguous, quaternion order not stated, bad tensor metadata, half a pose).
     pub problems: Vec<Error>,
 }
 
@@ -139,8 +161,9 @@ impl Recognition {
 
 /// Every role the schema holds (the weight role only when `options.weight_column` names it).
 ///
-/// A role whose columns are absent, or only partly present, is not reported; a role whose
-/// columns are present but unusable is reported in [`Recognition::problems`].
+/// A role whose columns are absent, or only partly present ([`Error::NoRole`],
+/// [`Error::MissingColumn`]), is not reported; a role whose columns are present but unusable
+/// (half a pose included) is reported in [`Recognition::problems`].
 #[must_use]
 pub fn recognise(schema: &Schema, file: &str, options: &RecognizeOptions) -> Recognition {
     let mut roles = Vec::new();
@@ -165,14 +188,26 @@ pub fn recognise(schema: &Schema, file: &str, options: &RecognizeOptions) -> Rec
 
 /// The columns of `role` in `schema`, strictly.
 ///
-/// Flat columns by name win; otherwise a FixedSizeList/Struct/tensor column is used when it is
-/// the only candidate for the role or when `options` names it.
+/// The rules (CONVENTIONS.md "Arrow columns"):
+/// - Columns named by `options` are used as named; a named column that is missing is
+///   [`Error::MissingColumn`] naming it.
+/// - Otherwise the role's flat columns by name (points: `x, y, z` or `X, Y, Z`); when only some
+///   of them are present, the role is [`Error::MissingColumn`] (never half a role, never a
+///   fallback to other columns). Both `x, y, z` and `X, Y, Z` is [`Error::Ambiguous`].
+/// - Otherwise the one `FixedSizeList`/`Struct`/tensor column of the role's shape; two or more
+///   are [`Error::Ambiguous`], naming the option that picks one.
+/// - A pose is a translation and a quaternion. Its translation is `--translation`, else
+///   `tx, ty, tz`, else — only when the file has no `tx`/`ty`/`tz` column but a quaternion —
+///   the one `FixedSizeList<float, 3>` / `Struct{x, y, z}` column that is not the `points`
+///   column. A pose with no translation-like column at all is [`Error::NoRole`] (the file may
+///   hold quaternions); a translation without a usable quaternion, or a partial `tx, ty, tz`, is
+///   [`Error::IncompletePose`].
 ///
 /// # Errors
 /// [`Error::NoRole`] when none of the role's columns is present; [`Error::MissingColumn`] when
-/// some are (or a named column does not exist); [`Error::WrongType`], [`Error::MixedFloatTypes`],
-/// [`Error::Ambiguous`] (naming the option that resolves it), [`Error::QuatOrderRequired`],
-/// [`Error::BadTensor`].
+/// some are (or a named column does not exist); [`Error::IncompletePose`]; [`Error::WrongType`],
+/// [`Error::MixedFloatTypes`], [`Error::Ambiguous`] (naming the option that resolves it),
+/// [`Error::QuatOrderRequired`], [`Error::BadTensor`], [`Error::BadChoice`].
 pub fn find_role(
     schema: &Schema,
     file: &str,
@@ -184,37 +219,75 @@ pub fn find_role(
         Role::Points => cx.points(options)?,
         Role::Quaternion => cx.quat(options)?,
         Role::Matrix => cx.matrix(options)?,
-        Role::Pose => {
-            let t = cx.flat(&["tx", "ty", "tz"])?;
-            let q = cx.quat(options)?;
-            let layout = q.layout;
-            let mut p = t;
-            p.layout = layout;
-            p.components.extend(q.components);
-            p.names.extend(q.names);
-            p
-        }
-        Role::Weight => {
-            let name = options.weight_column.as_deref().unwrap_or("weight");
-            cx.flat(&[name])?
-        }
-        Role::RotationVector | Role::Euler | Role::Twist | Role::PlanarPose => {
-            cx.flat(role.flat_names())?
-        }
+        Role::Pose => cx.pose(options)?,
+        Role::Weight => match &options.weight_column {
+            Some(name) => cx.flat_named(&[name.as_str()], "weight, named by --weight")?,
+            None => cx
+                .flat_role(role.flat_names())?
+                .ok_or_else(|| cx.no_role())?,
+        },
+        Role::RotationVector | Role::Euler | Role::Twist | Role::PlanarPose => cx
+            .flat_role(role.flat_names())?
+            .ok_or_else(|| cx.no_role())?,
     };
     cx.finish(parts)
+}
+
+/// The file's columns with their types, for messages: `the file's columns: id: Int64, tx:
+/// Float64, …` (the first 16, then how many more; long type names shortened).
+#[must_use]
+pub fn describe_columns(schema: &Schema) -> String {
+    const SHOWN: usize = 16;
+    let fields = schema.fields();
+    if fields.is_empty() {
+        return "the file has no columns".to_owned();
+    }
+    let mut out = String::from("the file's columns: ");
+    let listed: Vec<String> = fields
+        .iter()
+        .take(SHOWN)
+        .map(|f| format!("{}: {}", f.name(), short_type(f.data_type())))
+        .collect();
+    out.push_str(&listed.join(", "));
+    if fields.len() > SHOWN {
+        out.push_str(&format!(" (and {} more)", fields.len() - SHOWN));
+    }
+    out
+}
+
+/// A data type in a few words (`FixedSizeList<Float32, 3>`, `Struct{x, y, z}`).
+fn short_type(dt: &DataType) -> String {
+    let s = match dt {
+        DataType::FixedSizeList(child, n) => {
+            format!("FixedSizeList<{}, {n}>", short_type(child.data_type()))
+        }
+        DataType::Struct(children) => {
+            let names: Vec<&str> = children.iter().take(6).map(|c| c.name().as_str()).collect();
+            let more = if children.len() > 6 { ", …" } else { "" };
+            format!("Struct{{{}{more}}}", names.join(", "))
+        }
+        other => other.to_string(),
+    };
+    if s.chars().count() > 48 {
+        let cut: String = s.chars().take(45).collect();
+        format!("{cut}…")
+    } else {
+        s
+    }
 }
 
 /// The index of the column named `name` for grouping: an integer, string or dictionary column.
 ///
 /// # Errors
-/// [`Error::MissingColumn`] (reported under the weight-free wording "group") or
-/// [`Error::WrongType`].
+/// [`Error::MissingColumn`] naming `name` (and the file's columns), or [`Error::WrongType`].
 pub fn find_group_column(schema: &Schema, file: &str, name: &str) -> Result<usize> {
     let Ok(index) = schema.index_of(name) else {
-        return Err(Error::Malformed {
+        return Err(Error::MissingColumn {
             file: file.to_owned(),
-            reason: format!("missing group column '{name}'"),
+            what: "group, named by --group".to_owned(),
+            column: name.to_owned(),
+            flags: "",
+            found: describe_columns(schema),
         });
     };
     let dt = schema.field(index).data_type();
@@ -271,31 +344,38 @@ const EXT_NAME: &str = "ARROW:extension:name";
 const EXT_META: &str = "ARROW:extension:metadata";
 const TENSOR: &str = "arrow.fixed_shape_tensor";
 
-/// The integers of the JSON array under `"key"` in a flat JSON object, if present.
-fn json_int_array(json: &str, key: &str) -> Option<Result<Vec<i64>, ()>> {
-    let quoted = format!("\"{key}\"");
-    let at = json.find(&quoted)? + quoted.len();
-    let rest = json[at..].trim_start();
-    let Some(rest) = rest.strip_prefix(':') else {
-        return Some(Err(()));
+/// The `shape` and `permutation` (absent or `null`: `None`) of `arrow.fixed_shape_tensor`
+/// metadata, read as the keys of its top-level JSON object.
+fn tensor_shape(meta: &str) -> Result<(Vec<i64>, Option<Vec<i64>>), String> {
+    let value: serde_json::Value = serde_json::from_str(meta)
+        .map_err(|e| format!("tensor metadata is not valid JSON ({e}): {meta:?}"))?;
+    let Some(object) = value.as_object() else {
+        return Err(format!("tensor metadata is not a JSON object: {meta:?}"));
     };
-    let rest = rest.trim_start();
-    let Some(rest) = rest.strip_prefix('[') else {
-        return Some(Err(()));
+    let ints = |key: &str, v: &serde_json::Value| -> Result<Vec<i64>, String> {
+        v.as_array()
+            .and_then(|a| a.iter().map(serde_json::Value::as_i64).collect())
+            .ok_or_else(|| format!("tensor {key} is not an array of integers: {v}"))
     };
-    let Some(end) = rest.find(']') else {
-        return Some(Err(()));
+    let shape = match object.get("shape") {
+        Some(v) => ints("shape", v)?,
+        None => return Err(format!("tensor metadata without a shape: {meta:?}")),
     };
-    let inner = rest[..end].trim();
-    if inner.is_empty() {
-        return Some(Ok(Vec::new()));
-    }
-    Some(
-        inner
-            .split(',')
-            .map(|s| s.trim().parse::<i64>().map_err(|_| ()))
-            .collect(),
-    )
+    let permutation = match object.get("permutation") {
+        None | Some(serde_json::Value::Null) => None,
+        Some(v) => Some(ints("permutation", v)?),
+    };
+    Ok((shape, permutation))
+}
+
+/// What was found of a set of flat columns.
+enum FlatFind {
+    /// None of them.
+    Absent,
+    /// All of them.
+    Whole(Parts),
+    /// Some: the present and the missing names.
+    Partial(Vec<String>, Vec<String>),
 }
 
 impl Cx<'_> {
@@ -308,15 +388,65 @@ impl Cx<'_> {
         }
     }
 
-    /// Flat columns `names`, all required. `NoRole` when none is present.
-    fn flat(&self, names: &[&str]) -> Result<Parts> {
+    fn no_role(&self) -> Error {
+        Error::NoRole {
+            file: self.file.to_owned(),
+            role: self.role,
+            found: describe_columns(self.schema),
+        }
+    }
+
+    fn missing(&self, what: String, column: String) -> Error {
+        Error::MissingColumn {
+            file: self.file.to_owned(),
+            what,
+            column,
+            flags: crate::error::role_flags(self.role),
+            found: describe_columns(self.schema),
+        }
+    }
+
+    /// A column an option named is missing (no flag hint: the user chose it).
+    fn missing_named(&self, what: &str, column: &str) -> Error {
+        Error::MissingColumn {
+            file: self.file.to_owned(),
+            what: what.to_owned(),
+            column: column.to_owned(),
+            flags: "",
+            found: describe_columns(self.schema),
+        }
+    }
+
+    /// The error for a partial set of the role's flat columns.
+    fn partial(&self, names: &[&str], present: &[String], missing: &[String]) -> Error {
+        self.missing(
+            format!(
+                "{}: found {} of {}",
+                self.role.name(),
+                present.join(", "),
+                names.join(", ")
+            ),
+            missing[0].clone(),
+        )
+    }
+
+    /// Flat float columns `names`, as far as they are present.
+    fn flat_find(&self, names: &[&str]) -> Result<FlatFind> {
         let found: Vec<Option<usize>> =
             names.iter().map(|n| self.schema.index_of(n).ok()).collect();
         if found.iter().all(Option::is_none) {
-            return Err(Error::NoRole {
-                file: self.file.to_owned(),
-                role: self.role,
-            });
+            return Ok(FlatFind::Absent);
+        }
+        if found.iter().any(Option::is_none) {
+            let pick = |present: bool| -> Vec<String> {
+                names
+                    .iter()
+                    .zip(&found)
+                    .filter(|(_, i)| i.is_some() == present)
+                    .map(|(n, _)| (*n).to_owned())
+                    .collect()
+            };
+            return Ok(FlatFind::Partial(pick(true), pick(false)));
         }
         let mut parts = Parts {
             layout: Layout::Flat,
@@ -326,11 +456,7 @@ impl Cx<'_> {
         };
         for (name, idx) in names.iter().zip(&found) {
             let Some(index) = *idx else {
-                return Err(Error::MissingColumn {
-                    file: self.file.to_owned(),
-                    role: self.role,
-                    column: (*name).to_owned(),
-                });
+                continue;
             };
             let dt = self.schema.field(index).data_type();
             let ft = float_type(dt).ok_or_else(|| self.err_type(name, dt, "Float32 or Float64"))?;
@@ -338,17 +464,40 @@ impl Cx<'_> {
             parts.names.push((*name).to_owned());
             parts.types.push(((*name).to_owned(), ft));
         }
-        Ok(parts)
+        Ok(FlatFind::Whole(parts))
     }
 
-    fn index_of_named(&self, name: &str) -> Result<usize> {
+    /// The role's own flat columns `names`: `None` when none is present, an error naming the
+    /// first missing one when only some are.
+    fn flat_role(&self, names: &[&str]) -> Result<Option<Parts>> {
+        match self.flat_find(names)? {
+            FlatFind::Absent => Ok(None),
+            FlatFind::Whole(p) => Ok(Some(p)),
+            FlatFind::Partial(present, missing) => Err(self.partial(names, &present, &missing)),
+        }
+    }
+
+    /// Flat columns named by an option (`what` says which): each must exist, once.
+    fn flat_named(&self, names: &[&str], what: &str) -> Result<Parts> {
+        for (k, n) in names.iter().enumerate() {
+            if names[..k].contains(n) {
+                return Err(Error::BadChoice {
+                    file: self.file.to_owned(),
+                    reason: format!("column '{n}' is named twice for the {what}"),
+                });
+            }
+        }
+        match self.flat_find(names)? {
+            FlatFind::Whole(p) => Ok(p),
+            FlatFind::Absent => Err(self.missing_named(what, names[0])),
+            FlatFind::Partial(_, missing) => Err(self.missing_named(what, &missing[0])),
+        }
+    }
+
+    fn index_of_named(&self, name: &str, what: &str) -> Result<usize> {
         self.schema
             .index_of(name)
-            .map_err(|_| Error::MissingColumn {
-                file: self.file.to_owned(),
-                role: self.role,
-                column: name.to_owned(),
-            })
+            .map_err(|_| self.missing_named(what, name))
     }
 
     /// A list column of `width` floats, slot `perm[k]` holding component k.
@@ -357,7 +506,7 @@ impl Cx<'_> {
         let name = field.name();
         let Some((ft, n)) = list_of_floats(field).filter(|&(_, n)| n == width) else {
             let expected = match width {
-                3 => "FixedSizeList<Float32|Float64, 3>",
+                3 => "FixedSizeList<Float32|Float64, 3> or Struct{x, y, z}",
                 4 => "FixedSizeList<Float32|Float64, 4>",
                 _ => "FixedSizeList<Float32|Float64, 9>",
             };
@@ -380,8 +529,8 @@ impl Cx<'_> {
         })
     }
 
-    /// A struct column with float children named `names` (or their upper-case forms).
-    fn strukt(&self, index: usize, names: &[&str]) -> Result<Parts> {
+    /// A struct column with float children `x, y, z` (or `X, Y, Z`; both is ambiguous).
+    fn strukt(&self, index: usize) -> Result<Parts> {
         let field = self.schema.field(index);
         let DataType::Struct(children) = field.data_type() else {
             return Err(self.err_type(field.name(), field.data_type(), "Struct{x, y, z}"));
@@ -392,25 +541,30 @@ impl Cx<'_> {
             names: Vec::new(),
             types: Vec::new(),
         };
-        for n in names {
+        for n in ["x", "y", "z"] {
             let upper = n.to_uppercase();
-            let Some((child, f)) = children
-                .iter()
-                .enumerate()
-                .find(|(_, f)| f.name() == n)
-                .or_else(|| {
-                    children
-                        .iter()
-                        .enumerate()
-                        .find(|(_, f)| *f.name() == upper)
-                })
-            else {
-                return Err(Error::MissingColumn {
-                    file: self.file.to_owned(),
-                    role: self.role,
-                    column: format!("{}.{n}", field.name()),
-                });
+            let find = |want: &str| children.iter().position(|f| f.name() == want);
+            let child = match (find(n), find(&upper)) {
+                (Some(_), Some(_)) => {
+                    return Err(Error::BadChoice {
+                        file: self.file.to_owned(),
+                        reason: format!(
+                            "struct column '{}' has both children '{n}' and '{upper}'; \
+                             cannot tell which holds the {}",
+                            field.name(),
+                            self.role.name()
+                        ),
+                    });
+                }
+                (Some(c), None) | (None, Some(c)) => c,
+                (None, None) => {
+                    return Err(self.missing(
+                        format!("{} struct", self.role.name()),
+                        format!("{}.{n}", field.name()),
+                    ));
+                }
             };
+            let f = &children[child];
             let full = format!("{}.{}", field.name(), f.name());
             let ft = float_type(f.data_type())
                 .ok_or_else(|| self.err_type(&full, f.data_type(), "Float32 or Float64"))?;
@@ -435,6 +589,28 @@ impl Cx<'_> {
         has("x") && has("y") && has("z")
     }
 
+    /// A `FixedSizeList<float, 3>` or `Struct{x, y, z}` column (points, translations).
+    fn shaped3(&self, index: usize) -> Result<Parts> {
+        if matches!(self.schema.field(index).data_type(), DataType::Struct(_)) {
+            self.strukt(index)
+        } else {
+            self.list(index, 3, &[0, 1, 2], Layout::FixedSizeList)
+        }
+    }
+
+    /// The columns of the schema that could hold three components as one column.
+    fn candidates3(&self) -> Vec<usize> {
+        self.schema
+            .fields()
+            .iter()
+            .enumerate()
+            .filter(|(_, f)| {
+                list_of_floats(f).is_some_and(|(_, n)| n == 3) || Self::is_xyz_struct(f)
+            })
+            .map(|(i, _)| i)
+            .collect()
+    }
+
     /// One shaped candidate, or an ambiguity error naming `option`.
     fn single_candidate(
         &self,
@@ -456,82 +632,90 @@ impl Cx<'_> {
         }
     }
 
-    fn points(&self, options: &RecognizeOptions) -> Result<Parts> {
-        const IDENTITY: [usize; 3] = [0, 1, 2];
-        let shaped = |index: usize| -> Result<Parts> {
-            let field = self.schema.field(index);
-            if matches!(field.data_type(), DataType::Struct(_)) {
-                self.strukt(index, &["x", "y", "z"])
-            } else {
-                self.list(index, 3, &IDENTITY, Layout::FixedSizeList)
+    /// Three components chosen by an option (`--points`, `--translation`).
+    fn chosen3(&self, choice: &ColumnChoice, what: &str) -> Result<Parts> {
+        match choice {
+            ColumnChoice::One(name) => self.shaped3(self.index_of_named(name, what)?),
+            ColumnChoice::Flat(names) => {
+                let names: Vec<&str> = names.iter().map(String::as_str).collect();
+                if names.len() != 3 {
+                    return Err(Error::BadChoice {
+                        file: self.file.to_owned(),
+                        reason: format!("the {what} needs 3 flat columns, got {}", names.len()),
+                    });
+                }
+                self.flat_named(&names, what)
             }
-        };
-        if let Some(name) = &options.points_column {
-            return shaped(self.index_of_named(name)?);
         }
-        let lower = self.flat(&["x", "y", "z"]);
-        if !matches!(
-            lower,
-            Err(Error::NoRole { .. } | Error::MissingColumn { .. })
-        ) {
-            return lower;
+    }
+
+    fn points(&self, options: &RecognizeOptions) -> Result<Parts> {
+        if let Some(choice) = &options.points {
+            return self.chosen3(choice, "points, named by --points");
         }
-        let upper = self.flat(&["X", "Y", "Z"]);
-        if let Ok(mut p) = upper {
-            p.layout = Layout::UpperCase;
-            return Ok(p);
-        }
-        if !matches!(
-            upper,
-            Err(Error::NoRole { .. } | Error::MissingColumn { .. })
-        ) {
-            return upper;
-        }
-        let candidates = self
-            .schema
-            .fields()
-            .iter()
-            .enumerate()
-            .filter(|(_, f)| {
-                list_of_floats(f).is_some_and(|(_, n)| n == 3) || Self::is_xyz_struct(f)
-            })
-            .map(|(i, _)| i)
-            .collect();
-        match self.single_candidate(candidates, "--points")? {
-            Some(index) => shaped(index),
-            // Report the flat problem (missing z, …) or the absence of the role.
-            None => match lower {
-                Err(Error::MissingColumn { .. }) => lower,
-                _ => upper,
+        let lower = self.flat_role(&["x", "y", "z"])?;
+        let upper = self.flat_role(&["X", "Y", "Z"])?;
+        match (lower, upper) {
+            (Some(_), Some(_)) => Err(Error::Ambiguous {
+                file: self.file.to_owned(),
+                role: self.role,
+                candidates: vec!["x, y, z".to_owned(), "X, Y, Z".to_owned()],
+                option: "--points x,y,z or --points X,Y,Z",
+            }),
+            (Some(p), None) => Ok(p),
+            (None, Some(mut p)) => {
+                p.layout = Layout::UpperCase;
+                Ok(p)
+            }
+            (None, None) => match self.single_candidate(self.candidates3(), "--points")? {
+                Some(index) => self.shaped3(index),
+                None => Err(self.no_role()),
             },
         }
     }
 
     fn quat(&self, options: &RecognizeOptions) -> Result<Parts> {
+        let order_required = |column: String| Error::QuatOrderRequired {
+            file: self.file.to_owned(),
+            column,
+        };
         let list = |index: usize| -> Result<Parts> {
             // Check the shape before asking for the order.
             self.list(index, 4, &[0, 1, 2, 3], Layout::FixedSizeList)?;
             let perm: [usize; 4] = match options.quat_order {
                 Some(QuatOrder::Wxyz) => [0, 1, 2, 3],
                 Some(QuatOrder::Xyzw) => [3, 0, 1, 2],
-                None => {
-                    return Err(Error::QuatOrderRequired {
-                        file: self.file.to_owned(),
-                        column: self.schema.field(index).name().clone(),
-                    });
-                }
+                None => return Err(order_required(self.schema.field(index).name().clone())),
             };
             self.list(index, 4, &perm, Layout::FixedSizeList)
         };
-        if let Some(name) = &options.quat_column {
-            return list(self.index_of_named(name)?);
+        match &options.quat {
+            Some(ColumnChoice::One(name)) => {
+                return list(self.index_of_named(name, "quaternion, named by --quat")?);
+            }
+            Some(ColumnChoice::Flat(names)) => {
+                if names.len() != 4 {
+                    return Err(Error::BadChoice {
+                        file: self.file.to_owned(),
+                        reason: format!(
+                            "a quaternion needs 4 flat columns (--quat A,B,C,D), got {}",
+                            names.len()
+                        ),
+                    });
+                }
+                // Component k (w, x, y, z) is the stored column perm[k].
+                let perm: [usize; 4] = match options.quat_order {
+                    Some(QuatOrder::Wxyz) => [0, 1, 2, 3],
+                    Some(QuatOrder::Xyzw) => [3, 0, 1, 2],
+                    None => return Err(order_required(names.join(","))),
+                };
+                let ordered: Vec<&str> = perm.iter().map(|&k| names[k].as_str()).collect();
+                return self.flat_named(&ordered, "quaternion, named by --quat");
+            }
+            None => {}
         }
-        let flat = self.flat(&["qw", "qx", "qy", "qz"]);
-        if !matches!(
-            flat,
-            Err(Error::NoRole { .. } | Error::MissingColumn { .. })
-        ) {
-            return flat;
+        if let Some(p) = self.flat_role(Role::Quaternion.flat_names())? {
+            return Ok(p);
         }
         let candidates = self
             .schema
@@ -543,7 +727,7 @@ impl Cx<'_> {
             .collect();
         match self.single_candidate(candidates, "--quat")? {
             Some(index) => list(index),
-            None => flat,
+            None => Err(self.no_role()),
         }
     }
 
@@ -560,20 +744,18 @@ impl Cx<'_> {
                     column: field.name().clone(),
                     reason,
                 };
-                match json_int_array(meta, "shape") {
-                    Some(Ok(s)) if s == [3, 3] => {}
-                    Some(Ok(s)) => {
-                        return Err(bad(format!("tensor shape {s:?} is not a 3x3 matrix")));
-                    }
-                    _ => return Err(bad(format!("tensor metadata without a shape: {meta:?}"))),
+                let (shape, permutation) = tensor_shape(meta).map_err(bad)?;
+                if shape != [3, 3] {
+                    return Err(bad(format!("tensor shape {shape:?} is not a 3x3 matrix")));
                 }
-                match json_int_array(meta, "permutation") {
-                    None => {}
-                    Some(Ok(p)) if p == [0, 1] => {}
+                match permutation.as_deref() {
+                    None | Some([0, 1]) => {}
                     // Stored transposed: the physical layout is column-major.
-                    Some(Ok(p)) if p == [1, 0] => column_major = !column_major,
-                    Some(_) => {
-                        return Err(bad("tensor permutation is not [0, 1] or [1, 0]".into()));
+                    Some([1, 0]) => column_major = !column_major,
+                    Some(p) => {
+                        return Err(bad(format!(
+                            "tensor permutation {p:?} is not [0, 1] or [1, 0]"
+                        )));
                     }
                 }
             }
@@ -583,14 +765,10 @@ impl Cx<'_> {
             self.list(index, 9, &perm, layout)
         };
         if let Some(name) = &options.matrix_column {
-            return list(self.index_of_named(name)?);
+            return list(self.index_of_named(name, "rotation matrix, named by --matrix")?);
         }
-        let flat = self.flat(Role::Matrix.flat_names());
-        if !matches!(
-            flat,
-            Err(Error::NoRole { .. } | Error::MissingColumn { .. })
-        ) {
-            return flat;
+        if let Some(p) = self.flat_role(Role::Matrix.flat_names())? {
+            return Ok(p);
         }
         let candidates = self
             .schema
@@ -602,8 +780,114 @@ impl Cx<'_> {
             .collect();
         match self.single_candidate(candidates, "--matrix")? {
             Some(index) => list(index),
-            None => flat,
+            None => Err(self.no_role()),
         }
+    }
+
+    fn incomplete(&self, found: String, missing: String) -> Error {
+        Error::IncompletePose {
+            file: self.file.to_owned(),
+            found,
+            missing,
+            columns: describe_columns(self.schema),
+        }
+    }
+
+    /// The quaternion of a pose whose translation (`found`, in words) is present.
+    fn pose_quat(&self, options: &RecognizeOptions, found: &str) -> Result<Parts> {
+        let qcx = Cx {
+            role: Role::Quaternion,
+            ..*self
+        };
+        match qcx.quat(options) {
+            Ok(q) => Ok(q),
+            Err(Error::NoRole { .. }) => {
+                Err(self.incomplete(format!("translation {found}"), "no quaternion".to_owned()))
+            }
+            Err(Error::MissingColumn { column, what, .. }) => Err(self.incomplete(
+                format!("translation {found}"),
+                format!("the quaternion is missing column '{column}' ({what})"),
+            )),
+            Err(e) => Err(e),
+        }
+    }
+
+    fn pose(&self, options: &RecognizeOptions) -> Result<Parts> {
+        let words = |p: &Parts| p.names.join(", ");
+        let (t, q) = if let Some(choice) = &options.translation {
+            let t = self.chosen3(choice, "translation, named by --translation")?;
+            let q = self.pose_quat(options, &words(&t))?;
+            (t, q)
+        } else {
+            const T: [&str; 3] = ["tx", "ty", "tz"];
+            match self.flat_find(&T)? {
+                FlatFind::Whole(t) => {
+                    let q = self.pose_quat(options, &words(&t))?;
+                    (t, q)
+                }
+                FlatFind::Partial(present, missing) => {
+                    let qcx = Cx {
+                        role: Role::Quaternion,
+                        ..*self
+                    };
+                    let quat = match qcx.quat(options) {
+                        Ok(q) => format!("quaternion {} and ", words(&q)),
+                        Err(_) => String::new(),
+                    };
+                    return Err(self.incomplete(
+                        format!("{quat}translation column(s) {}", present.join(", ")),
+                        format!("not {}", missing.join(", ")),
+                    ));
+                }
+                FlatFind::Absent => {
+                    let points = match &options.points {
+                        Some(ColumnChoice::One(name)) => self.schema.index_of(name).ok(),
+                        _ => None,
+                    };
+                    let candidates: Vec<usize> = self
+                        .candidates3()
+                        .into_iter()
+                        .filter(|&i| Some(i) != points)
+                        .collect();
+                    if candidates.is_empty() {
+                        return Err(self.no_role());
+                    }
+                    let qcx = Cx {
+                        role: Role::Quaternion,
+                        ..*self
+                    };
+                    // No quaternion: the list/struct columns are not a translation.
+                    let q = match qcx.quat(options) {
+                        Err(Error::NoRole { .. }) => return Err(self.no_role()),
+                        other => other?,
+                    };
+                    let Some(index) = self.single_candidate(candidates, "--translation")? else {
+                        return Err(self.no_role());
+                    };
+                    (self.shaped3(index)?, q)
+                }
+            }
+        };
+        if let Some(c) = t.components.iter().find(|c| q.components.contains(c)) {
+            let name = self.schema.field(c.column_index()).name();
+            return Err(Error::BadChoice {
+                file: self.file.to_owned(),
+                reason: format!(
+                    "column '{name}' is chosen for both the translation and the quaternion"
+                ),
+            });
+        }
+        let layout = if q.layout == Layout::Flat {
+            t.layout
+        } else {
+            q.layout
+        };
+        let mut p = t;
+        p.layout = layout;
+        p.components.extend(q.components);
+        p.names.extend(q.names);
+        p.types.extend(q.types);
+        Ok(p)
     }
 
     fn finish(&self, parts: Parts) -> Result<RoleColumns> {
@@ -637,5 +921,384 @@ impl Cx<'_> {
             names: parts.names,
             file: self.file.to_owned(),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::collections::HashMap;
+    use std::sync::Arc;
+
+    use arrow_schema::{DataType, Field, Fields, Schema};
+
+    use super::*;
+
+    fn f64_field(name: &str) -> Field {
+        Field::new(name, DataType::Float64, false)
+    }
+
+    fn list(name: &str, n: i32, item: DataType) -> Field {
+        Field::new(
+            name,
+            DataType::FixedSizeList(Arc::new(Field::new("item", item, false)), n),
+            false,
+        )
+    }
+
+    fn xyz(name: &str, item: DataType) -> Field {
+        let children: Fields = ["x", "y", "z"]
+            .iter()
+            .map(|n| Field::new(*n, item.clone(), false))
+            .collect();
+        Field::new(name, DataType::Struct(children), false)
+    }
+
+    fn schema(fields: Vec<Field>) -> Schema {
+        Schema::new(fields)
+    }
+
+    fn flat(names: &[&str]) -> Vec<Field> {
+        names.iter().map(|n| f64_field(n)).collect()
+    }
+
+    fn xyzw() -> RecognizeOptions {
+        RecognizeOptions {
+            quat_order: Some(QuatOrder::Xyzw),
+            ..RecognizeOptions::default()
+        }
+    }
+
+    fn pose(s: &Schema, o: &RecognizeOptions) -> Result<RoleColumns> {
+        find_role(s, "f", Role::Pose, o)
+    }
+
+    #[test]
+    fn rerun_layout_is_a_pose_in_both_widths() {
+        for item in [DataType::Float32, DataType::Float64] {
+            let s = schema(vec![
+                f64_field("time"),
+                list("translation", 3, item.clone()),
+                list("quaternion", 4, item.clone()),
+            ]);
+            let rc = pose(&s, &xyzw()).unwrap();
+            let slot = |index, width, slot| Component::ListSlot { index, width, slot };
+            assert_eq!(
+                rc.components,
+                [
+                    slot(1, 3, 0),
+                    slot(1, 3, 1),
+                    slot(1, 3, 2),
+                    slot(2, 4, 3),
+                    slot(2, 4, 0),
+                    slot(2, 4, 1),
+                    slot(2, 4, 2),
+                ]
+            );
+            assert_eq!(rc.columns, [1, 2]);
+            assert_eq!(rc.layout, Layout::FixedSizeList);
+            // Without the quaternion's order: asked for, not guessed.
+            let e = pose(&s, &RecognizeOptions::default()).unwrap_err();
+            assert!(matches!(e, Error::QuatOrderRequired { .. }), "{e}");
+        }
+        // A list of 3 without a quaternion is not a translation (points, maybe).
+        let s = schema(vec![list("p", 3, DataType::Float32)]);
+        assert!(matches!(pose(&s, &xyzw()), Err(Error::NoRole { .. })));
+        // The points column is never the translation.
+        let s = schema(vec![
+            list("p", 3, DataType::Float64),
+            list("t", 3, DataType::Float64),
+            list("q", 4, DataType::Float64),
+        ]);
+        let e = pose(&s, &xyzw()).unwrap_err();
+        assert!(
+            matches!(&e, Error::Ambiguous { option: "--translation", candidates, .. }
+                if candidates == &["p", "t"]),
+            "{e}"
+        );
+        assert!(e.to_string().contains("pose's translation"), "{e}");
+        let o = RecognizeOptions {
+            points: Some(ColumnChoice::One("p".into())),
+            ..xyzw()
+        };
+        assert_eq!(pose(&s, &o).unwrap().columns, [1, 2]);
+        let o = RecognizeOptions {
+            translation: Some(ColumnChoice::One("p".into())),
+            ..xyzw()
+        };
+        assert_eq!(pose(&s, &o).unwrap().columns, [0, 2]);
+    }
+
+    #[test]
+    fn struct_and_flat_named_translations() {
+        let mut fields = vec![xyz("pos", DataType::Float64)];
+        fields.extend(flat(&["qw", "qx", "qy", "qz"]));
+        let s = schema(fields);
+        let rc = pose(&s, &RecognizeOptions::default()).unwrap();
+        assert_eq!(rc.layout, Layout::Struct);
+        assert_eq!(rc.names[..3], ["pos.x", "pos.y", "pos.z"]);
+        assert!(matches!(
+            rc.components[0],
+            Component::StructChild { index: 0, child: 0 }
+        ));
+
+        let s = schema(flat(&["a", "b", "c", "i", "j", "k", "r"]));
+        let o = RecognizeOptions {
+            translation: Some(ColumnChoice::Flat(vec!["a".into(), "b".into(), "c".into()])),
+            quat: Some(ColumnChoice::Flat(vec![
+                "i".into(),
+                "j".into(),
+                "k".into(),
+                "r".into(),
+            ])),
+            ..xyzw()
+        };
+        let rc = pose(&s, &o).unwrap();
+        assert_eq!(rc.names, ["a", "b", "c", "r", "i", "j", "k"]);
+        assert_eq!(rc.layout, Layout::Flat);
+        // Four flat names without an order are refused, naming them.
+        let o2 = RecognizeOptions {
+            quat_order: None,
+            ..o.clone()
+        };
+        let e = pose(&s, &o2).unwrap_err();
+        assert!(
+            matches!(&e, Error::QuatOrderRequired { column, .. } if column == "i,j,k,r"),
+            "{e}"
+        );
+        // One column for both parts is refused.
+        let o3 = RecognizeOptions {
+            translation: Some(ColumnChoice::Flat(vec!["a".into(), "b".into(), "i".into()])),
+            ..o.clone()
+        };
+        let e = pose(&s, &o3).unwrap_err();
+        assert!(matches!(e, Error::BadChoice { .. }), "{e}");
+        // A name given twice is refused.
+        let o4 = RecognizeOptions {
+            points: Some(ColumnChoice::Flat(vec!["a".into(), "a".into(), "b".into()])),
+            ..RecognizeOptions::default()
+        };
+        let e = find_role(&s, "f", Role::Points, &o4).unwrap_err();
+        assert!(matches!(e, Error::BadChoice { .. }), "{e}");
+        // Points under other names.
+        let o5 = RecognizeOptions {
+            points: Some(ColumnChoice::Flat(vec!["c".into(), "a".into(), "b".into()])),
+            ..RecognizeOptions::default()
+        };
+        let rc = find_role(&s, "f", Role::Points, &o5).unwrap();
+        assert_eq!(rc.columns, [0, 1, 2]);
+        assert_eq!(rc.names, ["c", "a", "b"]);
+        assert_eq!(rc.components[0], Component::Column { index: 2 });
+    }
+
+    #[test]
+    fn half_a_pose_is_an_error_and_no_translation_is_no_pose() {
+        let s = schema(flat(&["tx", "ty", "tz"]));
+        let e = pose(&s, &xyzw()).unwrap_err();
+        assert!(matches!(e, Error::IncompletePose { .. }), "{e}");
+        let m = e.to_string();
+        assert!(
+            m.contains("tx, ty, tz") && m.contains("no quaternion"),
+            "{m}"
+        );
+
+        let s = schema(flat(&["tx", "ty", "qw", "qx", "qy", "qz"]));
+        let e = pose(&s, &xyzw()).unwrap_err();
+        let m = e.to_string();
+        assert!(matches!(e, Error::IncompletePose { .. }), "{m}");
+        assert!(m.contains("qw, qx, qy, qz") && m.contains("not tz"), "{m}");
+
+        let s = schema(flat(&["tx", "ty", "tz", "qw", "qx", "qy"]));
+        let e = pose(&s, &xyzw()).unwrap_err();
+        let m = e.to_string();
+        assert!(matches!(e, Error::IncompletePose { .. }), "{m}");
+        assert!(m.contains("'qz'"), "{m}");
+
+        let s = schema(flat(&["qw", "qx", "qy", "qz"]));
+        assert!(matches!(pose(&s, &xyzw()), Err(Error::NoRole { .. })));
+        // recognise reports half a pose as a problem.
+        let s = schema(flat(&["tx", "ty", "tz", "x"]));
+        let rec = recognise(&s, "f", &xyzw());
+        assert!(rec.roles.is_empty());
+        assert!(
+            rec.problems
+                .iter()
+                .any(|p| matches!(p, Error::IncompletePose { .. }))
+        );
+    }
+
+    #[test]
+    fn partial_flat_sets_never_fall_back() {
+        // qw, qx, qy beside a list of 4: the missing qz, not the list.
+        let mut fields = flat(&["qw", "qx", "qy"]);
+        fields.push(list("q", 4, DataType::Float64));
+        let e = find_role(&schema(fields), "f", Role::Quaternion, &xyzw()).unwrap_err();
+        assert!(
+            matches!(&e, Error::MissingColumn { column, .. } if column == "qz"),
+            "{e}"
+        );
+        // x, y beside X, Y, Z.
+        let e = find_role(
+            &schema(flat(&["x", "y", "X", "Y", "Z"])),
+            "f",
+            Role::Points,
+            &xyzw(),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(&e, Error::MissingColumn { column, .. } if column == "z"),
+            "{e}"
+        );
+        assert!(e.to_string().contains("found x, y of x, y, z"), "{e}");
+        // Partial r00..r22 beside a list of 9.
+        let mut fields = flat(&["r00", "r01"]);
+        fields.push(list("m", 9, DataType::Float64));
+        let e = find_role(&schema(fields), "f", Role::Matrix, &xyzw()).unwrap_err();
+        assert!(matches!(e, Error::MissingColumn { .. }), "{e}");
+    }
+
+    #[test]
+    fn lower_and_upper_case_points_are_ambiguous() {
+        let s = schema(flat(&["x", "y", "z", "X", "Y", "Z"]));
+        let e = find_role(&s, "f", Role::Points, &RecognizeOptions::default()).unwrap_err();
+        let m = e.to_string();
+        assert!(matches!(e, Error::Ambiguous { .. }), "{m}");
+        assert!(
+            m.contains("'x, y, z'") && m.contains("'X, Y, Z'") && m.contains("--points"),
+            "{m}"
+        );
+        let o = RecognizeOptions {
+            points: Some(ColumnChoice::Flat(vec!["X".into(), "Y".into(), "Z".into()])),
+            ..RecognizeOptions::default()
+        };
+        assert_eq!(
+            find_role(&s, "f", Role::Points, &o).unwrap().columns,
+            [3, 4, 5]
+        );
+        // A struct with both x and X children.
+        let children: Fields = ["x", "X", "y", "z"]
+            .iter()
+            .map(|n| Field::new(*n, DataType::Float64, false))
+            .collect();
+        let s = schema(vec![Field::new("p", DataType::Struct(children), false)]);
+        let e = find_role(&s, "f", Role::Points, &RecognizeOptions::default()).unwrap_err();
+        assert!(matches!(e, Error::BadChoice { .. }), "{e}");
+    }
+
+    #[test]
+    fn missing_column_messages_list_the_file_and_the_flags() {
+        let s = schema(vec![
+            Field::new("id", DataType::Int64, false),
+            f64_field("a"),
+            list("l", 2, DataType::Float32),
+        ]);
+        let m = find_role(&s, "f.arrow", Role::Points, &RecognizeOptions::default())
+            .unwrap_err()
+            .to_string();
+        for needle in [
+            "f.arrow: no points columns: expected x, y, z",
+            "id: Int64",
+            "a: Float64",
+            "l: FixedSizeList<Float32, 2>",
+            "--points COL or --points A,B,C",
+        ] {
+            assert!(m.contains(needle), "{m:?} lacks {needle:?}");
+        }
+        let m = find_role(&s, "f", Role::Quaternion, &RecognizeOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(m.contains("--quat") && m.contains("--quat-order"), "{m}");
+        let m = find_role(&s, "f", Role::Matrix, &RecognizeOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(m.contains("--matrix"), "{m}");
+        let m = pose(&schema(flat(&["tx", "ty", "tz"])), &xyzw())
+            .unwrap_err()
+            .to_string();
+        assert!(m.contains("--translation") && m.contains("--quat"), "{m}");
+
+        // A named weight column that is missing is named.
+        let o = RecognizeOptions {
+            weight_column: Some("w".into()),
+            ..RecognizeOptions::default()
+        };
+        let e = find_role(&s, "f", Role::Weight, &o).unwrap_err();
+        assert!(
+            matches!(&e, Error::MissingColumn { column, .. } if column == "w"),
+            "{e}"
+        );
+        assert!(e.to_string().contains("'w'") && e.to_string().contains("--weight"));
+        // So is a group column.
+        let e = find_group_column(&s, "f", "g").unwrap_err();
+        assert!(
+            matches!(&e, Error::MissingColumn { column, .. } if column == "g"),
+            "{e}"
+        );
+        assert!(e.to_string().contains("--group") && e.to_string().contains("id: Int64"));
+
+        // Wide files: the first 16 columns and how many more.
+        let wide = schema((0..100).map(|i| f64_field(&format!("c{i}"))).collect());
+        let d = describe_columns(&wide);
+        assert!(d.contains("c15: Float64") && !d.contains("c16") && d.ends_with("(and 84 more)"));
+        assert_eq!(describe_columns(&schema(vec![])), "the file has no columns");
+    }
+
+    fn tensor(meta: &str) -> Schema {
+        let mut md = HashMap::new();
+        md.insert(EXT_NAME.to_owned(), TENSOR.to_owned());
+        md.insert(EXT_META.to_owned(), meta.to_owned());
+        schema(vec![list("R", 9, DataType::Float64).with_metadata(md)])
+    }
+
+    #[test]
+    fn tensor_metadata_is_read_as_json() {
+        let matrix = |meta: &str| {
+            find_role(
+                &tensor(meta),
+                "f",
+                Role::Matrix,
+                &RecognizeOptions::default(),
+            )
+        };
+        // "shape" elsewhere (a string, a nested key) does not fool the reader.
+        for meta in [
+            r#"{"dim_names": ["shape", "col"], "shape": [3, 3]}"#,
+            r#"{"extra": {"shape": [9], "permutation": [7]}, "shape": [3, 3]}"#,
+            r#"{"note": "\"shape\": [9]", "shape": [3, 3], "permutation": null}"#,
+        ] {
+            let rc = matrix(meta).unwrap_or_else(|e| panic!("{meta}: {e}"));
+            assert_eq!(rc.layout, Layout::Tensor);
+            assert_eq!(
+                rc.components[1],
+                Component::ListSlot {
+                    index: 0,
+                    width: 9,
+                    slot: 1
+                }
+            );
+        }
+        // A top-level permutation [1, 0] is column-major storage.
+        let rc = matrix(r#"{"permutation": [1, 0], "shape": [3, 3]}"#).unwrap();
+        assert_eq!(
+            rc.components[1],
+            Component::ListSlot {
+                index: 0,
+                width: 9,
+                slot: 3
+            }
+        );
+        for (meta, needle) in [
+            (r#"{"shape": [3, 3"#, "not valid JSON"),
+            ("", "not valid JSON"),
+            ("[3, 3]", "not a JSON object"),
+            (r#"{"dims": [3, 3]}"#, "without a shape"),
+            (r#"{"shape": "3x3"}"#, "not an array of integers"),
+            (r#"{"shape": [9]}"#, "is not a 3x3 matrix"),
+            (r#"{"shape": [3, 3], "permutation": [0, 2]}"#, "permutation"),
+        ] {
+            let e = matrix(meta).unwrap_err();
+            assert!(matches!(e, Error::BadTensor { .. }), "{meta}: {e}");
+            assert!(e.to_string().contains(needle), "{meta}: {e}");
+            assert!(e.to_string().contains("'R'"), "{meta}: {e}");
+        }
     }
 }

@@ -13,9 +13,10 @@ use rigid_arrow::arrow_array::{
 };
 use rigid_arrow::arrow_schema::{DataType, Field, Fields, Schema};
 use rigid_arrow::{
-    Compression, Error, FloatBufs, FloatSlices, FloatType, FloatVecs, InputFormat, IpcReader,
-    IpcWriter, Layout, MatrixOrder, NullPolicy, QuatOrder, RecognizeOptions, Role, RoleColumns,
-    append_columns, bool_column, detect_format, find_role, float_columns, recognise, replace_role,
+    ColumnChoice, Compression, Error, FloatBufs, FloatSlices, FloatType, FloatVecs, InputFormat,
+    IpcReader, IpcWriter, Layout, MatrixOrder, NullPolicy, QuatOrder, RecognizeOptions, Role,
+    RoleColumns, append_columns, bool_column, detect_format, find_role, float_columns, recognise,
+    replace_role,
 };
 
 // ---------------------------------------------------------------- helpers
@@ -481,7 +482,7 @@ fn quaternion_list_needs_an_order() {
         "{e}"
     );
     let o = RecognizeOptions {
-        quat_column: Some("b".into()),
+        quat: Some(ColumnChoice::One("b".into())),
         ..o
     };
     let rc = find_role(&b2.schema(), "q", Role::Quaternion, &o).unwrap();
@@ -725,7 +726,7 @@ fn sliced_arrays_respect_offsets() {
         [3., 4., 5., 6.]
     );
     let o = RecognizeOptions {
-        points_column: Some("s".into()),
+        points: Some(ColumnChoice::One("s".into())),
         ..opts()
     };
     let st = find_role(&b.schema(), "s", Role::Points, &o).unwrap();
@@ -734,7 +735,7 @@ fn sliced_arrays_respect_offsets() {
         [3., 4., 5., 6.]
     );
     let o = RecognizeOptions {
-        points_column: Some("l".into()),
+        points: Some(ColumnChoice::One("l".into())),
         ..opts()
     };
     let li = find_role(&b.schema(), "s", Role::Points, &o).unwrap();

@@ -23,7 +23,8 @@ const VERSION: &str = concat!(
                   Files are Arrow IPC (file format `.arrow`, stream format `.arrows`; `-` is \
                   stdin/stdout as a stream). Columns are found by name (CONVENTIONS.md): \
                   x,y,z; qw,qx,qy,qz; rx,ry,rz; r00..r22; roll,pitch,yaw; tx,ty,tz+qw..qz; \
-                  vx..vz,wx..wz.\nExit codes: 0 success, 1 data or I/O error, 2 usage error, 3 rows failed \
+                  vx..vz,wx..wz; other layouts and names with --points, --quat and \
+                  --quat-order, --translation, --matrix.\nExit codes: 0 success, 1 data or I/O error, 2 usage error, 3 rows failed \
                   `rigid validate`."
 )]
 pub struct Cli {
@@ -54,15 +55,24 @@ pub struct Global {
     /// Nulls in a used column: an error naming the column and row, or passed through.
     #[arg(long, global = true, value_enum, default_value_t = NullsArg::Error)]
     pub nulls: NullsArg,
-    /// The points column (a FixedSizeList<float, 3> or Struct{x, y, z}).
-    #[arg(long, global = true, value_name = "COL")]
+    /// The points: one column (a FixedSizeList<float, 3> or Struct{x, y, z}) or three flat
+    /// columns A,B,C in x, y, z order (default: x,y,z, else X,Y,Z, else the one list/struct
+    /// column; both x,y,z and X,Y,Z is an error asking for this flag).
+    #[arg(long, global = true, value_name = "COL|A,B,C")]
     pub points: Option<String>,
-    /// The quaternion column (a FixedSizeList<float, 4>); needs --quat-order.
-    #[arg(long, global = true, value_name = "COL")]
+    /// The quaternions: one FixedSizeList<float, 4> column or four flat columns A,B,C,D; both
+    /// need --quat-order (default: qw,qx,qy,qz, else the one list-of-4 column).
+    #[arg(long, global = true, value_name = "COL|A,B,C,D")]
     pub quat: Option<String>,
-    /// Component order of a FixedSizeList quaternion column (no default).
+    /// Component order of a FixedSizeList quaternion column or of the four columns of
+    /// --quat A,B,C,D (no default; qw..qz need none).
     #[arg(long, global = true, value_enum)]
     pub quat_order: Option<QuatOrderArg>,
+    /// A pose's translation: one column (a FixedSizeList<float, 3> or Struct{x, y, z}) or three
+    /// flat columns A,B,C (default: tx,ty,tz; else, when the file has a quaternion and no
+    /// tx/ty/tz, its one list/struct column of 3 that is not --points, as Rerun writes poses).
+    #[arg(long, global = true, value_name = "COL|A,B,C")]
+    pub translation: Option<String>,
     /// The matrix column (a FixedSizeList<float, 9> or arrow.fixed_shape_tensor).
     #[arg(long, global = true, value_name = "COL")]
     pub matrix: Option<String>,

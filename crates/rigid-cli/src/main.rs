@@ -22,14 +22,28 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Parser;
-use rigid_arrow::{Compression, MatrixOrder, NullPolicy, QuatOrder, RecognizeOptions};
+use rigid_arrow::{
+    ColumnChoice, Compression, MatrixOrder, NullPolicy, QuatOrder, RecognizeOptions,
+};
 use rigid_cli::cli;
+use rigid_cli::parse::{UsageError, parse_points, parse_quat, parse_translation};
 
 use cli::{Cli, Command, CompressionArg, InvalidArg, MatrixOrderArg, NullsArg, QuatOrderArg};
 use common::{CliError, Ctx, Invalid, Res, note};
 
-fn ctx_of(g: &cli::Global) -> Ctx {
-    Ctx {
+/// The context of the global flags; the column flags parsed (a usage error when they do not).
+fn ctx_of(g: &cli::Global) -> Result<Ctx, UsageError> {
+    let quat = g.quat.as_deref().map(parse_quat).transpose()?;
+    if let Some(ColumnChoice::Flat(names)) = &quat
+        && g.quat_order.is_none()
+    {
+        // Four flat columns mean nothing without their order; it is never guessed.
+        return Err(UsageError(format!(
+            "--quat {} names four flat columns: state their order with --quat-order wxyz|xyzw",
+            names.join(",")
+        )));
+    }
+    Ok(Ctx {
         quiet: g.quiet,
         compression: match g.compression {
             CompressionArg::None => Compression::None,
@@ -45,8 +59,13 @@ fn ctx_of(g: &cli::Global) -> Ctx {
             NullsArg::Pass => NullPolicy::PassThrough,
         },
         recognize: RecognizeOptions {
-            points_column: g.points.clone(),
-            quat_column: g.quat.clone(),
+            points: g.points.as_deref().map(parse_points).transpose()?,
+            quat,
+            translation: g
+                .translation
+                .as_deref()
+                .map(parse_translation)
+                .transpose()?,
             quat_order: g.quat_order.map(|o| match o {
                 QuatOrderArg::Wxyz => QuatOrder::Wxyz,
                 QuatOrderArg::Xyzw => QuatOrder::Xyzw,
@@ -59,7 +78,7 @@ fn ctx_of(g: &cli::Global) -> Ctx {
             weight_column: None,
         },
         threads: g.threads,
-    }
+    })
 }
 
 /// Runs one command; returns what to report on stderr.
@@ -302,7 +321,13 @@ fn main() -> ExitCode {
             return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
         }
     };
-    let ctx = ctx_of(&cli.global);
+    let ctx = match ctx_of(&cli.global) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
     if let Some(n) = cli.global.threads {
         if n == 0 {
             eprintln!("error: --threads must be at least 1");

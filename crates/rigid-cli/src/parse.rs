@@ -4,6 +4,8 @@
 
 use std::fmt;
 
+use rigid_arrow::ColumnChoice;
+
 /// A flag's value that does not parse, as one line naming the flag and the value (exit 2).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct UsageError(pub String);
@@ -90,6 +92,58 @@ pub fn parse_sizes(s: &str) -> Result<Vec<usize>, UsageError> {
     Ok(v)
 }
 
+/// Parse a column choice for `flag` (`--points`, `--translation`: `flat` = 3; `--quat`:
+/// `flat` = 4): one name is one column (a `FixedSizeList` or `Struct`), `flat` comma-separated
+/// names are flat columns in component order. Names are taken exactly as given (no trimming);
+/// a name cannot contain a comma.
+///
+/// # Errors
+/// [`UsageError`] for an empty name, a name given twice, or a count other than 1 and `flat`.
+pub fn parse_columns(s: &str, flat: usize, flag: &str) -> Result<ColumnChoice, UsageError> {
+    let names: Vec<&str> = s.split(',').collect();
+    if names.iter().any(|n| n.is_empty()) {
+        return Err(UsageError(format!("{flag}: empty column name in '{s}'")));
+    }
+    for (k, n) in names.iter().enumerate() {
+        if names[..k].contains(n) {
+            return Err(UsageError(format!("{flag}: column '{n}' is named twice")));
+        }
+    }
+    match names.len() {
+        1 => Ok(ColumnChoice::One(s.to_owned())),
+        n if n == flat => Ok(ColumnChoice::Flat(
+            names.into_iter().map(str::to_owned).collect(),
+        )),
+        n => Err(UsageError(format!(
+            "{flag} takes one column or {flat} comma-separated flat columns, got {n} names in '{s}'"
+        ))),
+    }
+}
+
+/// `--points COL` or `--points A,B,C` ([`parse_columns`]).
+///
+/// # Errors
+/// [`UsageError`] as [`parse_columns`].
+pub fn parse_points(s: &str) -> Result<ColumnChoice, UsageError> {
+    parse_columns(s, 3, "--points")
+}
+
+/// `--translation COL` or `--translation A,B,C` ([`parse_columns`]).
+///
+/// # Errors
+/// [`UsageError`] as [`parse_columns`].
+pub fn parse_translation(s: &str) -> Result<ColumnChoice, UsageError> {
+    parse_columns(s, 3, "--translation")
+}
+
+/// `--quat COL` or `--quat A,B,C,D` ([`parse_columns`]).
+///
+/// # Errors
+/// [`UsageError`] as [`parse_columns`].
+pub fn parse_quat(s: &str) -> Result<ColumnChoice, UsageError> {
+    parse_columns(s, 4, "--quat")
+}
+
 /// Check `validate --tolerance` (finite, ≥ 0): a NaN tolerance would let every row pass.
 ///
 /// # Errors
@@ -143,6 +197,35 @@ mod tests {
         }
         assert!(unit_quat(&[1.0, 0.0, 0.0], "--q").is_err());
         assert!(unit_quat(&[f64::INFINITY, 0.0, 0.0, 0.0], "--q").is_err());
+    }
+
+    #[test]
+    fn column_choices() {
+        assert_eq!(parse_points("p").unwrap(), ColumnChoice::One("p".into()));
+        assert_eq!(
+            parse_points("lon,lat,alt").unwrap(),
+            ColumnChoice::Flat(vec!["lon".into(), "lat".into(), "alt".into()])
+        );
+        assert_eq!(
+            parse_quat("a,b,c,d").unwrap(),
+            ColumnChoice::Flat(vec!["a".into(), "b".into(), "c".into(), "d".into()])
+        );
+        for (s, flat) in [
+            ("a,b", 3),
+            ("a,b,c,d", 3),
+            ("a,b,c", 4),
+            ("", 3),
+            ("a,,b", 3),
+        ] {
+            let e = parse_columns(s, flat, "--x").unwrap_err();
+            assert!(e.0.starts_with("--x"), "{s}: {e}");
+        }
+        assert!(
+            parse_translation("a,b,a")
+                .unwrap_err()
+                .0
+                .contains("'a' is named twice")
+        );
     }
 
     #[test]

@@ -7,7 +7,8 @@ use arrow_array::{Array, ArrayRef, cast::AsArray, types};
 use arrow_schema::{DataType, Schema};
 use rigid_arrow::{
     Component, FloatBufs, FloatSlices, FloatType, FloatVecs, InputBatch, Layout, Role, RoleColumns,
-    append_columns, bool_column, find_role, float_columns, recognise, replace_role,
+    append_columns, bool_column, describe_columns, find_role, float_columns, recognise,
+    replace_role,
 };
 
 use crate::by_width;
@@ -57,10 +58,17 @@ fn is_se3(r: Rep) -> bool {
     matches!(r, Rep::Pose | Rep::Twist)
 }
 
-/// The one representation the schema holds (a pose's quaternion is part of the pose).
+/// The one representation the schema holds (a pose's quaternion is part of the pose; a
+/// quaternion with translation-like columns is half a pose, an error).
 fn infer(schema: &Schema, file: &str, ctx: &Ctx) -> Res<RoleColumns> {
     let rec = recognise(schema, file, &ctx.recognize);
     let has_pose = rec.get(Role::Pose).is_some();
+    if !has_pose && rec.get(Role::Quaternion).is_some() {
+        match find_role(schema, file, Role::Pose, &ctx.recognize) {
+            Err(rigid_arrow::Error::NoRole { .. }) | Ok(_) => {}
+            Err(e) => return Err(e.into()),
+        }
+    }
     let found: Vec<&RoleColumns> = rec
         .roles
         .iter()
@@ -72,7 +80,9 @@ fn infer(schema: &Schema, file: &str, ctx: &Ctx) -> Res<RoleColumns> {
             Some(p) => Err(p.into()),
             None => Err(CliError::data(format!(
                 "{file}: no rotation or pose columns found (expected qw..qz, rx..rz, r00..r22, \
-                 roll/pitch/yaw, tx..tz with qw..qz, or vx..vz with wx..wz)"
+                 roll/pitch/yaw, tx..tz with qw..qz, or vx..vz with wx..wz; other layouts and \
+                 names with --quat and --quat-order, --matrix, --translation); {}",
+                describe_columns(schema)
             ))),
         },
         _ => {
@@ -279,9 +289,12 @@ pub fn transform(
     let rc = find_role(&schema, &file, Role::Points, &ctx.recognize)?;
     let table = match poses {
         Some((path, index)) => {
-            let idx = schema
-                .index_of(index)
-                .map_err(|_| CliError::data(format!("{file}: missing index column '{index}'")))?;
+            let idx = schema.index_of(index).map_err(|_| {
+                CliError::data(format!(
+                    "{file}: missing index column '{index}' (--index); {}",
+                    describe_columns(&schema)
+                ))
+            })?;
             if !schema.field(idx).data_type().is_integer() {
                 return Err(CliError::data(format!(
                     "{file}: column '{index}' has type {}, expected an integer column",
@@ -339,7 +352,9 @@ pub fn transform(
 }
 
 /// The pose role of a schema, or else its quaternion role (for compose, invert, relative,
-/// accumulate).
+/// accumulate). The file is read as quaternions only when it has no translation-like column
+/// at all (no `tx`/`ty`/`tz`, no `--translation`, no list/struct translation candidate beside
+/// its quaternion, see [`find_role`]); half a pose is an error.
 fn pose_or_quat(ctx: &Ctx, schema: &Schema, file: &str) -> Res<RoleColumns> {
     match find_role(schema, file, Role::Pose, &ctx.recognize) {
         Ok(rc) => Ok(rc),
@@ -348,7 +363,9 @@ fn pose_or_quat(ctx: &Ctx, schema: &Schema, file: &str) -> Res<RoleColumns> {
                 Ok(rc) => Ok(rc),
                 Err(rigid_arrow::Error::NoRole { .. }) => Err(CliError::data(format!(
                     "{file}: no pose (tx, ty, tz, qw, qx, qy, qz) or quaternion \
-                     (qw, qx, qy, qz) columns"
+                     (qw, qx, qy, qz) columns; other layouts and names with --translation, \
+                     --quat and --quat-order; {}",
+                    describe_columns(schema)
                 ))),
                 Err(e) => Err(e.into()),
             }
@@ -414,7 +431,14 @@ pub fn compose(ctx: &Ctx, a: &str, b: &str, output: &str) -> Res<u64> {
     let rb = open(b)?;
     let bschema = rb.schema();
     let bfile = rb.file_name().to_owned();
-    let brc = find_role(&bschema, &bfile, rc.role, &ctx.recognize)?;
+    let brc = pose_or_quat(ctx, &bschema, &bfile)?;
+    if brc.role != rc.role {
+        return Err(CliError::data(format!(
+            "{file} holds {}s but {bfile} holds {}s: compose needs both of one kind",
+            rc.role.name(),
+            brc.role.name()
+        )));
+    }
     let blabel = role_label(&brc, &bschema);
     let mut rows = Rows {
         reader: rb,
@@ -557,13 +581,23 @@ pub fn trajectory(ctx: &Ctx, input: &str, output: &str, accumulate: bool) -> Res
 }
 
 /// Flat float columns by name, as a role-like handle so [`RoleColumns::read`] can borrow them.
-fn named_floats(schema: &Schema, file: &str, names: &[&str], role: Role) -> Res<RoleColumns> {
+/// `what` says what the columns are for in a missing-column message.
+fn named_floats(
+    schema: &Schema,
+    file: &str,
+    names: &[&str],
+    role: Role,
+    what: &str,
+) -> Res<RoleColumns> {
     let mut components = Vec::new();
     let mut float = None;
     for name in names {
-        let index = schema
-            .index_of(name)
-            .map_err(|_| CliError::data(format!("{file}: missing column '{name}'")))?;
+        let index = schema.index_of(name).map_err(|_| {
+            CliError::data(format!(
+                "{file}: missing column '{name}' ({what}); {}",
+                describe_columns(schema)
+            ))
+        })?;
         let ft = match schema.field(index).data_type() {
             DataType::Float32 => FloatType::F32,
             DataType::Float64 => FloatType::F64,
@@ -612,9 +646,16 @@ pub fn integrate(
     let reader = open(input)?;
     let schema = reader.schema();
     let file = reader.file_name().to_owned();
-    let w_rc = named_floats(&schema, &file, &["wx", "wy", "wz"], Role::Points)?;
+    let w_rc = named_floats(
+        &schema,
+        &file,
+        &["wx", "wy", "wz"],
+        Role::Points,
+        "angular velocity wx, wy, wz",
+    )?;
     let step_name = time.unwrap_or(dt);
-    let t_rc = named_floats(&schema, &file, &[step_name], Role::Weight)?;
+    let step_flag = if time.is_some() { "--time" } else { "--dt" };
+    let t_rc = named_floats(&schema, &file, &[step_name], Role::Weight, step_flag)?;
     let mut carry_q = q0;
     let mut last_t: Option<f64> = None;
     let (mut s1, mut s2) = (FloatBufs::new(), FloatBufs::new());
