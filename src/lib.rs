@@ -6,9 +6,9 @@
 //! - [`batch`] (`rigid-batch`): structure-of-arrays kernels over millions of elements, SIMD with
 //!   runtime dispatch and rayon.
 //!
-//! Conventions (component orders, formulas, edge cases) are those of the project's
-//! `CONVENTIONS.md`: quaternions scalar first `[w, x, y, z]`, twists linear part first `(v, ω)`,
-//! poses world-from-body `s_W = R s_B + p`.
+//! Conventions (component orders, formulas, edge cases) are those of `CONVENTIONS.md` at the
+//! root of the rigid repository: quaternions scalar first `[w, x, y, z]`, twists linear part
+//! first `(v, ω)`, poses world-from-body `s_W = R s_B + p`.
 #![warn(missing_docs)]
 
 pub use rigid_batch as batch;

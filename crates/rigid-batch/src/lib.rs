@@ -4,7 +4,8 @@
 //! SoA containers ([`f32::Points`], [`f64::Quats`], …), kernels over them
 //! ([`f32::rotations`], [`f32::points`], …), runtime SIMD dispatch ([`SimdLevel`]) and rayon
 //! parallelism ([`Par`]). The scalar functions of `rigid_core::{f32,f64}::rodrigues` are the
-//! reference every kernel is tested against.
+//! reference every kernel is tested against. Component orders, formulas and edge cases are those
+//! of `CONVENTIONS.md` at the root of the rigid repository.
 //!
 //! ## Widths
 //! Like the core, every shared file is compiled twice: [`f32`](mod@f32) and [`f64`](mod@f64) each define

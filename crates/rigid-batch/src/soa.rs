@@ -1,4 +1,5 @@
-//! Structure-of-arrays containers: one slice per component, in the order of CONVENTIONS.md.
+//! Structure-of-arrays containers: one slice per component, in the order of `CONVENTIONS.md` at the
+//! repository root.
 //!
 //! Each kind comes three ways: a borrowed view (`PointsRef<'a>`, over any `&[Real]` slices:
 //! Arrow columns, numpy buffers, a user's `Vec`s, without copying), a mutable view

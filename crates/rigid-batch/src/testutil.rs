@@ -9,7 +9,7 @@ use std::sync::{Mutex, MutexGuard};
 /// case runs in the `large` tests.
 pub(crate) const LENGTHS: &[usize] = &[0, 1, 7, 8, 9, 15, 16, 17, 1023, 40_003];
 
-/// The big length of the issue.
+/// The large length of the `large` tests (one past a million, not a multiple of any lane count).
 pub(crate) const LARGE: usize = 1_000_003;
 
 static LEVEL_LOCK: Mutex<()> = Mutex::new(());

@@ -4,13 +4,17 @@
 //! The batch engine (`rigid-batch`) applies the same operations to millions of elements and is
 //! tested against these functions, which are the reference.
 //!
-//! ## Conventions (the project's `CONVENTIONS.md`)
+//! ## Conventions
+//! The whole contract (every formula, edge case and canonical form, and where it corrects the
+//! lecture the mathematics follows) is `CONVENTIONS.md` at the root of the rigid repository. In
+//! short:
 //! - quaternions are scalar first `[w, x, y, z]`, Hamilton product (`ij = k`);
 //! - a rotation matrix `R` maps body coordinates to world coordinates, `s_W = R s_B`;
 //! - a pose is `(p, q)`: `s_W = R(q) s_B + p`; compose `g₁g₂ = (R₁p₂ + p₁, R₁R₂)`;
 //! - twists are `ζ = (v, ω)`, linear part FIRST;
 //! - Euler Z-Y-X is `R = R_z(yaw) R_y(pitch) R_x(roll)`;
-//! - angles wrap to `[−π, π)`, rotation angles returned by `log` lie in `[0, π]`.
+//! - planar angles wrap to `[−π, π)` (π comes back as −π), rotation angles returned by `log` lie
+//!   in `[0, π]`.
 //!
 //! ## Layout
 //! Each group lives in one file under `src/groups/`; the file is written once against the aliases

@@ -209,7 +209,8 @@ pub fn expm4(a: &M4) -> M4 {
     from_faer(&expm_faer(&to_faer(a)))
 }
 
-/// `ω̂` as a row-major matrix (CONVENTIONS.md: `[[0, −ω₃, ω₂], [ω₃, 0, −ω₁], [−ω₂, ω₁, 0]]`).
+/// `ω̂` as a row-major matrix (`CONVENTIONS.md` at the repository root:
+/// `[[0, −ω₃, ω₂], [ω₃, 0, −ω₁], [−ω₂, ω₁, 0]]`).
 #[inline]
 #[must_use]
 pub fn hat(w: [f64; 3]) -> M3 {

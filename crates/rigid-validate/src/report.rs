@@ -1,8 +1,8 @@
 //! The validation report over a batch of rotations or poses, fed batch by batch.
 //!
-//! A [`Validator`] is an accumulator: push the role columns of each record batch (component
-//! slices in the order of CONVENTIONS.md plus the 0-based row number of the batch's first row
-//! over the whole input), then [`Validator::finish`] into a [`Report`].
+//! A [`Validator`] is an accumulator: push the role columns of each record batch (component slices
+//! in the order of `CONVENTIONS.md` at the repository root plus the 0-based row number of the
+//! batch's first row over the whole input), then [`Validator::finish`] into a [`Report`].
 //!
 //! ## Checks (names are stable; they are what `--json` prints)
 //! | name | role | error of a row | always fails |

@@ -1776,7 +1776,7 @@ mod tests {
     use rand::{Rng, SeedableRng};
 
     const F32: bool = Real::EPSILON > 1e-10;
-    /// Distance to a known answer (the issue).
+    /// Bound on the distance to a known answer.
     const KNOWN: Real = if F32 { 1.5e-6 } else { 1e-10 };
     /// Invariances, and batch against the scalar reference, at the default tolerance.
     const INVARIANT: Real = if F32 { 1e-5 } else { 1e-10 };

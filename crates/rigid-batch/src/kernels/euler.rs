@@ -1,12 +1,12 @@
 //! Euler Z-Y-X (roll, pitch, yaw) batch kernels: quaternions or matrices to angles with a
 //! per-element gimbal-lock flag, and angles to quaternions or matrices.
 //!
-//! Convention (CONVENTIONS.md, `rigid_core::{f32,f64}::EulerZyx`): `R = R_z(yaw) R_y(pitch)
-//! R_x(roll)`, world-from-body, intrinsic Z-Y-X; extraction returns roll, yaw ∈ [−π, π] and
-//! pitch ∈ [−π/2, π/2]. The angles live in three plain slices (`roll`, `pitch`, `yaw`, e.g.
-//! three Arrow columns) and the flags in a `&mut [u8]` holding [`GIMBAL_NONE`],
-//! [`GIMBAL_PITCH_UP`] or [`GIMBAL_PITCH_DOWN`] (the variants of `rigid_core`'s `GimbalLock`,
-//! in order).
+//! Convention (`CONVENTIONS.md` at the repository root, "Euler angles";
+//! `rigid_core::{f32,f64}::EulerZyx`): `R = R_z(yaw) R_y(pitch) R_x(roll)`, world-from-body,
+//! intrinsic Z-Y-X; extraction returns roll, yaw ∈ [−π, π] and pitch ∈ [−π/2, π/2]. The angles live
+//! in three plain slices (`roll`, `pitch`, `yaw`, e.g. three Arrow columns) and the flags in a
+//! `&mut [u8]` holding [`GIMBAL_NONE`], [`GIMBAL_PITCH_UP`] or [`GIMBAL_PITCH_DOWN`] (the variants
+//! of `rigid_core`'s `GimbalLock`, in order).
 //!
 //! The extraction is the scalar rule of `EulerZyx::from_matrix`, per lane and branch-free:
 //! `pitch = atan2(−r20, √(r00² + r10²))` (never `asin`, so entries a rounding error outside
@@ -331,7 +331,7 @@ mod tests {
     use rand::{Rng, SeedableRng, rngs::StdRng};
 
     const F32: bool = Real::EPSILON > 1e-10;
-    /// The accuracy bound of the issue, in radians.
+    /// The accuracy bound of the kernels against the scalar reference, in radians.
     const TOL: f64 = if F32 { 2e-6 } else { 1e-12 };
 
     /// The width's scalar reference `EulerZyx::from_quat` (both branches compile in both widths;

@@ -1,11 +1,12 @@
 //! Planar kernels over SoA batches: SE(2) poses `(x, y, θ)` — compose, inverse, ⊕/⊖, exp/log,
 //! action on 2-D points — and SO(2) angles — wrap, compose, difference.
 //!
-//! Conventions (CONVENTIONS.md): a planar pose is world-from-body, `s_W = R(θ) s_B + p`, with
-//! `R(θ) = [[cos θ, −sin θ], [sin θ, cos θ]]`; every θ written is wrapped to `[−π, π)` by
-//! `r(θ) = −π + mod(θ + π, 2π)` (floored mod; exactly π comes back as −π). The tangent is
-//! `(vx, vy, ω)`, linear part first; `exp(v, ω) = (V(ω) v, ω)` with `V = A I + B J`,
-//! `A = sin ω/ω`, `B = (1 − cos ω)/ω`, and `log` its inverse, `V⁻¹ = (ω/2)cot(ω/2) I − (ω/2) J`.
+//! Conventions (`CONVENTIONS.md` at the repository root, "SO(2) and SE(2)"): a planar pose is
+//! world-from-body, `s_W = R(θ) s_B + p`, with `R(θ) = [[cos θ, −sin θ], [sin θ, cos θ]]`;
+//! every θ written is wrapped to `[−π, π)` by `r(θ) = −π + mod(θ + π, 2π)` (floored mod;
+//! exactly π comes back as −π). The tangent is `(vx, vy, ω)`, linear part first;
+//! `exp(v, ω) = (V(ω) v, ω)` with `V = A I + B J`, `A = sin ω/ω`, `B = (1 − cos ω)/ω`, and `log`
+//! its inverse, `V⁻¹ = (ω/2)cot(ω/2) I − (ω/2) J`.
 //! Input angles may be unwrapped (any finite value); sines and cosines come from the lane
 //! `sin_cos` ([`super::lanemath`]), so every kernel equals the `rigid_core::{f32,f64}::Se2` /
 //! `So2` / `wrap_angle` function named in its docs to a few ulps (tested: f64 ≤ 1e-12 rad,
@@ -429,7 +430,7 @@ mod tests {
     const TTOL: f64 = if F32 { 2e-6 } else { 1e-13 };
     const PI: f64 = std::f64::consts::PI;
 
-    /// Curated angles (the θ, both signs, ±π, multiples of 2π, unwrapped values), then
+    /// Curated angles (edge θ of the wrap, both signs, ±π, multiples of 2π, unwrapped values), then
     /// random ones in [−20, 20].
     fn angles(n: usize, seed: u64) -> Vec<Real> {
         let mut rng = StdRng::seed_from_u64(seed);

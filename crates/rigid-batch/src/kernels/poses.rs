@@ -1,11 +1,12 @@
 //! SE(3) pose kernels over SoA batches: composition (element-wise and one-against-many),
 //! inverse, ⊕/⊖, the se3 exponential and logarithm, and the adjoint action on twists.
 //!
-//! Conventions (CONVENTIONS.md): a pose is `x = (p, q)`, world-from-body, stored as
-//! `tx, ty, tz, qw, qx, qy, qz` (Hamilton quaternion, scalar first); `s_W = R(q) s_B + p`.
-//! Composition `g₁g₂ = (R₁p₂ + p₁, q₁q₂)`; `x_a ⊕ x_b = x_a x_b`; `x_b ⊖ x_a = x_a⁻¹ x_b`.
-//! A twist is `ζ = (v, ω)`, linear part first. `exp(ζ) = (J_l(ω) v, exp(ω))`, `log` returns
-//! `ω` with θ ∈ [0, π] and `v = J_l(ω)⁻¹ p`. `Ad_g ζ = (R v + p × R ω, R ω)`.
+//! Conventions (`CONVENTIONS.md` at the repository root, "SE(3)"): a pose is `x = (p, q)`,
+//! world-from-body, stored as `tx, ty, tz, qw, qx, qy, qz` (Hamilton quaternion, scalar first);
+//! `s_W = R(q) s_B + p`. Composition `g₁g₂ = (R₁p₂ + p₁, q₁q₂)`; `x_a ⊕ x_b = x_a x_b`;
+//! `x_b ⊖ x_a = x_a⁻¹ x_b`. A twist is `ζ = (v, ω)`, linear part first.
+//! `exp(ζ) = (J_l(ω) v, exp(ω))`, `log` returns `ω` with θ ∈ [0, π] and `v = J_l(ω)⁻¹ p`.
+//! `Ad_g ζ = (R v + p × R ω, R ω)`.
 //!
 //! Every kernel equals the `rigid_core::{f32,f64}::Se3` method named in its docs, to the accuracy
 //! of the lane math: rotation parts within 1e-12 rad (f64) / 2e-6 rad (f32), translations within
@@ -709,12 +710,12 @@ pub(crate) mod tests {
     use rigid_core::f64::{Se3, Twist, UnitQuat};
 
     pub(crate) const F32: bool = Real::EPSILON > 1e-10;
-    /// The rotation accuracy bound of the issue, in radians.
+    /// The rotation accuracy bound of the kernels against the scalar reference, in radians.
     pub(crate) const TOL: f64 = if F32 { 2e-6 } else { 1e-12 };
     /// Relative translation bound (a few ulps of the magnitudes involved, times a margin).
     pub(crate) const TTOL: f64 = if F32 { 4e-6 } else { 1e-13 };
 
-    /// The curated angles of the issue.
+    /// The curated angles: 0, 1e-12, 1e-8, 1e-4, π/2, π − 1e-6 and π.
     pub(crate) const THETAS: [f64; 7] = [
         0.0,
         1e-12,

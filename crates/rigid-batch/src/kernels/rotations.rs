@@ -1,10 +1,11 @@
 //! Rotation kernels over SoA batches: so3 exp and log, conversions between rotation vectors,
 //! quaternions and matrices, normalisation, canonical sign, sign continuity along a sequence.
 //!
-//! Conventions (CONVENTIONS.md): quaternions scalar first `[w, x, y, z]`, Hamilton; matrices
-//! world-from-body, row-major; a rotation vector ω has angle θ = ‖ω‖ and axis ω/θ. Every kernel
-//! equals the scalar function of `rigid_core::{f32,f64}::rodrigues` named in its docs, to the
-//! accuracy of the lane math ([`super::lanemath`]): f64 within 1e-12 rad, f32 within 2e-6 rad.
+//! Conventions (`CONVENTIONS.md` at the repository root, "SO(3)"): quaternions scalar first
+//! `[w, x, y, z]`, Hamilton; matrices world-from-body, row-major; a rotation vector ω has angle
+//! θ = ‖ω‖ and axis ω/θ. Every kernel equals the scalar function of
+//! `rigid_core::{f32,f64}::rodrigues` named in its docs, to the accuracy of the lane math
+//! ([`super::lanemath`]): f64 within 1e-12 rad, f32 within 2e-6 rad.
 
 use super::lanemath::{atan2_m, sin_cos_m, sinc_small_m};
 use super::soa::{MatsMut, MatsRef, QuatsMut, QuatsRef, RotVecsMut, RotVecsRef};
@@ -66,8 +67,8 @@ pub(crate) fn exp_matrix_lane<M: Madd>(rx: Real, ry: Real, rz: Real) -> [Real; 9
     ]
 }
 
-/// Whether a quaternion is the negative of its canonical form (CONVENTIONS.md: `w > 0`, or,
-/// when `w = 0`, the first non-zero of `x, y, z` positive).
+/// Whether a quaternion is the negative of its canonical form (`CONVENTIONS.md` at the repository
+/// root: `w > 0`, or, when `w = 0`, the first non-zero of `x, y, z` positive).
 #[inline(always)]
 fn canonical_flip(w: Real, x: Real, y: Real, z: Real) -> bool {
     (w < 0.0) | ((w == 0.0) & ((x < 0.0) | ((x == 0.0) & ((y < 0.0) | ((y == 0.0) & (z < 0.0))))))
@@ -428,8 +429,8 @@ pub fn normalize_quats_in_place(q: QuatsMut<'_>, par: Par) {
     execute_aligned(par, NormalizeInPlace {}, (q,), ptr);
 }
 
-/// Each quaternion in its canonical sign (CONVENTIONS.md: `w > 0`, or, when `w = 0`, the first
-/// non-zero of `x, y, z` positive; `rodrigues::canonical_quat`).
+/// Each quaternion in its canonical sign (`CONVENTIONS.md` at the repository root: `w > 0`, or,
+/// when `w = 0`, the first non-zero of `x, y, z` positive; `rodrigues::canonical_quat`).
 ///
 /// # Errors
 /// [`LengthMismatch`] (`out`) if `out` differs in length from `src`.
@@ -643,7 +644,7 @@ mod tests {
     use rand::{Rng, SeedableRng, rngs::StdRng};
 
     const F32: bool = Real::EPSILON > 1e-10;
-    /// The accuracy bound of the issue, in radians.
+    /// The accuracy bound of the kernels against the scalar reference, in radians.
     const TOL: f64 = if F32 { 2e-6 } else { 1e-12 };
 
     /// Curated rotation vectors first (θ ∈ {0, 1e-12, 1e-8, 1e-4, π/2, π − 1e-6, π} along the

@@ -70,8 +70,8 @@ pub fn circular_mean(angles: &[Real], weights: Option<&[Real]>) -> Option<Real> 
 /// Where [`angle_mean`] starts its iteration.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum AngleMeanStart {
-    /// The (weighted) circular mean, the default (CONVENTIONS.md). When the resultant is zero
-    /// (no circular mean) the iteration starts at the first angle.
+    /// The (weighted) circular mean, the default (`CONVENTIONS.md` at the repository root). When
+    /// the resultant is zero (no circular mean) the iteration starts at the first angle.
     #[default]
     Circular,
     /// A given start angle (radians, any value; it is wrapped).

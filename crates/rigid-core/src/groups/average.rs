@@ -2,10 +2,10 @@
 //! geodesic or Karcher mean) and the chordal (Markley) average, with a report of how the result
 //! was reached.
 //!
-//! Iteration (CONVENTIONS.md, "Averages"): with weights `αᵢ` normalised to sum 1,
-//! `eᵢ = 2 log(q̃ₜ⁻¹ ∘ qᵢ)` with each angle wrapped to `[−π, π)` (so `q` and `−q` count as the same
-//! rotation), `e = Σ αᵢ eᵢ`, `q̃ₜ₊₁ = q̃ₜ ∘ exp([0, e/2])`, stop when `‖e‖ < ε`. The fixed point
-//! depends on the start; the default start is the chordal average.
+//! Iteration (`CONVENTIONS.md` at the repository root, "Averages"): with weights `αᵢ` normalised to
+//! sum 1, `eᵢ = 2 log(q̃ₜ⁻¹ ∘ qᵢ)` with each angle wrapped to `[−π, π)` (so `q` and `−q` count as
+//! the same rotation), `e = Σ αᵢ eᵢ`, `q̃ₜ₊₁ = q̃ₜ ∘ exp([0, e/2])`, stop when `‖e‖ < ε`. The fixed
+//! point depends on the start; the default start is the chordal average.
 //!
 //! Chordal average: the unit eigenvector of the largest eigenvalue of `M = Σ αᵢ qᵢ qᵢᵀ` (4×4,
 //! symmetric), which is invariant to the sign of every `qᵢ`.
@@ -364,7 +364,7 @@ mod tests {
     use rand::{Rng, SeedableRng};
 
     const IS_F32: bool = Real::EPSILON > 1e-10;
-    /// Bound on the distance to a known answer (CONVENTIONS.md / the averaging issue).
+    /// Bound on the distance to a known answer.
     const KNOWN: Real = if IS_F32 { 1.5e-6 } else { 1e-10 };
     /// Bound on invariances at the default tolerance.
     const INVARIANT: Real = if IS_F32 { 1e-5 } else { 1e-10 };

@@ -545,8 +545,8 @@ impl UnitQuat {
         }
     }
 
-    /// The canonical sign (CONVENTIONS.md): `w > 0`, or, when `w = 0`, the first non-zero of
-    /// `x, y, z` positive. The same rotation.
+    /// The canonical sign (`CONVENTIONS.md` at the repository root): `w > 0`, or, when `w = 0`, the
+    /// first non-zero of `x, y, z` positive. The same rotation.
     #[inline]
     #[must_use]
     pub fn canonical(self) -> Self {

@@ -137,8 +137,8 @@ pub fn exp_quat(w: Vec3) -> GlamQuat {
     GlamQuat::from_xyzw(k * w.x, k * w.y, k * w.z, half.cos())
 }
 
-/// The canonical sign of a quaternion (CONVENTIONS.md): `w > 0`, or, when `w = 0`, the first
-/// non-zero of `x, y, z` positive. Returns `q` or `−q`.
+/// The canonical sign of a quaternion (`CONVENTIONS.md` at the repository root): `w > 0`, or, when
+/// `w = 0`, the first non-zero of `x, y, z` positive. Returns `q` or `−q`.
 #[inline]
 #[must_use]
 pub fn canonical_quat(q: GlamQuat) -> GlamQuat {

@@ -1,7 +1,7 @@
 //! SE(3), rigid-body motions: poses as (translation, unit quaternion) ([`Se3`]) and as
 //! (translation, rotation matrix) ([`Se3Mat`]), and their tangent se(3), the twist ([`Twist`]).
 //!
-//! Conventions (CONVENTIONS.md):
+//! Conventions (`CONVENTIONS.md` at the repository root, "SE(3)"):
 //! - a pose `g = [R p; 0 1]` is world-from-body: a body point `s_B` is at `s_W = R s_B + p`;
 //! - compose `g₁g₂ = (R₁p₂ + p₁, R₁R₂)`, inverse `g⁻¹ = (−Rᵀp, Rᵀ)`;
 //! - a twist is `ζ = (v, ω)`, LINEAR PART FIRST (`vx, vy, vz, wx, wy, wz`), with hat
