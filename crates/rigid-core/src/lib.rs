@@ -18,8 +18,9 @@
 //!
 //! ## Layout
 //! Each group lives in one file under `src/groups/`; the file is written once against the aliases
-//! `Real`, `Vec3`, `Mat3`, … and compiled twice, into [`f32`] (glam's `Vec3`, `Mat3`, `Quat`) and
-//! [`f64`] (glam's `DVec3`, `DMat3`, `DQuat`), so both widths have the same API and the same code.
+//! `Real`, `Vec3`, `Mat3`, … and compiled twice, into [`f32`](mod@f32) (glam's `Vec3`, `Mat3`,
+//! `Quat`) and [`f64`](mod@f64) (glam's `DVec3`, `DMat3`, `DQuat`), so both widths have the same
+//! API and the same code.
 //!
 //! ```
 //! use rigid_core::f64::{So3, So3Tangent, Vec3};
