@@ -23,7 +23,8 @@ const VERSION: &str = concat!(
                   Files are Arrow IPC (file format `.arrow`, stream format `.arrows`; `-` is \
                   stdin/stdout as a stream). Columns are found by name (CONVENTIONS.md): \
                   x,y,z; qw,qx,qy,qz; rx,ry,rz; r00..r22; roll,pitch,yaw; tx,ty,tz+qw..qz; \
-                  vx..vz,wx..wz.\nExit codes: 0 success, 1 data or I/O error, 2 usage error, 3 rows failed \
+                  vx..vz,wx..wz. Column, value and output options belong to the commands that use \
+                  them: `rigid COMMAND --help` lists them.\nExit codes: 0 success, 1 data or I/O error, 2 usage error, 3 rows failed \
                   `rigid validate`."
 )]
 pub struct Cli {
@@ -35,8 +36,9 @@ pub struct Cli {
     pub command: Command,
 }
 
-/// Options every command accepts.
+/// Options every command accepts (before or after the command name).
 #[derive(Args, Debug, Clone)]
+#[command(next_help_heading = "Global options")]
 pub struct Global {
     /// No messages on stderr except errors, no progress bar.
     #[arg(long, short, global = true)]
@@ -44,31 +46,70 @@ pub struct Global {
     /// Use at most N threads (default: all cores).
     #[arg(long, global = true, value_name = "N")]
     pub threads: Option<usize>,
-    /// Compression of the output record batches.
-    #[arg(long, global = true, value_enum, default_value_t = CompressionArg::None)]
-    pub compression: CompressionArg,
-    /// Invalid rotation or pose values (zero quaternion, det ≤ 0, NaN): an error naming the
-    /// row, or NaN in that row.
-    #[arg(long, global = true, value_enum, default_value_t = InvalidArg::Error)]
-    pub invalid: InvalidArg,
-    /// Nulls in a used column: an error naming the column and row, or passed through.
-    #[arg(long, global = true, value_enum, default_value_t = NullsArg::Error)]
-    pub nulls: NullsArg,
+}
+
+/// `--points`: the commands that read points.
+#[derive(Args, Debug, Clone, Default)]
+#[command(next_help_heading = "Column options")]
+pub struct PointArgs {
     /// The points column (a FixedSizeList<float, 3> or Struct{x, y, z}).
-    #[arg(long, global = true, value_name = "COL")]
+    #[arg(long, value_name = "COL")]
     pub points: Option<String>,
+}
+
+/// `--quat`, `--quat-order`: the commands that read quaternions or poses.
+#[derive(Args, Debug, Clone, Default)]
+#[command(next_help_heading = "Column options")]
+pub struct QuatArgs {
     /// The quaternion column (a FixedSizeList<float, 4>); needs --quat-order.
-    #[arg(long, global = true, value_name = "COL")]
+    #[arg(long, value_name = "COL")]
     pub quat: Option<String>,
     /// Component order of a FixedSizeList quaternion column (no default).
-    #[arg(long, global = true, value_enum)]
+    #[arg(long, value_enum)]
     pub quat_order: Option<QuatOrderArg>,
+}
+
+/// `--matrix`, `--matrix-order`: the commands that read rotation matrices.
+#[derive(Args, Debug, Clone)]
+#[command(next_help_heading = "Column options")]
+pub struct MatrixArgs {
     /// The matrix column (a FixedSizeList<float, 9> or arrow.fixed_shape_tensor).
-    #[arg(long, global = true, value_name = "COL")]
+    #[arg(long, value_name = "COL")]
     pub matrix: Option<String>,
     /// Element order of a list-of-9 matrix column.
-    #[arg(long, global = true, value_enum, default_value_t = MatrixOrderArg::RowMajor)]
+    #[arg(long, value_enum, default_value_t = MatrixOrderArg::RowMajor)]
     pub matrix_order: MatrixOrderArg,
+}
+
+/// `--invalid`, `--nulls`: what to do with bad values in the columns a command reads.
+#[derive(Args, Debug, Clone)]
+#[command(next_help_heading = "Value options")]
+pub struct ValueArgs {
+    /// Invalid rotation or pose values (zero quaternion, det ≤ 0, NaN): an error naming the
+    /// row, or NaN in that row.
+    #[arg(long, value_enum, default_value_t = InvalidArg::Error)]
+    pub invalid: InvalidArg,
+    /// Nulls in a used column: an error naming the column and row, or passed through.
+    #[arg(long, value_enum, default_value_t = NullsArg::Error)]
+    pub nulls: NullsArg,
+}
+
+/// `--nulls` alone, for the commands that read points or weights but no rotations to reject.
+#[derive(Args, Debug, Clone)]
+#[command(next_help_heading = "Value options")]
+pub struct NullArgs {
+    /// Nulls in a used column: an error naming the column and row, or passed through.
+    #[arg(long, value_enum, default_value_t = NullsArg::Error)]
+    pub nulls: NullsArg,
+}
+
+/// `--compression`: the commands that write an Arrow output.
+#[derive(Args, Debug, Clone)]
+#[command(next_help_heading = "Output options")]
+pub struct OutputArgs {
+    /// Compression of the output record batches.
+    #[arg(long, value_enum, default_value_t = CompressionArg::None)]
+    pub compression: CompressionArg,
 }
 
 /// `--compression`.
@@ -199,6 +240,18 @@ pub enum Command {
         /// The representation to read (inferred when only one is present).
         #[arg(long, value_enum)]
         from: Option<Rep>,
+        /// Quaternion columns.
+        #[command(flatten)]
+        quat: QuatArgs,
+        /// Matrix columns.
+        #[command(flatten)]
+        matrix: MatrixArgs,
+        /// Bad values.
+        #[command(flatten)]
+        values: ValueArgs,
+        /// The output.
+        #[command(flatten)]
+        out: OutputArgs,
     },
     /// Apply a pose (or a pose per point) to the points x, y, z.
     #[command(
@@ -230,6 +283,18 @@ pub enum Command {
         /// Apply the inverse pose(s) (world to body).
         #[arg(long)]
         inverse: bool,
+        /// Point columns.
+        #[command(flatten)]
+        points_args: PointArgs,
+        /// Quaternion columns.
+        #[command(flatten)]
+        quat: QuatArgs,
+        /// Bad values.
+        #[command(flatten)]
+        values: ValueArgs,
+        /// The output.
+        #[command(flatten)]
+        out: OutputArgs,
     },
     /// Compose poses or quaternions row by row: a ∘ b (B may have one row).
     #[command(
@@ -244,6 +309,15 @@ pub enum Command {
         b: String,
         /// Output file.
         output: String,
+        /// Quaternion columns.
+        #[command(flatten)]
+        quat: QuatArgs,
+        /// Bad values.
+        #[command(flatten)]
+        values: ValueArgs,
+        /// The output.
+        #[command(flatten)]
+        out: OutputArgs,
     },
     /// Invert poses or quaternions row by row.
     #[command(after_help = "Example:\n  rigid invert world_from_body.arrow body_from_world.arrow")]
@@ -252,6 +326,15 @@ pub enum Command {
         input: String,
         /// Output file.
         output: String,
+        /// Quaternion columns.
+        #[command(flatten)]
+        quat: QuatArgs,
+        /// Bad values.
+        #[command(flatten)]
+        values: ValueArgs,
+        /// The output.
+        #[command(flatten)]
+        out: OutputArgs,
     },
     /// A trajectory's steps: row 0 is x_0, row k is x_k ⊖ x_(k−1) = x_(k−1)⁻¹ x_k.
     #[command(
@@ -263,6 +346,15 @@ pub enum Command {
         input: String,
         /// Output file.
         output: String,
+        /// Quaternion columns.
+        #[command(flatten)]
+        quat: QuatArgs,
+        /// Bad values.
+        #[command(flatten)]
+        values: ValueArgs,
+        /// The output.
+        #[command(flatten)]
+        out: OutputArgs,
     },
     /// Cumulative composition: row k is r_0 ⊕ r_1 ⊕ … ⊕ r_k (the inverse of `relative`).
     #[command(after_help = "Example:\n  rigid accumulate steps.arrow trajectory.arrow")]
@@ -271,6 +363,15 @@ pub enum Command {
         input: String,
         /// Output file.
         output: String,
+        /// Quaternion columns.
+        #[command(flatten)]
+        quat: QuatArgs,
+        /// Bad values.
+        #[command(flatten)]
+        values: ValueArgs,
+        /// The output.
+        #[command(flatten)]
+        out: OutputArgs,
     },
     /// Integrate angular velocities wx, wy, wz (rad/s) into orientations qw..qz.
     #[command(
@@ -302,6 +403,12 @@ pub enum Command {
         /// The orientation before the first step, "qw,qx,qy,qz" (default identity).
         #[arg(long, allow_hyphen_values = true)]
         initial: Option<String>,
+        /// Bad values.
+        #[command(flatten)]
+        values: ValueArgs,
+        /// The output.
+        #[command(flatten)]
+        out: OutputArgs,
     },
     /// Average rotations, per group: one row per group in ascending key order.
     #[command(
@@ -330,6 +437,15 @@ pub enum Command {
         /// Cap on iterations of the geodesic mean (default 100).
         #[arg(long)]
         max_iterations: Option<usize>,
+        /// Quaternion columns.
+        #[command(flatten)]
+        quat: QuatArgs,
+        /// Bad values.
+        #[command(flatten)]
+        values: ValueArgs,
+        /// The output.
+        #[command(flatten)]
+        out: OutputArgs,
     },
     /// Write synthetic data of realistic shape.
     #[command(
@@ -357,6 +473,9 @@ pub enum Command {
         /// Points: number of frames (values of the `frame` column); rotations: number of groups.
         #[arg(long, default_value_t = 100)]
         groups: u32,
+        /// The output.
+        #[command(flatten)]
+        out: OutputArgs,
     },
     /// Show a file's schema, rows, batches and recognised roles.
     #[command(
@@ -368,6 +487,15 @@ pub enum Command {
         /// Print JSON on stdout.
         #[arg(long)]
         json: bool,
+        /// Point columns.
+        #[command(flatten)]
+        points_args: PointArgs,
+        /// Quaternion columns.
+        #[command(flatten)]
+        quat: QuatArgs,
+        /// Matrix columns.
+        #[command(flatten)]
+        matrix: MatrixArgs,
     },
     /// Check a file of rotations or poses: quaternion norms, matrix orthogonality and
     /// determinant, non-finite values; exit 0 when every row passes, 3 when rows fail.
@@ -391,6 +519,12 @@ pub enum Command {
         /// Print the report as one JSON object on stdout.
         #[arg(long)]
         json: bool,
+        /// Quaternion columns.
+        #[command(flatten)]
+        quat: QuatArgs,
+        /// Matrix columns.
+        #[command(flatten)]
+        matrix: MatrixArgs,
     },
     /// The pose (and optionally the scale) mapping the points of A onto those of B
     /// (Kabsch/Umeyama; row i of A corresponds to row i of B), written as one row.
@@ -417,6 +551,15 @@ pub enum Command {
         /// Also estimate a uniform scale (Umeyama).
         #[arg(long)]
         scale: bool,
+        /// Point columns.
+        #[command(flatten)]
+        points_args: PointArgs,
+        /// Nulls.
+        #[command(flatten)]
+        values: NullArgs,
+        /// The output.
+        #[command(flatten)]
+        out: OutputArgs,
     },
     /// Benchmark every batch kernel against glam, the scalar core and a memory copy; print a
     /// table, write dashboard JSON and an SVG roofline.

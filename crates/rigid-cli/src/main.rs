@@ -22,7 +22,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Parser;
-use rigid_arrow::{Compression, MatrixOrder, NullPolicy, QuatOrder, RecognizeOptions};
+use rigid_arrow::{Compression, MatrixOrder, NullPolicy, QuatOrder};
 use rigid_cli::cli;
 
 use cli::{Cli, Command, CompressionArg, InvalidArg, MatrixOrderArg, NullsArg, QuatOrderArg};
@@ -31,34 +31,132 @@ use common::{CliError, Ctx, Invalid, Res, note};
 fn ctx_of(g: &cli::Global) -> Ctx {
     Ctx {
         quiet: g.quiet,
-        compression: match g.compression {
+        threads: g.threads,
+        ..Ctx::default()
+    }
+}
+
+/// A group of per-command options, folded into the context of the command that takes it.
+trait Apply {
+    fn apply(&self, ctx: &mut Ctx);
+}
+
+impl Apply for cli::PointArgs {
+    fn apply(&self, ctx: &mut Ctx) {
+        ctx.recognize.points_column = self.points.clone();
+    }
+}
+
+impl Apply for cli::QuatArgs {
+    fn apply(&self, ctx: &mut Ctx) {
+        ctx.recognize.quat_column = self.quat.clone();
+        ctx.recognize.quat_order = self.quat_order.map(|o| match o {
+            QuatOrderArg::Wxyz => QuatOrder::Wxyz,
+            QuatOrderArg::Xyzw => QuatOrder::Xyzw,
+        });
+    }
+}
+
+impl Apply for cli::MatrixArgs {
+    fn apply(&self, ctx: &mut Ctx) {
+        ctx.recognize.matrix_column = self.matrix.clone();
+        ctx.recognize.matrix_order = match self.matrix_order {
+            MatrixOrderArg::RowMajor => MatrixOrder::RowMajor,
+            MatrixOrderArg::ColumnMajor => MatrixOrder::ColumnMajor,
+        };
+    }
+}
+
+fn null_policy(n: NullsArg) -> NullPolicy {
+    match n {
+        NullsArg::Error => NullPolicy::Error,
+        NullsArg::Pass => NullPolicy::PassThrough,
+    }
+}
+
+impl Apply for cli::ValueArgs {
+    fn apply(&self, ctx: &mut Ctx) {
+        ctx.invalid = match self.invalid {
+            InvalidArg::Error => Invalid::Error,
+            InvalidArg::Nan => Invalid::Nan,
+        };
+        ctx.nulls = null_policy(self.nulls);
+    }
+}
+
+impl Apply for cli::NullArgs {
+    fn apply(&self, ctx: &mut Ctx) {
+        ctx.nulls = null_policy(self.nulls);
+    }
+}
+
+impl Apply for cli::OutputArgs {
+    fn apply(&self, ctx: &mut Ctx) {
+        ctx.compression = match self.compression {
             CompressionArg::None => Compression::None,
             CompressionArg::Lz4 => Compression::Lz4,
             CompressionArg::Zstd => Compression::Zstd,
-        },
-        invalid: match g.invalid {
-            InvalidArg::Error => Invalid::Error,
-            InvalidArg::Nan => Invalid::Nan,
-        },
-        nulls: match g.nulls {
-            NullsArg::Error => NullPolicy::Error,
-            NullsArg::Pass => NullPolicy::PassThrough,
-        },
-        recognize: RecognizeOptions {
-            points_column: g.points.clone(),
-            quat_column: g.quat.clone(),
-            quat_order: g.quat_order.map(|o| match o {
-                QuatOrderArg::Wxyz => QuatOrder::Wxyz,
-                QuatOrderArg::Xyzw => QuatOrder::Xyzw,
-            }),
-            matrix_column: g.matrix.clone(),
-            matrix_order: match g.matrix_order {
-                MatrixOrderArg::RowMajor => MatrixOrder::RowMajor,
-                MatrixOrderArg::ColumnMajor => MatrixOrder::ColumnMajor,
-            },
-            weight_column: None,
-        },
-        threads: g.threads,
+        };
+    }
+}
+
+/// The context `ctx` with the option groups of one command applied.
+fn with(ctx: &Ctx, groups: &[&dyn Apply]) -> Ctx {
+    let mut c = ctx.clone();
+    for g in groups {
+        g.apply(&mut c);
+    }
+    c
+}
+
+/// The option groups a command takes (see `cli`), to fold into its context.
+fn option_groups(c: &Command) -> Vec<&dyn Apply> {
+    match c {
+        Command::Convert {
+            quat,
+            matrix,
+            values,
+            out,
+            ..
+        } => vec![quat, matrix, values, out],
+        Command::Transform {
+            points_args,
+            quat,
+            values,
+            out,
+            ..
+        } => vec![points_args, quat, values, out],
+        Command::Compose {
+            quat, values, out, ..
+        }
+        | Command::Invert {
+            quat, values, out, ..
+        }
+        | Command::Relative {
+            quat, values, out, ..
+        }
+        | Command::Accumulate {
+            quat, values, out, ..
+        }
+        | Command::Average {
+            quat, values, out, ..
+        } => vec![quat, values, out],
+        Command::Integrate { values, out, .. } => vec![values, out],
+        Command::Generate { out, .. } => vec![out],
+        Command::Inspect {
+            points_args,
+            quat,
+            matrix,
+            ..
+        } => vec![points_args, quat, matrix],
+        Command::Validate { quat, matrix, .. } => vec![quat, matrix],
+        Command::Align {
+            points_args,
+            values,
+            out,
+            ..
+        } => vec![points_args, values, out],
+        Command::Bench { .. } | Command::Demo { .. } => Vec::new(),
     }
 }
 
@@ -71,12 +169,14 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             start.elapsed().as_secs_f64()
         ))
     };
+    let ctx = &with(ctx, &option_groups(&command));
     Ok(match command {
         Command::Convert {
             input,
             output,
             to,
             from,
+            ..
         } => done(
             "convert",
             rowwise::convert(ctx, &input, &output, to, from)?,
@@ -89,23 +189,24 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             poses,
             index,
             inverse,
+            ..
         } => {
             let table = poses.as_deref().zip(index.as_deref());
             let rows = rowwise::transform(ctx, &input, &output, pose.as_deref(), table, inverse)?;
             done("transform", rows, &output)
         }
-        Command::Compose { a, b, output } => {
+        Command::Compose { a, b, output, .. } => {
             done("compose", rowwise::compose(ctx, &a, &b, &output)?, &output)
         }
-        Command::Invert { input, output } => {
+        Command::Invert { input, output, .. } => {
             done("invert", rowwise::invert(ctx, &input, &output)?, &output)
         }
-        Command::Relative { input, output } => done(
+        Command::Relative { input, output, .. } => done(
             "relative",
             rowwise::trajectory(ctx, &input, &output, false)?,
             &output,
         ),
-        Command::Accumulate { input, output } => done(
+        Command::Accumulate { input, output, .. } => done(
             "accumulate",
             rowwise::trajectory(ctx, &input, &output, true)?,
             &output,
@@ -117,6 +218,7 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             time,
             dt,
             initial,
+            ..
         } => done(
             "integrate",
             rowwise::integrate(
@@ -138,6 +240,7 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             method,
             tolerance,
             max_iterations,
+            ..
         } => {
             let opts = average::Options {
                 weight,
@@ -160,6 +263,7 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             float,
             batch_size,
             groups,
+            ..
         } => {
             let spec = generate::Spec {
                 kind,
@@ -175,7 +279,7 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
                 &output,
             )
         }
-        Command::Inspect { input, json } => {
+        Command::Inspect { input, json, .. } => {
             inspect::inspect(ctx, &input, json)?;
             None
         }
@@ -183,6 +287,7 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             input,
             tolerance,
             json,
+            ..
         } => {
             let r = validate::validate(ctx, &input, tolerance)?;
             if json {
@@ -209,6 +314,7 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             output,
             weight,
             scale,
+            ..
         } => done(
             "align",
             align::align(ctx, &a, &b, &output, weight.as_deref(), scale)?,
