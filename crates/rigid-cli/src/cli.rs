@@ -24,7 +24,8 @@ const VERSION: &str = concat!(
                   stdin/stdout as a stream). Columns are found by name (CONVENTIONS.md): \
                   x,y,z; qw,qx,qy,qz; rx,ry,rz; r00..r22; roll,pitch,yaw; tx,ty,tz+qw..qz; \
                   vx..vz,wx..wz; other layouts and names with --points, --quat and \
-                  --quat-order, --translation, --matrix.\nExit codes: 0 success, 1 data or I/O error, 2 usage error, 3 rows failed \
+                  --quat-order, --translation, --matrix. Column, value and output options belong \
+                  to the commands that use them: `rigid COMMAND --help` lists them.\nExit codes: 0 success, 1 data or I/O error, 2 usage error, 3 rows failed \
                   `rigid validate`."
 )]
 pub struct Cli {
@@ -36,8 +37,9 @@ pub struct Cli {
     pub command: Command,
 }
 
-/// Options every command accepts.
+/// Options every command accepts (before or after the command name).
 #[derive(Args, Debug, Clone)]
+#[command(next_help_heading = "Global options")]
 pub struct Global {
     /// No messages on stderr except errors, no progress bar.
     #[arg(long, short, global = true)]
@@ -45,40 +47,85 @@ pub struct Global {
     /// Use at most N threads (default: all cores).
     #[arg(long, global = true, value_name = "N")]
     pub threads: Option<usize>,
-    /// Compression of the output record batches.
-    #[arg(long, global = true, value_enum, default_value_t = CompressionArg::None)]
-    pub compression: CompressionArg,
-    /// Invalid rotation or pose values (zero quaternion, det ≤ 0, NaN): an error naming the
-    /// row, or NaN in that row.
-    #[arg(long, global = true, value_enum, default_value_t = InvalidArg::Error)]
-    pub invalid: InvalidArg,
-    /// Nulls in a used column: an error naming the column and row, or passed through.
-    #[arg(long, global = true, value_enum, default_value_t = NullsArg::Error)]
-    pub nulls: NullsArg,
+}
+
+/// `--points`: the commands that read points.
+#[derive(Args, Debug, Clone, Default)]
+#[command(next_help_heading = "Column options")]
+pub struct PointArgs {
     /// The points: one column (a FixedSizeList<float, 3> or Struct{x, y, z}) or three flat
     /// columns A,B,C in x, y, z order (default: x,y,z, else X,Y,Z, else the one list/struct
     /// column; both x,y,z and X,Y,Z is an error asking for this flag).
-    #[arg(long, global = true, value_name = "COL|A,B,C")]
+    #[arg(long, value_name = "COL|A,B,C")]
     pub points: Option<String>,
+}
+
+/// `--quat`, `--quat-order`: the commands that read quaternions or poses.
+#[derive(Args, Debug, Clone, Default)]
+#[command(next_help_heading = "Column options")]
+pub struct QuatArgs {
     /// The quaternions: one FixedSizeList<float, 4> column or four flat columns A,B,C,D; both
     /// need --quat-order (default: qw,qx,qy,qz, else the one list-of-4 column).
-    #[arg(long, global = true, value_name = "COL|A,B,C,D")]
+    #[arg(long, value_name = "COL|A,B,C,D")]
     pub quat: Option<String>,
     /// Component order of a FixedSizeList quaternion column or of the four columns of
     /// --quat A,B,C,D (no default; qw..qz need none).
-    #[arg(long, global = true, value_enum)]
+    #[arg(long, value_enum)]
     pub quat_order: Option<QuatOrderArg>,
+}
+
+/// `--translation`: the commands that read poses.
+#[derive(Args, Debug, Clone, Default)]
+#[command(next_help_heading = "Column options")]
+pub struct PoseArgs {
     /// A pose's translation: one column (a FixedSizeList<float, 3> or Struct{x, y, z}) or three
     /// flat columns A,B,C (default: tx,ty,tz; else, when the file has a quaternion and no
     /// tx/ty/tz, its one list/struct column of 3 that is not --points, as Rerun writes poses).
-    #[arg(long, global = true, value_name = "COL|A,B,C")]
+    #[arg(long, value_name = "COL|A,B,C")]
     pub translation: Option<String>,
+}
+
+/// `--matrix`, `--matrix-order`: the commands that read rotation matrices.
+#[derive(Args, Debug, Clone)]
+#[command(next_help_heading = "Column options")]
+pub struct MatrixArgs {
     /// The matrix column (a FixedSizeList<float, 9> or arrow.fixed_shape_tensor).
-    #[arg(long, global = true, value_name = "COL")]
+    #[arg(long, value_name = "COL")]
     pub matrix: Option<String>,
     /// Element order of a list-of-9 matrix column.
-    #[arg(long, global = true, value_enum, default_value_t = MatrixOrderArg::RowMajor)]
+    #[arg(long, value_enum, default_value_t = MatrixOrderArg::RowMajor)]
     pub matrix_order: MatrixOrderArg,
+}
+
+/// `--invalid`, `--nulls`: what to do with bad values in the columns a command reads.
+#[derive(Args, Debug, Clone)]
+#[command(next_help_heading = "Value options")]
+pub struct ValueArgs {
+    /// Invalid rotation or pose values (zero quaternion, det ≤ 0, NaN): an error naming the
+    /// row, or NaN in that row.
+    #[arg(long, value_enum, default_value_t = InvalidArg::Error)]
+    pub invalid: InvalidArg,
+    /// Nulls in a used column: an error naming the column and row, or passed through.
+    #[arg(long, value_enum, default_value_t = NullsArg::Error)]
+    pub nulls: NullsArg,
+}
+
+/// `--nulls` alone, for the commands that read points or weights but no rotations to reject.
+#[derive(Args, Debug, Clone)]
+#[command(next_help_heading = "Value options")]
+pub struct NullArgs {
+    /// Nulls in a used column: an error naming the column and row, or passed through.
+    #[arg(long, value_enum, default_value_t = NullsArg::Error)]
+    pub nulls: NullsArg,
+}
+
+/// `--compression`: the commands that write an Arrow output.
+#[derive(Args, Debug, Clone)]
+#[command(next_help_heading = "Output options")]
+pub struct OutputArgs {
+    /// Compression of the output record batches.
+    #[arg(long, value_enum, default_value_t = CompressionArg::None)]
+    pub compression: CompressionArg,
 }
 
 /// `--compression`.
@@ -209,6 +256,21 @@ pub enum Command {
         /// The representation to read (inferred when only one is present).
         #[arg(long, value_enum)]
         from: Option<Rep>,
+        /// Quaternion columns.
+        #[command(flatten)]
+        quat: QuatArgs,
+        /// Pose columns.
+        #[command(flatten)]
+        pose_args: PoseArgs,
+        /// Matrix columns.
+        #[command(flatten)]
+        matrix: MatrixArgs,
+        /// Bad values.
+        #[command(flatten)]
+        values: ValueArgs,
+        /// The output.
+        #[command(flatten)]
+        out: OutputArgs,
     },
     /// Apply a pose (or a pose per point) to the points x, y, z.
     #[command(
@@ -240,6 +302,21 @@ pub enum Command {
         /// Apply the inverse pose(s) (world to body).
         #[arg(long)]
         inverse: bool,
+        /// Point columns.
+        #[command(flatten)]
+        points_args: PointArgs,
+        /// Quaternion columns.
+        #[command(flatten)]
+        quat: QuatArgs,
+        /// Pose columns.
+        #[command(flatten)]
+        pose_args: PoseArgs,
+        /// Bad values.
+        #[command(flatten)]
+        values: ValueArgs,
+        /// The output.
+        #[command(flatten)]
+        out: OutputArgs,
     },
     /// Compose poses or quaternions row by row: a ∘ b (B may have one row).
     #[command(
@@ -254,6 +331,18 @@ pub enum Command {
         b: String,
         /// Output file.
         output: String,
+        /// Quaternion columns.
+        #[command(flatten)]
+        quat: QuatArgs,
+        /// Pose columns.
+        #[command(flatten)]
+        pose_args: PoseArgs,
+        /// Bad values.
+        #[command(flatten)]
+        values: ValueArgs,
+        /// The output.
+        #[command(flatten)]
+        out: OutputArgs,
     },
     /// Invert poses or quaternions row by row.
     #[command(after_help = "Example:\n  rigid invert world_from_body.arrow body_from_world.arrow")]
@@ -262,6 +351,18 @@ pub enum Command {
         input: String,
         /// Output file.
         output: String,
+        /// Quaternion columns.
+        #[command(flatten)]
+        quat: QuatArgs,
+        /// Pose columns.
+        #[command(flatten)]
+        pose_args: PoseArgs,
+        /// Bad values.
+        #[command(flatten)]
+        values: ValueArgs,
+        /// The output.
+        #[command(flatten)]
+        out: OutputArgs,
     },
     /// A trajectory's steps: row 0 is x_0, row k is x_k ⊖ x_(k−1) = x_(k−1)⁻¹ x_k.
     #[command(
@@ -273,6 +374,18 @@ pub enum Command {
         input: String,
         /// Output file.
         output: String,
+        /// Quaternion columns.
+        #[command(flatten)]
+        quat: QuatArgs,
+        /// Pose columns.
+        #[command(flatten)]
+        pose_args: PoseArgs,
+        /// Bad values.
+        #[command(flatten)]
+        values: ValueArgs,
+        /// The output.
+        #[command(flatten)]
+        out: OutputArgs,
     },
     /// Cumulative composition: row k is r_0 ⊕ r_1 ⊕ … ⊕ r_k (the inverse of `relative`).
     #[command(after_help = "Example:\n  rigid accumulate steps.arrow trajectory.arrow")]
@@ -281,6 +394,18 @@ pub enum Command {
         input: String,
         /// Output file.
         output: String,
+        /// Quaternion columns.
+        #[command(flatten)]
+        quat: QuatArgs,
+        /// Pose columns.
+        #[command(flatten)]
+        pose_args: PoseArgs,
+        /// Bad values.
+        #[command(flatten)]
+        values: ValueArgs,
+        /// The output.
+        #[command(flatten)]
+        out: OutputArgs,
     },
     /// Integrate angular velocities wx, wy, wz (rad/s) into orientations qw..qz.
     #[command(
@@ -312,6 +437,12 @@ pub enum Command {
         /// The orientation before the first step, "qw,qx,qy,qz" (default identity).
         #[arg(long, allow_hyphen_values = true)]
         initial: Option<String>,
+        /// Bad values.
+        #[command(flatten)]
+        values: ValueArgs,
+        /// The output.
+        #[command(flatten)]
+        out: OutputArgs,
     },
     /// Average rotations, per group: one row per group in ascending key order.
     #[command(
@@ -340,6 +471,15 @@ pub enum Command {
         /// Cap on iterations of the geodesic mean (default 100).
         #[arg(long)]
         max_iterations: Option<usize>,
+        /// Quaternion columns.
+        #[command(flatten)]
+        quat: QuatArgs,
+        /// Bad values.
+        #[command(flatten)]
+        values: ValueArgs,
+        /// The output.
+        #[command(flatten)]
+        out: OutputArgs,
     },
     /// Write synthetic data of realistic shape.
     #[command(
@@ -367,6 +507,9 @@ pub enum Command {
         /// Points: number of frames (values of the `frame` column); rotations: number of groups.
         #[arg(long, default_value_t = 100)]
         groups: u32,
+        /// The output.
+        #[command(flatten)]
+        out: OutputArgs,
     },
     /// Show a file's schema, rows, batches and recognised roles.
     #[command(
@@ -378,6 +521,18 @@ pub enum Command {
         /// Print JSON on stdout.
         #[arg(long)]
         json: bool,
+        /// Point columns.
+        #[command(flatten)]
+        points_args: PointArgs,
+        /// Quaternion columns.
+        #[command(flatten)]
+        quat: QuatArgs,
+        /// Pose columns.
+        #[command(flatten)]
+        pose_args: PoseArgs,
+        /// Matrix columns.
+        #[command(flatten)]
+        matrix: MatrixArgs,
     },
     /// Check a file of rotations or poses: quaternion norms, matrix orthogonality and
     /// determinant, non-finite values; exit 0 when every row passes, 3 when rows fail.
@@ -401,6 +556,15 @@ pub enum Command {
         /// Print the report as one JSON object on stdout.
         #[arg(long)]
         json: bool,
+        /// Quaternion columns.
+        #[command(flatten)]
+        quat: QuatArgs,
+        /// Pose columns.
+        #[command(flatten)]
+        pose_args: PoseArgs,
+        /// Matrix columns.
+        #[command(flatten)]
+        matrix: MatrixArgs,
     },
     /// The pose (and optionally the scale) mapping the points of A onto those of B
     /// (Kabsch/Umeyama; row i of A corresponds to row i of B), written as one row.
@@ -427,6 +591,15 @@ pub enum Command {
         /// Also estimate a uniform scale (Umeyama).
         #[arg(long)]
         scale: bool,
+        /// Point columns.
+        #[command(flatten)]
+        points_args: PointArgs,
+        /// Nulls.
+        #[command(flatten)]
+        values: NullArgs,
+        /// The output.
+        #[command(flatten)]
+        out: OutputArgs,
     },
     /// Benchmark every batch kernel against glam, the scalar core and a memory copy; print a
     /// table, write dashboard JSON and an SVG roofline.

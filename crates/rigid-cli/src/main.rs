@@ -22,63 +22,202 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Parser;
-use rigid_arrow::{
-    ColumnChoice, Compression, MatrixOrder, NullPolicy, QuatOrder, RecognizeOptions,
-};
+use rigid_arrow::{ColumnChoice, Compression, MatrixOrder, NullPolicy, QuatOrder};
 use rigid_cli::cli;
 use rigid_cli::parse::{UsageError, parse_points, parse_quat, parse_translation};
 
 use cli::{Cli, Command, CompressionArg, InvalidArg, MatrixOrderArg, NullsArg, QuatOrderArg};
 use common::{CliError, Ctx, Invalid, Res, note};
 
-/// The context of the global flags; the column flags parsed (a usage error when they do not).
-fn ctx_of(g: &cli::Global) -> Result<Ctx, UsageError> {
-    let quat = g.quat.as_deref().map(parse_quat).transpose()?;
-    if let Some(ColumnChoice::Flat(names)) = &quat
-        && g.quat_order.is_none()
-    {
-        // Four flat columns mean nothing without their order; it is never guessed.
-        return Err(UsageError(format!(
-            "--quat {} names four flat columns: state their order with --quat-order wxyz|xyzw",
-            names.join(",")
-        )));
-    }
-    Ok(Ctx {
+/// The context of the global flags.
+fn ctx_of(g: &cli::Global) -> Ctx {
+    Ctx {
         quiet: g.quiet,
-        compression: match g.compression {
+        threads: g.threads,
+        ..Ctx::default()
+    }
+}
+
+/// A group of per-command options, folded into the context of the command that takes it.
+trait Apply {
+    /// Sets the group's options in `ctx`.
+    ///
+    /// # Errors
+    /// A column flag that does not parse (a usage error).
+    fn apply(&self, ctx: &mut Ctx) -> Result<(), UsageError>;
+}
+
+impl Apply for cli::PointArgs {
+    fn apply(&self, ctx: &mut Ctx) -> Result<(), UsageError> {
+        ctx.recognize.points = self.points.as_deref().map(parse_points).transpose()?;
+        Ok(())
+    }
+}
+
+impl Apply for cli::QuatArgs {
+    fn apply(&self, ctx: &mut Ctx) -> Result<(), UsageError> {
+        let quat = self.quat.as_deref().map(parse_quat).transpose()?;
+        if let Some(ColumnChoice::Flat(names)) = &quat
+            && self.quat_order.is_none()
+        {
+            // Four flat columns mean nothing without their order; it is never guessed.
+            return Err(UsageError(format!(
+                "--quat {} names four flat columns: state their order with --quat-order wxyz|xyzw",
+                names.join(",")
+            )));
+        }
+        ctx.recognize.quat = quat;
+        ctx.recognize.quat_order = self.quat_order.map(|o| match o {
+            QuatOrderArg::Wxyz => QuatOrder::Wxyz,
+            QuatOrderArg::Xyzw => QuatOrder::Xyzw,
+        });
+        Ok(())
+    }
+}
+
+impl Apply for cli::PoseArgs {
+    fn apply(&self, ctx: &mut Ctx) -> Result<(), UsageError> {
+        ctx.recognize.translation = self
+            .translation
+            .as_deref()
+            .map(parse_translation)
+            .transpose()?;
+        Ok(())
+    }
+}
+
+impl Apply for cli::MatrixArgs {
+    fn apply(&self, ctx: &mut Ctx) -> Result<(), UsageError> {
+        ctx.recognize.matrix_column = self.matrix.clone();
+        ctx.recognize.matrix_order = match self.matrix_order {
+            MatrixOrderArg::RowMajor => MatrixOrder::RowMajor,
+            MatrixOrderArg::ColumnMajor => MatrixOrder::ColumnMajor,
+        };
+        Ok(())
+    }
+}
+
+fn null_policy(n: NullsArg) -> NullPolicy {
+    match n {
+        NullsArg::Error => NullPolicy::Error,
+        NullsArg::Pass => NullPolicy::PassThrough,
+    }
+}
+
+impl Apply for cli::ValueArgs {
+    fn apply(&self, ctx: &mut Ctx) -> Result<(), UsageError> {
+        ctx.invalid = match self.invalid {
+            InvalidArg::Error => Invalid::Error,
+            InvalidArg::Nan => Invalid::Nan,
+        };
+        ctx.nulls = null_policy(self.nulls);
+        Ok(())
+    }
+}
+
+impl Apply for cli::NullArgs {
+    fn apply(&self, ctx: &mut Ctx) -> Result<(), UsageError> {
+        ctx.nulls = null_policy(self.nulls);
+        Ok(())
+    }
+}
+
+impl Apply for cli::OutputArgs {
+    fn apply(&self, ctx: &mut Ctx) -> Result<(), UsageError> {
+        ctx.compression = match self.compression {
             CompressionArg::None => Compression::None,
             CompressionArg::Lz4 => Compression::Lz4,
             CompressionArg::Zstd => Compression::Zstd,
-        },
-        invalid: match g.invalid {
-            InvalidArg::Error => Invalid::Error,
-            InvalidArg::Nan => Invalid::Nan,
-        },
-        nulls: match g.nulls {
-            NullsArg::Error => NullPolicy::Error,
-            NullsArg::Pass => NullPolicy::PassThrough,
-        },
-        recognize: RecognizeOptions {
-            points: g.points.as_deref().map(parse_points).transpose()?,
+        };
+        Ok(())
+    }
+}
+
+/// The context `ctx` with the option groups of one command applied.
+///
+/// # Errors
+/// A column flag that does not parse (a usage error).
+fn with(ctx: &Ctx, groups: &[&dyn Apply]) -> Result<Ctx, UsageError> {
+    let mut c = ctx.clone();
+    for g in groups {
+        g.apply(&mut c)?;
+    }
+    Ok(c)
+}
+
+/// The option groups a command takes (see `cli`), to fold into its context.
+fn option_groups(c: &Command) -> Vec<&dyn Apply> {
+    match c {
+        Command::Convert {
             quat,
-            translation: g
-                .translation
-                .as_deref()
-                .map(parse_translation)
-                .transpose()?,
-            quat_order: g.quat_order.map(|o| match o {
-                QuatOrderArg::Wxyz => QuatOrder::Wxyz,
-                QuatOrderArg::Xyzw => QuatOrder::Xyzw,
-            }),
-            matrix_column: g.matrix.clone(),
-            matrix_order: match g.matrix_order {
-                MatrixOrderArg::RowMajor => MatrixOrder::RowMajor,
-                MatrixOrderArg::ColumnMajor => MatrixOrder::ColumnMajor,
-            },
-            weight_column: None,
-        },
-        threads: g.threads,
-    })
+            pose_args,
+            matrix,
+            values,
+            out,
+            ..
+        } => vec![quat, pose_args, matrix, values, out],
+        Command::Transform {
+            points_args,
+            quat,
+            pose_args,
+            values,
+            out,
+            ..
+        } => vec![points_args, quat, pose_args, values, out],
+        Command::Compose {
+            quat,
+            pose_args,
+            values,
+            out,
+            ..
+        }
+        | Command::Invert {
+            quat,
+            pose_args,
+            values,
+            out,
+            ..
+        }
+        | Command::Relative {
+            quat,
+            pose_args,
+            values,
+            out,
+            ..
+        }
+        | Command::Accumulate {
+            quat,
+            pose_args,
+            values,
+            out,
+            ..
+        } => vec![quat, pose_args, values, out],
+        Command::Average {
+            quat, values, out, ..
+        } => vec![quat, values, out],
+        Command::Integrate { values, out, .. } => vec![values, out],
+        Command::Generate { out, .. } => vec![out],
+        Command::Inspect {
+            points_args,
+            quat,
+            pose_args,
+            matrix,
+            ..
+        } => vec![points_args, quat, pose_args, matrix],
+        Command::Validate {
+            quat,
+            pose_args,
+            matrix,
+            ..
+        } => vec![quat, pose_args, matrix],
+        Command::Align {
+            points_args,
+            values,
+            out,
+            ..
+        } => vec![points_args, values, out],
+        Command::Bench { .. } | Command::Demo { .. } => Vec::new(),
+    }
 }
 
 /// Runs one command; returns what to report on stderr.
@@ -90,12 +229,14 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             start.elapsed().as_secs_f64()
         ))
     };
+    let ctx = &with(ctx, &option_groups(&command))?;
     Ok(match command {
         Command::Convert {
             input,
             output,
             to,
             from,
+            ..
         } => done(
             "convert",
             rowwise::convert(ctx, &input, &output, to, from)?,
@@ -108,23 +249,24 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             poses,
             index,
             inverse,
+            ..
         } => {
             let table = poses.as_deref().zip(index.as_deref());
             let rows = rowwise::transform(ctx, &input, &output, pose.as_deref(), table, inverse)?;
             done("transform", rows, &output)
         }
-        Command::Compose { a, b, output } => {
+        Command::Compose { a, b, output, .. } => {
             done("compose", rowwise::compose(ctx, &a, &b, &output)?, &output)
         }
-        Command::Invert { input, output } => {
+        Command::Invert { input, output, .. } => {
             done("invert", rowwise::invert(ctx, &input, &output)?, &output)
         }
-        Command::Relative { input, output } => done(
+        Command::Relative { input, output, .. } => done(
             "relative",
             rowwise::trajectory(ctx, &input, &output, false)?,
             &output,
         ),
-        Command::Accumulate { input, output } => done(
+        Command::Accumulate { input, output, .. } => done(
             "accumulate",
             rowwise::trajectory(ctx, &input, &output, true)?,
             &output,
@@ -136,6 +278,7 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             time,
             dt,
             initial,
+            ..
         } => done(
             "integrate",
             rowwise::integrate(
@@ -157,6 +300,7 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             method,
             tolerance,
             max_iterations,
+            ..
         } => {
             let opts = average::Options {
                 weight,
@@ -179,6 +323,7 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             float,
             batch_size,
             groups,
+            ..
         } => {
             let spec = generate::Spec {
                 kind,
@@ -194,7 +339,7 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
                 &output,
             )
         }
-        Command::Inspect { input, json } => {
+        Command::Inspect { input, json, .. } => {
             inspect::inspect(ctx, &input, json)?;
             None
         }
@@ -202,6 +347,7 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             input,
             tolerance,
             json,
+            ..
         } => {
             let r = validate::validate(ctx, &input, tolerance)?;
             if json {
@@ -228,6 +374,7 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             output,
             weight,
             scale,
+            ..
         } => done(
             "align",
             align::align(ctx, &a, &b, &output, weight.as_deref(), scale)?,
@@ -321,13 +468,7 @@ fn main() -> ExitCode {
             return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
         }
     };
-    let ctx = match ctx_of(&cli.global) {
-        Ok(c) => c,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
-    };
+    let ctx = ctx_of(&cli.global);
     if let Some(n) = cli.global.threads {
         if n == 0 {
             eprintln!("error: --threads must be at least 1");
