@@ -91,7 +91,7 @@ pub enum Error {
         /// What does not fit.
         reason: String,
     },
-    /// The Arrow IPC reader or writer failed (malformed or truncated input, bad batch).
+    /// The Arrow IPC reader failed (malformed or truncated input, bad batch).
     Ipc {
         /// File name.
         file: String,
@@ -111,6 +111,23 @@ pub enum Error {
         input: PathBuf,
         /// The output path.
         output: PathBuf,
+    },
+    /// OUT cannot be written as asked: its extension names no format written (yet), no format
+    /// was given, or stdout cannot take the format (binary data to a terminal, the file format
+    /// into a pipe). A usage error, found before any input is read or any file created.
+    Output {
+        /// The output as given (`-` for stdout).
+        file: String,
+        /// What is wrong and what to do instead.
+        reason: String,
+    },
+    /// Writing an output failed: a full disk, a file-size limit, a closed pipe, … (never an
+    /// input's fault). For a file OUT nothing is left behind.
+    Write {
+        /// The output as given (`-` for stdout).
+        file: String,
+        /// The underlying error (taken out of arrow-ipc's `ArrowError::IoError`).
+        source: std::io::Error,
     },
     /// An I/O operation on a path failed.
     Io {
@@ -194,6 +211,11 @@ impl fmt::Display for Error {
                 output.display(),
                 input.display()
             ),
+            Error::Output { file, reason } => write!(f, "{file}: {reason}"),
+            Error::Write { file, source } if file == "-" => {
+                write!(f, "cannot write - (stdout): {source}")
+            }
+            Error::Write { file, source } => write!(f, "cannot write {file}: {source}"),
             Error::Io { path, op, source } => {
                 write!(f, "{}: cannot {op}: {source}", path.display())
             }
@@ -210,11 +232,30 @@ fn arrow_message(e: &ArrowError) -> String {
     format!("malformed Arrow data: {}", s.replace('\n', " "))
 }
 
+impl Error {
+    /// Whether this is a usage error ([`Error::Output`]): the output was asked for in a way
+    /// that cannot work, whatever the data.
+    #[inline]
+    #[must_use]
+    pub fn is_usage(&self) -> bool {
+        matches!(self, Error::Output { .. })
+    }
+
+    /// Whether this is a write to stdout that failed because its reader went away (EPIPE,
+    /// `BrokenPipe`): `rigid … - | head` stops there, which is not a failure.
+    #[inline]
+    #[must_use]
+    pub fn is_closed_stdout(&self) -> bool {
+        matches!(self, Error::Write { file, source }
+            if file == "-" && source.kind() == std::io::ErrorKind::BrokenPipe)
+    }
+}
+
 impl std::error::Error for Error {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
             Error::Ipc { source, .. } => Some(source),
-            Error::Io { source, .. } => Some(source),
+            Error::Io { source, .. } | Error::Write { source, .. } => Some(source),
             _ => None,
         }
     }

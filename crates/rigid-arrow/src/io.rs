@@ -2,7 +2,7 @@
 
 use std::ffi::OsStr;
 use std::fs::File;
-use std::io::{BufReader, BufWriter, Chain, Cursor, Read, Seek, SeekFrom, Write};
+use std::io::{BufReader, BufWriter, Chain, Cursor, IsTerminal, Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Mutex, MutexGuard, PoisonError};
@@ -426,26 +426,182 @@ impl Compression {
     }
 }
 
-/// Which IPC format an output is written in.
+/// The format an output is written in.
+///
+/// Chosen by [`OutputFormat::resolve`] from an explicit choice or OUT's extension (the table
+/// [`OutputFormat::EXTENSIONS`]); a format to come is a new variant here and a row there.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum OutputFormat {
-    /// The IPC file format.
+    /// The IPC file format (Feather v2): what `pyarrow.ipc.open_file`, `polars.read_ipc` and
+    /// arrow-ipc's `FileReader` read.
     File,
-    /// The IPC stream format.
+    /// The IPC stream format: what `pyarrow.ipc.open_stream` reads; the only format a pipe can
+    /// carry.
     Stream,
 }
 
+/// What an OUT extension stands for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutputExtension {
+    /// A format [`IpcWriter`] writes.
+    Written(OutputFormat),
+    /// A format that will be written later (its name, for the message).
+    NotYet(&'static str),
+}
+
 impl OutputFormat {
-    /// The stream format for `-` and names ending in `.arrows`, the file format otherwise.
+    /// The known OUT extensions (without the dot, matched ignoring ASCII case) and what they
+    /// stand for.
+    pub const EXTENSIONS: &'static [(&'static str, OutputExtension)] = &[
+        ("arrow", OutputExtension::Written(OutputFormat::File)),
+        ("feather", OutputExtension::Written(OutputFormat::File)),
+        ("ipc", OutputExtension::Written(OutputFormat::File)),
+        ("arrows", OutputExtension::Written(OutputFormat::Stream)),
+        ("parquet", OutputExtension::NotYet("Parquet")),
+        ("las", OutputExtension::NotYet("LAS")),
+        ("laz", OutputExtension::NotYet("LAZ")),
+        ("tum", OutputExtension::NotYet("TUM trajectory")),
+        ("kitti", OutputExtension::NotYet("KITTI trajectory")),
+    ];
+
+    /// The name of the format as `--format` takes it (`file`, `stream`).
     #[inline]
     #[must_use]
-    pub fn for_path(out: &str) -> Self {
-        if out == "-" || out.ends_with(".arrows") {
-            OutputFormat::Stream
-        } else {
-            OutputFormat::File
+    pub fn name(self) -> &'static str {
+        match self {
+            OutputFormat::File => "file",
+            OutputFormat::Stream => "stream",
         }
     }
+
+    /// The format of the output `out`: `explicit` when given (`--format`), else the stream
+    /// format for `-` (stdout), else the format of OUT's extension in
+    /// [`OutputFormat::EXTENSIONS`]. Touches nothing (no file is read or created).
+    ///
+    /// # Errors
+    /// [`Error::Output`] (a usage error) when there is no explicit format and OUT has no
+    /// extension, an unknown one, or one of a format not written yet; the message names OUT,
+    /// the known extensions and `--format`.
+    pub fn resolve(out: &str, explicit: Option<OutputFormat>) -> Result<Self> {
+        if let Some(f) = explicit {
+            return Ok(f);
+        }
+        if out == "-" {
+            return Ok(OutputFormat::Stream);
+        }
+        let ext = Path::new(out).extension().map(OsStr::to_string_lossy);
+        let found = ext.as_deref().and_then(|e| {
+            Self::EXTENSIONS
+                .iter()
+                .find(|(k, _)| k.eq_ignore_ascii_case(e))
+                .map(|(_, v)| *v)
+        });
+        let what = match (found, ext.as_deref()) {
+            (Some(OutputExtension::Written(f)), _) => return Ok(f),
+            (Some(OutputExtension::NotYet(name)), _) => {
+                format!("{name} output is not supported yet")
+            }
+            (None, Some(e)) => format!("unknown output extension '.{e}'"),
+            (None, None) => "no extension to tell the output format from".to_owned(),
+        };
+        Err(Error::Output {
+            file: out.to_owned(),
+            reason: format!(
+                "{what}; name OUT {}, or give --format file|stream",
+                Self::written_extensions()
+            ),
+        })
+    }
+
+    /// `.arrow, .feather or .ipc (IPC file) or .arrows (IPC stream)`, from the table.
+    fn written_extensions() -> String {
+        let list = |format: OutputFormat| {
+            let exts: Vec<String> = Self::EXTENSIONS
+                .iter()
+                .filter(|(_, v)| *v == OutputExtension::Written(format))
+                .map(|(k, _)| format!(".{k}"))
+                .collect();
+            match exts.split_last() {
+                Some((last, [])) => last.clone(),
+                Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+                None => String::new(),
+            }
+        };
+        format!(
+            "{} (IPC file) or {} (IPC stream)",
+            list(OutputFormat::File),
+            list(OutputFormat::Stream)
+        )
+    }
+}
+
+fn output_err(file: &str, reason: impl Into<String>) -> Error {
+    Error::Output {
+        file: file.to_owned(),
+        reason: reason.into(),
+    }
+}
+
+/// A write error naming the output; arrow-ipc's I/O errors are unwrapped to the
+/// `std::io::Error` inside.
+fn write_err(file: &str) -> impl FnOnce(ArrowError) -> Error + '_ {
+    move |e| Error::Write {
+        file: file.to_owned(),
+        source: match e {
+            ArrowError::IoError(_, source) => source,
+            other => std::io::Error::other(other.to_string()),
+        },
+    }
+}
+
+fn write_io_err(file: &str) -> impl FnOnce(std::io::Error) -> Error + '_ {
+    move |source| Error::Write {
+        file: file.to_owned(),
+        source,
+    }
+}
+
+/// Stdout as a file of its own (a duplicate of descriptor 1, sharing its offset), to ask what
+/// it is and to write the IPC file format there.
+#[cfg(unix)]
+fn stdout_file() -> std::io::Result<File> {
+    use std::os::fd::AsFd;
+    Ok(File::from(std::io::stdout().as_fd().try_clone_to_owned()?))
+}
+
+#[cfg(not(unix))]
+fn stdout_file() -> std::io::Result<File> {
+    Err(std::io::Error::new(
+        std::io::ErrorKind::Unsupported,
+        "stdout as a file",
+    ))
+}
+
+/// Stdout, checked for the IPC file format: a regular file, empty and at its start (the file
+/// format must begin the file for file readers to find its magic and footer).
+fn stdout_for_file_format() -> Result<File> {
+    let not_a_file = || {
+        output_err(
+            "-",
+            "the IPC file format (--format file) on stdout needs stdout redirected into a              regular file (`> out.arrow`), not a pipe or a terminal; write the stream format              there (--format stream) or name an output file",
+        )
+    };
+    let mut f = stdout_file().map_err(|_| not_a_file())?;
+    let meta = f.metadata().map_err(|_| not_a_file())?;
+    if !meta.is_file() {
+        return Err(not_a_file());
+    }
+    let at = f.stream_position().map_err(|_| not_a_file())?;
+    if at != 0 || meta.len() != 0 {
+        return Err(output_err(
+            "-",
+            format!(
+                "the IPC file format (--format file) on stdout needs an empty file, but                  stdout is a file of {} bytes (at byte {at}); redirect with `>`, or name an                  output file",
+                meta.len()
+            ),
+        ));
+    }
+    Ok(f)
 }
 
 type Sink = BufWriter<Box<dyn Write + Send>>;
@@ -460,7 +616,8 @@ enum WInner {
 /// An IPC writer: a file OUT is written to a temporary file beside it and renamed over OUT
 /// only by [`IpcWriter::finish`]; dropped without `finish`, the temporary file is removed. On
 /// stdout (or any sink), dropping without `finish` leaves the stream without its end-of-stream
-/// marker, so readers see it was cut short.
+/// marker (the file format without its footer), so readers see it was cut short. Every write
+/// failure is an [`Error::Write`] naming OUT.
 pub struct IpcWriter {
     inner: WInner,
     name: String,
@@ -594,19 +751,74 @@ pub fn write_file_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
 
 impl IpcWriter {
     /// Create the output `out` (`-` for stdout) for batches of `schema`, refusing any of
-    /// `inputs` (paths; `-` is skipped) as OUT. The format follows [`OutputFormat::for_path`].
+    /// `inputs` (paths; `-` is skipped) as OUT, in the format OUT's extension names
+    /// ([`OutputFormat::resolve`]).
     ///
     /// # Errors
-    /// [`Error::SameFile`]; [`Error::Io`] when the temporary file cannot be created;
-    /// [`Error::Ipc`] when the schema cannot be written.
+    /// As [`IpcWriter::create_as`].
     pub fn create(
         out: &str,
         schema: &Schema,
         compression: Compression,
         inputs: &[&str],
     ) -> Result<Self> {
+        Self::create_as(out, None, schema, compression, inputs)
+    }
+
+    /// Check that `out` can be written in the format `explicit` or its extension names, before
+    /// anything is read or created: [`OutputFormat::resolve`], and for `-` that stdout is not
+    /// a terminal and, for the file format, an empty regular file. Returns the format.
+    ///
+    /// # Errors
+    /// [`Error::Output`] (a usage error).
+    pub fn check_output(out: &str, explicit: Option<OutputFormat>) -> Result<OutputFormat> {
+        let format = OutputFormat::resolve(out, explicit)?;
         if out == "-" {
-            return Self::to_writer("-", Box::new(std::io::stdout()), schema, compression);
+            if std::io::stdout().is_terminal() {
+                return Err(output_err(
+                    "-",
+                    "refusing to write binary Arrow data to a terminal; redirect stdout or                      name an output file",
+                ));
+            }
+            if format == OutputFormat::File {
+                stdout_for_file_format()?;
+            }
+        }
+        Ok(format)
+    }
+
+    /// [`IpcWriter::create`] in the format `explicit` when given (else as OUT's extension
+    /// says). A file OUT is written to a temporary file beside it, renamed over OUT by
+    /// [`IpcWriter::finish`]; `-` writes to stdout (the file format only when stdout is an
+    /// empty regular file, see [`IpcWriter::check_output`]).
+    ///
+    /// # Errors
+    /// [`Error::Output`] as [`IpcWriter::check_output`] (nothing is created then);
+    /// [`Error::SameFile`]; [`Error::Io`] when the temporary file cannot be created;
+    /// [`Error::Write`] when the schema cannot be written.
+    pub fn create_as(
+        out: &str,
+        explicit: Option<OutputFormat>,
+        schema: &Schema,
+        compression: Compression,
+        inputs: &[&str],
+    ) -> Result<Self> {
+        let format = Self::check_output(out, explicit)?;
+        let options = compression.options().map_err(write_err(out))?;
+        if out == "-" {
+            if format == OutputFormat::Stream {
+                return Self::to_writer("-", Box::new(std::io::stdout()), schema, compression);
+            }
+            let buf = BufWriter::with_capacity(1 << 16, stdout_for_file_format()?);
+            return Ok(Self {
+                inner: WInner::File(
+                    FileWriter::try_new_with_options(buf, schema, options)
+                        .map_err(write_err(out))?,
+                ),
+                name: out.to_owned(),
+                target: None,
+                temp: None,
+            });
         }
         let target = PathBuf::from(out);
         for input in inputs.iter().filter(|i| **i != "-") {
@@ -630,14 +842,13 @@ impl IpcWriter {
             target: Some(target),
             temp: Some(temp),
         };
-        let options = compression.options().map_err(ipc_err(out))?;
         let buf = BufWriter::with_capacity(1 << 16, file);
-        w.inner = match OutputFormat::for_path(out) {
+        w.inner = match format {
             OutputFormat::File => WInner::File(
-                FileWriter::try_new_with_options(buf, schema, options).map_err(ipc_err(out))?,
+                FileWriter::try_new_with_options(buf, schema, options).map_err(write_err(out))?,
             ),
             OutputFormat::Stream => WInner::StreamFile(
-                StreamWriter::try_new_with_options(buf, schema, options).map_err(ipc_err(out))?,
+                StreamWriter::try_new_with_options(buf, schema, options).map_err(write_err(out))?,
             ),
         };
         Ok(w)
@@ -646,17 +857,17 @@ impl IpcWriter {
     /// Write the stream format to any sink (e.g. stdout), naming it `name` in messages.
     ///
     /// # Errors
-    /// [`Error::Ipc`] when the schema cannot be written.
+    /// [`Error::Write`] when the schema cannot be written.
     pub fn to_writer(
         name: &str,
         sink: Box<dyn Write + Send>,
         schema: &Schema,
         compression: Compression,
     ) -> Result<Self> {
-        let options = compression.options().map_err(ipc_err(name))?;
+        let options = compression.options().map_err(write_err(name))?;
         let buf: Sink = BufWriter::with_capacity(1 << 16, sink);
         let writer =
-            StreamWriter::try_new_with_options(buf, schema, options).map_err(ipc_err(name))?;
+            StreamWriter::try_new_with_options(buf, schema, options).map_err(write_err(name))?;
         Ok(Self {
             inner: WInner::Stream(writer),
             name: name.to_owned(),
@@ -685,43 +896,45 @@ impl IpcWriter {
     /// Write one batch (its schema must be the writer's).
     ///
     /// # Errors
-    /// [`Error::Ipc`] (wrapping I/O errors too, e.g. a full disk or a closed pipe).
+    /// [`Error::Write`] naming OUT (a full disk, a file-size limit, a closed pipe, a batch of
+    /// another schema).
     pub fn write(&mut self, batch: &RecordBatch) -> Result<()> {
         let r = match &mut self.inner {
             WInner::File(w) => w.write(batch),
             WInner::StreamFile(w) => w.write(batch),
             WInner::Stream(w) => w.write(batch),
-            WInner::Done => return Err(malformed(&self.name, "write after finish")),
+            WInner::Done => {
+                return Err(write_io_err(&self.name)(std::io::Error::other(
+                    "write after finish",
+                )));
+            }
         };
-        r.map_err(ipc_err(&self.name))
+        r.map_err(write_err(&self.name))
     }
 
     /// Finish the output: the footer or end-of-stream marker, flush, and for a file OUT fsync
     /// and rename the temporary file over OUT.
     ///
     /// # Errors
-    /// [`Error::Ipc`] / [`Error::Io`]; the temporary file is removed on failure.
+    /// [`Error::Write`] naming OUT when writing, flushing or syncing fails; [`Error::Io`] when
+    /// the rename fails. The temporary file is removed on failure.
     pub fn finish(mut self) -> Result<()> {
         let name = self.name.clone();
-        let file = match std::mem::replace(&mut self.inner, WInner::Done) {
-            WInner::File(w) => Some(w.into_inner().map_err(ipc_err(&name))?),
-            WInner::StreamFile(w) => Some(w.into_inner().map_err(ipc_err(&name))?),
+        let buf = match std::mem::replace(&mut self.inner, WInner::Done) {
+            WInner::File(w) => w.into_inner().map_err(write_err(&name))?,
+            WInner::StreamFile(w) => w.into_inner().map_err(write_err(&name))?,
             WInner::Stream(w) => {
-                let mut sink = w.into_inner().map_err(ipc_err(&name))?;
-                sink.flush().map_err(io_err(&name, "write"))?;
-                None
+                let mut sink = w.into_inner().map_err(write_err(&name))?;
+                sink.flush().map_err(write_io_err(&name))?;
+                return Ok(());
             }
-            WInner::Done => None,
+            WInner::Done => return Ok(()),
         };
-        if let (Some(buf), Some(temp), Some(target)) =
-            (file, self.temp.as_ref(), self.target.as_ref())
-        {
-            let f = buf.into_inner().map_err(|e| Error::Io {
-                path: temp.clone(),
-                op: "write",
-                source: e.into_error(),
-            })?;
-            f.sync_all().map_err(io_err(temp, "write"))?;
+        let f = buf
+            .into_inner()
+            .map_err(|e| write_io_err(&name)(e.into_error()))?;
+        if let (Some(temp), Some(target)) = (self.temp.as_ref(), self.target.as_ref()) {
+            f.sync_all().map_err(write_io_err(&name))?;
             drop(f);
             let mut live = live_temps();
             std::fs::rename(temp, target).map_err(io_err(target, "rename"))?;
@@ -748,6 +961,7 @@ impl Drop for IpcWriter {
 mod tests {
     use super::*;
     use arrow_schema::{DataType, Field};
+    use std::sync::Arc;
 
     fn registered(p: &Path) -> bool {
         live_temps().iter().any(|q| q == p)
@@ -780,13 +994,139 @@ mod tests {
             assert!(!temp.exists() && !registered(&temp), "finish {finish}");
         }
         // A failed rename (OUT is a non-empty folder) removes and unregisters it too.
-        let out = d.join("taken");
+        let out = d.join("taken.arrow");
         std::fs::create_dir_all(out.join("inside")).unwrap();
         let w = IpcWriter::create(out.to_str().unwrap(), &schema, Compression::None, &[]).unwrap();
         let temp = w.temp.clone().unwrap();
         assert!(w.finish().is_err());
         assert!(!temp.exists() && !registered(&temp));
         let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn output_format_follows_the_extension_or_the_choice() {
+        use OutputFormat::{File as F, Stream as S};
+        for (out, want) in [
+            ("a.arrow", F),
+            ("dir.x/a.feather", F),
+            ("a.ipc", F),
+            ("A.ARROW", F),
+            ("a.arrows", S),
+            ("-", S),
+        ] {
+            assert_eq!(OutputFormat::resolve(out, None).unwrap(), want, "{out}");
+        }
+        // An explicit choice wins over any extension (or none).
+        for out in ["a.arrow", "a.arrows", "a.bin", "a", "-", "a.parquet"] {
+            for f in [F, S] {
+                assert_eq!(OutputFormat::resolve(out, Some(f)).unwrap(), f, "{out}");
+            }
+        }
+        for (out, says) in [
+            ("a.parquet", "Parquet output is not supported yet"),
+            ("a.las", "LAS output is not supported yet"),
+            ("a.laz", "LAZ output is not supported yet"),
+            ("a.tum", "TUM trajectory output is not supported yet"),
+            ("a.kitti", "KITTI trajectory output is not supported yet"),
+            ("a.csv", "unknown output extension '.csv'"),
+            ("a", "no extension"),
+            ("dir.arrow/a", "no extension"),
+        ] {
+            let e = OutputFormat::resolve(out, None).unwrap_err();
+            assert!(e.is_usage(), "{e}");
+            let m = e.to_string();
+            assert!(m.starts_with(&format!("{out}: {says}")), "{m}");
+            assert!(
+                m.contains(".arrow, .feather or .ipc (IPC file) or .arrows (IPC stream)")
+                    && m.contains("--format file|stream"),
+                "{m}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_refused_output_creates_nothing() {
+        let d = dir("refused");
+        let schema = Schema::new(vec![Field::new("x", DataType::Float64, false)]);
+        for name in ["out.parquet", "out.csv", "out"] {
+            let out = d.join(name);
+            let e = IpcWriter::create(out.to_str().unwrap(), &schema, Compression::None, &[])
+                .unwrap_err();
+            assert!(matches!(e, Error::Output { .. }), "{e}");
+        }
+        assert!(std::fs::read_dir(&d).unwrap().next().is_none());
+        // With an explicit format the same names are written in it.
+        let out = d.join("out.bin");
+        let w = IpcWriter::create_as(
+            out.to_str().unwrap(),
+            Some(OutputFormat::Stream),
+            &schema,
+            Compression::None,
+            &[],
+        )
+        .unwrap();
+        w.finish().unwrap();
+        let bytes = std::fs::read(&out).unwrap();
+        assert_eq!(detect_format(&bytes), Some(InputFormat::Stream));
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn write_failures_are_write_errors_naming_the_output() {
+        struct Full;
+        impl Write for Full {
+            fn write(&mut self, _: &[u8]) -> std::io::Result<usize> {
+                Err(std::io::Error::from_raw_os_error(28)) // ENOSPC
+            }
+            fn flush(&mut self) -> std::io::Result<()> {
+                Err(std::io::Error::from_raw_os_error(28))
+            }
+        }
+        struct Closed;
+        impl Write for Closed {
+            fn write(&mut self, _: &[u8]) -> std::io::Result<usize> {
+                Err(std::io::ErrorKind::BrokenPipe.into())
+            }
+            fn flush(&mut self) -> std::io::Result<()> {
+                Err(std::io::ErrorKind::BrokenPipe.into())
+            }
+        }
+        let schema = Arc::new(Schema::new(vec![Field::new("x", DataType::Float64, false)]));
+        let big = RecordBatch::try_new(
+            schema.clone(),
+            vec![Arc::new(arrow_array::Float64Array::from(vec![
+                1.0;
+                1 << 17
+            ]))],
+        )
+        .unwrap();
+        // The schema fits the buffer; the batch (1 MiB) does not.
+        let mut w = IpcWriter::to_writer("-", Box::new(Full), &schema, Compression::None).unwrap();
+        let e = w.write(&big).unwrap_err();
+        assert!(
+            matches!(e, Error::Write { .. }) && !e.is_closed_stdout(),
+            "{e:?}"
+        );
+        let m = e.to_string();
+        assert!(
+            m.starts_with("cannot write - (stdout): No space left"),
+            "{m}"
+        );
+        assert!(!m.contains("malformed"), "{m}");
+        let w =
+            IpcWriter::to_writer("out.arrows", Box::new(Full), &schema, Compression::None).unwrap();
+        let m = w.finish().unwrap_err().to_string();
+        assert!(
+            m.starts_with("cannot write out.arrows: No space left"),
+            "{m}"
+        );
+        let mut w =
+            IpcWriter::to_writer("-", Box::new(Closed), &schema, Compression::None).unwrap();
+        assert!(w.write(&big).unwrap_err().is_closed_stdout());
+        // A closed pipe that is not stdout is an ordinary write failure.
+        let mut w =
+            IpcWriter::to_writer("fifo", Box::new(Closed), &schema, Compression::None).unwrap();
+        assert!(!w.write(&big).unwrap_err().is_closed_stdout());
     }
 
     #[test]

@@ -14,7 +14,8 @@
 //! - [`replace_role`], [`append_columns`]: output batches in which one role's columns are
 //!   replaced and every other column passes through unchanged (the same arrays).
 //! - [`IpcReader`], [`IpcWriter`]: streaming IPC file and stream formats, `-` for
-//!   stdin/stdout, LZ4/ZSTD input, an atomic file writer, OUT = IN refused.
+//!   stdin/stdout, LZ4/ZSTD input, an atomic file writer, OUT = IN refused; the output format
+//!   from `--format` or OUT's extension ([`OutputFormat::resolve`]), an unknown one refused.
 //! - [`Error`]: one structured error whose messages name the file, the column and the row.
 //!
 //! Row numbers are 0-based over the whole file: [`IpcReader`] tracks the row offset of every
@@ -31,8 +32,8 @@ pub use access::{FloatBufs, FloatSlices, FloatVecs, NullPolicy};
 pub use build::{append_columns, bool_column, float_columns, replace_role};
 pub use error::Error;
 pub use io::{
-    Compression, InputBatch, InputFormat, IpcReader, IpcWriter, OutputFormat, detect_format,
-    write_file_atomically,
+    Compression, InputBatch, InputFormat, IpcReader, IpcWriter, OutputExtension, OutputFormat,
+    detect_format, write_file_atomically,
 };
 pub use role::{FloatType, MatrixOrder, QuatOrder, Role};
 pub use schema::{
