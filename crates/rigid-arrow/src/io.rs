@@ -507,7 +507,7 @@ impl OutputFormat {
         Err(Error::Output {
             file: out.to_owned(),
             reason: format!(
-                "{what}; name OUT {}, or give --format file|stream",
+                "{what}; use the extension {}, or --format file|stream",
                 Self::written_extensions()
             ),
         })
@@ -583,7 +583,9 @@ fn stdout_for_file_format() -> Result<File> {
     let not_a_file = || {
         output_err(
             "-",
-            "the IPC file format (--format file) on stdout needs stdout redirected into a              regular file (`> out.arrow`), not a pipe or a terminal; write the stream format              there (--format stream) or name an output file",
+            "the IPC file format (--format file) on stdout needs stdout redirected into a \
+                regular file (`> out.arrow`), not a pipe or a terminal; write the stream format \
+                there (--format stream) or name an output file",
         )
     };
     let mut f = stdout_file().map_err(|_| not_a_file())?;
@@ -596,7 +598,9 @@ fn stdout_for_file_format() -> Result<File> {
         return Err(output_err(
             "-",
             format!(
-                "the IPC file format (--format file) on stdout needs an empty file, but                  stdout is a file of {} bytes (at byte {at}); redirect with `>`, or name an                  output file",
+                "the IPC file format (--format file) on stdout needs an empty file, but \
+                    stdout is a file of {} bytes (at byte {at}); redirect with `>`, or name an \
+                    output file",
                 meta.len()
             ),
         ));
@@ -777,7 +781,8 @@ impl IpcWriter {
             if std::io::stdout().is_terminal() {
                 return Err(output_err(
                     "-",
-                    "refusing to write binary Arrow data to a terminal; redirect stdout or                      name an output file",
+                    "refusing to write binary Arrow data to a terminal; redirect stdout or \
+                        name an output file",
                 ));
             }
             if format == OutputFormat::File {
