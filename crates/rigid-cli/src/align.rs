@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use arrow_array::{ArrayRef, Float32Array, Float64Array, RecordBatch};
 use arrow_schema::{DataType, Field, Schema};
-use rigid_arrow::{FloatBufs, FloatSlices, IpcWriter, RecognizeOptions, Role, find_role};
+use rigid_arrow::{FloatBufs, FloatSlices, RecognizeOptions, Role, find_role};
 use rigid_batch::Par;
 
 use crate::common::{CliError, Ctx, Res, open, read_role};
@@ -230,7 +230,7 @@ fn write(
         .collect();
     let batch = RecordBatch::try_new(schema.clone(), arrays)
         .map_err(|e| CliError::data(format!("{output}: {e}")))?;
-    let mut w = IpcWriter::create(output, &schema, ctx.compression, inputs)?;
+    let mut w = crate::common::create_output(ctx, output, &schema, inputs)?;
     w.write(&batch)?;
     w.finish()?;
     Ok(())

@@ -16,7 +16,7 @@ use arrow_array::{
     StringArray, UInt64Array, cast::AsArray, types,
 };
 use arrow_schema::{DataType, Field, Schema};
-use rigid_arrow::{FloatBufs, FloatSlices, IpcWriter, RecognizeOptions, Role, find_role};
+use rigid_arrow::{FloatBufs, FloatSlices, RecognizeOptions, Role, find_role};
 
 use crate::common::{
     CliError, Ctx, Progress, Res, RowErr, Widened, open, read_role, role_label, row_error,
@@ -410,7 +410,7 @@ pub fn average(ctx: &Ctx, input: &str, output: &str, o: &Options) -> Res<(u64, u
     fields.push(Field::new("converged", DataType::Boolean, false));
     fields.push(Field::new("unique", DataType::Boolean, false));
     let out_schema = Arc::new(Schema::new(fields));
-    let mut writer = IpcWriter::create(output, &out_schema, ctx.compression, &[input])?;
+    let mut writer = crate::common::create_output(ctx, output, &out_schema, &[input])?;
 
     let weighted = wrc.is_some();
     let mut rows_held: Rows = match float {

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use rigid_bench::{BenchConfig, BenchError, Format};
 
-use crate::common::{CliError, Ctx, Res, note};
+use crate::common::{CliError, Ctx, Res, note, print_out};
 
 /// The flags of `rigid bench` (threads come from the global `--threads`).
 #[derive(Clone, Debug, Default)]
@@ -60,7 +60,13 @@ pub fn bench(ctx: &Ctx, o: Options) -> Res {
         ..Default::default()
     };
     let run = rigid_bench::run(&config, &mut |l| note(ctx, l)).map_err(bench_error)?;
-    print!("{}", run.table());
+    // The files asked for are written even when the reader of the table went away.
+    let printed = print_out(&run.table());
+    if let Err(e) = &printed
+        && !e.is_closed_stdout()
+    {
+        return printed;
+    }
     if let Some(p) = &o.json {
         let p = Path::new(p);
         write_atomic(p, &run.to_json(format))?;
@@ -71,5 +77,5 @@ pub fn bench(ctx: &Ctx, o: Options) -> Res {
     if let Some(p) = &o.plot {
         write_atomic(Path::new(p), &run.to_svg())?;
     }
-    Ok(())
+    printed
 }

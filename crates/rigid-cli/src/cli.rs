@@ -20,8 +20,10 @@ const VERSION: &str = concat!(
                   rigid transform cloud.arrow moved.arrow --pose 1,0,0,0.7071068,0,0,0.7071068\n  \
                   rigid inspect moved.arrow\n  \
                   rigid validate moved.arrow\n\n\
-                  Files are Arrow IPC (file format `.arrow`, stream format `.arrows`; `-` is \
-                  stdin/stdout as a stream). Columns are found by name (CONVENTIONS.md): \
+                  Files are Arrow IPC. OUT's extension picks its format (`.arrow`, \
+                  `.feather`, `.ipc`: file format; `.arrows`: stream format; `-`: stdout, a \
+                  stream), `--format file|stream` overrides, any other extension needs \
+                  --format; inputs are recognised by their first bytes (`-` is stdin). Columns are found by name (CONVENTIONS.md): \
                   x,y,z; qw,qx,qy,qz; rx,ry,rz; r00..r22; roll,pitch,yaw; tx,ty,tz+qw..qz; \
                   vx..vz,wx..wz.\nExit codes: 0 success, 1 data or I/O error, 2 usage error, 3 rows failed \
                   `rigid validate`."
@@ -118,6 +120,16 @@ pub enum MatrixOrderArg {
     ColumnMajor,
 }
 
+/// `--format` of a command's output.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutFormatArg {
+    /// The IPC file format (Feather v2), what file readers (`pyarrow.ipc.open_file`,
+    /// `polars.read_ipc`) take.
+    File,
+    /// The IPC stream format, what a pipe carries (`pyarrow.ipc.open_stream`).
+    Stream,
+}
+
 /// A representation for `convert`.
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Rep {
@@ -193,6 +205,12 @@ pub enum Command {
         input: String,
         /// Output file (`-`: stdout; `.arrows`: stream format).
         output: String,
+        /// OUT's format: `file` (IPC file) or `stream` (IPC stream). Default: from OUT's
+        /// extension (.arrow, .feather, .ipc: file; .arrows: stream; `-`: stream); needed for
+        /// any other extension. `-` takes `file` only when stdout is redirected into a
+        /// regular file (`> out.arrow`), not a pipe.
+        #[arg(long, value_enum, value_name = "FORMAT")]
+        format: Option<OutFormatArg>,
         /// The representation to write.
         #[arg(long, value_enum)]
         to: Rep,
@@ -213,6 +231,12 @@ pub enum Command {
         input: String,
         /// Output file (`-`: stdout).
         output: String,
+        /// OUT's format: `file` (IPC file) or `stream` (IPC stream). Default: from OUT's
+        /// extension (.arrow, .feather, .ipc: file; .arrows: stream; `-`: stream); needed for
+        /// any other extension. `-` takes `file` only when stdout is redirected into a
+        /// regular file (`> out.arrow`), not a pipe.
+        #[arg(long, value_enum, value_name = "FORMAT")]
+        format: Option<OutFormatArg>,
         /// One pose "tx,ty,tz,qw,qx,qy,qz" for every point.
         #[arg(
             long,
@@ -244,6 +268,12 @@ pub enum Command {
         b: String,
         /// Output file.
         output: String,
+        /// OUT's format: `file` (IPC file) or `stream` (IPC stream). Default: from OUT's
+        /// extension (.arrow, .feather, .ipc: file; .arrows: stream; `-`: stream); needed for
+        /// any other extension. `-` takes `file` only when stdout is redirected into a
+        /// regular file (`> out.arrow`), not a pipe.
+        #[arg(long, value_enum, value_name = "FORMAT")]
+        format: Option<OutFormatArg>,
     },
     /// Invert poses or quaternions row by row.
     #[command(after_help = "Example:\n  rigid invert world_from_body.arrow body_from_world.arrow")]
@@ -252,6 +282,12 @@ pub enum Command {
         input: String,
         /// Output file.
         output: String,
+        /// OUT's format: `file` (IPC file) or `stream` (IPC stream). Default: from OUT's
+        /// extension (.arrow, .feather, .ipc: file; .arrows: stream; `-`: stream); needed for
+        /// any other extension. `-` takes `file` only when stdout is redirected into a
+        /// regular file (`> out.arrow`), not a pipe.
+        #[arg(long, value_enum, value_name = "FORMAT")]
+        format: Option<OutFormatArg>,
     },
     /// A trajectory's steps: row 0 is x_0, row k is x_k ⊖ x_(k−1) = x_(k−1)⁻¹ x_k.
     #[command(
@@ -263,6 +299,12 @@ pub enum Command {
         input: String,
         /// Output file.
         output: String,
+        /// OUT's format: `file` (IPC file) or `stream` (IPC stream). Default: from OUT's
+        /// extension (.arrow, .feather, .ipc: file; .arrows: stream; `-`: stream); needed for
+        /// any other extension. `-` takes `file` only when stdout is redirected into a
+        /// regular file (`> out.arrow`), not a pipe.
+        #[arg(long, value_enum, value_name = "FORMAT")]
+        format: Option<OutFormatArg>,
     },
     /// Cumulative composition: row k is r_0 ⊕ r_1 ⊕ … ⊕ r_k (the inverse of `relative`).
     #[command(after_help = "Example:\n  rigid accumulate steps.arrow trajectory.arrow")]
@@ -271,6 +313,12 @@ pub enum Command {
         input: String,
         /// Output file.
         output: String,
+        /// OUT's format: `file` (IPC file) or `stream` (IPC stream). Default: from OUT's
+        /// extension (.arrow, .feather, .ipc: file; .arrows: stream; `-`: stream); needed for
+        /// any other extension. `-` takes `file` only when stdout is redirected into a
+        /// regular file (`> out.arrow`), not a pipe.
+        #[arg(long, value_enum, value_name = "FORMAT")]
+        format: Option<OutFormatArg>,
     },
     /// Integrate angular velocities wx, wy, wz (rad/s) into orientations qw..qz.
     #[command(
@@ -285,6 +333,12 @@ pub enum Command {
         input: String,
         /// Output file.
         output: String,
+        /// OUT's format: `file` (IPC file) or `stream` (IPC stream). Default: from OUT's
+        /// extension (.arrow, .feather, .ipc: file; .arrows: stream; `-`: stream); needed for
+        /// any other extension. `-` takes `file` only when stdout is redirected into a
+        /// regular file (`> out.arrow`), not a pipe.
+        #[arg(long, value_enum, value_name = "FORMAT")]
+        format: Option<OutFormatArg>,
         /// The frame ω is expressed in.
         #[arg(long, value_enum)]
         frame: FrameArg,
@@ -315,6 +369,12 @@ pub enum Command {
         input: String,
         /// Output file.
         output: String,
+        /// OUT's format: `file` (IPC file) or `stream` (IPC stream). Default: from OUT's
+        /// extension (.arrow, .feather, .ipc: file; .arrows: stream; `-`: stream); needed for
+        /// any other extension. `-` takes `file` only when stdout is redirected into a
+        /// regular file (`> out.arrow`), not a pipe.
+        #[arg(long, value_enum, value_name = "FORMAT")]
+        format: Option<OutFormatArg>,
         /// A non-negative weight column.
         #[arg(long, value_name = "COL")]
         weight: Option<String>,
@@ -342,6 +402,12 @@ pub enum Command {
         kind: Kind,
         /// Output file.
         output: String,
+        /// OUT's format: `file` (IPC file) or `stream` (IPC stream). Default: from OUT's
+        /// extension (.arrow, .feather, .ipc: file; .arrows: stream; `-`: stream); needed for
+        /// any other extension. `-` takes `file` only when stdout is redirected into a
+        /// regular file (`> out.arrow`), not a pipe.
+        #[arg(long, value_enum, value_name = "FORMAT")]
+        format: Option<OutFormatArg>,
         /// Number of rows.
         #[arg(long)]
         n: u64,
@@ -411,6 +477,12 @@ pub enum Command {
         b: String,
         /// Output file.
         output: String,
+        /// OUT's format: `file` (IPC file) or `stream` (IPC stream). Default: from OUT's
+        /// extension (.arrow, .feather, .ipc: file; .arrows: stream; `-`: stream); needed for
+        /// any other extension. `-` takes `file` only when stdout is redirected into a
+        /// regular file (`> out.arrow`), not a pipe.
+        #[arg(long, value_enum, value_name = "FORMAT")]
+        format: Option<OutFormatArg>,
         /// A non-negative weight column of A.
         #[arg(long, value_name = "COL")]
         weight: Option<String>,
@@ -475,4 +547,28 @@ pub enum Command {
         #[arg(long)]
         keep: bool,
     },
+}
+
+impl Command {
+    /// The output a command writes and its `--format`, for the commands that write one
+    /// (`demo` names its own files, `inspect`, `validate` and `bench` print text).
+    #[must_use]
+    pub fn output(&self) -> Option<(&str, Option<OutFormatArg>)> {
+        match self {
+            Command::Convert { output, format, .. }
+            | Command::Transform { output, format, .. }
+            | Command::Compose { output, format, .. }
+            | Command::Invert { output, format, .. }
+            | Command::Relative { output, format, .. }
+            | Command::Accumulate { output, format, .. }
+            | Command::Integrate { output, format, .. }
+            | Command::Average { output, format, .. }
+            | Command::Generate { output, format, .. }
+            | Command::Align { output, format, .. } => Some((output, *format)),
+            Command::Inspect { .. }
+            | Command::Validate { .. }
+            | Command::Bench { .. }
+            | Command::Demo { .. } => None,
+        }
+    }
 }

@@ -1,6 +1,6 @@
 //! What every command shares: options, errors, input/output, the batch loop, progress.
 
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::time::{Duration, Instant};
 
 use arrow_array::RecordBatch;
@@ -8,7 +8,7 @@ use arrow_schema::Schema;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rigid_arrow::{
     Compression, FloatBufs, FloatSlices, FloatVecs, InputBatch, IpcReader, IpcWriter, NullPolicy,
-    RecognizeOptions, RoleColumns,
+    OutputFormat, RecognizeOptions, RoleColumns,
 };
 use rigid_cli::parse::UsageError;
 
@@ -46,6 +46,8 @@ pub struct Ctx {
     pub nulls: NullPolicy,
     /// `--threads` (the global rayon pool is built from it in `main`).
     pub threads: Option<usize>,
+    /// The command's `--format` (`None`: OUT's extension decides).
+    pub format: Option<OutputFormat>,
 }
 
 /// A failure: one line for stderr and the exit code (1: data or I/O, 2: usage, 3: rows failed
@@ -76,6 +78,22 @@ impl CliError {
     }
 }
 
+impl CliError {
+    /// The reader of stdout went away (EPIPE): the command stops quietly with exit 0, as
+    /// `… | head` expects.
+    pub fn closed_stdout() -> Self {
+        Self {
+            msg: String::new(),
+            code: 0,
+        }
+    }
+
+    /// Whether this is [`CliError::closed_stdout`].
+    pub fn is_closed_stdout(&self) -> bool {
+        self.code == 0
+    }
+}
+
 impl From<UsageError> for CliError {
     fn from(e: UsageError) -> Self {
         Self::usage(e.0)
@@ -84,8 +102,48 @@ impl From<UsageError> for CliError {
 
 impl From<rigid_arrow::Error> for CliError {
     fn from(e: rigid_arrow::Error) -> Self {
-        Self::data(e.to_string())
+        if e.is_closed_stdout() {
+            Self::closed_stdout()
+        } else if e.is_usage() {
+            Self::usage(e.to_string())
+        } else {
+            Self::data(e.to_string())
+        }
     }
+}
+
+/// Write `text` to stdout and flush it. A closed stdout (its reader went away) is
+/// [`CliError::closed_stdout`]; any other failure (a full disk) is a write error naming
+/// stdout, exit 1. Used for every text output instead of `print!`, which panics there.
+pub fn print_out(text: &str) -> Res {
+    let mut stdout = std::io::stdout().lock();
+    stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush())
+        .map_err(|e| {
+            if e.kind() == std::io::ErrorKind::BrokenPipe {
+                CliError::closed_stdout()
+            } else {
+                CliError::data(format!("cannot write - (stdout): {e}"))
+            }
+        })
+}
+
+/// [`print_out`] of `line` and a newline.
+pub fn print_line(line: impl AsRef<str>) -> Res {
+    print_out(&format!("{}\n", line.as_ref()))
+}
+
+/// Create the writer of `output` for `schema`, in the command's `--format` (or as OUT's
+/// extension says), refusing any of `inputs` as OUT.
+pub fn create_output(ctx: &Ctx, output: &str, schema: &Schema, inputs: &[&str]) -> Res<IpcWriter> {
+    Ok(IpcWriter::create_as(
+        output,
+        ctx.format,
+        schema,
+        ctx.compression,
+        inputs,
+    )?)
 }
 
 /// Result of a command.
@@ -273,7 +331,7 @@ pub fn stream_checked(
     let schema = f(&empty)?.schema();
     let mut inputs = vec![input.as_str()];
     inputs.extend_from_slice(others);
-    let mut writer = IpcWriter::create(output, &schema, ctx.compression, &inputs)?;
+    let mut writer = create_output(ctx, output, &schema, &inputs)?;
     let mut progress = Progress::new(ctx, what);
     let mut rows = 0u64;
     while let Some(b) = reader.next_batch()? {

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use crate::average;
 use crate::cli::{Kind, Rep};
-use crate::common::{CliError, Ctx, Res};
+use crate::common::{CliError, Ctx, Res, print_line};
 use crate::generate::{self, Spec};
 use crate::rowwise;
 
@@ -43,11 +43,10 @@ impl Step<'_> {
         } else {
             String::new()
         };
-        println!(
+        print_line(format!(
             "  {what:<60} {rows:>9} rows {s:>7.3} s {:>7.1} Mrows/s {rate}",
             rows as f64 / s / 1e6,
-        );
-        Ok(())
+        ))
     }
 }
 
@@ -89,18 +88,18 @@ pub fn demo(
     );
     if temp && !keep {
         let _ = std::fs::remove_dir_all(&dir);
+        result
     } else {
-        println!("files kept in {}", dir.display());
+        result.and_then(|()| print_line(format!("files kept in {}", dir.display())))
     }
-    result
 }
 
 fn run(ctx: &Ctx, dir: &Path, np: u64, nr: u64, nposes: u64) -> Res<()> {
     let threads = rayon::current_num_threads();
-    println!(
+    print_line(format!(
         "rigid demo: {np} points, {nposes} poses, {nr} rotations in {} ({threads} threads)",
         dir.display()
-    );
+    ))?;
     let mut st = Step { dir, total: 0.0 };
     let cloud = st.path("cloud.arrow");
     let traj = st.path("trajectory.arrow");
@@ -113,7 +112,7 @@ fn run(ctx: &Ctx, dir: &Path, np: u64, nr: u64, nposes: u64) -> Res<()> {
         batch_size: 1 << 17,
         groups,
     };
-    println!("generate:");
+    print_line("generate:")?;
     let spec = spec_of(
         Kind::Points,
         np,
@@ -135,14 +134,14 @@ fn run(ctx: &Ctx, dir: &Path, np: u64, nr: u64, nposes: u64) -> Res<()> {
     st.run("rotations (100 groups, noisy, Float64)", &[], nr, || {
         generate::generate(ctx, &rots, &spec)
     })?;
-    println!(
+    print_line(format!(
         "  sizes: cloud {}, trajectory {}, rotations {}",
         size(&cloud),
         size(&traj),
         size(&rots)
-    );
+    ))?;
     st.total = 0.0;
-    println!("run (each step reads its input file and writes its output file):");
+    print_line("run (each step reads its input file and writes its output file):")?;
     let moved = st.path("cloud-moved.arrow");
     st.run("transform cloud by one pose", &[&cloud], np, || {
         rowwise::transform(
@@ -204,11 +203,12 @@ fn run(ctx: &Ctx, dir: &Path, np: u64, nr: u64, nposes: u64) -> Res<()> {
     st.run("average all rotations (chordal)", &[&rots], nr, || {
         average::average(ctx, &rots, &avg_all, &opts).map(|(r, _)| r)
     })?;
-    println!("total {:.2} s for the steps above", st.total);
+    print_line(format!("total {:.2} s for the steps above", st.total))?;
     // A check: the back-transformed cloud is the cloud again (to rounding).
     let err = max_diff(&cloud, &back)?;
-    println!("check: max |cloud - inverse(transform(cloud))| = {err:.2e} m (Float32)");
-    Ok(())
+    print_line(format!(
+        "check: max |cloud - inverse(transform(cloud))| = {err:.2e} m (Float32)"
+    ))
 }
 
 /// Largest coordinate difference between the x, y, z columns of two point files (NaN = NaN).

@@ -6,7 +6,6 @@ use arrow_array::{ArrayRef, Float32Array, Float64Array, Int64Array, RecordBatch,
 use arrow_schema::{DataType, Field, Schema};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-use rigid_arrow::IpcWriter;
 
 use crate::cli::Kind;
 use crate::common::{CliError, Ctx, Progress, Res};
@@ -124,7 +123,7 @@ pub fn generate(ctx: &Ctx, output: &str, spec: &Spec) -> Res<u64> {
         fields.push(Field::new("frame", DataType::UInt32, false));
     }
     let schema = Arc::new(Schema::new(fields));
-    let mut writer = IpcWriter::create(output, &schema, ctx.compression, &[])?;
+    let mut writer = crate::common::create_output(ctx, output, &schema, &[])?;
     let mut rng = StdRng::seed_from_u64(spec.seed);
     let mut progress = Progress::new(ctx, "generating");
     // Per-kind state.

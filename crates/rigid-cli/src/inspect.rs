@@ -1,10 +1,8 @@
 //! `rigid inspect`: schema, rows, batches, recognised roles (text or JSON on stdout).
 
-use std::io::Write;
-
 use rigid_arrow::{InputFormat, Layout, RecognizeOptions, recognise};
 
-use crate::common::{CliError, Ctx, Res, open};
+use crate::common::{Ctx, Res, open, print_out};
 
 fn json_str(s: &str) -> String {
     let mut o = String::with_capacity(s.len() + 2);
@@ -127,9 +125,5 @@ pub fn inspect(ctx: &Ctx, input: &str, json: bool) -> Res<()> {
             out.push_str(&format!("  problem: {p}\n"));
         }
     }
-    let mut stdout = std::io::stdout().lock();
-    stdout
-        .write_all(out.as_bytes())
-        .and_then(|()| stdout.flush())
-        .map_err(|e| CliError::data(format!("-: cannot write: {e}")))
+    print_out(&out)
 }

@@ -1,7 +1,8 @@
 //! `rigid`: rigid-body motion on Arrow files, from the command line.
 //!
-//! Data goes to stdout only, messages to stderr; exit 0 on success, 1 on a data or I/O error,
-//! 2 on a usage error (`validate`: 3 when rows fail). Errors are one line naming the file, column and row.
+//! Data goes to stdout only, messages to stderr; exit 0 on success (also when the reader of
+//! stdout goes away early), 1 on a data or I/O error, 2 on a usage error (`validate`: 3 when
+//! rows fail). Errors are one line naming the file, column and row.
 #![allow(clippy::duplicate_mod)]
 // Structure-of-arrays code indexes several component vectors by one row index.
 #![allow(clippy::needless_range_loop, clippy::type_complexity)]
@@ -22,11 +23,15 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Parser;
-use rigid_arrow::{Compression, MatrixOrder, NullPolicy, QuatOrder, RecognizeOptions};
+use rigid_arrow::{
+    Compression, MatrixOrder, NullPolicy, OutputFormat, QuatOrder, RecognizeOptions,
+};
 use rigid_cli::cli;
 
-use cli::{Cli, Command, CompressionArg, InvalidArg, MatrixOrderArg, NullsArg, QuatOrderArg};
-use common::{CliError, Ctx, Invalid, Res, note};
+use cli::{
+    Cli, Command, CompressionArg, InvalidArg, MatrixOrderArg, NullsArg, OutFormatArg, QuatOrderArg,
+};
+use common::{CliError, Ctx, Invalid, Res, note, print_out};
 
 fn ctx_of(g: &cli::Global) -> Ctx {
     Ctx {
@@ -59,11 +64,24 @@ fn ctx_of(g: &cli::Global) -> Ctx {
             weight_column: None,
         },
         threads: g.threads,
+        format: None,
     }
 }
 
-/// Runs one command; returns what to report on stderr.
+/// Runs one command; returns what to report on stderr. The output (its format from
+/// `--format` or its extension, and stdout's fitness for it) is checked first, before any
+/// input is read or any file created.
 pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
+    let mut ctx = ctx.clone();
+    if let Some((output, format)) = command.output() {
+        let explicit = format.map(|f| match f {
+            OutFormatArg::File => OutputFormat::File,
+            OutFormatArg::Stream => OutputFormat::Stream,
+        });
+        rigid_arrow::IpcWriter::check_output(output, explicit)?;
+        ctx.format = explicit;
+    }
+    let ctx = &ctx;
     let start = Instant::now();
     let done = |name: &str, rows: u64, out: &str| {
         Some(format!(
@@ -77,6 +95,7 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             output,
             to,
             from,
+            ..
         } => done(
             "convert",
             rowwise::convert(ctx, &input, &output, to, from)?,
@@ -89,23 +108,24 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             poses,
             index,
             inverse,
+            ..
         } => {
             let table = poses.as_deref().zip(index.as_deref());
             let rows = rowwise::transform(ctx, &input, &output, pose.as_deref(), table, inverse)?;
             done("transform", rows, &output)
         }
-        Command::Compose { a, b, output } => {
+        Command::Compose { a, b, output, .. } => {
             done("compose", rowwise::compose(ctx, &a, &b, &output)?, &output)
         }
-        Command::Invert { input, output } => {
+        Command::Invert { input, output, .. } => {
             done("invert", rowwise::invert(ctx, &input, &output)?, &output)
         }
-        Command::Relative { input, output } => done(
+        Command::Relative { input, output, .. } => done(
             "relative",
             rowwise::trajectory(ctx, &input, &output, false)?,
             &output,
         ),
-        Command::Accumulate { input, output } => done(
+        Command::Accumulate { input, output, .. } => done(
             "accumulate",
             rowwise::trajectory(ctx, &input, &output, true)?,
             &output,
@@ -117,6 +137,7 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             time,
             dt,
             initial,
+            ..
         } => done(
             "integrate",
             rowwise::integrate(
@@ -138,6 +159,7 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             method,
             tolerance,
             max_iterations,
+            ..
         } => {
             let opts = average::Options {
                 weight,
@@ -160,6 +182,7 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             float,
             batch_size,
             groups,
+            ..
         } => {
             let spec = generate::Spec {
                 kind,
@@ -185,10 +208,15 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             json,
         } => {
             let r = validate::validate(ctx, &input, tolerance)?;
-            if json {
-                println!("{}", r.to_json());
+            let report = if json {
+                format!("{}\n", r.to_json())
             } else {
-                print!("{}", r.to_table());
+                r.to_table()
+            };
+            // A closed stdout ends the report, not the verdict: failing rows still exit 3.
+            match print_out(&report) {
+                Err(e) if e.is_closed_stdout() && !r.ok() => {}
+                printed => printed?,
             }
             if !r.ok() {
                 let failing: u64 = r.checks.iter().map(|c| c.failing_count).sum();
@@ -209,6 +237,7 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             output,
             weight,
             scale,
+            ..
         } => done(
             "align",
             align::align(ctx, &a, &b, &output, weight.as_deref(), scale)?,
@@ -323,6 +352,8 @@ fn main() -> ExitCode {
             }
             ExitCode::SUCCESS
         }
+        // The reader of stdout went away: stop quietly.
+        Err(e) if e.is_closed_stdout() => ExitCode::SUCCESS,
         Err(CliError { msg, code }) => {
             eprintln!("error: {}", msg.replace('\n', " "));
             ExitCode::from(code)

@@ -52,6 +52,10 @@ fn full_device_on_stdout() {
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{e}");
     no_panic(&e);
+    assert!(
+        e.contains("cannot write - (stdout): No space left on device") && !e.contains("malformed"),
+        "{e}"
+    );
     assert_eq!(std::fs::read(&input).unwrap(), before, "the input changed");
 }
 
@@ -82,6 +86,10 @@ fn file_size_limit_leaves_no_partial_output() {
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{e}");
     no_panic(&e);
+    assert!(
+        e.contains(&format!("cannot write {out}: File too large")) && !e.contains("malformed"),
+        "{e}"
+    );
     assert_eq!(t.files(), ["in.arrow"], "partial output left: {e}");
     assert_eq!(std::fs::read(&input).unwrap(), before, "the input changed");
 }
@@ -106,8 +114,9 @@ fn closed_pipe_exits_cleanly() {
         "killed by a signal: {:?} {e}",
         o.status
     );
-    assert!(matches!(o.status.code(), Some(0 | 1)), "{:?} {e}", o.status);
-    no_panic(&e);
+    // A reader that went away is not a failure: exit 0, nothing said.
+    assert_eq!(o.status.code(), Some(0), "{:?} {e}", o.status);
+    assert_eq!(e, "");
     assert_eq!(std::fs::read(&input).unwrap(), before, "the input changed");
 }
 
