@@ -77,7 +77,7 @@ fn closed_pipe() -> OwnedFd {
 }
 
 /// Every command that writes an output, with OUT as `out`, and inputs that do not exist.
-fn writers<'a>(t: &Tmp, out: &'a str) -> Vec<Vec<String>> {
+fn writers(t: &Tmp, out: &str) -> Vec<Vec<String>> {
     let i = t.path("missing.arrow");
     let j = t.path("missing2.arrow");
     let o = out.to_owned();
