@@ -20,8 +20,10 @@ const VERSION: &str = concat!(
                   rigid transform cloud.arrow moved.arrow --pose 1,0,0,0.7071068,0,0,0.7071068\n  \
                   rigid inspect moved.arrow\n  \
                   rigid validate moved.arrow\n\n\
-                  Files are Arrow IPC (file format `.arrow`, stream format `.arrows`; `-` is \
-                  stdin/stdout as a stream). Columns are found by name (CONVENTIONS.md): \
+                  Files are Arrow IPC. OUT's extension picks its format (`.arrow`, \
+                  `.feather`, `.ipc`: file format; `.arrows`: stream format; `-`: stdout, a \
+                  stream), `--format file|stream` overrides, any other extension needs \
+                  --format; inputs are recognised by their first bytes (`-` is stdin). Columns are found by name (CONVENTIONS.md): \
                   x,y,z; qw,qx,qy,qz; rx,ry,rz; r00..r22; roll,pitch,yaw; tx,ty,tz+qw..qz; \
                   vx..vz,wx..wz; other layouts and names with --points, --quat and \
                   --quat-order, --translation, --matrix. Column, value and output options belong \
@@ -126,6 +128,12 @@ pub struct OutputArgs {
     /// Compression of the output record batches.
     #[arg(long, value_enum, default_value_t = CompressionArg::None)]
     pub compression: CompressionArg,
+    /// OUT's format: `file` (IPC file) or `stream` (IPC stream). Default: from OUT's
+    /// extension (.arrow, .feather, .ipc: file; .arrows: stream; `-`: stream); needed for
+    /// any other extension. `-` takes `file` only when stdout is redirected into a
+    /// regular file (`> out.arrow`), not a pipe.
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    pub format: Option<OutFormatArg>,
 }
 
 /// `--compression`.
@@ -173,6 +181,16 @@ pub enum MatrixOrderArg {
     RowMajor,
     /// r00, r10, r20, r01, … (Rerun).
     ColumnMajor,
+}
+
+/// `--format` of a command's output.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutFormatArg {
+    /// The IPC file format (Feather v2), what file readers (`pyarrow.ipc.open_file`,
+    /// `polars.read_ipc`) take.
+    File,
+    /// The IPC stream format, what a pipe carries (`pyarrow.ipc.open_stream`).
+    Stream,
 }
 
 /// A representation for `convert`.
@@ -658,4 +676,28 @@ pub enum Command {
         #[arg(long)]
         keep: bool,
     },
+}
+
+impl Command {
+    /// The output a command writes and its `--format`, for the commands that write one
+    /// (`demo` names its own files, `inspect`, `validate` and `bench` print text).
+    #[must_use]
+    pub fn output(&self) -> Option<(&str, Option<OutFormatArg>)> {
+        match self {
+            Command::Convert { output, out, .. }
+            | Command::Transform { output, out, .. }
+            | Command::Compose { output, out, .. }
+            | Command::Invert { output, out, .. }
+            | Command::Relative { output, out, .. }
+            | Command::Accumulate { output, out, .. }
+            | Command::Integrate { output, out, .. }
+            | Command::Average { output, out, .. }
+            | Command::Generate { output, out, .. }
+            | Command::Align { output, out, .. } => Some((output, out.format)),
+            Command::Inspect { .. }
+            | Command::Validate { .. }
+            | Command::Bench { .. }
+            | Command::Demo { .. } => None,
+        }
+    }
 }

@@ -1,7 +1,8 @@
 //! `rigid`: rigid-body motion on Arrow files, from the command line.
 //!
-//! Data goes to stdout only, messages to stderr; exit 0 on success, 1 on a data or I/O error,
-//! 2 on a usage error (`validate`: 3 when rows fail). Errors are one line naming the file, column and row.
+//! Data goes to stdout only, messages to stderr; exit 0 on success (also when the reader of
+//! stdout goes away early), 1 on a data or I/O error, 2 on a usage error (`validate`: 3 when
+//! rows fail). Errors are one line naming the file, column and row.
 #![allow(clippy::duplicate_mod)]
 // Structure-of-arrays code indexes several component vectors by one row index.
 #![allow(clippy::needless_range_loop, clippy::type_complexity)]
@@ -22,12 +23,14 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Parser;
-use rigid_arrow::{ColumnChoice, Compression, MatrixOrder, NullPolicy, QuatOrder};
+use rigid_arrow::{ColumnChoice, Compression, MatrixOrder, NullPolicy, OutputFormat, QuatOrder};
 use rigid_cli::cli;
 use rigid_cli::parse::{UsageError, parse_points, parse_quat, parse_translation};
 
-use cli::{Cli, Command, CompressionArg, InvalidArg, MatrixOrderArg, NullsArg, QuatOrderArg};
-use common::{CliError, Ctx, Invalid, Res, note};
+use cli::{
+    Cli, Command, CompressionArg, InvalidArg, MatrixOrderArg, NullsArg, OutFormatArg, QuatOrderArg,
+};
+use common::{CliError, Ctx, Invalid, Res, note, print_out};
 
 /// The context of the global flags.
 fn ctx_of(g: &cli::Global) -> Ctx {
@@ -220,8 +223,20 @@ fn option_groups(c: &Command) -> Vec<&dyn Apply> {
     }
 }
 
-/// Runs one command; returns what to report on stderr.
+/// Runs one command; returns what to report on stderr. The output (its format from
+/// `--format` or its extension, and stdout's fitness for it) is checked first, before any
+/// input is read or any file created.
 pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
+    let mut ctx = ctx.clone();
+    if let Some((output, format)) = command.output() {
+        let explicit = format.map(|f| match f {
+            OutFormatArg::File => OutputFormat::File,
+            OutFormatArg::Stream => OutputFormat::Stream,
+        });
+        rigid_arrow::IpcWriter::check_output(output, explicit)?;
+        ctx.format = explicit;
+    }
+    let ctx = &ctx;
     let start = Instant::now();
     let done = |name: &str, rows: u64, out: &str| {
         Some(format!(
@@ -350,10 +365,15 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             ..
         } => {
             let r = validate::validate(ctx, &input, tolerance)?;
-            if json {
-                println!("{}", r.to_json());
+            let report = if json {
+                format!("{}\n", r.to_json())
             } else {
-                print!("{}", r.to_table());
+                r.to_table()
+            };
+            // A closed stdout ends the report, not the verdict: failing rows still exit 3.
+            match print_out(&report) {
+                Err(e) if e.is_closed_stdout() && !r.ok() => {}
+                printed => printed?,
             }
             if !r.ok() {
                 let failing: u64 = r.checks.iter().map(|c| c.failing_count).sum();
@@ -489,6 +509,8 @@ fn main() -> ExitCode {
             }
             ExitCode::SUCCESS
         }
+        // The reader of stdout went away: stop quietly.
+        Err(e) if e.is_closed_stdout() => ExitCode::SUCCESS,
         Err(CliError { msg, code }) => {
             eprintln!("error: {}", msg.replace('\n', " "));
             ExitCode::from(code)
