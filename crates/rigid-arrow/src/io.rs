@@ -92,6 +92,7 @@ pub struct IpcReader {
     next_row: u64,
     next_index: usize,
     failed: bool,
+    total_rows: Option<u64>,
 }
 
 impl std::fmt::Debug for IpcReader {
@@ -177,18 +178,16 @@ impl IpcReader {
     }
 
     fn from_seekable(name: &str, mut source: Box<dyn Seekable>, size: u64) -> Result<Self> {
-        check_file_footer(&mut source, size, name)?;
+        let blocks = check_file_footer(&mut source, size, name)?;
+        let total_rows = count_rows(&mut source, &blocks);
         source
             .seek(SeekFrom::Start(0))
             .map_err(io_err(name, "read"))?;
         let reader = FileReader::try_new_buffered(source, None).map_err(ipc_err(name))?;
         let schema = reader.schema();
-        Ok(Self::new(
-            Inner::File(reader),
-            name,
-            InputFormat::File,
-            schema,
-        ))
+        let mut r = Self::new(Inner::File(reader), name, InputFormat::File, schema);
+        r.total_rows = total_rows;
+        Ok(r)
     }
 
     /// Read from any byte source (sequentially, as a stream), naming it `name` in messages.
@@ -244,6 +243,7 @@ impl IpcReader {
             next_row: 0,
             next_index: 0,
             failed: false,
+            total_rows: None,
         }
     }
 
@@ -266,6 +266,17 @@ impl IpcReader {
     #[must_use]
     pub fn format(&self) -> InputFormat {
         self.format
+    }
+
+    /// The number of rows of the whole input, when it is known before reading the batches: an
+    /// IPC file read through its footer (the sum of the `length` of every record batch message
+    /// the footer lists, read from the messages' metadata when the input was opened, without
+    /// their bodies). `None` for streams, stdin and pipes, and for a file whose batch metadata
+    /// could not be read then (reading its batches reports what is wrong).
+    #[inline]
+    #[must_use]
+    pub fn total_rows(&self) -> Option<u64> {
+        self.total_rows
     }
 
     /// Rows read so far.
@@ -318,8 +329,17 @@ impl Iterator for IpcReader {
     }
 }
 
-/// Check the footer of an IPC file against the file's size before arrow-ipc allocates from it.
-fn check_file_footer(file: &mut dyn Seekable, size: u64, name: &str) -> Result<()> {
+/// Where a record batch message sits in an IPC file: its offset and metadata length, from the
+/// footer (checked to lie inside the file).
+#[derive(Clone, Copy, Debug)]
+struct BatchBlock {
+    offset: u64,
+    meta_len: u64,
+}
+
+/// Check the footer of an IPC file against the file's size before arrow-ipc allocates from it;
+/// returns the record batch blocks it lists, in order.
+fn check_file_footer(file: &mut dyn Seekable, size: u64, name: &str) -> Result<Vec<BatchBlock>> {
     if size < FILE_HEAD + FILE_TAIL {
         return Err(malformed(
             name,
@@ -360,12 +380,22 @@ fn check_file_footer(file: &mut dyn Seekable, size: u64, name: &str) -> Result<(
     if footer.schema().is_none() {
         return Err(malformed(name, "footer without a schema"));
     }
+    let n_batches = footer.recordBatches().map_or(0, |b| b.len());
+    let mut batch_blocks = Vec::with_capacity(n_batches);
     let blocks = footer
         .recordBatches()
         .into_iter()
         .flatten()
         .chain(footer.dictionaries().into_iter().flatten());
     for (i, b) in blocks.enumerate() {
+        if i < n_batches {
+            // A block that fails the check below fails the whole file.
+            if let (Ok(offset), Ok(meta_len)) =
+                (u64::try_from(b.offset()), u64::try_from(b.metaDataLength()))
+            {
+                batch_blocks.push(BatchBlock { offset, meta_len });
+            }
+        }
         let ok = u64::try_from(b.offset())
             .ok()
             .filter(|&o| o >= FILE_HEAD)
@@ -388,7 +418,173 @@ fn check_file_footer(file: &mut dyn Seekable, size: u64, name: &str) -> Result<(
             ));
         }
     }
-    Ok(())
+    Ok(batch_blocks)
+}
+
+/// Largest record batch metadata read to count rows (real metadata is a few hundred bytes per
+/// column at most).
+const MAX_COUNTED_META: u64 = 1 << 24;
+
+/// The `length` of one record batch message from its metadata bytes (the continuation marker
+/// and length prefix, or the legacy length prefix, then the flatbuffer `Message`).
+fn batch_length(meta: &[u8]) -> Option<u64> {
+    let head: [u8; 4] = meta.get(..4)?.try_into().ok()?;
+    let (len, start) = if head == CONTINUATION {
+        let l: [u8; 4] = meta.get(4..8)?.try_into().ok()?;
+        (i32::from_le_bytes(l), 8usize)
+    } else {
+        (i32::from_le_bytes(head), 4)
+    };
+    let len = usize::try_from(len).ok()?;
+    let fb = meta.get(start..start.checked_add(len)?)?;
+    let msg = arrow_ipc::root_as_message(fb).ok()?;
+    u64::try_from(msg.header_as_record_batch()?.length()).ok()
+}
+
+/// The total rows of the record batches `blocks` (from [`check_file_footer`]): one read of
+/// each block's metadata, no bodies. `None` when any block's metadata cannot be read or is not
+/// a record batch message.
+fn count_rows(file: &mut dyn Seekable, blocks: &[BatchBlock]) -> Option<u64> {
+    let mut total = 0u64;
+    let mut meta = Vec::new();
+    for b in blocks {
+        if b.meta_len > MAX_COUNTED_META {
+            return None;
+        }
+        meta.resize(usize::try_from(b.meta_len).ok()?, 0);
+        file.seek(SeekFrom::Start(b.offset)).ok()?;
+        file.read_exact(&mut meta).ok()?;
+        total = total.checked_add(batch_length(&meta)?)?;
+    }
+    Some(total)
+}
+
+#[cfg(test)]
+mod reader_tests {
+    use super::*;
+    use arrow_array::Float64Array;
+    use arrow_schema::{DataType, Field};
+    use std::sync::Arc;
+
+    fn batches(sizes: &[usize]) -> (SchemaRef, Vec<RecordBatch>) {
+        let schema = Arc::new(Schema::new(vec![Field::new("x", DataType::Float64, false)]));
+        let b = sizes
+            .iter()
+            .map(|&n| {
+                let col = Float64Array::from_iter_values((0..n).map(|i| i as f64));
+                RecordBatch::try_new(schema.clone(), vec![Arc::new(col)]).unwrap()
+            })
+            .collect();
+        (schema, b)
+    }
+
+    fn file_bytes(sizes: &[usize]) -> Vec<u8> {
+        let (schema, b) = batches(sizes);
+        let mut w = FileWriter::try_new(Vec::new(), &schema).unwrap();
+        for x in &b {
+            w.write(x).unwrap();
+        }
+        w.into_inner().unwrap()
+    }
+
+    fn stream_bytes(sizes: &[usize]) -> Vec<u8> {
+        let (schema, b) = batches(sizes);
+        let mut w = StreamWriter::try_new(Vec::new(), &schema).unwrap();
+        for x in &b {
+            w.write(x).unwrap();
+        }
+        w.into_inner().unwrap()
+    }
+
+    fn read_all_rows(r: &mut IpcReader) -> u64 {
+        let mut n = 0;
+        while let Some(b) = r.next_batch().unwrap() {
+            n += b.batch.num_rows() as u64;
+        }
+        n
+    }
+
+    #[test]
+    fn total_rows_of_files_is_the_sum_of_their_batches() {
+        for sizes in [
+            &[1000, 1, 4096][..],
+            &[0, 7, 0, 0, 3, 0][..],
+            &[0][..],
+            &[][..],
+            &[65_536; 5][..],
+        ] {
+            let mut r = IpcReader::from_bytes("t.arrow", file_bytes(sizes)).unwrap();
+            let want: u64 = sizes.iter().map(|&n| n as u64).sum();
+            assert_eq!(r.total_rows(), Some(want), "{sizes:?}");
+            assert_eq!(read_all_rows(&mut r), want, "{sizes:?}");
+            // Unchanged by reading.
+            assert_eq!(r.total_rows(), Some(want), "{sizes:?}");
+        }
+    }
+
+    #[test]
+    fn total_rows_of_an_opened_file_and_unknown_for_streams() {
+        let d = std::env::temp_dir().join(format!("rigid-arrow-total-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        let f = d.join("three.arrow");
+        std::fs::write(&f, file_bytes(&[10, 20, 30])).unwrap();
+        let r = IpcReader::open(f.to_str().unwrap()).unwrap();
+        assert_eq!(r.total_rows(), Some(60));
+        // The same stream on disk, in memory, and a file read sequentially (as from a pipe):
+        // the rows are not known before reading them.
+        let s = d.join("three.arrows");
+        std::fs::write(&s, stream_bytes(&[10, 20, 30])).unwrap();
+        let mut r = IpcReader::open(s.to_str().unwrap()).unwrap();
+        assert_eq!(r.total_rows(), None);
+        assert_eq!(read_all_rows(&mut r), 60);
+        let r = IpcReader::from_bytes("s", stream_bytes(&[5])).unwrap();
+        assert_eq!(r.total_rows(), None);
+        let mut r =
+            IpcReader::from_reader("pipe", Box::new(Cursor::new(file_bytes(&[4, 5])))).unwrap();
+        assert_eq!(r.format(), InputFormat::File);
+        assert_eq!(r.total_rows(), None);
+        assert_eq!(read_all_rows(&mut r), 9);
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn unreadable_batch_metadata_leaves_the_total_unknown() {
+        let mut bytes = file_bytes(&[10, 20]);
+        // The first record batch message follows the schema message; its flatbuffer (after
+        // the continuation marker and length) is overwritten, the footer left intact.
+        let footer_len =
+            i32::from_le_bytes(bytes[bytes.len() - 10..bytes.len() - 6].try_into().unwrap());
+        let start = bytes.len() - 10 - footer_len as usize;
+        let footer = arrow_ipc::root_as_footer(&bytes[start..bytes.len() - 10]).unwrap();
+        let b0 = footer.recordBatches().unwrap().get(0);
+        let (off, meta) = (b0.offset() as usize, b0.metaDataLength() as usize);
+        assert_eq!(&bytes[off..off + 4], &CONTINUATION);
+        for x in &mut bytes[off + 8..off + meta] {
+            *x = 0xAB;
+        }
+        // Opening reads only the footer and schema, so it succeeds; the batch then fails.
+        let mut r = IpcReader::from_bytes("bad.arrow", bytes).unwrap();
+        assert_eq!(r.total_rows(), None);
+        assert!(r.next_batch().is_err());
+    }
+
+    #[test]
+    fn batch_length_rejects_short_and_foreign_metadata() {
+        assert_eq!(batch_length(&[]), None);
+        assert_eq!(batch_length(&CONTINUATION), None);
+        assert_eq!(
+            batch_length(&[0xFF, 0xFF, 0xFF, 0xFF, 200, 0, 0, 0, 1, 2]),
+            None
+        );
+        assert_eq!(
+            batch_length(&[0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF]),
+            None
+        );
+        // The schema message of a stream is not a record batch.
+        let s = stream_bytes(&[]);
+        let len = i32::from_le_bytes(s[4..8].try_into().unwrap()) as usize;
+        assert_eq!(batch_length(&s[..8 + len]), None);
+    }
 }
 
 /// Compression of output record batches.
