@@ -10,7 +10,7 @@ use arrow_schema::{DataType, Field, Schema};
 use rigid_arrow::{FloatBufs, FloatSlices, IpcWriter, RecognizeOptions, Role, find_role};
 use rigid_batch::Par;
 
-use crate::common::{CliError, Ctx, Res, open, read_role};
+use crate::common::{CliError, Ctx, Progress, Res, open, read_role};
 
 /// Whole columns of one role, in the file's float type.
 enum Columns {
@@ -79,6 +79,7 @@ fn read_all(
         .as_ref()
         .map(|w| empty(w.float == rigid_arrow::FloatType::F32, 1));
     let mut scratch = FloatBufs::new();
+    let mut progress = Progress::for_reader(ctx, "reading", &reader);
     let extend = |dst: &mut Columns, s: FloatSlices<'_>| match (dst, s) {
         (Columns::F32(d), FloatSlices::F32(s)) => d
             .iter_mut()
@@ -95,6 +96,7 @@ fn read_all(
         if let (Some(wrc), Some(w)) = (&wrc, weights.as_mut()) {
             extend(w, read_role(ctx, wrc, &b, &mut scratch)?);
         }
+        progress.add(b.batch.num_rows() as u64);
     }
     Ok((file, points, weights))
 }

@@ -369,8 +369,8 @@ fn key_array(dt: &DataType, keys: OutKeys) -> ArrayRef {
 /// The rows held, in the input's width.
 type Rows = Widened<crate::f32::ops::AverageRows, crate::f64::ops::AverageRows>;
 
-/// `rigid average`: returns (rows read, groups written).
-pub fn average(ctx: &Ctx, input: &str, output: &str, o: &Options) -> Res<(u64, usize)> {
+/// `rigid average`: returns (rows read, groups written, the most iterations any group took).
+pub fn average(ctx: &Ctx, input: &str, output: &str, o: &Options) -> Res<(u64, usize, u64)> {
     let mut reader = open(input)?;
     let schema = reader.schema();
     let file = reader.file_name().to_owned();
@@ -429,7 +429,7 @@ pub fn average(ctx: &Ctx, input: &str, output: &str, o: &Options) -> Res<(u64, u
         last_dict: None,
     });
     let (mut s1, mut s2) = (FloatBufs::new(), FloatBufs::new());
-    let mut progress = Progress::new(ctx, "reading");
+    let mut progress = Progress::for_reader(ctx, "reading", &reader);
     let mut rows = 0u64;
     while let Some(b) = reader.next_batch()? {
         let n = b.batch.num_rows();
@@ -466,7 +466,6 @@ pub fn average(ctx: &Ctx, input: &str, output: &str, o: &Options) -> Res<(u64, u
         rows += n as u64;
         progress.add(n as u64);
     }
-    drop(progress);
     if rows == 0 && group.is_none() {
         return Err(CliError::data(format!(
             "{file}: no rotations to average (0 rows)"
@@ -478,6 +477,13 @@ pub fn average(ctx: &Ctx, input: &str, output: &str, o: &Options) -> Res<(u64, u
         max_iterations: o.max_iterations,
     };
     let keys = keys.map(KeyCollector::finish);
+    progress.phase(match (&keys, &o.group) {
+        (Some(KeyCol::Names { names, .. }), _) => {
+            format!("averaging {rows} rotations in {} groups", names.len())
+        }
+        (_, Some(g)) => format!("averaging {rows} rotations grouped by '{g}'"),
+        (_, None) => format!("averaging {rows} rotations"),
+    });
     let fail = |e: AverageFailure| match e {
         AverageFailure::Group { key, what } => CliError::data(format!(
             "{file}: cannot average (group {} = {key}): {what}",
@@ -506,6 +512,7 @@ pub fn average(ctx: &Ctx, input: &str, output: &str, o: &Options) -> Res<(u64, u
             (n, t.keys, t.iterations, t.converged, t.unique)
         }
     };
+    let most_iterations = iterations.iter().copied().max().unwrap_or(0);
     // arrays: qw, qx, qy, qz, residual; now in schema order.
     let residual = arrays.pop().expect("residual column");
     arrays.push(Arc::new(UInt64Array::from(iterations)));
@@ -517,7 +524,8 @@ pub fn average(ctx: &Ctx, input: &str, output: &str, o: &Options) -> Res<(u64, u
     }
     let batch = RecordBatch::try_new(out_schema, arrays)
         .map_err(|e| CliError::data(format!("{output}: {e}")))?;
+    progress.phase(format!("writing {n} averages"));
     writer.write(&batch)?;
     writer.finish()?;
-    Ok((rows, n))
+    Ok((rows, n, most_iterations))
 }

@@ -1,11 +1,14 @@
 //! What every command shares: options, errors, input/output, the batch loop, progress.
 
+use std::fmt;
 use std::io::IsTerminal;
-use std::time::{Duration, Instant};
+use std::sync::mpsc::{self, RecvTimeoutError};
+use std::thread::JoinHandle;
+use std::time::Duration;
 
 use arrow_array::RecordBatch;
 use arrow_schema::Schema;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
 use rigid_arrow::{
     Compression, FloatBufs, FloatSlices, FloatVecs, InputBatch, IpcReader, IpcWriter, NullPolicy,
     RecognizeOptions, RoleColumns,
@@ -187,52 +190,158 @@ pub fn float_vecs(w: Widened<Vec<Vec<f32>>, Vec<Vec<f64>>>) -> FloatVecs {
     }
 }
 
-/// A spinner on stderr, shown only when stderr is a terminal, not `--quiet`, and the work has
-/// taken more than a second.
+/// How long work runs before its progress appears (fast commands print nothing).
+const PROGRESS_DELAY: Duration = Duration::from_secs(1);
+/// How often a visible progress line is redrawn without new rows (the spinner).
+const PROGRESS_TICK: Duration = Duration::from_millis(200);
+/// The bar, when the total is known: `reading [=====>    ] 1,200,000/20,000,000 rows 6%
+/// (12.3 M rows/s, ETA 2s)`.
+const BAR_TEMPLATE: &str =
+    "{msg} [{wide_bar}] {human_pos}/{human_len} rows {percent}% ({rows_rate}, ETA {eta_left})";
+/// The spinner, when it is not: `⠙ converting 1,200,000 rows (12.3 M rows/s, 1s)`.
+const SPINNER_TEMPLATE: &str = "{spinner} {msg} {human_pos} rows ({rows_rate}, {elapsed})";
+/// A phase without rows: `⠙ averaging 1,000,000 rows in 10 groups (3s)`.
+const PHASE_TEMPLATE: &str = "{spinner} {msg} ({elapsed})";
+
+/// `rows` per `elapsed` as text, SI-style with one decimal: `850.0 rows/s`, `12.3 k rows/s`,
+/// `12.3 M rows/s`, up to `T`; `- rows/s` when no time has passed.
+#[must_use]
+pub fn rate_text(rows: u64, elapsed: Duration) -> String {
+    let secs = elapsed.as_secs_f64();
+    if secs <= 0.0 {
+        return "- rows/s".to_owned();
+    }
+    let rate = rows as f64 / secs;
+    let prefixes = ["", "k ", "M ", "G ", "T "];
+    let mut scaled = rate;
+    for (i, p) in prefixes.iter().enumerate() {
+        // The prefix is chosen after rounding: 999.96 k is 1.0 M, not 1000.0 k.
+        if (scaled * 10.0).round() < 10_000.0 || i == prefixes.len() - 1 {
+            return format!("{scaled:.1} {p}rows/s");
+        }
+        scaled /= 1000.0;
+    }
+    unreachable!("the last prefix always returns")
+}
+
+/// The time left when `done` of `total` rows took `elapsed`, at the same average rate, rounded
+/// up to the second: `45s`, `3m 07s`, `2h 05m`; `0s` when done, `?` before the first row.
+#[must_use]
+pub fn eta_text(done: u64, total: u64, elapsed: Duration) -> String {
+    if done >= total {
+        return "0s".to_owned();
+    }
+    if done == 0 {
+        return "?".to_owned();
+    }
+    let left = elapsed.as_secs_f64() * ((total - done) as f64 / done as f64);
+    // Saturating: an absurd estimate stays a (large) number of hours.
+    let s = left.ceil() as u64;
+    match s {
+        0..60 => format!("{s}s"),
+        60..3600 => format!("{}m {:02}s", s / 60, s % 60),
+        _ => format!("{}h {:02}m", s / 3600, (s % 3600) / 60),
+    }
+}
+
+/// A style from `template` with the rate and ETA keys of [`rate_text`] and [`eta_text`].
+fn progress_style(template: &str) -> ProgressStyle {
+    ProgressStyle::with_template(template)
+        .unwrap_or_else(|_| ProgressStyle::default_spinner())
+        .progress_chars("=> ")
+        .with_key("rows_rate", |s: &ProgressState, w: &mut dyn fmt::Write| {
+            let _ = w.write_str(&rate_text(s.pos(), s.elapsed()));
+        })
+        .with_key("eta_left", |s: &ProgressState, w: &mut dyn fmt::Write| {
+            let text = s
+                .len()
+                .map_or_else(|| "?".to_owned(), |len| eta_text(s.pos(), len, s.elapsed()));
+            let _ = w.write_str(&text);
+        })
+}
+
+/// Progress of long work on stderr: a bar with the total, percentage and ETA when the number
+/// of rows is known up front, else a spinner with the rows done and the rate; a phase without
+/// rows shows its message and elapsed time. Shown only when stderr is a terminal and not
+/// `--quiet`, and only once the work has taken more than a second (a background thread
+/// reveals it, so a long step without rows shows too); cleared when dropped.
 pub struct Progress {
+    /// Hidden until revealed; `None` when progress is off.
     bar: Option<ProgressBar>,
-    enabled: bool,
-    start: Instant,
+    /// Dropping the sender stops the reveal thread (before it reveals, if in time).
+    reveal: Option<(mpsc::Sender<()>, JoinHandle<()>)>,
     rows: u64,
-    what: &'static str,
 }
 
 impl Progress {
-    /// Progress of `what` (a verb such as "converting").
-    pub fn new(ctx: &Ctx, what: &'static str) -> Self {
+    /// Progress of `what` over the rows of `reader`: a bar when it knows its total
+    /// ([`IpcReader::total_rows`]), else a spinner.
+    pub fn for_reader(ctx: &Ctx, what: &'static str, reader: &IpcReader) -> Self {
+        Self::with_total(ctx, what, reader.total_rows())
+    }
+
+    /// Progress of `what` over `total` rows (a bar), or an unknown number (`None`: a spinner).
+    pub fn with_total(ctx: &Ctx, what: &'static str, total: Option<u64>) -> Self {
+        if ctx.quiet || !std::io::stderr().is_terminal() {
+            return Self {
+                bar: None,
+                reveal: None,
+                rows: 0,
+            };
+        }
+        let bar = ProgressBar::with_draw_target(total, ProgressDrawTarget::hidden());
+        bar.set_style(progress_style(if total.is_some() {
+            BAR_TEMPLATE
+        } else {
+            SPINNER_TEMPLATE
+        }));
+        bar.set_message(what);
+        let (tx, rx) = mpsc::channel::<()>();
+        let shown = bar.clone();
+        // Without the thread nothing is shown; the work goes on.
+        let reveal = std::thread::Builder::new()
+            .name("progress".to_owned())
+            .spawn(move || {
+                if rx.recv_timeout(PROGRESS_DELAY) == Err(RecvTimeoutError::Timeout) {
+                    shown.set_draw_target(ProgressDrawTarget::stderr());
+                    shown.enable_steady_tick(PROGRESS_TICK);
+                }
+            })
+            .ok()
+            .map(|h| (tx, h));
         Self {
-            bar: None,
-            enabled: !ctx.quiet && std::io::stderr().is_terminal(),
-            start: Instant::now(),
+            bar: Some(bar),
+            reveal,
             rows: 0,
-            what,
         }
     }
 
     /// `rows` more rows done.
     pub fn add(&mut self, rows: u64) {
         self.rows += rows;
-        if !self.enabled {
-            return;
-        }
-        if self.bar.is_none() && self.start.elapsed() > Duration::from_secs(1) {
-            let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
-            bar.set_style(
-                ProgressStyle::with_template("{spinner} {msg} {pos} rows ({per_sec}, {elapsed})")
-                    .unwrap_or_else(|_| ProgressStyle::default_spinner()),
-            );
-            bar.set_message(self.what);
-            bar.enable_steady_tick(Duration::from_millis(200));
-            self.bar = Some(bar);
-        }
         if let Some(bar) = &self.bar {
             bar.set_position(self.rows);
+        }
+    }
+
+    /// A new phase without a row count (e.g. "averaging 10 groups"): its message and its own
+    /// elapsed time replace the rows.
+    pub fn phase(&mut self, what: impl Into<std::borrow::Cow<'static, str>>) {
+        self.rows = 0;
+        if let Some(bar) = &self.bar {
+            bar.set_style(progress_style(PHASE_TEMPLATE));
+            bar.set_message(what);
+            bar.reset();
         }
     }
 }
 
 impl Drop for Progress {
     fn drop(&mut self) {
+        if let Some((tx, thread)) = self.reveal.take() {
+            drop(tx);
+            let _ = thread.join();
+        }
         if let Some(bar) = self.bar.take() {
             bar.finish_and_clear();
         }
@@ -274,7 +383,7 @@ pub fn stream_checked(
     let mut inputs = vec![input.as_str()];
     inputs.extend_from_slice(others);
     let mut writer = IpcWriter::create(output, &schema, ctx.compression, &inputs)?;
-    let mut progress = Progress::new(ctx, what);
+    let mut progress = Progress::for_reader(ctx, what, &reader);
     let mut rows = 0u64;
     while let Some(b) = reader.next_batch()? {
         let out = f(&b)?;
@@ -291,5 +400,137 @@ pub fn stream_checked(
 pub fn note(ctx: &Ctx, msg: impl AsRef<str>) {
     if !ctx.quiet {
         eprintln!("{}", msg.as_ref());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use indicatif::TermLike;
+    use std::sync::{Arc, Mutex};
+
+    #[test]
+    fn rates_are_si_with_one_decimal() {
+        let s = Duration::from_secs(1);
+        assert_eq!(rate_text(0, s), "0.0 rows/s");
+        assert_eq!(rate_text(850, s), "850.0 rows/s");
+        assert_eq!(rate_text(1_500, s), "1.5 k rows/s");
+        assert_eq!(
+            rate_text(24_600_000, Duration::from_secs(2)),
+            "12.3 M rows/s"
+        );
+        assert_eq!(rate_text(3_210_000_000, s), "3.2 G rows/s");
+        // The prefix follows the rounded value.
+        assert_eq!(rate_text(999_949, s), "999.9 k rows/s");
+        assert_eq!(rate_text(999_960, s), "1.0 M rows/s");
+        assert_eq!(rate_text(999, s), "999.0 rows/s");
+        assert_eq!(
+            rate_text(1_000, Duration::from_millis(2_000)),
+            "500.0 rows/s"
+        );
+        // T is the last prefix; no time yet has no rate.
+        assert!(rate_text(u64::MAX, Duration::from_millis(1)).ends_with(" T rows/s"));
+        assert_eq!(rate_text(10, Duration::ZERO), "- rows/s");
+    }
+
+    #[test]
+    fn eta_is_the_time_left_at_the_average_rate() {
+        let s = Duration::from_secs(1);
+        assert_eq!(eta_text(0, 100, s), "?");
+        assert_eq!(eta_text(100, 100, s), "0s");
+        assert_eq!(eta_text(150, 100, s), "0s");
+        assert_eq!(eta_text(50, 100, Duration::from_secs(10)), "10s");
+        // A third of a second left shows as 1s, not 0s.
+        assert_eq!(eta_text(3, 4, s), "1s");
+        assert_eq!(eta_text(1, 100, s), "1m 39s");
+        assert_eq!(eta_text(1, 61, s), "1m 00s");
+        assert_eq!(eta_text(1, 10_000, s), "2h 46m");
+        assert_eq!(eta_text(1, 3_601, s), "1h 00m");
+        assert!(eta_text(1, u64::MAX, Duration::from_secs(1_000)).ends_with('m'));
+    }
+
+    #[test]
+    fn templates_parse() {
+        for t in [BAR_TEMPLATE, SPINNER_TEMPLATE, PHASE_TEMPLATE] {
+            assert!(ProgressStyle::with_template(t).is_ok(), "{t}");
+        }
+    }
+
+    /// A terminal that keeps what is drawn on it.
+    #[derive(Clone, Debug, Default)]
+    struct Screen(Arc<Mutex<String>>);
+
+    impl TermLike for Screen {
+        fn width(&self) -> u16 {
+            160
+        }
+        fn move_cursor_up(&self, _: usize) -> std::io::Result<()> {
+            Ok(())
+        }
+        fn move_cursor_down(&self, _: usize) -> std::io::Result<()> {
+            Ok(())
+        }
+        fn move_cursor_right(&self, _: usize) -> std::io::Result<()> {
+            Ok(())
+        }
+        fn move_cursor_left(&self, _: usize) -> std::io::Result<()> {
+            Ok(())
+        }
+        fn write_line(&self, s: &str) -> std::io::Result<()> {
+            let mut t = self.0.lock().unwrap();
+            t.push_str(s);
+            t.push('\n');
+            Ok(())
+        }
+        fn write_str(&self, s: &str) -> std::io::Result<()> {
+            self.0.lock().unwrap().push_str(s);
+            Ok(())
+        }
+        fn clear_line(&self) -> std::io::Result<()> {
+            self.0.lock().unwrap().push('\r');
+            Ok(())
+        }
+        fn flush(&self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    fn drawn(total: Option<u64>, template: &str, pos: u64) -> String {
+        let screen = Screen::default();
+        let bar = ProgressBar::with_draw_target(
+            total,
+            ProgressDrawTarget::term_like(Box::new(screen.clone())),
+        );
+        bar.set_style(progress_style(template));
+        bar.set_message("reading");
+        bar.set_position(pos);
+        bar.force_draw();
+        let s = screen.0.lock().unwrap().clone();
+        drop(bar);
+        s
+    }
+
+    #[test]
+    fn the_bar_shows_total_percentage_rate_and_eta() {
+        let s = drawn(Some(20_000_000), BAR_TEMPLATE, 5_000_000);
+        assert!(s.contains("reading ["), "{s}");
+        assert!(s.contains("] 5,000,000/20,000,000 rows 25% ("), "{s}");
+        assert!(s.contains(" rows/s, ETA "), "{s}");
+        let s = drawn(None, SPINNER_TEMPLATE, 1_234_567);
+        assert!(s.contains(" reading 1,234,567 rows ("), "{s}");
+        assert!(s.contains(" rows/s, "), "{s}");
+        assert!(!s.contains('%'), "{s}");
+    }
+
+    #[test]
+    fn quiet_progress_draws_nothing_and_starts_no_thread() {
+        let ctx = Ctx {
+            quiet: true,
+            ..Ctx::default()
+        };
+        let mut p = Progress::with_total(&ctx, "reading", Some(10));
+        p.add(5);
+        p.phase("averaging");
+        assert!(p.bar.is_none() && p.reveal.is_none());
     }
 }

@@ -194,7 +194,7 @@ fn run(ctx: &Ctx, dir: &Path, np: u64, nr: u64, nposes: u64) -> Res<()> {
         "average rotations per group (geodesic)",
         &[&rots],
         nr,
-        || average::average(ctx, &rots, &avg, &opts).map(|(r, _)| r),
+        || average::average(ctx, &rots, &avg, &opts).map(|(r, _, _)| r),
     )?;
     let avg_all = st.path("average.arrow");
     let opts = average::Options {
@@ -202,7 +202,7 @@ fn run(ctx: &Ctx, dir: &Path, np: u64, nr: u64, nposes: u64) -> Res<()> {
         ..average::Options::default()
     };
     st.run("average all rotations (chordal)", &[&rots], nr, || {
-        average::average(ctx, &rots, &avg_all, &opts).map(|(r, _)| r)
+        average::average(ctx, &rots, &avg_all, &opts).map(|(r, _, _)| r)
     })?;
     println!("total {:.2} s for the steps above", st.total);
     // A check: the back-transformed cloud is the cloud again (to rounding).

@@ -126,7 +126,7 @@ pub fn generate(ctx: &Ctx, output: &str, spec: &Spec) -> Res<u64> {
     let schema = Arc::new(Schema::new(fields));
     let mut writer = IpcWriter::create(output, &schema, ctx.compression, &[])?;
     let mut rng = StdRng::seed_from_u64(spec.seed);
-    let mut progress = Progress::new(ctx, "generating");
+    let mut progress = Progress::with_total(ctx, "generating", Some(spec.n));
     // Per-kind state.
     let centres: Vec<[f64; 4]> = (0..spec.groups).map(|_| random_quat(&mut rng)).collect();
     let mut pose_p = [0.0f64; 3];

@@ -4,7 +4,7 @@ use std::io::Write;
 
 use rigid_arrow::{InputFormat, Layout, RecognizeOptions, recognise};
 
-use crate::common::{CliError, Ctx, Res, open};
+use crate::common::{CliError, Ctx, Progress, Res, open};
 
 fn json_str(s: &str) -> String {
     let mut o = String::with_capacity(s.len() + 2);
@@ -42,11 +42,14 @@ pub fn inspect(ctx: &Ctx, input: &str, json: bool) -> Res<()> {
         InputFormat::Stream => "stream",
     };
     let (mut rows, mut batches, mut empty) = (0u64, 0u64, 0u64);
+    let mut progress = Progress::for_reader(ctx, "reading", &reader);
     while let Some(b) = reader.next_batch()? {
         rows += b.batch.num_rows() as u64;
         batches += 1;
         empty += u64::from(b.batch.num_rows() == 0);
+        progress.add(b.batch.num_rows() as u64);
     }
+    drop(progress);
     let opts = RecognizeOptions {
         weight_column: None,
         ..ctx.recognize.clone()

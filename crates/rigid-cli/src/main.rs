@@ -146,9 +146,14 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
                 tolerance,
                 max_iterations,
             };
-            let (rows, groups) = average::average(ctx, &input, &output, &opts)?;
+            let (rows, groups, iterations) = average::average(ctx, &input, &output, &opts)?;
+            let iterations = if groups > 1 {
+                format!("at most {iterations} iterations per group")
+            } else {
+                format!("{iterations} iterations")
+            };
             Some(format!(
-                "rigid average: {rows} rows, {groups} group(s) -> {output} in {:.3} s",
+                "rigid average: {rows} rows, {groups} group(s), {iterations} -> {output} in {:.3} s",
                 start.elapsed().as_secs_f64()
             ))
         }

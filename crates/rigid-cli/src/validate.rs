@@ -38,7 +38,7 @@ pub fn validate(ctx: &Ctx, input: &str, tolerance: Option<f64>) -> Res<Report> {
     let roles = roles(ctx, &schema, &file)?;
     let mut v = Validator::new(tolerance);
     let mut scratch = FloatBufs::new();
-    let mut progress = Progress::new(ctx, "validating");
+    let mut progress = Progress::for_reader(ctx, "validating", &reader);
     let mut rows = 0u64;
     while let Some(b) = reader.next_batch()? {
         for rc in &roles {
