@@ -392,6 +392,7 @@ pub fn stream_checked(
         progress.add(b.batch.num_rows() as u64);
     }
     check()?;
+    progress.phase(format!("finishing {output}"));
     writer.finish()?;
     Ok(rows)
 }
