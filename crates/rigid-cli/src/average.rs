@@ -524,7 +524,7 @@ pub fn average(ctx: &Ctx, input: &str, output: &str, o: &Options) -> Res<(u64, u
     }
     let batch = RecordBatch::try_new(out_schema, arrays)
         .map_err(|e| CliError::data(format!("{output}: {e}")))?;
-    progress.phase(format!("writing {n} averages"));
+    progress.phase(format!("writing {output}"));
     writer.write(&batch)?;
     writer.finish()?;
     Ok((rows, n, most_iterations))

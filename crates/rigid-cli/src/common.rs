@@ -329,9 +329,10 @@ impl Progress {
     pub fn phase(&mut self, what: impl Into<std::borrow::Cow<'static, str>>) {
         self.rows = 0;
         if let Some(bar) = &self.bar {
+            // Reset first: a redraw by the new style or message shows the new elapsed time.
+            bar.reset();
             bar.set_style(progress_style(PHASE_TEMPLATE));
             bar.set_message(what);
-            bar.reset();
         }
     }
 }
