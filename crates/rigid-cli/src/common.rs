@@ -329,8 +329,9 @@ impl Progress {
     pub fn phase(&mut self, what: impl Into<std::borrow::Cow<'static, str>>) {
         self.rows = 0;
         if let Some(bar) = &self.bar {
-            // Reset first: a redraw by the new style or message shows the new elapsed time.
-            bar.reset();
+            // The clock first (that does not redraw), so the redraw of the new style or message
+            // shows the phase's own elapsed time and never the old style at zero rows.
+            bar.reset_elapsed();
             bar.set_style(progress_style(PHASE_TEMPLATE));
             bar.set_message(what);
         }
@@ -522,6 +523,42 @@ mod tests {
         assert!(s.contains(" reading 1,234,567 rows ("), "{s}");
         assert!(s.contains(" rows/s, "), "{s}");
         assert!(!s.contains('%'), "{s}");
+    }
+
+    #[test]
+    fn a_phase_is_drawn_with_its_own_message_and_clock_only() {
+        let screen = Screen::default();
+        let bar = ProgressBar::with_draw_target(
+            None,
+            ProgressDrawTarget::term_like(Box::new(screen.clone())),
+        );
+        bar.set_style(progress_style(SPINNER_TEMPLATE));
+        bar.set_message("converting");
+        let mut p = Progress {
+            bar: Some(bar),
+            reveal: None,
+            rows: 0,
+        };
+        p.add(1000);
+        std::thread::sleep(Duration::from_millis(1100));
+        p.bar.as_ref().unwrap().force_draw();
+        let before = screen.0.lock().unwrap().len();
+        p.phase("finishing out.arrow");
+        p.bar.as_ref().unwrap().force_draw();
+        let s = screen.0.lock().unwrap().clone();
+        let (old, new) = s.split_at(before);
+        assert!(old.contains("converting 1,000 rows ("), "{old:?}");
+        // Every frame drawn since the phase began is the phase at its own zero.
+        let frames: Vec<&str> = new
+            .split(['\r', '\n'])
+            .map(str::trim)
+            .filter(|f| !f.is_empty())
+            .collect();
+        assert!(!frames.is_empty(), "{new:?}");
+        for f in frames {
+            assert!(f.ends_with("finishing out.arrow (0s)"), "{new:?}");
+        }
+        drop(p);
     }
 
     #[test]
