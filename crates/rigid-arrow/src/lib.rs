@@ -1,7 +1,7 @@
 //! Arrow IPC input and output for rigid.
 //!
 //! This crate reads the Arrow files other tools write and hands their float columns to the batch
-//! engine as plain `&[f32]` / `&[f64]` slices, following CONVENTIONS.md "Arrow columns":
+//! engine as plain `&[f32]` / `&[f64]` slices, following "Arrow columns" in CONVENTIONS.md at the repository root:
 //!
 //! - [`Role`]: what a group of columns means (points, quaternion, pose, …) and its flat column
 //!   names (`x, y, z`; `qw, qx, qy, qz`; …).

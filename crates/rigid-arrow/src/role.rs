@@ -2,7 +2,7 @@
 
 use std::fmt;
 
-/// What a group of columns means (CONVENTIONS.md "Arrow columns").
+/// What a group of columns means ("Arrow columns" in CONVENTIONS.md at the repository root).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Role {
     /// Points `x, y, z` (also `X, Y, Z`, `FixedSizeList<float, 3>`, `Struct{x, y, z}`).

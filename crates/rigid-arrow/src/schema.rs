@@ -188,7 +188,7 @@ pub fn recognise(schema: &Schema, file: &str, options: &RecognizeOptions) -> Rec
 
 /// The columns of `role` in `schema`, strictly.
 ///
-/// The rules (CONVENTIONS.md "Arrow columns"):
+/// The rules ("Arrow columns" in CONVENTIONS.md at the repository root):
 /// - Columns named by `options` are used as named; a named column that is missing is
 ///   [`Error::MissingColumn`] naming it.
 /// - Otherwise the role's flat columns by name (points: `x, y, z` or `X, Y, Z`); when only some

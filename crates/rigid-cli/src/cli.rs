@@ -23,7 +23,7 @@ const VERSION: &str = concat!(
                   Files are Arrow IPC. OUT's extension picks its format (`.arrow`, \
                   `.feather`, `.ipc`: file format; `.arrows`: stream format; `-`: stdout, a \
                   stream), `--format file|stream` overrides, any other extension needs \
-                  --format; inputs are recognised by their first bytes (`-` is stdin). Columns are found by name (CONVENTIONS.md): \
+                  --format; inputs are recognised by their first bytes (`-` is stdin). Columns are found by name (CONVENTIONS.md in the rigid repository): \
                   x,y,z; qw,qx,qy,qz; rx,ry,rz; r00..r22; roll,pitch,yaw; tx,ty,tz+qw..qz; \
                   vx..vz,wx..wz; other layouts and names with --points, --quat and \
                   --quat-order, --translation, --matrix. Column, value and output options belong \

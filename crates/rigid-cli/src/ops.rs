@@ -2,7 +2,7 @@
 //! (`src/f32.rs`, `src/f64.rs` include this file with `#[path]`, as the core does).
 //!
 //! Every function takes a role's components as slices in the role's component order
-//! (CONVENTIONS.md) and returns owned component vectors. Errors name a row of the batch (0-based
+//! (CONVENTIONS.md at the repository root) and returns owned component vectors. Errors name a row of the batch (0-based
 //! within the batch; the caller adds the batch's first row).
 
 use rigid_batch::Par;

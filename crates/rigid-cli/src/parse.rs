@@ -34,7 +34,7 @@ pub fn parse_floats(s: &str, n: usize, flag: &str) -> Result<Vec<f64>, UsageErro
     }
 }
 
-/// The unit quaternion `[w, x, y, z]` (scalar first, CONVENTIONS.md) of the finite `q` given
+/// The unit quaternion `[w, x, y, z]` (scalar first, CONVENTIONS.md at the repository root) of the finite `q` given
 /// for `flag`: `q / ‖q‖` as the core's `UnitQuat::try_from_wxyz` computes it, which scales huge
 /// (1e200) or tiny (1e-320) finite components first so that they neither overflow nor underflow.
 ///
@@ -57,7 +57,7 @@ pub fn unit_quat(q: &[f64], flag: &str) -> Result<[f64; 4], UsageError> {
         .ok_or_else(|| UsageError(format!("{flag}: the quaternion has zero norm")))
 }
 
-/// Parse `--pose "tx,ty,tz,qw,qx,qy,qz"` (world-from-body, CONVENTIONS.md): the translation
+/// Parse `--pose "tx,ty,tz,qw,qx,qy,qz"` (world-from-body, CONVENTIONS.md at the repository root): the translation
 /// as given and the quaternion normalised by [`unit_quat`].
 ///
 /// # Errors

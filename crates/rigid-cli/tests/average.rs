@@ -488,8 +488,6 @@ fn invalid_rows_and_zero_weight_groups() {
     fails(&o, 1, &["bad.arrow", "qw..qz", "row 1", "non-finite"]);
     assert!(!exists(&out));
     ok(&rigid(&[
-        "--invalid",
-        "nan",
         "average",
         &input,
         &out,
@@ -497,6 +495,8 @@ fn invalid_rows_and_zero_weight_groups() {
         "g",
         "--weight",
         "w",
+        "--invalid",
+        "nan",
     ]));
     let (_, got) = read(&out);
     let keys = out_keys(&got, KeyType::Int64);
