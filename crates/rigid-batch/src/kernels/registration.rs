@@ -540,6 +540,9 @@ mod tests {
 
     #[test]
     fn exact_and_serial_equals_parallel() {
+        // Serial and parallel are compared bit for bit: no other test may change the
+        // process-wide SIMD level between the two runs.
+        let _g = crate::testutil::lock();
         let mut rng = StdRng::seed_from_u64(21);
         for &n in &[3usize, 7, 8, 9, 1000, 100_000] {
             let (a, b, q, t) = setup(&mut rng, n, Vec3::ZERO, 5.0);
