@@ -86,7 +86,8 @@
 //!   vertical marks where the op's working set fills the L2 and the L3 (from
 //!   `/sys/devices/system/cpu/cpu0/cache`, omitted when unknown).
 //!
-//! Every number written is finite (timings are clamped away from zero).
+//! Every number written is finite (timings are clamped away from zero); the JSON is written by
+//! serde_json, so were one not, it would be `null`, never invalid JSON.
 //!
 //! ## Run time
 //! `quick` (sizes 1024, 16384, 131072; 3 repetitions; 504 entries) takes a few seconds (4.9 s

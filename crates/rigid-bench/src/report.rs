@@ -1,114 +1,131 @@
-//! The table and the two JSON formats (hand-written: every number finite, every string escaped).
+//! The table and the two JSON formats (serialised by serde_json: every string escaped, every
+//! non-finite number — which the timing never produces — written as `null`).
 
 use crate::{BenchRun, Entry, Metadata};
+use serde::Serialize;
+use serde::ser::Serializer;
 use std::fmt::Write;
 
-/// A finite JSON number (non-finite values, which the timing never produces, become 0).
-pub(crate) fn num(x: f64) -> String {
-    if x.is_finite() {
-        // Display of f64 is the shortest round-trip decimal, never an exponent: valid JSON.
-        format!("{x}")
-    } else {
-        "0".to_owned()
+/// A number for the text inside a JSON string (`min=…`, `± …`): Rust's shortest round-trip
+/// decimal (never an exponent); `NaN`/`inf` as Rust prints them (it is text, not a JSON number).
+fn text_num(x: f64) -> String {
+    format!("{x}")
+}
+
+/// `{"value", "lower_value", "upper_value"}` of BMF.
+#[derive(Serialize)]
+struct Measure {
+    value: f64,
+    lower_value: f64,
+    upper_value: f64,
+}
+
+/// One BMF entry: `{"ns_per_element": Measure, "throughput": Measure}`.
+#[derive(Serialize)]
+struct BmfEntry {
+    ns_per_element: Measure,
+    throughput: Measure,
+}
+
+/// The BMF object: entry name → [`BmfEntry`], in run order.
+struct Bmf<'a>(&'a [Entry]);
+
+impl Serialize for Bmf<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_map(self.0.iter().map(|e| {
+            let (n, t) = (e.ns_per_element, e.throughput());
+            (
+                e.name(),
+                BmfEntry {
+                    ns_per_element: Measure {
+                        value: n.value,
+                        lower_value: n.lower,
+                        upper_value: n.upper,
+                    },
+                    throughput: Measure {
+                        value: t.value,
+                        lower_value: t.lower,
+                        upper_value: t.upper,
+                    },
+                },
+            )
+        }))
     }
 }
 
-/// A JSON string literal.
-pub(crate) fn string(s: &str) -> String {
-    let mut o = String::with_capacity(s.len() + 2);
-    o.push('"');
-    for c in s.chars() {
-        match c {
-            '"' => o.push_str("\\\""),
-            '\\' => o.push_str("\\\\"),
-            '\n' => o.push_str("\\n"),
-            '\r' => o.push_str("\\r"),
-            '\t' => o.push_str("\\t"),
-            c if (c as u32) < 0x20 => {
-                let _ = write!(o, "\\u{:04x}", c as u32);
-            }
-            c => o.push(c),
-        }
-    }
-    o.push('"');
+/// Pretty JSON (two-space indent) ending in a newline.
+fn pretty<T: Serialize>(v: &T) -> String {
+    // Serialising plain structs, strings and numbers into a String cannot fail.
+    let mut o = serde_json::to_string_pretty(v).unwrap_or_default();
+    o.push('\n');
     o
-}
-
-fn measure(v: f64, lo: f64, hi: f64) -> String {
-    format!(
-        "{{\"value\": {}, \"lower_value\": {}, \"upper_value\": {}}}",
-        num(v),
-        num(lo),
-        num(hi)
-    )
 }
 
 pub(crate) fn bmf(run: &BenchRun) -> String {
-    let mut o = String::from("{");
-    for (i, e) in run.entries.iter().enumerate() {
-        let s = e.ns_per_element;
-        let t = e.throughput();
-        let _ = write!(
-            o,
-            "{}\n  {}: {{\"ns_per_element\": {}, \"throughput\": {}}}",
-            if i == 0 { "" } else { "," },
-            string(&e.name()),
-            measure(s.value, s.lower, s.upper),
-            measure(t.value, t.lower, t.upper)
-        );
-    }
-    o.push_str(if run.entries.is_empty() {
-        "}\n"
-    } else {
-        "\n}\n"
-    });
-    o
+    pretty(&Bmf(&run.entries))
+}
+
+/// The BMF sibling file's object, keys in this order.
+#[derive(Serialize)]
+struct Meta<'a> {
+    tool: String,
+    git_revision: &'a str,
+    cpu_model: &'a str,
+    threads: usize,
+    rustc_version: &'a str,
+    simd_level: &'a str,
+    arch: &'a str,
+    l2_bytes: Option<u64>,
+    l3_bytes: Option<u64>,
 }
 
 pub(crate) fn meta_json(m: &Metadata) -> String {
-    let opt = |v: Option<u64>| v.map_or_else(|| "null".to_owned(), |b| b.to_string());
-    format!(
-        "{{\n  \"tool\": \"rigid-bench {}\",\n  \"git_revision\": {},\n  \"cpu_model\": {},\n  \"threads\": {},\n  \"rustc_version\": {},\n  \"simd_level\": {},\n  \"arch\": {},\n  \"l2_bytes\": {},\n  \"l3_bytes\": {}\n}}\n",
-        env!("CARGO_PKG_VERSION"),
-        string(&m.git_revision),
-        string(&m.cpu_model),
-        m.threads,
-        string(&m.rustc_version),
-        string(&m.simd_level),
-        string(&m.arch),
-        opt(m.l2_bytes),
-        opt(m.l3_bytes),
-    )
+    pretty(&Meta {
+        tool: format!("rigid-bench {}", env!("CARGO_PKG_VERSION")),
+        git_revision: &m.git_revision,
+        cpu_model: &m.cpu_model,
+        threads: m.threads,
+        rustc_version: &m.rustc_version,
+        simd_level: &m.simd_level,
+        arch: &m.arch,
+        l2_bytes: m.l2_bytes,
+        l3_bytes: m.l3_bytes,
+    })
+}
+
+/// One github-action-benchmark entry, keys in this order.
+#[derive(Serialize)]
+struct GabEntry {
+    name: String,
+    unit: &'static str,
+    value: f64,
+    range: String,
+    extra: String,
 }
 
 pub(crate) fn gab(run: &BenchRun) -> String {
     let meta = run.metadata.summary();
-    let mut o = String::from("[");
-    for (i, e) in run.entries.iter().enumerate() {
-        let s = e.ns_per_element;
-        let half = (s.upper - s.value).max(s.value - s.lower);
-        let extra = format!(
-            "{meta} repetitions={} min={} max={}",
-            e.repetitions,
-            num(s.lower),
-            num(s.upper)
-        );
-        let _ = write!(
-            o,
-            "{}\n  {{\"name\": {}, \"unit\": \"ns/element\", \"value\": {}, \"range\": {}, \"extra\": {}}}",
-            if i == 0 { "" } else { "," },
-            string(&e.name()),
-            num(s.value),
-            string(&format!("± {}", num(half))),
-            string(&extra)
-        );
-    }
-    o.push_str(if run.entries.is_empty() {
-        "]\n"
-    } else {
-        "\n]\n"
-    });
-    o
+    let entries: Vec<GabEntry> = run
+        .entries
+        .iter()
+        .map(|e| {
+            let s = e.ns_per_element;
+            let half = (s.upper - s.value).max(s.value - s.lower);
+            GabEntry {
+                name: e.name(),
+                unit: "ns/element",
+                value: s.value,
+                range: format!("± {}", text_num(half)),
+                extra: format!(
+                    "{meta} repetitions={} min={} max={}",
+                    e.repetitions,
+                    text_num(s.lower),
+                    text_num(s.upper)
+                ),
+            }
+        })
+        .collect();
+    pretty(&entries)
 }
 
 fn opt_ratio(r: Option<f64>) -> String {
@@ -203,14 +220,62 @@ pub(crate) fn table(run: &BenchRun) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::{Dtype, Impl, Stat};
 
+    fn run_with(op: &'static str, rev: &str, value: f64) -> BenchRun {
+        let mut metadata = Metadata::collect(Some(rev), 1);
+        metadata.cpu_model = "cpu \"x\" \\ \t\u{1f}".to_owned();
+        BenchRun {
+            entries: vec![Entry {
+                op,
+                imp: Impl::Rigid,
+                dtype: Dtype::F64,
+                n: 3,
+                ns_per_element: Stat {
+                    value,
+                    lower: value,
+                    upper: value,
+                },
+                bytes_per_element: 8.0,
+                repetitions: 3,
+            }],
+            skipped: Vec::new(),
+            metadata,
+        }
+    }
+
+    /// Names and metadata with quotes, backslashes and control characters come back intact
+    /// from every JSON output; a non-finite number is `null`, never invalid JSON.
     #[test]
-    fn numbers_and_strings_are_json() {
-        assert_eq!(num(1.5), "1.5");
-        assert_eq!(num(3.0), "3");
-        assert_eq!(num(1e-7), "0.0000001");
-        assert_eq!(num(f64::NAN), "0");
-        assert_eq!(num(f64::INFINITY), "0");
-        assert_eq!(string("a\"b\\c\n\u{1}"), "\"a\\\"b\\\\c\\n\\u0001\"");
+    fn strings_and_numbers_round_trip_through_serde_json() {
+        let op = "a\"b\\c\nd\u{1}e\u{7f}";
+        let rev = "rev \"1\" \\ \r\n";
+        let run = run_with(op, rev, 1.5);
+        let v: serde_json::Value = serde_json::from_str(&run.to_bmf_json()).unwrap();
+        let name = run.entries[0].name();
+        assert!(name.starts_with(op));
+        assert_eq!(v[&name]["ns_per_element"]["value"], 1.5);
+        assert_eq!(v.as_object().unwrap().len(), 1);
+        let m: serde_json::Value = serde_json::from_str(&run.meta_json()).unwrap();
+        assert_eq!(m["git_revision"], rev);
+        assert_eq!(m["cpu_model"], run.metadata.cpu_model.as_str());
+        let keys: Vec<&String> = m.as_object().unwrap().keys().collect();
+        assert_eq!(keys.len(), 9);
+        let g: serde_json::Value = serde_json::from_str(&run.to_gab_json()).unwrap();
+        assert_eq!(g[0]["name"], name.as_str());
+        assert!(g[0]["extra"].as_str().unwrap().contains(rev));
+        for value in [f64::NAN, f64::INFINITY] {
+            let run = run_with(op, rev, value);
+            let v: serde_json::Value = serde_json::from_str(&run.to_bmf_json()).unwrap();
+            assert!(v[&name]["ns_per_element"]["value"].is_null());
+            let g: serde_json::Value = serde_json::from_str(&run.to_gab_json()).unwrap();
+            assert!(g[0]["value"].is_null());
+        }
+        let empty = BenchRun {
+            entries: Vec::new(),
+            ..run
+        };
+        assert_eq!(empty.to_bmf_json(), "{}\n");
+        assert_eq!(empty.to_gab_json(), "[]\n");
     }
 }

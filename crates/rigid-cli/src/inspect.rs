@@ -1,25 +1,44 @@
-//! `rigid inspect`: schema, rows, batches, recognised roles (text or JSON on stdout).
+//! `rigid inspect`: schema, rows, batches, recognised roles and the problems of the roles that
+//! are present but unusable or only partly present (text or JSON on stdout).
 
 use std::io::Write;
 
-use rigid_arrow::{InputFormat, Layout, RecognizeOptions, recognise};
+use rigid_arrow::{
+    Error as ArrowError, InputFormat, Layout, RecognizeOptions, Role, find_role, recognise,
+};
+use serde::Serialize;
 
 use crate::common::{CliError, Ctx, Res, open};
 
-fn json_str(s: &str) -> String {
-    let mut o = String::with_capacity(s.len() + 2);
-    o.push('"');
-    for c in s.chars() {
-        match c {
-            '"' => o.push_str("\\\""),
-            '\\' => o.push_str("\\\\"),
-            '\n' => o.push_str("\\n"),
-            c if (c as u32) < 0x20 => o.push_str(&format!("\\u{:04x}", c as u32)),
-            c => o.push(c),
-        }
-    }
-    o.push('"');
-    o
+/// A column as `--json` writes it.
+#[derive(Serialize)]
+struct JsonField {
+    name: String,
+    #[serde(rename = "type")]
+    data_type: String,
+    nullable: bool,
+}
+
+/// A recognised role as `--json` writes it.
+#[derive(Serialize)]
+struct JsonRole {
+    role: &'static str,
+    layout: &'static str,
+    float: String,
+    columns: Vec<String>,
+}
+
+/// The `--json` object, keys in this order (serialised by serde_json: every string escaped).
+#[derive(Serialize)]
+struct JsonInspect {
+    file: String,
+    format: &'static str,
+    rows: u64,
+    batches: u64,
+    empty_batches: u64,
+    columns: Vec<JsonField>,
+    roles: Vec<JsonRole>,
+    problems: Vec<String>,
 }
 
 fn layout_name(l: Layout) -> &'static str {
@@ -51,53 +70,53 @@ pub fn inspect(ctx: &Ctx, input: &str, json: bool) -> Res<()> {
         weight_column: None,
         ..ctx.recognize.clone()
     };
-    let rec = recognise(&schema, &file, &opts);
+    let mut rec = recognise(&schema, &file, &opts);
+    // A role only partly present (`x, y` without `z`, `qw, qx, qy` without `qz`) is not a
+    // role, but it is not nothing either: report it as a problem, not as silence.
+    for role in Role::ALL {
+        if rec.get(role).is_some() {
+            continue;
+        }
+        if let Err(e @ ArrowError::MissingColumn { .. }) = find_role(&schema, &file, role, &opts) {
+            let msg = e.to_string();
+            if !rec.problems.iter().any(|p| p.to_string() == msg) {
+                rec.problems.push(e);
+            }
+        }
+    }
     let mut out = String::new();
     if json {
-        let fields: Vec<String> = schema
-            .fields()
-            .iter()
-            .map(|f| {
-                format!(
-                    "{{\"name\":{},\"type\":{},\"nullable\":{}}}",
-                    json_str(f.name()),
-                    json_str(&f.data_type().to_string()),
-                    f.is_nullable()
-                )
-            })
-            .collect();
-        let roles: Vec<String> = rec
-            .roles
-            .iter()
-            .map(|r| {
-                let cols: Vec<String> = r
-                    .column_names(&schema)
-                    .iter()
-                    .map(|c| json_str(c))
-                    .collect();
-                format!(
-                    "{{\"role\":{},\"layout\":{},\"float\":{},\"columns\":[{}]}}",
-                    json_str(r.role.name()),
-                    json_str(layout_name(r.layout)),
-                    json_str(&r.float.data_type().to_string()),
-                    cols.join(",")
-                )
-            })
-            .collect();
-        let problems: Vec<String> = rec
-            .problems
-            .iter()
-            .map(|p| json_str(&p.to_string()))
-            .collect();
-        out.push_str(&format!(
-            "{{\"file\":{},\"format\":{},\"rows\":{rows},\"batches\":{batches},\
-             \"empty_batches\":{empty},\"columns\":[{}],\"roles\":[{}],\"problems\":[{}]}}\n",
-            json_str(&file),
-            json_str(format),
-            fields.join(","),
-            roles.join(","),
-            problems.join(",")
-        ));
+        let doc = JsonInspect {
+            file: file.clone(),
+            format,
+            rows,
+            batches,
+            empty_batches: empty,
+            columns: schema
+                .fields()
+                .iter()
+                .map(|f| JsonField {
+                    name: f.name().clone(),
+                    data_type: f.data_type().to_string(),
+                    nullable: f.is_nullable(),
+                })
+                .collect(),
+            roles: rec
+                .roles
+                .iter()
+                .map(|r| JsonRole {
+                    role: r.role.name(),
+                    layout: layout_name(r.layout),
+                    float: r.float.data_type().to_string(),
+                    columns: r.column_names(&schema),
+                })
+                .collect(),
+            problems: rec.problems.iter().map(ToString::to_string).collect(),
+        };
+        let text = serde_json::to_string(&doc)
+            .map_err(|e| CliError::data(format!("{file}: cannot write JSON: {e}")))?;
+        out.push_str(&text);
+        out.push('\n');
     } else {
         out.push_str(&format!(
             "{file}: Arrow IPC {format} format, {rows} rows in {batches} batches"

@@ -461,17 +461,54 @@ pub struct Report {
     pub checks: Vec<CheckReport>,
 }
 
-/// A JSON number, or `null` for NaN/±inf/None (JSON has no such numbers). Finite values are
-/// printed in Rust's shortest round-trip form with an exponent (`1e-10`, `0e0`).
-fn json_num(x: Option<f64>) -> String {
-    match x {
-        Some(v) if v.is_finite() => format!("{v:e}"),
-        _ => "null".to_owned(),
+/// One check as `--json` writes it (keys in this order).
+#[derive(serde::Serialize)]
+struct JsonCheck<'a> {
+    name: &'a str,
+    max_error: Option<f64>,
+    median_error: Option<f64>,
+    failing_rows: &'a [u64],
+    non_finite: u64,
+    failing_count: u64,
+}
+
+/// The report as `--json` writes it (keys in this order).
+#[derive(serde::Serialize)]
+struct JsonReport<'a> {
+    rows: u64,
+    ok: bool,
+    checks: Vec<JsonCheck<'a>>,
+}
+
+/// serde_json's one-line output with a space after every `,` and `:`.
+struct Spaced;
+
+impl serde_json::ser::Formatter for Spaced {
+    fn begin_array_value<W: ?Sized + std::io::Write>(
+        &mut self,
+        w: &mut W,
+        first: bool,
+    ) -> std::io::Result<()> {
+        if first { Ok(()) } else { w.write_all(b", ") }
+    }
+
+    fn begin_object_key<W: ?Sized + std::io::Write>(
+        &mut self,
+        w: &mut W,
+        first: bool,
+    ) -> std::io::Result<()> {
+        if first { Ok(()) } else { w.write_all(b", ") }
+    }
+
+    fn begin_object_value<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        w.write_all(b": ")
     }
 }
 
 impl Report {
-    /// Whether every check passed (no failing row). An input with no checks is ok.
+    /// Whether every check passed (no failing row). An input with no checks, or with no rows, is
+    /// ok: nothing failed (the table says when no row was checked; `rigid validate` refuses a
+    /// file with nothing to check before it gets here).
     #[inline]
     #[must_use]
     pub fn ok(&self) -> bool {
@@ -485,45 +522,38 @@ impl Report {
         if self.ok() { 0 } else { 3 }
     }
 
-    /// The report as one JSON object:
+    /// The report as one JSON object on one line:
     /// `{"rows": N, "ok": bool, "checks": [{"name", "max_error", "median_error",
     /// "failing_rows": [..], "non_finite", "failing_count"}]}`, keys in that order (the
-    /// tolerance is in [`CheckReport::tolerance`] and the table, not the JSON).
-    /// Errors with no value are `null`; the output is valid JSON for every input.
+    /// tolerance is in [`CheckReport::tolerance`] and the table, not the JSON). Serialised by
+    /// serde_json: errors with no value, and non-finite ones, are `null`; the output is valid
+    /// JSON for every input.
     #[must_use]
     pub fn to_json(&self) -> String {
-        let mut s = String::new();
-        let _ = write!(
-            s,
-            "{{\"rows\": {}, \"ok\": {}, \"checks\": [",
-            self.rows,
-            self.ok()
-        );
-        for (k, c) in self.checks.iter().enumerate() {
-            if k > 0 {
-                s.push_str(", ");
-            }
-            let _ = write!(
-                s,
-                "{{\"name\": \"{}\", \"max_error\": {}, \"median_error\": {}, \"failing_rows\": [",
-                c.name,
-                json_num(c.max_error),
-                json_num(c.median_error)
-            );
-            for (i, r) in c.failing_rows.iter().enumerate() {
-                if i > 0 {
-                    s.push_str(", ");
-                }
-                let _ = write!(s, "{r}");
-            }
-            let _ = write!(
-                s,
-                "], \"non_finite\": {}, \"failing_count\": {}}}",
-                c.non_finite, c.failing_count
-            );
+        let report = JsonReport {
+            rows: self.rows,
+            ok: self.ok(),
+            checks: self
+                .checks
+                .iter()
+                .map(|c| JsonCheck {
+                    name: c.name,
+                    max_error: c.max_error,
+                    median_error: c.median_error,
+                    failing_rows: &c.failing_rows,
+                    non_finite: c.non_finite,
+                    failing_count: c.failing_count,
+                })
+                .collect(),
+        };
+        let mut out = Vec::new();
+        let mut ser = serde_json::Serializer::with_formatter(&mut out, Spaced);
+        // Writing plain numbers, booleans and ASCII names into a Vec cannot fail, and
+        // serde_json writes UTF-8.
+        match serde::Serialize::serialize(&report, &mut ser) {
+            Ok(()) => String::from_utf8(out).unwrap_or_default(),
+            Err(_) => String::new(),
         }
-        s.push_str("]}");
-        s
     }
 
     /// A plain-text table (one line per check, then a summary line), for terminals and logs:
@@ -573,6 +603,8 @@ impl Report {
                 "{} rows: no rotation, matrix or pose columns to check",
                 self.rows
             );
+        } else if self.rows == 0 {
+            let _ = writeln!(s, "0 rows: no row was checked (the file has no rows)");
         } else if self.ok() {
             let _ = writeln!(s, "{} rows: ok", self.rows);
         } else {
@@ -675,5 +707,47 @@ mod tests {
         assert_eq!(&p.failing_rows[..3], &[1, 3, 4]);
         assert_eq!(p.non_finite, 1);
         assert!(r.to_table().contains("pose_quaternion_norm"));
+    }
+
+    /// Strings that need escaping and non-finite numbers still give valid JSON, read back
+    /// intact by serde_json.
+    #[test]
+    fn json_is_serde_json() {
+        let name = "q\"uote\\ back\nline\u{1}\u{1f}\t";
+        let r = Report {
+            rows: 3,
+            checks: vec![CheckReport {
+                kind: CheckKind::QuaternionNorm,
+                name,
+                tolerance: 1e-5,
+                max_error: Some(f64::NAN),
+                median_error: Some(f64::INFINITY),
+                failing_rows: vec![0, 2],
+                failing_count: 2,
+                non_finite: 5,
+            }],
+        };
+        let j = r.to_json();
+        assert!(!j.contains('\n'), "one line: {j}");
+        let v: serde_json::Value = serde_json::from_str(&j).unwrap_or_else(|e| panic!("{e}: {j}"));
+        let keys: Vec<&String> = v.as_object().unwrap().keys().collect();
+        assert_eq!(keys.len(), 3);
+        assert_eq!(v["rows"], 3);
+        assert_eq!(v["ok"], false);
+        let c = &v["checks"][0];
+        assert_eq!(c["name"], name);
+        assert!(c["max_error"].is_null() && c["median_error"].is_null());
+        assert_eq!(c["failing_rows"], serde_json::json!([0, 2]));
+        assert_eq!(c["non_finite"], 5);
+        assert_eq!(c["failing_count"], 2);
+        assert!(j.starts_with("{\"rows\": 3, \"ok\": false, \"checks\": [{\"name\": "));
+        let finite = Report {
+            rows: 0,
+            checks: Vec::new(),
+        };
+        assert_eq!(
+            finite.to_json(),
+            "{\"rows\": 0, \"ok\": true, \"checks\": []}"
+        );
     }
 }
