@@ -538,7 +538,11 @@ pub fn invert(is_pose: bool, c: &[&[Real]], invalid: Invalid) -> Result<Vec<Vec<
 }
 
 /// A trajectory's steps with the previous batch's last pose as `prev`: row 0 is `x_0` itself
-/// when there is no `prev`. Returns the steps and the new `prev`.
+/// when there is no `prev` (the first batch). Returns the steps and the new `prev`.
+///
+/// A rejected row (`--invalid nan`) makes its own step and the next one NaN, also when the next
+/// one is the first row of the following batch: the returned `prev` is then all NaN (never the
+/// identity that stood in for the row), so that step comes out NaN whatever the batch sizes.
 ///
 /// # Errors
 /// Bad rows, unless `invalid` is `Nan`.
@@ -571,18 +575,84 @@ pub fn relative(
             out[k][0] = o[k][0];
         }
     }
-    let last: [Real; 7] = core::array::from_fn(|k| p[k][n - 1]);
-    // Steps next to a rejected row are undefined too.
+    let last: [Real; 7] = if rej.0.contains(&(n - 1)) {
+        [Real::NAN; 7]
+    } else {
+        core::array::from_fn(|k| p[k][n - 1])
+    };
+    // Steps next to a rejected row are undefined too, the first one after a rejected last row
+    // of the previous batch included.
     let mut r = rej.0.clone();
     r.extend(rej.0.iter().map(|&i| i + 1).filter(|&i| i < n));
+    if prev.is_some_and(|x| x.iter().any(|v| v.is_nan())) {
+        r.push(0);
+    }
     nan_rows(&mut out, &r);
     Ok((from_poses(is_pose, out), Some(last)))
 }
 
-/// Cumulative composition `r_0 ⊕ ⋯ ⊕ r_k`, continued from the previous batch's `carry`.
+/// The Hamilton product `a b` of quaternions `[w, x, y, z]`.
+#[inline]
+fn qmul(a: [Real; 4], b: [Real; 4]) -> [Real; 4] {
+    [
+        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+    ]
+}
+
+/// `q / ‖q‖`; NaN stays NaN (never the identity).
+#[inline]
+fn qnormalize(q: [Real; 4]) -> [Real; 4] {
+    let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
+    q.map(|v| v / n)
+}
+
+/// `R(q) v` for a unit quaternion `q` (`v + 2w (u × v) + 2 u × (u × v)`, `u = q_v`).
+#[inline]
+fn qrotate(q: [Real; 4], v: [Real; 3]) -> [Real; 3] {
+    let cross = |a: [Real; 3], b: [Real; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let u = [q[1], q[2], q[3]];
+    let c = cross(u, v);
+    let t = c.map(|x| 2.0 * x);
+    let d = cross(u, t);
+    core::array::from_fn(|k| v[k] + q[0] * t[k] + d[k])
+}
+
+/// One step of the running product of `accumulate`: `normalize(a b)` for poses
+/// `[tx, ty, tz, qw, qx, qy, qz]` (`(R_a p_b + p_a, q_a q_b)`, the quaternion renormalised).
+#[inline]
+fn compose_step(a: &[Real; 7], b: &[Real; 7]) -> [Real; 7] {
+    let qa = [a[3], a[4], a[5], a[6]];
+    let qb = [b[3], b[4], b[5], b[6]];
+    let t = qrotate(qa, [b[0], b[1], b[2]]);
+    let q = qnormalize(qmul(qa, qb));
+    [
+        t[0] + a[0],
+        t[1] + a[1],
+        t[2] + a[2],
+        q[0],
+        q[1],
+        q[2],
+        q[3],
+    ]
+}
+
+/// Cumulative composition `r_0 ⊕ ⋯ ⊕ r_k`, continued from the previous batch's `carry` (its
+/// last output row): output row k is `normalize(row k−1 ∘ r_k)`, row 0 of the file is `r_0`
+/// (checked and normalised). A sequential fold whose state is exactly the last row written, so
+/// the output does not depend on how the input is cut into batches.
 ///
 /// # Errors
-/// Bad rows, unless `invalid` is `Nan` (NaN then propagates to every later row).
+/// Bad rows, unless `invalid` is `Nan`: the rejected row and every later row (in later batches
+/// too: the carry is then NaN) are NaN in every component.
 pub fn accumulate(
     is_pose: bool,
     c: &[&[Real]],
@@ -592,62 +662,86 @@ pub fn accumulate(
     let mut rej = Rejected::default();
     let mut p = checked_as_poses(is_pose, c, invalid, &mut rej)?;
     let n = p[0].len();
-    if n == 0 {
-        return Ok((from_poses(is_pose, p), carry));
-    }
     rej.apply(&mut p);
-    rb::trajectory::accumulate_in_place(poses_mut(&mut p), par());
-    if let Some(g) = carry {
-        let g = (
-            rb::Vec3::new(g[0], g[1], g[2]),
-            rb::GlamQuat::from_xyzw(g[4], g[5], g[6], g[3]),
-        );
-        rb::poses::compose_one_left_in_place(g, poses_mut(&mut p), par());
+    let mut acc = carry;
+    for i in 0..n {
+        let r: [Real; 7] = core::array::from_fn(|k| p[k][i]);
+        let mut x = match &acc {
+            Some(a) => compose_step(a, &r),
+            None => r,
+        };
+        if x.iter().any(|v| v.is_nan()) {
+            x = [Real::NAN; 7];
+        }
+        for k in 0..7 {
+            p[k][i] = x[k];
+        }
+        acc = Some(x);
     }
-    let last: [Real; 7] = core::array::from_fn(|k| p[k][n - 1]);
-    Ok((from_poses(is_pose, p), Some(last)))
+    Ok((from_poses(is_pose, p), acc))
 }
 
-/// Orientation after each step of angular velocities `w` (rad/s) over `dt` (s), from `q0`.
+/// Orientation after each step of angular velocities `w` (rad/s) over the durations `dt` (s),
+/// from `q0` (the previous batch's last output, or the initial orientation): output row k is
+/// `normalize(exp([0, ω_k dt_k/2]) ∘ q_(k−1))` (world) or `normalize(q_(k−1) ∘ exp([0, ω_k
+/// dt_k/2]))` (body) — `UnitQuat::integrate_world` / `integrate_body` in sequence. The step
+/// exponentials are the element-wise batch kernel; the product is a sequential fold whose state
+/// is exactly the last row written, so the output does not depend on how the input is cut into
+/// batches. Returns the orientations and the new carry.
 ///
 /// # Errors
-/// Non-finite ω or dt, unless `invalid` is `Nan`.
+/// A non-finite ω (`(row, false)`), or a duration that is negative or not finite
+/// (`(row, true)`: the time step's column); unless `invalid` is `Nan`: the rejected row and every later row (in later batches too: the
+/// carry is then NaN) are NaN.
 pub fn integrate(
     w: &[&[Real]],
     dt: &[Real],
     body: bool,
     q0: [Real; 4],
     invalid: Invalid,
-) -> Result<(Vec<Vec<Real>>, [Real; 4]), RowErr> {
-    let mut rej = Rejected::default();
-    let mut all: Vec<&[Real]> = w.to_vec();
-    all.push(dt);
-    let mut v = finite_checked(&all, "angular velocity or time step", invalid, &mut rej)?;
+) -> Result<(Vec<Vec<Real>>, [Real; 4]), (RowErr, bool)> {
     let n = dt.len();
-    if n == 0 {
-        return Ok((vecs(4, 0), q0));
+    let mut rej = Rejected::default();
+    let mut v = vecs(3, n);
+    for i in 0..n {
+        let d = dt[i];
+        let om = [w[0][i], w[1][i], w[2][i]];
+        let bad_row = if !om.iter().all(|x| x.is_finite()) {
+            Some((bad(i, "non-finite angular velocity"), false))
+        } else if !(d.is_finite() && d >= 0.0) {
+            Some((
+                bad(i, format!("time step {d} is negative or not finite")),
+                true,
+            ))
+        } else {
+            None
+        };
+        let rv = match bad_row {
+            Some((e, in_step)) => {
+                rej.take(invalid, e).map_err(|e| (e, in_step))?;
+                [Real::NAN; 3]
+            }
+            None => om.map(|x| x * d),
+        };
+        for k in 0..3 {
+            v[k][i] = rv[k];
+        }
     }
-    rej.apply(&mut v);
-    let dtv = v.pop().expect("dt");
     let mut q = vecs(4, n);
-    let omega = rb::PointsRef::new(&v[0], &v[1], &v[2]).expect("lengths");
-    let frame = if body {
-        rb::trajectory::Frame::Body
-    } else {
-        rb::trajectory::Frame::World
-    };
-    let init = rb::GlamQuat::from_xyzw(q0[1], q0[2], q0[3], q0[0]);
-    rb::trajectory::integrate_angular_velocity(
-        omega,
-        &dtv,
-        frame,
-        Some(init),
-        quats_mut(&mut q),
-        par(),
-    )
-    .expect("lengths");
-    let last = [q[0][n - 1], q[1][n - 1], q[2][n - 1], q[3][n - 1]];
-    Ok((q, last))
+    let src = rb::RotVecsRef::new(&v[0], &v[1], &v[2]).expect("equal lengths");
+    rb::rotations::exp_to_quats(src, quats_mut(&mut q), par()).expect("lengths");
+    let mut acc = q0;
+    for i in 0..n {
+        let e = [q[0][i], q[1][i], q[2][i], q[3][i]];
+        acc = qnormalize(if body { qmul(acc, e) } else { qmul(e, acc) });
+        if acc.iter().any(|v| v.is_nan()) {
+            acc = [Real::NAN; 4];
+        }
+        for k in 0..4 {
+            q[k][i] = acc[k];
+        }
+    }
+    Ok((q, acc))
 }
 
 // ---------------------------------------------------------------------------------------------

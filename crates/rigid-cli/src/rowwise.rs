@@ -595,7 +595,11 @@ fn named_floats(schema: &Schema, file: &str, names: &[&str], role: Role) -> Res<
     })
 }
 
-/// `rigid integrate`.
+/// `rigid integrate`: `--dt COL` (the default `dt`) takes durations, each finite and ≥ 0;
+/// `--time COL` takes time stamps, each finite and strictly greater than the one before (across
+/// batches too; row 0 of the file starts the integration, a step of 0). A row that breaks
+/// either rule, or has a non-finite ω, is an error naming the file, the column and its 0-based
+/// row over the file; under `--invalid nan` it and every later orientation are NaN instead.
 pub fn integrate(
     ctx: &Ctx,
     input: &str,
@@ -616,6 +620,7 @@ pub fn integrate(
     let step_name = time.unwrap_or(dt);
     let t_rc = named_floats(&schema, &file, &[step_name], Role::Weight)?;
     let mut carry_q = q0;
+    // The last good time stamp before this batch (`--time`).
     let mut last_t: Option<f64> = None;
     let (mut s1, mut s2) = (FloatBufs::new(), FloatBufs::new());
     stream(ctx, reader, output, &[], "integrating", |b| {
@@ -626,17 +631,30 @@ pub fn integrate(
         let steps: Vec<f64> = match time {
             None => t,
             Some(_) => {
-                let mut prev = last_t;
-                t.iter()
-                    .map(|&x| {
-                        let d = prev.map_or(0.0, |p| x - p);
-                        prev = Some(x);
-                        d
-                    })
-                    .collect()
+                let mut steps = Vec::with_capacity(t.len());
+                for (i, &x) in t.iter().enumerate() {
+                    let ok = x.is_finite() && last_t.is_none_or(|p| x > p);
+                    if ok {
+                        steps.push(last_t.map_or(0.0, |p| x - p));
+                        last_t = Some(x);
+                        continue;
+                    }
+                    if ctx.invalid == crate::common::Invalid::Nan {
+                        steps.push(f64::NAN);
+                        continue;
+                    }
+                    let what = match last_t {
+                        Some(p) if x.is_finite() => format!(
+                            "time stamp {x} is not greater than the one before ({p}); --time \
+                             takes increasing time stamps, --dt takes durations"
+                        ),
+                        _ => format!("time stamp {x} is not finite"),
+                    };
+                    return Err(row_error(&file, step_name, b.first_row + i as u64, &what));
+                }
+                steps
             }
         };
-        let label = format!("wx..wz/{step_name}");
         let r = match w {
             FloatSlices::F32(v) => {
                 let d: Vec<f32> = steps.iter().map(|&x| x as f32).collect();
@@ -654,7 +672,10 @@ pub fn integrate(
                 ctx.invalid,
             )),
         };
-        let values = match r.lift().map_err(at(&file, &label, b))? {
+        let values = match r.lift().map_err(|(e, in_step)| {
+            let label = if in_step { step_name } else { "wx..wz" };
+            row_error(&file, label, b.first_row + e.row as u64, &e.what)
+        })? {
             Widened::F32((v, c)) => {
                 carry_q = c;
                 FloatVecs::F32(v)
@@ -664,11 +685,6 @@ pub fn integrate(
                 FloatVecs::F64(v)
             }
         };
-        if time.is_some()
-            && let Some(&x) = slices_to_f64(&read_role(ctx, &t_rc, b, &mut s2)?)[0].last()
-        {
-            last_t = Some(x);
-        }
         let cols = float_columns(Role::Quaternion.flat_names(), values)?;
         Ok(append_columns(&b.batch, cols)?)
     })
