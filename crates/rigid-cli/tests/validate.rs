@@ -233,14 +233,12 @@ fn tolerance_changes_the_verdict() {
     ]));
     let o = rigid(&["validate", &t.path("q.arrow"), "--tolerance", "1e-8"]);
     assert_eq!(o.status.code(), Some(3));
-    // A file with no rotation columns: nothing to check, exit 0.
+    // A file with no rotation columns: no verdict on nothing, a data error naming what it has.
     let b = batch(vec![("a", f64s(&[1.0, 2.0]))]);
     write1(&t.path("none.arrow"), &b);
     let o = rigid(&["validate", &t.path("none.arrow"), "--json"]);
-    ok(&o);
-    let v = json(&o);
-    assert_eq!(v["rows"], 2);
-    assert!(v["checks"].as_array().unwrap().is_empty());
+    fails(&o, 1, &["none.arrow", "nothing to validate", "a (Float64)"]);
+    assert!(o.stdout.is_empty());
 }
 
 #[test]
