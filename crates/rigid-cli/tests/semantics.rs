@@ -270,7 +270,7 @@ fn time_stamps_must_increase_across_batches() {
             &[
                 "integrate",
                 "bad.arrow",
-                "x.arrow",
+                "y.arrow",
                 "--frame",
                 "body",
                 "--time",
@@ -311,7 +311,7 @@ fn durations_must_be_finite_and_not_negative() {
             &["--frame", "world"],
             &["d.arrow", &want, "negative or not finite"],
         );
-        let out = run_nan(&t, &["integrate", "d.arrow", "x.arrow", "--frame", "world"]);
+        let out = run_nan(&t, &["integrate", "d.arrow", "y.arrow", "--frame", "world"]);
         let qw = col(&out, "qw");
         for (i, w) in qw.iter().enumerate() {
             assert_eq!(w.is_nan(), i >= row, "row {i} of {qw:?}");
