@@ -223,7 +223,8 @@ mod tests {
     use crate::{Dtype, Impl, Stat};
 
     fn run_with(op: &'static str, rev: &str, value: f64) -> BenchRun {
-        let mut metadata = Metadata::collect(Some(rev), 1);
+        let mut metadata = Metadata::collect(None, 1);
+        metadata.git_revision = rev.to_owned();
         metadata.cpu_model = "cpu \"x\" \\ \t\u{1f}".to_owned();
         BenchRun {
             entries: vec![Entry {
