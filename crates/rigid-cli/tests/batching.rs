@@ -321,15 +321,12 @@ const CASES: &[Case] = &[
     },
 ];
 
+/// Batches by name.
+type Named = Vec<(&'static str, RecordBatch)>;
+
 /// The clean inputs of one width, one batch each: `(stem, batch)`; and the fixed files written
 /// into every size's folder.
-fn inputs(
-    t: &Tmp,
-    f32: bool,
-) -> (
-    Vec<(&'static str, RecordBatch)>,
-    Vec<(&'static str, RecordBatch)>,
-) {
+fn inputs(t: &Tmp, f32: bool) -> (Named, Named) {
     let float = if f32 { "f32" } else { "f64" };
     let make = |kind: &str, name: &str, n: usize, seed: &str, extra: &[&str]| {
         let p = t.path(name);
