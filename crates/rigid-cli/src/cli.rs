@@ -429,9 +429,11 @@ pub enum Command {
     #[command(
         after_help = "Example:\n  rigid integrate gyro.arrow attitude.arrow --frame body --time t\n  \
                             rigid integrate omega.arrow q.arrow --frame world --initial 1,0,0,0\n\n\
-                            Steps come from a `dt` column (seconds) or from --time timestamps \
-                            (dt_0 = 0). Row k holds the orientation after step k; the input \
-                            columns are kept and qw..qz appended."
+                            Steps come from a duration column (`--dt`, default `dt`, seconds, \
+                            each ≥ 0) or from a time-stamp column (`--time`, seconds, strictly \
+                            increasing; dt_0 = 0): durations given to --time are an error naming \
+                            the first row that does not increase. Row k holds the orientation \
+                            after step k; the input columns are kept and qw..qz appended."
     )]
     Integrate {
         /// Input file.
@@ -441,10 +443,10 @@ pub enum Command {
         /// The frame ω is expressed in.
         #[arg(long, value_enum)]
         frame: FrameArg,
-        /// Timestamp column in seconds (instead of a dt column).
+        /// Time-stamp column in seconds, strictly increasing (instead of a dt column).
         #[arg(long, value_name = "COL")]
         time: Option<String>,
-        /// The step column in seconds.
+        /// The duration column in seconds (each step's dt ≥ 0).
         #[arg(
             long,
             default_value = "dt",

@@ -387,11 +387,17 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
                     code: u8::try_from(r.exit_code()).unwrap_or(3),
                 });
             }
-            Some(format!(
-                "rigid validate: {} rows, every check passed in {:.3} s",
-                r.rows,
-                start.elapsed().as_secs_f64()
-            ))
+            let secs = start.elapsed().as_secs_f64();
+            Some(if r.rows == 0 {
+                format!(
+                    "rigid validate: 0 rows: the file has no rows, none was checked ({secs:.3} s)"
+                )
+            } else {
+                format!(
+                    "rigid validate: {} rows, every check passed in {secs:.3} s",
+                    r.rows
+                )
+            })
         }
         Command::Align {
             a,
