@@ -523,13 +523,12 @@ fn run_all(f32: bool) {
                 })
                 .chain(std::iter::once("out.arrow".to_owned()))
                 .collect();
-            let mut args = vec!["-q"];
+            let mut args = vec!["-q", case.sub];
+            args.extend(files.iter().map(String::as_str));
+            args.extend(case.flags);
             if let Some(v) = invalid {
                 args.extend(["--invalid", v]);
             }
-            args.push(case.sub);
-            args.extend(files.iter().map(String::as_str));
-            args.extend(case.flags);
             let mut runs = Vec::new();
             for dir in &dirs {
                 let _ = std::fs::remove_file(dir.join("out.arrow"));

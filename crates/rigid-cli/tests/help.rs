@@ -32,8 +32,9 @@ fn global_options_have_their_own_heading() {
             "{args:?}: {h}"
         );
     }
-    // The top level lists no per-command option.
-    let top = stdout(&["--help"]);
+    // The top level lists no per-command option (its closing notes may name them).
+    let help = stdout(&["--help"]);
+    let top = &help[..help.find("Example:").expect("an example section")];
     for flag in [
         "--compression",
         "--invalid",

@@ -36,7 +36,7 @@ fn floats(
     )
 }
 
-/// `rigid --invalid nan ARGS…` (paths in `t`: every argument that ends in `.arrow`), which
+/// `rigid ARGS… --invalid nan` (paths in `t`: every argument that ends in `.arrow`), which
 /// must succeed; then the last such file read back.
 fn run_nan(t: &Tmp, args: &[&str]) -> Vec<RecordBatch> {
     let full: Vec<String> = args
@@ -49,8 +49,8 @@ fn run_nan(t: &Tmp, args: &[&str]) -> Vec<RecordBatch> {
             }
         })
         .collect();
-    let mut v = vec!["--invalid", "nan"];
-    v.extend(full.iter().map(String::as_str));
+    let mut v: Vec<&str> = full.iter().map(String::as_str).collect();
+    v.extend(["--invalid", "nan"]);
     ok(&rigid(&v));
     let out = args.iter().rev().find(|a| a.ends_with(".arrow")).unwrap();
     t.read(out).1
