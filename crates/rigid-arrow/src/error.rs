@@ -52,6 +52,16 @@ pub enum Error {
         /// The file's columns, for the message ([`describe_columns`](crate::describe_columns)).
         columns: String,
     },
+    /// Several top-level columns share the name of a column a command uses: columns are read by
+    /// name, so which one is meant is not known.
+    DuplicateName {
+        /// File name.
+        file: String,
+        /// The shared name.
+        column: String,
+        /// The 0-based positions of the columns with that name.
+        positions: Vec<usize>,
+    },
     /// Columns chosen for a role cannot serve it as chosen: a name given twice, or one column
     /// chosen for two parts of a role.
     BadChoice {
@@ -212,6 +222,21 @@ impl fmt::Display for Error {
                  {columns}"
             ),
             Error::BadChoice { file, reason } => write!(f, "{file}: {reason}"),
+            Error::DuplicateName {
+                file,
+                column,
+                positions,
+            } => write!(
+                f,
+                "{file}: {} columns are named '{column}' (positions {}); columns are read by \
+                 name, so rename all but one of them",
+                positions.len(),
+                positions
+                    .iter()
+                    .map(ToString::to_string)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
             Error::WrongType {
                 file,
                 column,

@@ -37,8 +37,8 @@ pub use io::{
 };
 pub use role::{FloatType, MatrixOrder, QuatOrder, Role};
 pub use schema::{
-    ColumnChoice, Component, Layout, Recognition, RecognizeOptions, RoleColumns, describe_columns,
-    find_group_column, find_role, recognise,
+    ColumnChoice, Component, Layout, Recognition, RecognizeOptions, RoleColumns, check_unique_name,
+    describe_columns, find_group_column, find_role, recognise,
 };
 
 /// Arrow crates this crate builds on, re-exported so users name the same versions.

@@ -276,6 +276,30 @@ fn short_type(dt: &DataType) -> String {
     }
 }
 
+/// Refuses a schema in which the column at `index` shares its name with another top-level
+/// column (columns are read by name, so a duplicate makes the choice silent).
+///
+/// # Errors
+/// [`Error::DuplicateName`] listing the positions of the columns with that name.
+pub fn check_unique_name(schema: &Schema, file: &str, index: usize) -> Result<()> {
+    let name = schema.field(index).name();
+    let positions: Vec<usize> = schema
+        .fields()
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| f.name() == name)
+        .map(|(i, _)| i)
+        .collect();
+    if positions.len() > 1 {
+        return Err(Error::DuplicateName {
+            file: file.to_owned(),
+            column: name.clone(),
+            positions,
+        });
+    }
+    Ok(())
+}
+
 /// The index of the column named `name` for grouping: an integer, string or dictionary column.
 ///
 /// # Errors
@@ -290,6 +314,7 @@ pub fn find_group_column(schema: &Schema, file: &str, name: &str) -> Result<usiz
             found: describe_columns(schema),
         });
     };
+    check_unique_name(schema, file, index)?;
     let dt = schema.field(index).data_type();
     let ok = dt.is_integer()
         || matches!(
@@ -912,6 +937,9 @@ impl Cx<'_> {
             .collect();
         columns.sort_unstable();
         columns.dedup();
+        for &c in &columns {
+            check_unique_name(self.schema, self.file, c)?;
+        }
         Ok(RoleColumns {
             role: self.role,
             float,

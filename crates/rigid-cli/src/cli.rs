@@ -112,13 +112,15 @@ pub struct ValueArgs {
     pub nulls: NullsArg,
 }
 
-/// `--nulls` alone, for the commands that read points or weights but no rotations to reject.
+/// `--invalid` alone, for the commands that aggregate: their output has no row to keep a
+/// null in, so nulls in a used column are always an error there.
 #[derive(Args, Debug, Clone)]
 #[command(next_help_heading = "Value options")]
-pub struct NullArgs {
-    /// Nulls in a used column: an error naming the column and row, or passed through.
-    #[arg(long, value_enum, default_value_t = NullsArg::Error)]
-    pub nulls: NullsArg,
+pub struct InvalidArgs {
+    /// Invalid rotation values (zero quaternion, NaN): an error naming the row, or a NaN result
+    /// for the set or group that holds the row.
+    #[arg(long, value_enum, default_value_t = InvalidArg::Error)]
+    pub invalid: InvalidArg,
 }
 
 /// `--compression`: the commands that write an Arrow output.
@@ -315,7 +317,12 @@ pub enum Command {
         #[arg(long, requires = "index")]
         poses: Option<String>,
         /// The integer column of 0-based rows of POSES.
-        #[arg(long, requires = "poses", value_name = "COLUMN")]
+        #[arg(
+            long,
+            requires = "poses",
+            conflicts_with = "pose",
+            value_name = "COLUMN"
+        )]
         index: Option<String>,
         /// Apply the inverse pose(s) (world to body).
         #[arg(long)]
@@ -496,7 +503,7 @@ pub enum Command {
         quat: QuatArgs,
         /// Bad values.
         #[command(flatten)]
-        values: ValueArgs,
+        values: InvalidArgs,
         /// The output.
         #[command(flatten)]
         out: OutputArgs,
@@ -614,9 +621,6 @@ pub enum Command {
         /// Point columns.
         #[command(flatten)]
         points_args: PointArgs,
-        /// Nulls.
-        #[command(flatten)]
-        values: NullArgs,
         /// The output.
         #[command(flatten)]
         out: OutputArgs,

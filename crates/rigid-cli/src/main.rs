@@ -118,9 +118,12 @@ impl Apply for cli::ValueArgs {
     }
 }
 
-impl Apply for cli::NullArgs {
+impl Apply for cli::InvalidArgs {
     fn apply(&self, ctx: &mut Ctx) -> Result<(), UsageError> {
-        ctx.nulls = null_policy(self.nulls);
+        ctx.invalid = match self.invalid {
+            InvalidArg::Error => Invalid::Error,
+            InvalidArg::Nan => Invalid::Nan,
+        };
         Ok(())
     }
 }
@@ -214,11 +217,8 @@ fn option_groups(c: &Command) -> Vec<&dyn Apply> {
             ..
         } => vec![quat, pose_args, matrix],
         Command::Align {
-            points_args,
-            values,
-            out,
-            ..
-        } => vec![points_args, values, out],
+            points_args, out, ..
+        } => vec![points_args, out],
         Command::Bench { .. } | Command::Demo { .. } => Vec::new(),
     }
 }

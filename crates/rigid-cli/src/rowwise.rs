@@ -7,8 +7,8 @@ use arrow_array::{Array, ArrayRef, cast::AsArray, types};
 use arrow_schema::{DataType, Schema};
 use rigid_arrow::{
     Component, FloatBufs, FloatSlices, FloatType, FloatVecs, InputBatch, Layout, Role, RoleColumns,
-    append_columns, bool_column, describe_columns, find_role, float_columns, recognise,
-    replace_role,
+    append_columns, bool_column, check_unique_name, describe_columns, find_role, float_columns,
+    recognise, replace_role,
 };
 
 use crate::by_width;
@@ -61,6 +61,23 @@ fn is_se3(r: Rep) -> bool {
 /// The one representation the schema holds (a pose's quaternion is part of the pose; a
 /// quaternion with translation-like columns is half a pose, an error).
 fn infer(schema: &Schema, file: &str, ctx: &Ctx) -> Res<RoleColumns> {
+    // Part of a representation beside a whole one (`qw, qx, qy` beside `rx, ry, rz`, `rx`
+    // alone beside `qw..qz`) is never skipped: which one was meant is not known.
+    for role in [
+        Role::Quaternion,
+        Role::RotationVector,
+        Role::Matrix,
+        Role::Euler,
+        Role::Twist,
+    ] {
+        if let Err(e @ rigid_arrow::Error::MissingColumn { .. }) =
+            find_role(schema, file, role, &ctx.recognize)
+        {
+            return Err(CliError::data(format!(
+                "{e}; name the representation to convert with --from"
+            )));
+        }
+    }
     let rec = recognise(schema, file, &ctx.recognize);
     let has_pose = rec.get(Role::Pose).is_some();
     if !has_pose && rec.get(Role::Quaternion).is_some() {
@@ -283,10 +300,30 @@ pub fn transform(
     inverse: bool,
 ) -> Res<u64> {
     let one = pose.map(parse_pose).transpose()?;
+    if one.is_some() {
+        let r = &ctx.recognize;
+        if r.quat.is_some() || r.quat_order.is_some() || r.translation.is_some() {
+            return Err(CliError::usage(
+                "--quat, --quat-order and --translation choose the columns of --poses FILE; \
+                 with --pose they would not be used",
+            ));
+        }
+    }
     let reader = open(input)?;
     let schema = reader.schema();
     let file = reader.file_name().to_owned();
     let rc = find_role(&schema, &file, Role::Points, &ctx.recognize)?;
+    if let Some(p) = one
+        && rc.float == FloatType::F32
+        && p.iter().any(|v| !(*v as f32).is_finite())
+    {
+        return Err(CliError::usage(format!(
+            "--pose {}: the translation does not fit the Float32 points of {file} \
+             (largest finite Float32 is {:e})",
+            pose.unwrap_or_default(),
+            f32::MAX
+        )));
+    }
     let table = match poses {
         Some((path, index)) => {
             let idx = schema.index_of(index).map_err(|_| {
@@ -295,6 +332,7 @@ pub fn transform(
                     describe_columns(&schema)
                 ))
             })?;
+            check_unique_name(&schema, &file, idx)?;
             if !schema.field(idx).data_type().is_integer() {
                 return Err(CliError::data(format!(
                     "{file}: column '{index}' has type {}, expected an integer column",
@@ -598,6 +636,7 @@ fn named_floats(
                 describe_columns(schema)
             ))
         })?;
+        check_unique_name(schema, file, index)?;
         let ft = match schema.field(index).data_type() {
             DataType::Float32 => FloatType::F32,
             DataType::Float64 => FloatType::F64,

@@ -56,30 +56,43 @@ fn each_command_lists_only_the_options_it_uses() {
             &[
                 "--points",
                 "--quat",
+                "--translation",
                 "--invalid",
                 "--nulls",
                 "--compression",
+                "--format",
             ],
             &["--matrix"],
         ),
         (
             "convert",
-            &["--quat", "--matrix", "--invalid", "--compression"],
+            &[
+                "--quat",
+                "--translation",
+                "--matrix",
+                "--invalid",
+                "--compression",
+            ],
             &["--points"],
         ),
         (
             "integrate",
             &["--invalid", "--compression"],
-            &["--points", "--quat", "--matrix"],
+            &["--points", "--quat", "--translation", "--matrix"],
+        ),
+        (
+            "average",
+            &["--quat", "--invalid", "--compression", "--format"],
+            &["--points", "--translation", "--matrix", "--nulls"],
         ),
         (
             "generate",
-            &["--compression"],
+            &["--compression", "--format"],
             &["--points", "--quat", "--matrix", "--invalid", "--nulls"],
         ),
         (
             "validate",
-            &["--quat", "--matrix"],
+            &["--quat", "--translation", "--matrix"],
             &["--points", "--compression", "--invalid", "--nulls"],
         ),
         (
@@ -89,8 +102,8 @@ fn each_command_lists_only_the_options_it_uses() {
         ),
         (
             "align",
-            &["--points", "--nulls", "--compression"],
-            &["--quat", "--invalid"],
+            &["--points", "--compression"],
+            &["--quat", "--invalid", "--nulls"],
         ),
         (
             "bench",
