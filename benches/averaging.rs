@@ -26,7 +26,7 @@
 //!   `rigid_core::average::average` per group; `copy` moves the 4 reals and the 8-byte key read
 //!   per row, halved (the averages written, a tenth of a row each, are left out).
 //!
-//! Sizes: 8192 and 1M; `RIGID_BENCH_LARGE=1` adds 10M (the size for one set and for 1M
+//! Sizes: 8192 and 1M; `RIGID_BENCH_LARGE=1` adds 10M (the size the averaging goals are stated at, for one set and for 1M
 //! groups of 10; 10M rather than the 50M of the other benches). Before each size the bench
 //! prints (stderr) how many iterations the default average takes on that set.
 //!

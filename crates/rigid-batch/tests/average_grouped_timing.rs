@@ -1,4 +1,4 @@
-//! Timing of grouped quaternion averaging at the scale (1M groups of 10 rows, keys
+//! Timing of grouped quaternion averaging at the scale of the averaging goals (1M groups of 10 rows, keys
 //! shuffled), beside one batch so3 log over the same rows. Ignored by default; run with
 //! `cargo test --release -p rigid-batch --test average_grouped_timing -- --ignored --nocapture`
 //! (`RAYON_NUM_THREADS=1` for one thread). It asserts only that the results are sane.

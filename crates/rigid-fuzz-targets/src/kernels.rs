@@ -30,7 +30,7 @@ mod w32 {
     pub(super) use glam::{Mat3, Quat as GlamQuat, Vec3};
     pub(super) use rigid_batch::f32 as batch;
     pub(super) use rigid_core::f32 as core;
-    /// Rotation tolerance of the issue (radians), and the unit-norm tolerance.
+    /// Rotation tolerance of the differential checks (radians), and the unit-norm tolerance.
     pub(super) const TOL: f64 = 2e-6;
     /// Largest rotation-vector component kept (the lane `sin_cos` domain is |θ/2| ≤ 3200).
     pub(super) const ROT_BOUND: Real = 3000.0;
@@ -47,7 +47,7 @@ mod w64 {
     pub(super) use glam::{DMat3 as Mat3, DQuat as GlamQuat, DVec3 as Vec3};
     pub(super) use rigid_batch::f64 as batch;
     pub(super) use rigid_core::f64 as core;
-    /// Rotation tolerance of the issue (radians), and the unit-norm tolerance.
+    /// Rotation tolerance of the differential checks (radians), and the unit-norm tolerance.
     pub(super) const TOL: f64 = 1e-12;
     /// Largest rotation-vector component kept (the lane `sin_cos` domain is |θ/2| ≤ 1.6e6;
     /// the bound keeps θ·ε, the rounding every input already carries, below the tolerance

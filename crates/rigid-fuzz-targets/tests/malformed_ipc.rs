@@ -57,7 +57,7 @@ unsafe impl std::alloc::GlobalAlloc for Tracking {
 #[global_allocator]
 static GLOBAL: Tracking = Tracking;
 
-/// The memory bound of the issue.
+/// The heap bound every malformed input must respect (what `-malloc_limit_mb=256` enforces in the fuzzer).
 const HEAP_CAP: usize = 256 << 20;
 
 /// Run `f`; the peak of live heap bytes above the start must stay below [`HEAP_CAP`].
