@@ -123,6 +123,24 @@ pub struct InvalidArgs {
     pub invalid: InvalidArg,
 }
 
+/// The option groups of the commands that read poses (or quaternions) and write them row by
+/// row: compose, invert, relative, accumulate.
+#[derive(Args, Debug, Clone)]
+pub struct PoseOpArgs {
+    /// Quaternion columns.
+    #[command(flatten)]
+    pub quat: QuatArgs,
+    /// Pose columns.
+    #[command(flatten)]
+    pub pose: PoseArgs,
+    /// Bad values.
+    #[command(flatten)]
+    pub values: ValueArgs,
+    /// The output.
+    #[command(flatten)]
+    pub out: OutputArgs,
+}
+
 /// `--compression`: the commands that write an Arrow output.
 #[derive(Args, Debug, Clone)]
 #[command(next_help_heading = "Output options")]
@@ -356,18 +374,9 @@ pub enum Command {
         b: String,
         /// Output file.
         output: String,
-        /// Quaternion columns.
+        /// Columns, bad values, the output.
         #[command(flatten)]
-        quat: QuatArgs,
-        /// Pose columns.
-        #[command(flatten)]
-        pose_args: PoseArgs,
-        /// Bad values.
-        #[command(flatten)]
-        values: ValueArgs,
-        /// The output.
-        #[command(flatten)]
-        out: OutputArgs,
+        opts: PoseOpArgs,
     },
     /// Invert poses or quaternions row by row.
     #[command(after_help = "Example:\n  rigid invert world_from_body.arrow body_from_world.arrow")]
@@ -376,18 +385,9 @@ pub enum Command {
         input: String,
         /// Output file.
         output: String,
-        /// Quaternion columns.
+        /// Columns, bad values, the output.
         #[command(flatten)]
-        quat: QuatArgs,
-        /// Pose columns.
-        #[command(flatten)]
-        pose_args: PoseArgs,
-        /// Bad values.
-        #[command(flatten)]
-        values: ValueArgs,
-        /// The output.
-        #[command(flatten)]
-        out: OutputArgs,
+        opts: PoseOpArgs,
     },
     /// A trajectory's steps: row 0 is x_0, row k is x_k ⊖ x_(k−1) = x_(k−1)⁻¹ x_k.
     #[command(
@@ -399,18 +399,9 @@ pub enum Command {
         input: String,
         /// Output file.
         output: String,
-        /// Quaternion columns.
+        /// Columns, bad values, the output.
         #[command(flatten)]
-        quat: QuatArgs,
-        /// Pose columns.
-        #[command(flatten)]
-        pose_args: PoseArgs,
-        /// Bad values.
-        #[command(flatten)]
-        values: ValueArgs,
-        /// The output.
-        #[command(flatten)]
-        out: OutputArgs,
+        opts: PoseOpArgs,
     },
     /// Cumulative composition: row k is r_0 ⊕ r_1 ⊕ … ⊕ r_k (the inverse of `relative`).
     #[command(after_help = "Example:\n  rigid accumulate steps.arrow trajectory.arrow")]
@@ -419,18 +410,9 @@ pub enum Command {
         input: String,
         /// Output file.
         output: String,
-        /// Quaternion columns.
+        /// Columns, bad values, the output.
         #[command(flatten)]
-        quat: QuatArgs,
-        /// Pose columns.
-        #[command(flatten)]
-        pose_args: PoseArgs,
-        /// Bad values.
-        #[command(flatten)]
-        values: ValueArgs,
-        /// The output.
-        #[command(flatten)]
-        out: OutputArgs,
+        opts: PoseOpArgs,
     },
     /// Integrate angular velocities wx, wy, wz (rad/s) into orientations qw..qz.
     #[command(
@@ -690,12 +672,12 @@ impl Command {
     #[must_use]
     pub fn output(&self) -> Option<(&str, Option<OutFormatArg>)> {
         match self {
+            Command::Compose { output, opts, .. }
+            | Command::Invert { output, opts, .. }
+            | Command::Relative { output, opts, .. }
+            | Command::Accumulate { output, opts, .. } => Some((output, opts.out.format)),
             Command::Convert { output, out, .. }
             | Command::Transform { output, out, .. }
-            | Command::Compose { output, out, .. }
-            | Command::Invert { output, out, .. }
-            | Command::Relative { output, out, .. }
-            | Command::Accumulate { output, out, .. }
             | Command::Integrate { output, out, .. }
             | Command::Average { output, out, .. }
             | Command::Generate { output, out, .. }

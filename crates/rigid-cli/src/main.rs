@@ -128,6 +128,15 @@ impl Apply for cli::InvalidArgs {
     }
 }
 
+impl Apply for cli::PoseOpArgs {
+    fn apply(&self, ctx: &mut Ctx) -> Result<(), UsageError> {
+        self.quat.apply(ctx)?;
+        self.pose.apply(ctx)?;
+        self.values.apply(ctx)?;
+        self.out.apply(ctx)
+    }
+}
+
 impl Apply for cli::OutputArgs {
     fn apply(&self, ctx: &mut Ctx) -> Result<(), UsageError> {
         ctx.compression = match self.compression {
@@ -170,34 +179,10 @@ fn option_groups(c: &Command) -> Vec<&dyn Apply> {
             out,
             ..
         } => vec![points_args, quat, pose_args, values, out],
-        Command::Compose {
-            quat,
-            pose_args,
-            values,
-            out,
-            ..
-        }
-        | Command::Invert {
-            quat,
-            pose_args,
-            values,
-            out,
-            ..
-        }
-        | Command::Relative {
-            quat,
-            pose_args,
-            values,
-            out,
-            ..
-        }
-        | Command::Accumulate {
-            quat,
-            pose_args,
-            values,
-            out,
-            ..
-        } => vec![quat, pose_args, values, out],
+        Command::Compose { opts, .. }
+        | Command::Invert { opts, .. }
+        | Command::Relative { opts, .. }
+        | Command::Accumulate { opts, .. } => vec![opts],
         Command::Average {
             quat, values, out, ..
         } => vec![quat, values, out],

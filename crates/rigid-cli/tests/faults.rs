@@ -11,24 +11,9 @@ use std::os::unix::process::{CommandExt, ExitStatusExt};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{BIN, Tmp, ok, rigid, stderr};
+use common::{BIN, Tmp, cloud, ok, rigid, stderr};
 
 const POSE: &str = "1,2,3,0.7071068,0,0,0.7071068";
-
-/// A point cloud of `n` rows in `t` (the file format), and its bytes.
-fn cloud(t: &Tmp, name: &str, n: u64) -> (String, Vec<u8>) {
-    let p = t.path(name);
-    ok(&rigid(&[
-        "generate",
-        "points",
-        &p,
-        "--n",
-        &n.to_string(),
-        "--quiet",
-    ]));
-    let bytes = std::fs::read(&p).unwrap();
-    (p, bytes)
-}
 
 fn no_panic(e: &str) {
     assert!(

@@ -12,25 +12,10 @@ use std::os::fd::{FromRawFd, OwnedFd};
 use std::process::{Command, Output, Stdio};
 
 use arrow_ipc::reader::{FileReader, StreamReader};
-use common::{BIN, Tmp, batch, f64s, fails, ok, rigid, stderr};
+use common::{BIN, Tmp, batch, cloud, f64s, fails, ok, rigid, stderr};
 
 const POSE: &str = "1,2,3,0.7071068,0,0,0.7071068";
 const STREAM_START: [u8; 4] = [0xFF; 4];
-
-/// A point cloud of `n` rows (the IPC file format) as `name` in `t`, and its bytes.
-fn cloud(t: &Tmp, name: &str, n: u64) -> (String, Vec<u8>) {
-    let p = t.path(name);
-    ok(&rigid(&[
-        "generate",
-        "points",
-        &p,
-        "--n",
-        &n.to_string(),
-        "--quiet",
-    ]));
-    let bytes = std::fs::read(&p).unwrap();
-    (p, bytes)
-}
 
 /// Rows of the IPC file `path`, read through its footer as file readers (pyarrow's
 /// `open_file`, polars' `read_ipc`) do.

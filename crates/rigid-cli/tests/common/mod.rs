@@ -199,6 +199,22 @@ pub fn col(batches: &[RecordBatch], name: &str) -> Vec<f64> {
     out
 }
 
+/// A point cloud of `n` rows (`rigid generate points`, the IPC file format) as `name` in `t`,
+/// and its bytes.
+pub fn cloud(t: &Tmp, name: &str, n: u64) -> (String, Vec<u8>) {
+    let p = t.path(name);
+    ok(&rigid(&[
+        "generate",
+        "points",
+        &p,
+        "--n",
+        &n.to_string(),
+        "--quiet",
+    ]));
+    let bytes = std::fs::read(&p).unwrap();
+    (p, bytes)
+}
+
 pub fn rigid(args: &[&str]) -> Output {
     Command::new(BIN).args(args).output().unwrap()
 }
