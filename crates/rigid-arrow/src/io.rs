@@ -2,7 +2,9 @@
 
 use std::ffi::OsStr;
 use std::fs::File;
-use std::io::{BufReader, BufWriter, Chain, Cursor, IsTerminal, Read, Seek, SeekFrom, Write};
+use std::io::{
+    BufRead, BufReader, BufWriter, Chain, Cursor, IsTerminal, Read, Seek, SeekFrom, Write,
+};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Mutex, MutexGuard, PoisonError};
@@ -65,7 +67,43 @@ pub struct InputBatch {
     pub index: usize,
 }
 
-type Prefixed = Chain<Cursor<Vec<u8>>, BufReader<Box<dyn Read + Send>>>;
+/// A sequential input with its first bytes put back, buffered, counting the bytes it hands out
+/// and noting when a read met the end of the input.
+struct Sequential {
+    inner: BufReader<Chain<Cursor<Vec<u8>>, Box<dyn Read + Send>>>,
+    /// Bytes handed out so far.
+    consumed: u64,
+    /// A read asked for bytes and met the end of the input.
+    hit_end: bool,
+}
+
+impl Read for Sequential {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        if n == 0 && !buf.is_empty() {
+            self.hit_end = true;
+        }
+        self.consumed += n as u64;
+        Ok(n)
+    }
+}
+
+impl Sequential {
+    /// Whether the input has no byte left (reads ahead into the buffer, consumes nothing).
+    fn at_end(&mut self) -> std::io::Result<bool> {
+        loop {
+            match self.inner.fill_buf() {
+                Ok(b) => return Ok(b.is_empty()),
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => return Err(e),
+            }
+        }
+    }
+}
+
+/// Largest footer of a file-format input read sequentially (a footer holds 24 bytes per record
+/// batch: 16 MiB is some 700 000 batches).
+const MAX_SEQUENTIAL_FOOTER: usize = 1 << 24;
 
 /// A seekable byte source (a file, or bytes in memory).
 trait Seekable: Read + Seek + Send {}
@@ -73,7 +111,7 @@ impl<T: Read + Seek + Send> Seekable for T {}
 
 enum Inner {
     File(FileReader<BufReader<Box<dyn Seekable>>>),
-    Stream(StreamReader<Prefixed>),
+    Stream(StreamReader<Sequential>),
 }
 
 /// A streaming reader of the IPC file or stream format: one record batch at a time, memory
@@ -84,6 +122,14 @@ enum Inner {
 /// footer cannot ask for a huge allocation or a read past the end). Everything else (stdin,
 /// pipes, streams) goes through arrow-ipc's `StreamReader`, which caps what it allocates before
 /// the bytes have arrived; the file format arriving on a pipe is read as the stream it embeds.
+///
+/// Read sequentially, an input must end where its format ends: a stream at its end-of-stream
+/// marker, or at the end of its last message when it has none (the Arrow spec allows both);
+/// the file format after its end-of-stream marker, footer, footer length and trailing
+/// `ARROW1`. A file-format input that stops before (cut short, no footer) is an error
+/// ("truncated Arrow IPC file"), and so is any byte after the end ("data after the end of the
+/// Arrow stream at byte N": two concatenated streams are not one stream). Both are reported by
+/// [`IpcReader::next_batch`] in place of its final `None`.
 pub struct IpcReader {
     inner: Inner,
     file: String,
@@ -91,8 +137,12 @@ pub struct IpcReader {
     schema: SchemaRef,
     next_row: u64,
     next_index: usize,
+    /// Ended (by an error, or at the checked end): `next_batch` returns `None`.
     failed: bool,
     total_rows: Option<u64>,
+    /// Bytes of a sequential input before what its `Sequential` hands out (the file format's
+    /// magic and padding, which are not put back).
+    skipped: u64,
 }
 
 impl std::fmt::Debug for IpcReader {
@@ -210,13 +260,14 @@ impl IpcReader {
         };
         // The file format is its magic and zero padding (to 8 bytes, or to the writer's
         // alignment: 64 for arrow-rs), then a stream, then the footer.
+        let mut skipped = 0u64;
         let prefix = match format {
             InputFormat::File => {
-                let mut skipped = 8;
+                skipped = 8;
                 loop {
                     let mut chunk = [0u8; 8];
                     let k = read_prefix(&mut reader, &mut chunk).map_err(io_err(name, "read"))?;
-                    if k == 8 && chunk == [0; 8] && skipped < MAX_FILE_PADDING {
+                    if k == 8 && chunk == [0; 8] && skipped < MAX_FILE_PADDING as u64 {
                         skipped += 8;
                         continue;
                     }
@@ -228,10 +279,16 @@ impl IpcReader {
             }
             InputFormat::Stream => head[..n].to_vec(),
         };
-        let chained = Cursor::new(prefix).chain(BufReader::with_capacity(1 << 16, reader));
-        let stream = StreamReader::try_new(chained, None).map_err(ipc_err(name))?;
+        let source = Sequential {
+            inner: BufReader::with_capacity(1 << 16, Cursor::new(prefix).chain(reader)),
+            consumed: 0,
+            hit_end: false,
+        };
+        let stream = StreamReader::try_new(source, None).map_err(ipc_err(name))?;
         let schema = stream.schema();
-        Ok(Self::new(Inner::Stream(stream), name, format, schema))
+        let mut r = Self::new(Inner::Stream(stream), name, format, schema);
+        r.skipped = skipped;
+        Ok(r)
     }
 
     fn new(inner: Inner, file: &str, format: InputFormat, schema: SchemaRef) -> Self {
@@ -244,6 +301,7 @@ impl IpcReader {
             next_index: 0,
             failed: false,
             total_rows: None,
+            skipped: 0,
         }
     }
 
@@ -289,14 +347,37 @@ impl IpcReader {
     /// The next batch, or `None` at the end. After an error it returns `None`.
     ///
     /// # Errors
-    /// [`Error::Ipc`] for malformed or truncated input (naming the file and the batch).
+    /// [`Error::Ipc`] for malformed or truncated input (naming the file and the batch);
+    /// [`Error::Malformed`] at the end of a sequential input that does not end where its format
+    /// ends (see [`IpcReader`]); [`Error::Io`] when reading fails.
     pub fn next_batch(&mut self) -> Result<Option<InputBatch>> {
         if self.failed {
             return Ok(None);
         }
         let next = match &mut self.inner {
             Inner::File(r) => r.next(),
-            Inner::Stream(r) => r.next(),
+            Inner::Stream(r) => {
+                let src = r.get_mut();
+                src.hit_end = false;
+                let at_boundary_end = match src.at_end() {
+                    Ok(end) => end,
+                    Err(e) => {
+                        self.failed = true;
+                        return Err(io_err(&self.file, "read")(e));
+                    }
+                };
+                let boundary = self.skipped + src.consumed;
+                let next = if at_boundary_end { None } else { r.next() };
+                if next.is_none() {
+                    self.failed = true;
+                    // The end-of-stream marker was read when the reader stopped without
+                    // meeting the end of the input.
+                    let marker = !at_boundary_end && !r.get_ref().hit_end;
+                    let batches = self.next_index;
+                    self.check_sequential_end(marker, boundary, batches)?;
+                }
+                next
+            }
         };
         match next {
             None => Ok(None),
@@ -317,6 +398,122 @@ impl IpcReader {
                 self.next_index += 1;
                 Ok(Some(item))
             }
+        }
+    }
+}
+
+impl IpcReader {
+    /// At the end of a sequential input (`marker`: its end-of-stream marker was just read;
+    /// `boundary`: the byte where the last message read ended), check that nothing is missing
+    /// and nothing follows (see [`IpcReader`]).
+    fn check_sequential_end(&mut self, marker: bool, boundary: u64, batches: usize) -> Result<()> {
+        let Inner::Stream(r) = &mut self.inner else {
+            return Ok(());
+        };
+        let name = self.file.as_str();
+        let src = r.get_mut();
+        let at = self.skipped + src.consumed;
+        match (self.format, marker) {
+            (InputFormat::Stream, false) if src.hit_end => Err(malformed(
+                name,
+                format!(
+                    "truncated Arrow IPC stream: {} bytes of an incomplete message at byte \
+                     {boundary}",
+                    at - boundary
+                ),
+            )),
+            (InputFormat::Stream, false) => Ok(()),
+            (InputFormat::Stream, true) => {
+                if src.at_end().map_err(io_err(name, "read"))? {
+                    Ok(())
+                } else {
+                    Err(malformed(
+                        name,
+                        format!(
+                            "data after the end of the Arrow stream at byte {at}: concatenated \
+                             streams are not one stream"
+                        ),
+                    ))
+                }
+            }
+            (InputFormat::File, false) => Err(malformed(
+                name,
+                format!(
+                    "truncated Arrow IPC file: it ends at byte {at} without its end-of-stream \
+                     marker and footer"
+                ),
+            )),
+            (InputFormat::File, true) => check_sequential_footer(src, name, at, batches),
+        }
+    }
+}
+
+/// After the end-of-stream marker of a file-format input read sequentially (at byte `at`):
+/// its footer (a flatbuffer listing `batches` record batches), the footer's length and
+/// `ARROW1`, then nothing.
+fn check_sequential_footer(
+    src: &mut Sequential,
+    name: &str,
+    at: u64,
+    batches: usize,
+) -> Result<()> {
+    let mut rest: Vec<u8> = Vec::new();
+    let mut chunk = [0u8; 1 << 13];
+    let mut scanned = 0usize;
+    loop {
+        let k = read_prefix(src, &mut chunk).map_err(io_err(name, "read"))?;
+        rest.extend_from_slice(&chunk[..k]);
+        // The first place where `ARROW1` follows a length that spans exactly the bytes from the
+        // marker to it ends the file.
+        while scanned + FILE_TAIL as usize <= rest.len() {
+            let m = scanned + 4;
+            let len = i32::from_le_bytes(rest[scanned..m].try_into().unwrap_or([0; 4]));
+            if &rest[m..m + MAGIC.len()] == MAGIC && usize::try_from(len).ok() == Some(scanned) {
+                let end = m + MAGIC.len();
+                if rest.len() > end || !src.at_end().map_err(io_err(name, "read"))? {
+                    return Err(malformed(
+                        name,
+                        format!(
+                            "data after the end of the Arrow IPC file at byte {}: concatenated \
+                             files are not one file",
+                            at + end as u64
+                        ),
+                    ));
+                }
+                let footer = arrow_ipc::root_as_footer(&rest[..scanned])
+                    .map_err(|e| malformed(name, format!("unreadable footer: {e}")))?;
+                let listed = footer.recordBatches().map_or(0, |b| b.len());
+                if listed != batches {
+                    return Err(malformed(
+                        name,
+                        format!(
+                            "its footer lists {listed} record batches, but its stream holds \
+                             {batches}"
+                        ),
+                    ));
+                }
+                return Ok(());
+            }
+            scanned += 1;
+        }
+        if k < chunk.len() {
+            return Err(malformed(
+                name,
+                format!(
+                    "truncated Arrow IPC file: no complete footer after its end-of-stream marker \
+                     at byte {at}"
+                ),
+            ));
+        }
+        if rest.len() > MAX_SEQUENTIAL_FOOTER {
+            return Err(malformed(
+                name,
+                format!(
+                    "no Arrow IPC file footer within {} MiB after its end-of-stream marker at \
+                     byte {at}",
+                    MAX_SEQUENTIAL_FOOTER >> 20
+                ),
+            ));
         }
     }
 }
@@ -818,6 +1015,17 @@ enum WInner {
 /// stdout (or any sink), dropping without `finish` leaves the stream without its end-of-stream
 /// marker (the file format without its footer), so readers see it was cut short. Every write
 /// failure is an [`Error::Write`] naming OUT.
+///
+/// A file OUT is first resolved through its symlinks: the temporary file is written beside the
+/// link's final target and renamed over that target, so the link stays a link and its target
+/// is replaced atomically (a dangling link gets its target created). When the resolved OUT
+/// exists and is not a regular file (a FIFO, a character device such as a terminal-less
+/// `/dev/null`, a socket, `/dev/stdout` or `/dev/fd/N` on a pipe), it is opened for writing
+/// and written directly, in the format its extension or the explicit choice gives: no
+/// temporary file, no rename, so such an output is NOT atomic (an error or interrupt leaves
+/// what was written, and the reader sees a stream without its end). A terminal is refused. A
+/// directory OUT is an [`Error::Output`] from [`IpcWriter::check_output`], before anything is
+/// read or created.
 pub struct IpcWriter {
     inner: WInner,
     name: String,
@@ -881,6 +1089,89 @@ pub(crate) fn check_not_same(input: &Path, output: &Path) -> Result<()> {
     }
 }
 
+/// Where a file OUT is written, after following its symlinks.
+enum OutTarget {
+    /// A regular file, or no file yet: written to a temporary file beside this path (OUT with
+    /// every symlink resolved) and renamed over it.
+    Replace(PathBuf),
+    /// An existing file that is not a regular file (a FIFO, a character or block device, a
+    /// socket): written in place, opened for writing as it is.
+    Direct(File),
+}
+
+/// A directory OUT, refused before anything is read or created.
+fn directory_out(out: &Path) -> Error {
+    output_err(
+        &out.to_string_lossy(),
+        "is a directory; name a file to write (e.g. DIR/out.arrow)",
+    )
+}
+
+/// The last path of the chain of symlinks starting at `out` (`out` itself when it is not a
+/// symlink), for a chain that ends at nothing yet (a dangling symlink).
+fn follow_links(out: &Path) -> Result<PathBuf> {
+    let mut p = out.to_owned();
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&p) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let link = std::fs::read_link(&p).map_err(io_err(out, "create"))?;
+                p = match p.parent() {
+                    Some(dir) if link.is_relative() => dir.join(link),
+                    _ => link,
+                };
+            }
+            _ => return Ok(p),
+        }
+    }
+    Err(Error::Io {
+        path: out.to_owned(),
+        op: "create",
+        source: std::io::Error::other("too many levels of symbolic links"),
+    })
+}
+
+/// Resolve the file OUT `out` (see [`IpcWriter`]): through its symlinks to a regular file or a
+/// new one to replace, or to a special file to write in place; a directory is an error.
+fn resolve_out(out: &Path) -> Result<OutTarget> {
+    match std::fs::metadata(out) {
+        Ok(m) if m.is_dir() => Err(directory_out(out)),
+        Ok(m) if m.is_file() => Ok(OutTarget::Replace(
+            std::fs::canonicalize(out).map_err(io_err(out, "create"))?,
+        )),
+        Ok(_) => {
+            let f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(out)
+                .map_err(io_err(out, "open"))?;
+            Ok(OutTarget::Direct(f))
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            Ok(OutTarget::Replace(follow_links(out)?))
+        }
+        Err(source) => Err(Error::Io {
+            path: out.to_owned(),
+            op: "create",
+            source,
+        }),
+    }
+}
+
+/// The folder and file name of a path to replace, for [`create_temp`].
+fn dir_and_name(target: &Path) -> Result<(PathBuf, &OsStr)> {
+    let dir = match target.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
+        _ => PathBuf::from("."),
+    };
+    let Some(file_name) = target.file_name() else {
+        return Err(Error::Io {
+            path: target.to_owned(),
+            op: "create",
+            source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name"),
+        });
+    };
+    Ok((dir, file_name))
+}
+
 /// Creates a new temporary file beside the output `target` (in `dir`, named after `file_name`)
 /// and registers it, both under the registry's lock, so an interrupt cannot fall between the
 /// two.
@@ -917,22 +1208,24 @@ fn create_temp(dir: &Path, file_name: &OsStr, target: &Path) -> Result<(File, Pa
 /// Writes `bytes` to the file `path` atomically, for outputs that are not Arrow (a JSON
 /// report, an SVG): a registered temporary file beside it (removed by
 /// [`IpcWriter::abandon_all_and_exit`] on an interrupt), fsync, then a rename over `path`; on any
-/// failure the temporary file is removed and a previous `path` stays as it was.
+/// failure the temporary file is removed and a previous `path` stays as it was. `path` is
+/// resolved as an [`IpcWriter`] OUT is: through its symlinks (the link's target is replaced),
+/// and a FIFO or device is written directly (not atomically).
 ///
 /// # Errors
-/// [`Error::Io`] naming `path` (create, write, rename).
+/// [`Error::Output`] for a directory; [`Error::Io`] naming `path` (create, open, write,
+/// rename).
 pub fn write_file_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
-        _ => PathBuf::from("."),
+    let target = match resolve_out(path)? {
+        OutTarget::Replace(target) => target,
+        OutTarget::Direct(mut f) => {
+            return f
+                .write_all(bytes)
+                .and_then(|()| f.flush())
+                .map_err(io_err(path, "write"));
+        }
     };
-    let Some(file_name) = path.file_name() else {
-        return Err(Error::Io {
-            path: path.to_owned(),
-            op: "create",
-            source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name"),
-        });
-    };
+    let (dir, file_name) = dir_and_name(&target)?;
     let (mut file, temp) = create_temp(&dir, file_name, path)?;
     let written = file
         .write_all(bytes)
@@ -941,7 +1234,7 @@ pub fn write_file_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
     drop(file);
     let mut live = live_temps();
     let result =
-        written.and_then(|()| std::fs::rename(&temp, path).map_err(io_err(path, "rename")));
+        written.and_then(|()| std::fs::rename(&temp, &target).map_err(io_err(path, "rename")));
     if result.is_err() {
         let _ = std::fs::remove_file(&temp);
     }
@@ -966,13 +1259,17 @@ impl IpcWriter {
     }
 
     /// Check that `out` can be written in the format `explicit` or its extension names, before
-    /// anything is read or created: [`OutputFormat::resolve`], and for `-` that stdout is not
-    /// a terminal and, for the file format, an empty regular file. Returns the format.
+    /// anything is read or created: [`OutputFormat::resolve`], that a file OUT is not a
+    /// directory, and for `-` that stdout is not a terminal and, for the file format, an empty
+    /// regular file. Returns the format.
     ///
     /// # Errors
     /// [`Error::Output`] (a usage error).
     pub fn check_output(out: &str, explicit: Option<OutputFormat>) -> Result<OutputFormat> {
         let format = OutputFormat::resolve(out, explicit)?;
+        if out != "-" && std::fs::metadata(out).is_ok_and(|m| m.is_dir()) {
+            return Err(directory_out(Path::new(out)));
+        }
         if out == "-" {
             if std::io::stdout().is_terminal() {
                 return Err(output_err(
@@ -989,14 +1286,17 @@ impl IpcWriter {
     }
 
     /// [`IpcWriter::create`] in the format `explicit` when given (else as OUT's extension
-    /// says). A file OUT is written to a temporary file beside it, renamed over OUT by
-    /// [`IpcWriter::finish`]; `-` writes to stdout (the file format only when stdout is an
-    /// empty regular file, see [`IpcWriter::check_output`]).
+    /// says). A file OUT (resolved through its symlinks) is written to a temporary file beside
+    /// it, renamed over it by [`IpcWriter::finish`]; an OUT that exists and is not a regular
+    /// file (a FIFO, a device) is written directly, not atomically (see [`IpcWriter`]); `-`
+    /// writes to stdout (the file format only when stdout is an empty regular file, see
+    /// [`IpcWriter::check_output`]).
     ///
     /// # Errors
-    /// [`Error::Output`] as [`IpcWriter::check_output`] (nothing is created then);
-    /// [`Error::SameFile`]; [`Error::Io`] when the temporary file cannot be created;
-    /// [`Error::Write`] when the schema cannot be written.
+    /// [`Error::Output`] as [`IpcWriter::check_output`] (nothing is created then), and for a
+    /// directory or a terminal OUT; [`Error::SameFile`] (also through a symlink);
+    /// [`Error::Io`] when the temporary file cannot be created or a special OUT cannot be
+    /// opened; [`Error::Write`] when the schema cannot be written.
     pub fn create_as(
         out: &str,
         explicit: Option<OutputFormat>,
@@ -1021,27 +1321,34 @@ impl IpcWriter {
                 temp: None,
             });
         }
-        let target = PathBuf::from(out);
+        let out_path = PathBuf::from(out);
         for input in inputs.iter().filter(|i| **i != "-") {
-            check_not_same(Path::new(input), &target)?;
+            check_not_same(Path::new(input), &out_path)?;
         }
-        let dir = match target.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
-            _ => PathBuf::from("."),
-        };
-        let Some(file_name) = target.file_name() else {
-            return Err(Error::Io {
-                path: target.clone(),
-                op: "create",
-                source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name"),
-            });
-        };
-        let (file, temp) = create_temp(&dir, file_name, &target)?;
         let mut w = Self {
             inner: WInner::Done,
             name: out.to_owned(),
-            target: Some(target),
-            temp: Some(temp),
+            target: None,
+            temp: None,
+        };
+        let file = match resolve_out(&out_path)? {
+            OutTarget::Direct(f) => {
+                if f.is_terminal() {
+                    return Err(output_err(
+                        out,
+                        "refusing to write binary Arrow data to a terminal; name an output \
+                            file or redirect",
+                    ));
+                }
+                f
+            }
+            OutTarget::Replace(target) => {
+                let (dir, file_name) = dir_and_name(&target)?;
+                let (file, temp) = create_temp(&dir, file_name, &out_path)?;
+                w.target = Some(target);
+                w.temp = Some(temp);
+                file
+            }
         };
         let buf = BufWriter::with_capacity(1 << 16, file);
         w.inner = match format {
