@@ -765,6 +765,110 @@ mod reader_tests {
         assert!(r.next_batch().is_err());
     }
 
+    fn seq(bytes: Vec<u8>) -> Result<u64> {
+        let mut r = IpcReader::from_reader("pipe", Box::new(Cursor::new(bytes)))?;
+        let mut n = 0;
+        while let Some(b) = r.next_batch()? {
+            n += b.batch.num_rows() as u64;
+        }
+        // The end stays the end.
+        assert!(r.next_batch()?.is_none());
+        Ok(n)
+    }
+
+    fn err_of(bytes: Vec<u8>) -> String {
+        seq(bytes).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn a_file_read_sequentially_must_end_with_its_footer() {
+        let full = file_bytes(&[100; 10]);
+        assert_eq!(seq(full.clone()).unwrap(), 1000);
+        // Cut anywhere (at a message boundary or not, in the footer, in the trailing magic):
+        // an error, never a part of the rows.
+        for cut in (0..full.len()).step_by(37).chain([full.len() - 1]) {
+            assert!(seq(full[..cut].to_vec()).is_err(), "{cut}");
+        }
+        // Cut where the sixth batch begins (the footer's block 5), the message names the end.
+        let footer_len =
+            i32::from_le_bytes(full[full.len() - 10..full.len() - 6].try_into().unwrap());
+        let start = full.len() - 10 - footer_len as usize;
+        let footer = arrow_ipc::root_as_footer(&full[start..full.len() - 10]).unwrap();
+        let sixth = footer.recordBatches().unwrap().get(5).offset() as usize;
+        assert_eq!(
+            err_of(full[..sixth].to_vec()),
+            format!(
+                "pipe: truncated Arrow IPC file: it ends at byte {sixth} without its \
+                 end-of-stream marker and footer"
+            )
+        );
+        // Cut in the footer.
+        let e = err_of(full[..full.len() - 1].to_vec());
+        assert!(
+            e.starts_with("pipe: truncated Arrow IPC file: no complete footer"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn data_after_the_end_is_an_error() {
+        let s1 = stream_bytes(&[3]);
+        let s2 = stream_bytes(&[4]);
+        let both = [s1.clone(), s2].concat();
+        assert_eq!(
+            err_of(both),
+            format!(
+                "pipe: data after the end of the Arrow stream at byte {}: concatenated streams \
+                 are not one stream",
+                s1.len()
+            )
+        );
+        // One stray byte after the marker, read from memory (as a stream on disk is read).
+        let mut r = IpcReader::from_bytes("s.arrows", [s1.clone(), vec![0]].concat()).unwrap();
+        assert!(r.next_batch().unwrap().is_some());
+        let e = r.next_batch().unwrap_err().to_string();
+        assert!(
+            e.starts_with("s.arrows: data after the end of the Arrow stream"),
+            "{e}"
+        );
+        assert!(r.next_batch().unwrap().is_none());
+        // The file format followed by anything (another file, garbage).
+        let f = file_bytes(&[2, 3]);
+        for tail in [&b"garbage"[..], &b"\0"[..], &f[..]] {
+            assert_eq!(
+                err_of([f.clone(), tail.to_vec()].concat()),
+                format!(
+                    "pipe: data after the end of the Arrow IPC file at byte {}: concatenated \
+                     files are not one file",
+                    f.len()
+                )
+            );
+        }
+    }
+
+    #[test]
+    fn a_stream_may_end_without_its_marker_at_a_message_boundary() {
+        let s = stream_bytes(&[5, 6, 7]);
+        // Without the 8-byte end-of-stream marker: every row.
+        let cut = s[..s.len() - 8].to_vec();
+        assert_eq!(seq(cut.clone()).unwrap(), 18);
+        assert_eq!(seq(s.clone()).unwrap(), 18);
+        // The legacy 4-byte marker.
+        let legacy = [cut.clone(), vec![0; 4]].concat();
+        assert_eq!(seq(legacy).unwrap(), 18);
+        // 1 to 3 bytes of a next message are not an end.
+        for k in 1..4 {
+            let e = err_of(s[..s.len() - 8 + k].to_vec());
+            assert_eq!(
+                e,
+                format!(
+                    "pipe: truncated Arrow IPC stream: {k} bytes of an incomplete message at byte {}",
+                    s.len() - 8
+                )
+            );
+        }
+    }
+
     #[test]
     fn batch_length_rejects_short_and_foreign_metadata() {
         assert_eq!(batch_length(&[]), None);
@@ -1501,13 +1605,187 @@ mod tests {
             }
             assert!(!temp.exists() && !registered(&temp), "finish {finish}");
         }
-        // A failed rename (OUT is a non-empty folder) removes and unregisters it too.
+        // A failed rename (the folder became a non-empty folder named OUT after the writer
+        // was created) removes and unregisters it too.
         let out = d.join("taken.arrow");
-        std::fs::create_dir_all(out.join("inside")).unwrap();
         let w = IpcWriter::create(out.to_str().unwrap(), &schema, Compression::None, &[]).unwrap();
+        std::fs::create_dir_all(out.join("inside")).unwrap();
         let temp = w.temp.clone().unwrap();
         assert!(w.finish().is_err());
         assert!(!temp.exists() && !registered(&temp));
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    fn one_batch() -> RecordBatch {
+        let schema = Arc::new(Schema::new(vec![Field::new("x", DataType::Float64, false)]));
+        let col = arrow_array::Float64Array::from(vec![1.0, 2.0, 3.0]);
+        RecordBatch::try_new(schema, vec![Arc::new(col)]).unwrap()
+    }
+
+    fn write_one(out: &Path, format: Option<OutputFormat>) -> Result<()> {
+        let b = one_batch();
+        let mut w = IpcWriter::create_as(
+            out.to_str().unwrap(),
+            format,
+            &b.schema(),
+            Compression::None,
+            &[],
+        )?;
+        w.write(&b)?;
+        w.finish()
+    }
+
+    fn rows_of(bytes: Vec<u8>) -> u64 {
+        let mut r = IpcReader::from_reader("x", Box::new(Cursor::new(bytes))).unwrap();
+        let mut n = 0;
+        while let Some(b) = r.next_batch().unwrap() {
+            n += b.batch.num_rows() as u64;
+        }
+        n
+    }
+
+    fn mkfifo(p: &Path) -> bool {
+        std::process::Command::new("mkfifo")
+            .arg(p)
+            .status()
+            .is_ok_and(|s| s.success())
+    }
+
+    #[test]
+    fn a_symlink_out_keeps_the_link_and_replaces_its_target() {
+        use std::os::unix::fs::symlink;
+        let d = dir("symlink");
+        std::fs::create_dir_all(d.join("sub")).unwrap();
+        let real = d.join("sub/real.arrow");
+        std::fs::write(&real, b"old").unwrap();
+        // A relative link to a relative link.
+        symlink("sub/real.arrow", d.join("mid.arrow")).unwrap();
+        symlink("mid.arrow", d.join("link.arrow")).unwrap();
+        write_one(&d.join("link.arrow"), None).unwrap();
+        for l in ["link.arrow", "mid.arrow"] {
+            let m = std::fs::symlink_metadata(d.join(l)).unwrap();
+            assert!(m.file_type().is_symlink(), "{l}");
+        }
+        let bytes = std::fs::read(&real).unwrap();
+        assert_eq!(detect_format(&bytes), Some(InputFormat::File));
+        assert_eq!(rows_of(bytes), 3);
+        // A dangling link: its target is created, the link stays.
+        symlink("sub/new.arrows", d.join("dangling.arrows")).unwrap();
+        write_one(&d.join("dangling.arrows"), None).unwrap();
+        assert!(
+            std::fs::symlink_metadata(d.join("dangling.arrows"))
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert_eq!(rows_of(std::fs::read(d.join("sub/new.arrows")).unwrap()), 3);
+        // No temporary file is left in either folder.
+        for (sub, want) in [
+            (
+                "",
+                vec!["dangling.arrows", "link.arrow", "mid.arrow", "sub"],
+            ),
+            ("sub", vec!["new.arrows", "real.arrow"]),
+        ] {
+            let mut names: Vec<_> = std::fs::read_dir(d.join(sub))
+                .unwrap()
+                .map(|e| e.unwrap().file_name().into_string().unwrap())
+                .collect();
+            names.sort();
+            assert_eq!(names, want);
+        }
+        // An OUT that is a symlink to an input is refused.
+        let b = one_batch();
+        let e = IpcWriter::create(
+            d.join("link.arrow").to_str().unwrap(),
+            &b.schema(),
+            Compression::None,
+            &[real.to_str().unwrap()],
+        )
+        .unwrap_err();
+        assert!(matches!(e, Error::SameFile { .. }), "{e}");
+        // write_file_atomically follows the link too.
+        symlink("sub/report.json", d.join("report.json")).unwrap();
+        write_file_atomically(&d.join("report.json"), b"{}").unwrap();
+        assert!(
+            std::fs::symlink_metadata(d.join("report.json"))
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert_eq!(std::fs::read(d.join("sub/report.json")).unwrap(), b"{}");
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn a_fifo_out_is_written_in_place() {
+        use std::os::unix::fs::FileTypeExt;
+        let d = dir("fifo");
+        for (name, format, want) in [
+            ("f.arrows", None, InputFormat::Stream),
+            ("f.arrow", None, InputFormat::File),
+            ("f.bin", Some(OutputFormat::File), InputFormat::File),
+        ] {
+            let fifo = d.join(name);
+            assert!(mkfifo(&fifo), "mkfifo");
+            let reader = {
+                let fifo = fifo.clone();
+                std::thread::spawn(move || std::fs::read(fifo).unwrap())
+            };
+            write_one(&fifo, format).unwrap();
+            let bytes = reader.join().unwrap();
+            assert!(
+                std::fs::symlink_metadata(&fifo)
+                    .unwrap()
+                    .file_type()
+                    .is_fifo(),
+                "{name}"
+            );
+            assert_eq!(detect_format(&bytes), Some(want), "{name}");
+            assert_eq!(rows_of(bytes), 3, "{name}");
+        }
+        // write_file_atomically too.
+        let fifo = d.join("report.json");
+        assert!(mkfifo(&fifo));
+        let reader = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || std::fs::read(fifo).unwrap())
+        };
+        write_file_atomically(&fifo, b"{\"a\": 1}").unwrap();
+        assert_eq!(reader.join().unwrap(), b"{\"a\": 1}");
+        assert!(
+            std::fs::symlink_metadata(&fifo)
+                .unwrap()
+                .file_type()
+                .is_fifo()
+        );
+        // Only the FIFOs are there.
+        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 4);
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn a_directory_out_is_refused_before_anything_is_created() {
+        let d = dir("dirout");
+        let out = d.join("folder.arrow");
+        std::fs::create_dir_all(&out).unwrap();
+        let e = IpcWriter::check_output(out.to_str().unwrap(), None).unwrap_err();
+        assert!(e.is_usage(), "{e}");
+        assert!(e.to_string().contains("is a directory"), "{e}");
+        let e = write_one(&out, None).unwrap_err();
+        assert!(e.to_string().contains("is a directory"), "{e}");
+        // Through a symlink too.
+        std::os::unix::fs::symlink("folder.arrow", d.join("link.arrow")).unwrap();
+        assert!(IpcWriter::check_output(d.join("link.arrow").to_str().unwrap(), None).is_err());
+        let e = write_file_atomically(&out, b"x").unwrap_err().to_string();
+        assert!(e.contains("is a directory"), "{e}");
+        let mut names: Vec<_> = std::fs::read_dir(&d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        names.sort();
+        assert_eq!(names, ["folder.arrow", "link.arrow"]);
+        assert!(std::fs::read_dir(&out).unwrap().next().is_none());
         let _ = std::fs::remove_dir_all(&d);
     }
 
@@ -1644,11 +1922,11 @@ mod tests {
         write_file_atomically(&out, b"first").unwrap();
         write_file_atomically(&out, b"second").unwrap();
         assert_eq!(std::fs::read(&out).unwrap(), b"second");
-        // A failed rename (OUT is a non-empty folder): an error naming OUT, nothing left behind.
+        // A folder OUT: an error naming OUT, nothing left behind.
         let taken = d.join("taken");
         std::fs::create_dir_all(taken.join("inside")).unwrap();
         let e = write_file_atomically(&taken, b"x").unwrap_err().to_string();
-        assert!(e.contains("taken") && e.contains("rename"), "{e}");
+        assert!(e.contains("taken") && e.contains("is a directory"), "{e}");
         let mut names: Vec<_> = std::fs::read_dir(&d)
             .unwrap()
             .map(|e| e.unwrap().file_name().into_string().unwrap())
