@@ -67,10 +67,13 @@ pub struct InputBatch {
     pub index: usize,
 }
 
+/// A sequential input: its first bytes put back before the rest.
+type Prefixed = Chain<Cursor<Vec<u8>>, Box<dyn Read + Send>>;
+
 /// A sequential input with its first bytes put back, buffered, counting the bytes it hands out
 /// and noting when a read met the end of the input.
 struct Sequential {
-    inner: BufReader<Chain<Cursor<Vec<u8>>, Box<dyn Read + Send>>>,
+    inner: BufReader<Prefixed>,
     /// Bytes handed out so far.
     consumed: u64,
     /// A read asked for bytes and met the end of the input.
