@@ -376,8 +376,7 @@ impl IpcReader {
                     // The end-of-stream marker was read when the reader stopped without
                     // meeting the end of the input.
                     let marker = !at_boundary_end && !r.get_ref().hit_end;
-                    let batches = self.next_index;
-                    self.check_sequential_end(marker, boundary, batches)?;
+                    self.check_sequential_end(marker, boundary)?;
                 }
                 next
             }
@@ -409,7 +408,7 @@ impl IpcReader {
     /// At the end of a sequential input (`marker`: its end-of-stream marker was just read;
     /// `boundary`: the byte where the last message read ended), check that nothing is missing
     /// and nothing follows (see [`IpcReader`]).
-    fn check_sequential_end(&mut self, marker: bool, boundary: u64, batches: usize) -> Result<()> {
+    fn check_sequential_end(&mut self, marker: bool, boundary: u64) -> Result<()> {
         let Inner::Stream(r) = &mut self.inner else {
             return Ok(());
         };
@@ -446,20 +445,15 @@ impl IpcReader {
                      marker and footer"
                 ),
             )),
-            (InputFormat::File, true) => check_sequential_footer(src, name, at, batches),
+            (InputFormat::File, true) => check_sequential_footer(src, name, at),
         }
     }
 }
 
 /// After the end-of-stream marker of a file-format input read sequentially (at byte `at`):
-/// its footer (a flatbuffer listing `batches` record batches), the footer's length and
+/// its footer (a flatbuffer), the footer's length and
 /// `ARROW1`, then nothing.
-fn check_sequential_footer(
-    src: &mut Sequential,
-    name: &str,
-    at: u64,
-    batches: usize,
-) -> Result<()> {
+fn check_sequential_footer(src: &mut Sequential, name: &str, at: u64) -> Result<()> {
     let mut rest: Vec<u8> = Vec::new();
     let mut chunk = [0u8; 1 << 13];
     let mut scanned = 0usize;
@@ -483,18 +477,8 @@ fn check_sequential_footer(
                         ),
                     ));
                 }
-                let footer = arrow_ipc::root_as_footer(&rest[..scanned])
+                arrow_ipc::root_as_footer(&rest[..scanned])
                     .map_err(|e| malformed(name, format!("unreadable footer: {e}")))?;
-                let listed = footer.recordBatches().map_or(0, |b| b.len());
-                if listed != batches {
-                    return Err(malformed(
-                        name,
-                        format!(
-                            "its footer lists {listed} record batches, but its stream holds \
-                             {batches}"
-                        ),
-                    ));
-                }
                 return Ok(());
             }
             scanned += 1;
