@@ -81,27 +81,40 @@ fn file_size_limit_leaves_no_partial_output() {
 
 #[test]
 fn closed_pipe_exits_cleanly() {
+    // A reader that takes 100 bytes and goes away, as `| head -c 100` does; with and without
+    // --quiet (the final note must not be printed either).
     let t = Tmp::new();
     let (input, before) = cloud(&t, "in.arrow", 500_000);
-    let mut c = Command::new(BIN)
-        .args(["transform", &input, "-", "--pose", POSE, "--quiet"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut head = [0u8; 100];
-    c.stdout.take().unwrap().read_exact(&mut head).unwrap();
-    // The reader is gone (stdout dropped): rigid's next write fails with EPIPE.
-    let o = c.wait_with_output().unwrap();
-    let e = stderr(&o);
-    assert!(
-        o.status.signal().is_none(),
-        "killed by a signal: {:?} {e}",
-        o.status
-    );
-    // A reader that went away is not a failure: exit 0, nothing said.
-    assert_eq!(o.status.code(), Some(0), "{:?} {e}", o.status);
-    assert_eq!(e, "");
+    for quiet in [true, false] {
+        let mut args = vec!["transform", input.as_str(), "-", "--pose", POSE];
+        if quiet {
+            args.push("--quiet");
+        }
+        let mut c = Command::new(BIN)
+            .args(&args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut head = [0u8; 100];
+        c.stdout.take().unwrap().read_exact(&mut head).unwrap();
+        // The reader is gone (stdout dropped): rigid's next write fails with EPIPE.
+        let o = c.wait_with_output().unwrap();
+        let e = stderr(&o);
+        assert!(
+            o.status.signal().is_none(),
+            "killed by a signal: {:?} {e}",
+            o.status
+        );
+        // A reader that went away is not a failure: exit 0, nothing said.
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "quiet {quiet}: {:?} {e}",
+            o.status
+        );
+        assert_eq!(e, "", "quiet {quiet}");
+    }
     assert_eq!(std::fs::read(&input).unwrap(), before, "the input changed");
 }
 

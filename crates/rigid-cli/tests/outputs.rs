@@ -7,7 +7,6 @@
 mod common;
 
 use std::fs::File;
-use std::io::Read;
 use std::os::fd::{FromRawFd, OwnedFd};
 use std::process::{Command, Output, Stdio};
 
@@ -304,24 +303,6 @@ fn closed_stdout_ends_quietly_with_exit_0() {
         let o = rigid_to(&args, closed_pipe());
         fails(&o, 3, &[&bad, "failing row-checks"]);
     }
-}
-
-#[test]
-fn stdout_closed_after_a_few_bytes() {
-    // A reader that takes 100 bytes and goes away, as `| head -c 100` does.
-    let t = Tmp::new();
-    let (input, _) = cloud(&t, "in.arrow", 500_000);
-    let mut c = Command::new(BIN)
-        .args(["transform", &input, "-", "--pose", POSE])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut head = [0u8; 100];
-    c.stdout.take().unwrap().read_exact(&mut head).unwrap();
-    let o = c.wait_with_output().unwrap();
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    assert_eq!(stderr(&o), "");
 }
 
 #[test]
