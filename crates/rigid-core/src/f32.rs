@@ -31,8 +31,12 @@ pub mod so2;
 #[path = "groups/so3.rs"]
 pub mod so3;
 
+pub use crate::types::{
+    AverageError, AverageMethod, EulerAxis, EulerSequence, GimbalLock, InvalidRotation,
+    LengthMismatch, ParseEulerSequenceError, RegistrationError,
+};
 pub use angle::{angle_difference, wrap_angle};
-pub use euler::{EulerAxis, EulerSequence, EulerZyx, GimbalLock};
+pub use euler::EulerZyx;
 pub use mat6::{Mat6, Vec6};
 pub use quat::{Quaternion, UnitQuat};
 pub use se2::{Se2, Se2Tangent};

@@ -32,5 +32,14 @@
 // Every group file is compiled once per width on purpose (see ARCHITECTURE.md).
 #![allow(clippy::duplicate_mod)]
 
+#[macro_use]
+#[path = "groups/derived.rs"]
+mod derived;
+mod types;
+pub use types::{
+    AverageError, AverageMethod, EulerAxis, EulerSequence, GimbalLock, InvalidRotation,
+    LengthMismatch, ParseEulerSequenceError, RegistrationError,
+};
+
 pub mod f32;
 pub mod f64;

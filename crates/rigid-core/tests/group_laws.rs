@@ -69,7 +69,7 @@ trait LieGroup: Copy + core::fmt::Debug {
     fn rminus(&self, o: &Self) -> Self::T;
     fn lplus(&self, t: Self::T) -> Self;
     fn lminus(&self, o: &Self) -> Self::T;
-    fn between(&self, o: &Self) -> Self;
+    fn ominus(&self, o: &Self) -> Self;
     fn interpolate(&self, o: &Self, t: f64) -> Self;
     fn is_valid(&self, tol: f64) -> bool;
     /// The translation magnitude (0 for rotation groups), for tolerance scaling.
@@ -331,8 +331,8 @@ fn check_pair<G: LieGroup>(ctx: &mut Ctx, na: &str, a: &G, nb: &str, b: &G) {
         what,
     );
     ctx.check(
-        "between = a⁻¹b",
-        mdist(&a.between(b), &a.inverse().compose(b)),
+        "ominus: b ⊖ a = a⁻¹b",
+        mdist(&b.ominus(a), &a.inverse().compose(b)),
         tol::<G>(s),
         what,
     );
@@ -353,7 +353,7 @@ fn check_pair<G: LieGroup>(ctx: &mut Ctx, na: &str, a: &G, nb: &str, b: &G) {
     );
     ctx.check(
         "rminus = log(a⁻¹b)",
-        vdist(&G::tvec(r), &G::tvec(a.between(b).log())),
+        vdist(&G::tvec(r), &G::tvec(b.ominus(a).log())),
         tol::<G>(s),
         what,
     );
@@ -855,7 +855,7 @@ macro_rules! width_suite {
                 vec![v.x as f64, v.y as f64, v.z as f64]
             }
             fn rows(r: [[f64; 3]; 3]) -> So3 {
-                So3::from_rows(r.map(|row| row.map(|x| x as Real)))
+                So3::from_rows_unchecked(r.map(|row| row.map(|x| x as Real)))
             }
 
             // --- SO(2) ---------------------------------------------------------------------
@@ -888,7 +888,7 @@ macro_rules! width_suite {
                     vec![q.x as f64, q.y as f64]
                 }
                 fn matrix(&self) -> Dense {
-                    d2(So2::matrix(*self))
+                    d2(So2::to_matrix(*self))
                 }
                 fn hat(t: So2Tangent) -> Dense {
                     d2(t.hat())
@@ -929,8 +929,8 @@ macro_rules! width_suite {
                 fn lminus(&self, o: &Self) -> So2Tangent {
                     So2::lminus(*self, *o)
                 }
-                fn between(&self, o: &Self) -> Self {
-                    So2::between(*self, *o)
+                fn ominus(&self, o: &Self) -> Self {
+                    So2::ominus(*self, *o)
                 }
                 fn interpolate(&self, o: &Self, t: f64) -> Self {
                     So2::interpolate(*self, *o, t as Real)
@@ -1039,8 +1039,8 @@ macro_rules! width_suite {
                 fn lminus(&self, o: &Self) -> Se2Tangent {
                     Se2::lminus(*self, *o)
                 }
-                fn between(&self, o: &Self) -> Self {
-                    Se2::between(*self, *o)
+                fn ominus(&self, o: &Self) -> Self {
+                    Se2::ominus(*self, *o)
                 }
                 fn interpolate(&self, o: &Self, t: f64) -> Self {
                     Se2::interpolate(*self, *o, t as Real)
@@ -1171,8 +1171,8 @@ macro_rules! width_suite {
                     fn lminus(&self, o: &Self) -> So3Tangent {
                         Self::lminus(*self, *o)
                     }
-                    fn between(&self, o: &Self) -> Self {
-                        Self::between(*self, *o)
+                    fn ominus(&self, o: &Self) -> Self {
+                        Self::ominus(*self, *o)
                     }
                     fn interpolate(&self, o: &Self, t: f64) -> Self {
                         Self::interpolate(*self, *o, t as Real)
@@ -1187,7 +1187,7 @@ macro_rules! width_suite {
                 so3_common!();
                 const NAME: &'static str = "So3";
                 fn matrix(&self) -> Dense {
-                    d3(So3::matrix(*self))
+                    d3(So3::to_matrix(*self))
                 }
                 fn example_elements() -> Vec<(String, Self)> {
                     so3_elements()
@@ -1198,7 +1198,7 @@ macro_rules! width_suite {
                 so3_common!();
                 const NAME: &'static str = "UnitQuat";
                 fn matrix(&self) -> Dense {
-                    d3(self.to_rotation_matrix().matrix())
+                    d3(self.to_matrix())
                 }
                 fn example_elements() -> Vec<(String, Self)> {
                     let mut out: Vec<(String, UnitQuat)> = so3_elements()
@@ -1206,11 +1206,11 @@ macro_rules! width_suite {
                         .map(|(n, r)| (format!("q({n})"), r.to_quat()))
                         .collect();
                     // Non-canonical signs (w < 0), which exp produces beyond θ = π.
-                    let q = UnitQuat::from_wxyz(-0.5, 0.5, -0.5, 0.5);
+                    let q = UnitQuat::try_from_wxyz(-0.5, 0.5, -0.5, 0.5).unwrap();
                     out.push(("w<0 quaternion".into(), q));
                     out.push((
                         "-q(θ=1e-8)".into(),
-                        UnitQuat::from_wxyz(-1.0, -5e-9, 0.0, 0.0),
+                        UnitQuat::try_from_wxyz(-1.0, -5e-9, 0.0, 0.0).unwrap(),
                     ));
                     out
                 }
@@ -1300,46 +1300,46 @@ macro_rules! width_suite {
                         Self::IDENTITY
                     }
                     fn compose(&self, o: &Self) -> Self {
-                        Self::compose(self, o)
+                        Self::compose(*self, *o)
                     }
                     fn inverse(&self) -> Self {
-                        Self::inverse(self)
+                        Self::inverse(*self)
                     }
                     fn exp(t: Twist) -> Self {
                         Self::exp(t)
                     }
                     fn log(&self) -> Twist {
-                        Self::log(self)
+                        Self::log(*self)
                     }
                     fn act(&self, p: &[f64]) -> Vec<f64> {
-                        f3(Self::act(self, v3(p)))
+                        f3(Self::act(*self, v3(p)))
                     }
                     fn matrix(&self) -> Dense {
                         d4(self.to_matrix())
                     }
                     fn adjoint(&self) -> Dense {
-                        d6(Self::adjoint(self))
+                        d6(Self::adjoint(*self))
                     }
                     fn rplus(&self, t: Twist) -> Self {
-                        Self::rplus(self, t)
+                        Self::rplus(*self, t)
                     }
                     fn rminus(&self, o: &Self) -> Twist {
-                        Self::rminus(self, o)
+                        Self::rminus(*self, *o)
                     }
                     fn lplus(&self, t: Twist) -> Self {
-                        Self::lplus(self, t)
+                        Self::lplus(*self, t)
                     }
                     fn lminus(&self, o: &Self) -> Twist {
-                        Self::lminus(self, o)
+                        Self::lminus(*self, *o)
                     }
-                    fn between(&self, o: &Self) -> Self {
-                        Self::between(self, o)
+                    fn ominus(&self, o: &Self) -> Self {
+                        Self::ominus(*self, *o)
                     }
                     fn interpolate(&self, o: &Self, t: f64) -> Self {
-                        Self::interpolate(self, o, t as Real)
+                        Self::interpolate(*self, *o, t as Real)
                     }
                     fn is_valid(&self, tol: f64) -> bool {
-                        Self::is_valid(self, tol as Real)
+                        Self::is_valid(*self, tol as Real)
                     }
                 };
             }
@@ -1390,12 +1390,12 @@ macro_rules! width_suite {
                 for (n, t) in &tv {
                     let s = t.0.length() as f64;
                     let (r, q) = (So3::exp(*t), UnitQuat::exp(*t));
-                    let (rm, qm) = (d3(r.matrix()), d3(q.to_rotation_matrix().matrix()));
+                    let (rm, qm) = (d3(r.to_matrix()), d3(q.to_so3().to_matrix()));
                     ctx.check("exp: R(q) = R", rm.dist(&qm), TOL * (1.0 + s), || n.clone());
                     let (lr, lq) = (r.log(), q.log());
                     ctx.check(
                         "log: exp(log R) = exp(log q)",
-                        d3(So3::exp(lr).matrix()).dist(&d3(So3::exp(lq).matrix())),
+                        d3(So3::exp(lr).to_matrix()).dist(&d3(So3::exp(lq).to_matrix())),
                         TOL * (1.0 + s),
                         || n.clone(),
                     );
@@ -1409,13 +1409,13 @@ macro_rules! width_suite {
                     }
                     ctx.check(
                         "R.to_quat() = q (as rotations)",
-                        d3(r.to_quat().to_rotation_matrix().matrix()).dist(&rm),
+                        d3(r.to_quat().to_so3().to_matrix()).dist(&rm),
                         TOL * (1.0 + s),
                         || n.clone(),
                     );
                     ctx.check(
                         "From<UnitQuat> for So3",
-                        d3(So3::from(q).matrix()).dist(&qm),
+                        d3(So3::from(q).to_matrix()).dist(&qm),
                         0.0,
                         || n.clone(),
                     );
@@ -1437,7 +1437,7 @@ macro_rules! width_suite {
                     let nq = neg(q);
                     ctx.check(
                         "−q: same matrix",
-                        d3(nq.to_rotation_matrix().matrix()).dist(&qm),
+                        d3(nq.to_so3().to_matrix()).dist(&qm),
                         4.0 * EPS,
                         || n.clone(),
                     );
@@ -1452,15 +1452,15 @@ macro_rules! width_suite {
                     );
                     ctx.check(
                         "−q: exp(log(−q)) = exp(log q)",
-                        d3(So3::exp(nq.log()).matrix()).dist(&d3(So3::exp(lq).matrix())),
+                        d3(So3::exp(nq.log()).to_matrix()).dist(&d3(So3::exp(lq).to_matrix())),
                         TOL,
                         || n.clone(),
                     );
                     ctx.check("−q: angle_to = 0", q.angle_to(nq) as f64, TOL, || {
                         n.clone()
                     });
-                    let (e1, l1) = EulerZyx::from_quat(&q);
-                    let (e2, l2) = EulerZyx::from_quat(&nq);
+                    let (e1, l1) = EulerZyx::from_quat(q);
+                    let (e2, l2) = EulerZyx::from_quat(nq);
                     ctx.truth("−q: same gimbal flag", l1 == l2, || n.clone());
                     ctx.check(
                         "−q: same Euler angles",
@@ -1471,15 +1471,15 @@ macro_rules! width_suite {
                         TOL,
                         || format!("{n}: {e1:?} vs {e2:?}"),
                     );
-                    let (e3, _) = EulerZyx::from_matrix(&r);
+                    let (e3, _) = EulerZyx::from_matrix(r);
                     ctx.check(
                         "Euler(R) rebuilds R",
-                        d3(e3.to_matrix().matrix()).dist(&rm),
+                        d3(e3.to_matrix().to_matrix()).dist(&rm),
                         TOL * (1.0 + s),
                         || n.clone(),
                     );
                 }
-                // Compose and between agree over pairs (a stride of them).
+                // Compose and ominus agree over pairs (a stride of them).
                 for (i, (na, ta)) in tv.iter().enumerate() {
                     for (nb, tb) in tv.iter().skip(i % 7).step_by(7) {
                         let s = (ta.0.length() + tb.0.length()) as f64;
@@ -1487,15 +1487,15 @@ macro_rules! width_suite {
                         let qab = UnitQuat::exp(*ta).compose(UnitQuat::exp(*tb));
                         ctx.check(
                             "compose: R₁R₂ = R(q₁q₂)",
-                            d3(rab.matrix()).dist(&d3(qab.to_rotation_matrix().matrix())),
+                            d3(rab.to_matrix()).dist(&d3(qab.to_so3().to_matrix())),
                             TOL * (1.0 + s),
                             || format!("{na} · {nb}"),
                         );
-                        let rb = So3::exp(*ta).between(So3::exp(*tb));
-                        let qb = UnitQuat::exp(*ta).between(UnitQuat::exp(*tb));
+                        let rb = So3::exp(*tb).ominus(So3::exp(*ta));
+                        let qb = UnitQuat::exp(*tb).ominus(UnitQuat::exp(*ta));
                         ctx.check(
-                            "between agrees",
-                            d3(rb.matrix()).dist(&d3(qb.to_rotation_matrix().matrix())),
+                            "ominus agrees",
+                            d3(rb.to_matrix()).dist(&d3(qb.to_so3().to_matrix())),
                             TOL * (1.0 + s),
                             || format!("{na}, {nb}"),
                         );
@@ -1595,20 +1595,20 @@ macro_rules! width_suite {
                         let (ha, hb) = (Se3Mat::exp(*ta), Se3Mat::exp(*tb));
                         ctx.check(
                             "compose agrees",
-                            d4(ga.compose(&gb).to_matrix()).dist(&d4(ha.compose(&hb).to_matrix())),
+                            d4(ga.compose(gb).to_matrix()).dist(&d4(ha.compose(hb).to_matrix())),
                             TOL * (1.0 + s),
                             || format!("{na} · {nb}"),
                         );
                         ctx.check(
                             "ominus agrees",
-                            d4(ga.ominus(&gb).to_matrix()).dist(&d4(ha.ominus(&hb).to_matrix())),
+                            d4(ga.ominus(gb).to_matrix()).dist(&d4(ha.ominus(hb).to_matrix())),
                             TOL * (1.0 + s),
                             || format!("{na} ⊖ {nb}"),
                         );
                         ctx.check(
                             "rminus agrees (as elements)",
-                            d4(Se3::exp(ga.rminus(&gb)).to_matrix())
-                                .dist(&d4(Se3Mat::exp(ha.rminus(&hb)).to_matrix())),
+                            d4(Se3::exp(ga.rminus(gb)).to_matrix())
+                                .dist(&d4(Se3Mat::exp(ha.rminus(hb)).to_matrix())),
                             TOL * (1.0 + s),
                             || format!("{na}, {nb}"),
                         );
@@ -1633,11 +1633,11 @@ macro_rules! width_suite {
                     [[1.0 - e, 0.0, 0.0], [0.0, 1.0 - e, -e], [0.0, e, 1.0 - e]],
                 ];
                 for m in mats {
-                    let r = So3::from_rows(m);
+                    let r = So3::from_rows_unchecked(m);
                     let l = r.log();
-                    let h = Se3Mat::from_parts(Vec3::new(1.0, 2.0, 3.0), r.matrix());
+                    let h = Se3Mat::from_parts_unchecked(Vec3::new(1.0, 2.0, 3.0), r.to_matrix());
                     let q = r.to_quat();
-                    let (eu, _) = rigid_core::$w::EulerZyx::from_matrix(&r);
+                    let (eu, _) = rigid_core::$w::EulerZyx::from_matrix(r);
                     let ok = l.0.is_finite()
                         && h.log().v.is_finite()
                         && h.log().w.is_finite()
@@ -1658,13 +1658,13 @@ macro_rules! width_suite {
                 for [w, x, y, z] in quats {
                     let q = UnitQuat::from_wxyz_unchecked(w, x, y, z);
                     let g = Se3::new(Vec3::new(1.0, 2.0, 3.0), q);
-                    let (eu, _) = rigid_core::$w::EulerZyx::from_quat(&q);
+                    let (eu, _) = rigid_core::$w::EulerZyx::from_quat(q);
                     let ok = q.log().0.is_finite()
                         && q.angle().is_finite()
                         && q.axis_angle().0.is_finite()
                         && g.log().v.is_finite()
                         && g.log().w.is_finite()
-                        && q.to_rotation_matrix().log().0.is_finite()
+                        && q.to_so3().log().0.is_finite()
                         && eu.to_array().iter().all(|x| x.is_finite())
                         && q.slerp(UnitQuat::IDENTITY, 0.5).as_glam().is_finite();
                     if !ok {
@@ -1682,7 +1682,7 @@ macro_rules! width_suite {
                     let ok = t.left_jacobian().is_finite()
                         && t.right_jacobian().is_finite()
                         && z.left_jacobian().is_finite()
-                        && So3::exp(t).matrix().is_finite()
+                        && So3::exp(t).to_matrix().is_finite()
                         && Se3::exp(z).log().v.is_finite()
                         && Se2::exp(Se2Tangent::new(1.0, 0.0, w as Real))
                             .log()

@@ -8,7 +8,7 @@ macro_rules! planar_suite {
             use rigid_core::$width::angle::{
                 AngleMeanOptions, AngleMeanStart, angle_mean, circular_mean, wrap_angle,
             };
-            use rigid_core::$width::euler::{EulerSequence, EulerZyx, GimbalLock};
+            use rigid_core::$width::euler::{self, EulerSequence, EulerZyx, GimbalLock};
             use rigid_core::$width::se2::{Se2, Se2Tangent};
             use rigid_core::$width::so2::So2;
 
@@ -49,12 +49,12 @@ macro_rules! planar_suite {
             fn euler_public() {
                 let s = EulerSequence::parse("ZYX").unwrap();
                 let e = EulerZyx::new(0.1, 0.2, 0.3);
-                let (a, lock) = s.from_quat(&e.to_quat());
+                let (a, lock) = euler::from_quat(s, e.to_quat());
                 assert_eq!(lock, GimbalLock::None);
                 assert!((a[0] - 0.3).abs() < 4.0 * TOL);
                 assert!((a[1] - 0.2).abs() < 4.0 * TOL);
                 assert!((a[2] - 0.1).abs() < 4.0 * TOL);
-                let (e2, _) = EulerZyx::from_matrix(&e.to_matrix());
+                let (e2, _) = EulerZyx::from_matrix(e.to_matrix());
                 assert!((e2.yaw - 0.3).abs() < 4.0 * TOL);
                 assert_eq!(format!("{}", EulerSequence::parse("zxz").unwrap()), "zxz");
             }

@@ -11,7 +11,7 @@ fn f32_agrees_with_f64() {
     for _ in 0..500 {
         let qd = d::quat::UnitQuat::random(&mut rng);
         let [w, x, y, z] = qd.to_wxyz();
-        let qs = s::quat::UnitQuat::from_wxyz(w as f32, x as f32, y as f32, z as f32);
+        let qs = s::quat::UnitQuat::try_from_wxyz(w as f32, x as f32, y as f32, z as f32).unwrap();
         // log agrees (rotation vectors; away from π the sign is unique).
         let ld = qd.log().0;
         let ls = qs.log().0;
@@ -28,7 +28,8 @@ fn f32_agrees_with_f64() {
             }
         }
         // Projection of the rounded-to-f32 matrix stays a rotation close to the original.
-        let p = s::so3::So3::project(s::so3::So3::from_rows(rs).matrix());
+        let p =
+            s::so3::So3::project_matrix(s::so3::So3::from_rows_unchecked(rs).to_matrix()).unwrap();
         assert!(p.is_valid(1e-5));
     }
 }

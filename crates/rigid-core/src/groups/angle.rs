@@ -6,6 +6,7 @@
 
 use super::average::rescaled_weights;
 use super::{Real, consts};
+pub use crate::types::{AverageError, LengthMismatch};
 
 /// Default stopping tolerance of [`angle_mean`] on `|step|`: `1e-12` in f64, `1e-6` in f32.
 pub const DEFAULT_MEAN_TOL: Real = if Real::EPSILON > 1e-10 { 1e-6 } else { 1e-12 };
@@ -115,50 +116,6 @@ pub struct AngleMean {
     pub converged: bool,
 }
 
-/// Why [`angle_mean`] rejected its input.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum AngleMeanError {
-    /// No angles.
-    Empty,
-    /// `weights` does not have one entry per angle.
-    LengthMismatch {
-        /// Number of angles.
-        angles: usize,
-        /// Number of weights.
-        weights: usize,
-    },
-    /// A weight is negative, NaN or infinite.
-    InvalidWeight {
-        /// Its 0-based index.
-        index: usize,
-    },
-    /// The weights sum to zero.
-    ZeroTotalWeight,
-    /// An angle is NaN or infinite.
-    NonFiniteAngle {
-        /// Its 0-based index.
-        index: usize,
-    },
-}
-
-impl core::fmt::Display for AngleMeanError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            Self::Empty => write!(f, "no angles to average"),
-            Self::LengthMismatch { angles, weights } => {
-                write!(f, "{angles} angles but {weights} weights")
-            }
-            Self::InvalidWeight { index } => {
-                write!(f, "weight {index} is negative or not finite")
-            }
-            Self::ZeroTotalWeight => write!(f, "the weights sum to zero"),
-            Self::NonFiniteAngle { index } => write!(f, "angle {index} is not finite"),
-        }
-    }
-}
-
-impl std::error::Error for AngleMeanError {}
-
 /// The lecture's angle mean: the β̃ with `Σ αⱼ r(β̃ − βⱼ) = 0`, found by iterating
 /// `β̃ ← β̃ + Σ αⱼ r(βⱼ − β̃)` (weights normalised to sum 1; `None` means equal weights).
 ///
@@ -169,31 +126,32 @@ impl std::error::Error for AngleMeanError {}
 /// reports the start, the iterations and the residual at the returned mean.
 ///
 /// # Errors
-/// [`AngleMeanError`] for empty input, mismatched lengths, a negative or non-finite weight, a zero
+/// [`AverageError`] for empty input, mismatched lengths, a negative or non-finite weight, a zero
 /// total weight or a non-finite angle.
 #[inline]
 pub fn angle_mean(
     angles: &[Real],
     weights: Option<&[Real]>,
     options: AngleMeanOptions,
-) -> Result<AngleMean, AngleMeanError> {
+) -> Result<AngleMean, AverageError> {
     if angles.is_empty() {
-        return Err(AngleMeanError::Empty);
+        return Err(AverageError::Empty);
     }
     if let Some(index) = angles.iter().position(|a| !a.is_finite()) {
-        return Err(AngleMeanError::NonFiniteAngle { index });
+        return Err(AverageError::InvalidAngle { row: index });
     }
     let total = match weights {
         None => angles.len() as Real,
         Some(w) => {
             if w.len() != angles.len() {
-                return Err(AngleMeanError::LengthMismatch {
-                    angles: angles.len(),
-                    weights: w.len(),
-                });
+                return Err(AverageError::Length(LengthMismatch {
+                    slice: "weights",
+                    len: w.len(),
+                    expected: angles.len(),
+                }));
             }
             if let Some(index) = w.iter().position(|a| !a.is_finite() || *a < 0.0) {
-                return Err(AngleMeanError::InvalidWeight { index });
+                return Err(AverageError::InvalidWeight { row: index });
             }
             if let Some(scaled) = rescaled_weights(w) {
                 // Weights near the width's overflow or underflow: the same weights, scaled.
@@ -201,7 +159,7 @@ pub fn angle_mean(
             }
             let total: Real = w.iter().sum();
             if total <= 0.0 {
-                return Err(AngleMeanError::ZeroTotalWeight);
+                return Err(AverageError::ZeroTotalWeight);
             }
             total
         }
@@ -323,30 +281,31 @@ mod tests {
         assert!((r.mean.abs() - consts::PI).abs() < 10.0 * TOL);
         assert_eq!(
             angle_mean(&[], None, Default::default()),
-            Err(AngleMeanError::Empty)
+            Err(AverageError::Empty)
         );
         assert_eq!(
             angle_mean(&[1.0], Some(&[1.0, 2.0]), Default::default()),
-            Err(AngleMeanError::LengthMismatch {
-                angles: 1,
-                weights: 2
-            })
+            Err(AverageError::Length(LengthMismatch {
+                slice: "weights",
+                len: 2,
+                expected: 1
+            }))
         );
         assert_eq!(
             angle_mean(&[1.0, 2.0], Some(&[1.0, -2.0]), Default::default()),
-            Err(AngleMeanError::InvalidWeight { index: 1 })
+            Err(AverageError::InvalidWeight { row: 1 })
         );
         assert_eq!(
             angle_mean(&[1.0, 2.0], Some(&[Real::NAN, 1.0]), Default::default()),
-            Err(AngleMeanError::InvalidWeight { index: 0 })
+            Err(AverageError::InvalidWeight { row: 0 })
         );
         assert_eq!(
             angle_mean(&[1.0, 2.0], Some(&[0.0, 0.0]), Default::default()),
-            Err(AngleMeanError::ZeroTotalWeight)
+            Err(AverageError::ZeroTotalWeight)
         );
         assert_eq!(
             angle_mean(&[1.0, Real::INFINITY], None, Default::default()),
-            Err(AngleMeanError::NonFiniteAngle { index: 1 })
+            Err(AverageError::InvalidAngle { row: 1 })
         );
         // iteration cap
         let opts = AngleMeanOptions {

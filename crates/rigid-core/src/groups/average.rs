@@ -14,6 +14,7 @@ use super::linalg::sym_eigen4;
 use super::quat::UnitQuat;
 use super::rodrigues::{exp_quat, log_quat};
 use super::{GlamQuat, Real, Vec3, consts};
+pub use crate::types::{AverageError, AverageMethod, LengthMismatch};
 
 /// The default stopping tolerance on `‖e‖`: 1e-12 in f64, 1e-6 in f32.
 pub const DEFAULT_TOLERANCE: Real = if Real::EPSILON > 1e-10 { 1e-6 } else { 1e-12 };
@@ -35,16 +36,6 @@ pub enum AverageStart {
     First,
     /// A given rotation.
     Given(UnitQuat),
-}
-
-/// The averaging method.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum AverageMethod {
-    /// The lecture's iterative weighted average (geodesic / Karcher mean).
-    #[default]
-    Geodesic,
-    /// The chordal (Markley) average, closed form.
-    Chordal,
 }
 
 /// Options of [`average`].
@@ -92,76 +83,27 @@ pub struct QuatAverage {
     pub unique: bool,
 }
 
-/// Why an average could not be computed. Indices are 0-based positions in the input.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum AverageError {
-    /// The set is empty.
-    Empty,
-    /// `weights` and the quaternions differ in length.
-    LengthMismatch {
-        /// Number of quaternions.
-        quaternions: usize,
-        /// Number of weights.
-        weights: usize,
-    },
-    /// A weight is negative, NaN or infinite.
-    InvalidWeight {
-        /// Position of the weight.
-        index: usize,
-    },
-    /// All weights are zero.
-    ZeroTotalWeight,
-    /// A quaternion is non-finite or has zero norm.
-    InvalidQuaternion {
-        /// Position of the quaternion.
-        index: usize,
-    },
-}
-
-impl core::fmt::Display for AverageError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            Self::Empty => write!(f, "cannot average an empty set of rotations"),
-            Self::LengthMismatch {
-                quaternions,
-                weights,
-            } => write!(f, "{weights} weights given for {quaternions} quaternions"),
-            Self::InvalidWeight { index } => {
-                write!(f, "weight at row {index} is negative, NaN or infinite")
-            }
-            Self::ZeroTotalWeight => write!(f, "all weights are zero"),
-            Self::InvalidQuaternion { index } => {
-                write!(
-                    f,
-                    "quaternion at row {index} is non-finite or has zero norm"
-                )
-            }
-        }
-    }
-}
-
-impl std::error::Error for AverageError {}
-
 /// Checks the weights: every one finite and ≥ 0, not all zero, same length as the set. Returns
 /// their sum.
 ///
 /// # Errors
-/// [`AverageError::LengthMismatch`], [`AverageError::InvalidWeight`],
+/// [`AverageError::Length`], [`AverageError::InvalidWeight`],
 /// [`AverageError::ZeroTotalWeight`].
 pub fn check_weights(n: usize, weights: Option<&[Real]>) -> Result<Real, AverageError> {
     let Some(w) = weights else {
         return Ok(n as Real);
     };
     if w.len() != n {
-        return Err(AverageError::LengthMismatch {
-            quaternions: n,
-            weights: w.len(),
-        });
+        return Err(AverageError::Length(LengthMismatch {
+            slice: "weights",
+            len: w.len(),
+            expected: n,
+        }));
     }
     let mut total: Real = 0.0;
     for (index, &a) in w.iter().enumerate() {
         if !(a.is_finite() && a >= 0.0) {
-            return Err(AverageError::InvalidWeight { index });
+            return Err(AverageError::InvalidWeight { row: index });
         }
         total += a;
     }
@@ -576,18 +518,19 @@ mod tests {
         assert_eq!(average(&[], None, &o), Err(AverageError::Empty));
         assert_eq!(
             average(&[q, q], Some(&[1.0]), &o),
-            Err(AverageError::LengthMismatch {
-                quaternions: 2,
-                weights: 1
-            })
+            Err(AverageError::Length(LengthMismatch {
+                slice: "weights",
+                len: 1,
+                expected: 2
+            }))
         );
         assert_eq!(
             average(&[q, q], Some(&[1.0, -1.0]), &o),
-            Err(AverageError::InvalidWeight { index: 1 })
+            Err(AverageError::InvalidWeight { row: 1 })
         );
         assert_eq!(
             average(&[q, q], Some(&[Real::NAN, 1.0]), &o),
-            Err(AverageError::InvalidWeight { index: 0 })
+            Err(AverageError::InvalidWeight { row: 0 })
         );
         assert_eq!(
             average(&[q, q], Some(&[0.0, 0.0]), &o),

@@ -22,34 +22,11 @@ use super::quat::UnitQuat;
 use super::rodrigues::{canonical_quat, matrix_to_quat, quat_to_matrix};
 use super::so3::So3;
 use super::{GlamQuat, Mat3, Real, Vec3, consts};
+pub use crate::types::{EulerAxis, EulerSequence, GimbalLock, ParseEulerSequenceError};
 
 /// Gimbal lock threshold: `|cos(middle)|` (Tait–Bryan) or `|sin(middle)|` (proper) at most this.
 pub const GIMBAL_LOCK_TOL: Real = 16.0 * Real::EPSILON;
 
-/// Whether an angle extraction hit gimbal lock, and at which end of the middle angle's range.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum GimbalLock {
-    /// Not locked: all three angles are determined.
-    #[default]
-    None,
-    /// The middle angle (pitch for [`EulerZyx`]) is at its upper limit: `+π/2` for Tait–Bryan
-    /// sequences, `π` for proper Euler sequences. The third angle was set to 0.
-    PitchUp,
-    /// The middle angle is at its lower limit: `−π/2` for Tait–Bryan sequences, `0` for proper
-    /// Euler sequences. The third angle was set to 0.
-    PitchDown,
-}
-
-impl GimbalLock {
-    /// Whether the extraction was at gimbal lock (either end).
-    #[inline]
-    #[must_use]
-    pub fn is_locked(self) -> bool {
-        self != Self::None
-    }
-}
-
-/// Roll, pitch, yaw (radians) with `R = R_z(yaw) R_y(pitch) R_x(roll)` (intrinsic Z-Y-X =
 /// extrinsic x-y-z), world-from-body. Extraction returns roll, yaw in `[−π, π]` and pitch in
 /// `[−π/2, π/2]`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -143,7 +120,7 @@ impl EulerZyx {
     /// (`√(r00² + r10²) ≤ 16 ε`): roll = 0, yaw = `atan2(−r01, r11)`, which reproduces R.
     #[inline]
     #[must_use]
-    pub fn from_matrix(r: &So3) -> (Self, GimbalLock) {
+    pub fn from_matrix(r: So3) -> (Self, GimbalLock) {
         let m = r.m;
         let (r00, r10, r20) = (m.x_axis.x, m.x_axis.y, m.x_axis.z);
         let (r01, r11) = (m.y_axis.x, m.y_axis.y);
@@ -170,311 +147,142 @@ impl EulerZyx {
     /// `−q` give the same angles.
     #[inline]
     #[must_use]
-    pub fn from_quat(q: &UnitQuat) -> (Self, GimbalLock) {
-        Self::from_matrix(&So3 {
+    pub fn from_quat(q: UnitQuat) -> (Self, GimbalLock) {
+        Self::from_matrix(So3 {
             m: quat_to_matrix(q.q),
         })
     }
 }
 
-/// A coordinate axis of an Euler sequence.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum EulerAxis {
-    /// The x axis.
-    X,
-    /// The y axis.
-    Y,
-    /// The z axis.
-    Z,
-}
+// ---------------------------------------------------------------------------------------------
+// The 24 sequences (the width-neutral `EulerSequence` lives at the crate root)
+// ---------------------------------------------------------------------------------------------
 
-impl EulerAxis {
-    #[inline]
-    fn index(self) -> usize {
-        match self {
-            Self::X => 0,
-            Self::Y => 1,
-            Self::Z => 2,
-        }
-    }
-}
-
-/// One of the 24 Euler axis sequences (12 axis orders, each intrinsic or extrinsic), named as
-/// scipy names them: `"ZYX"` (intrinsic, upper case), `"xyz"` (extrinsic, lower case). See the
-/// module docs for the matrix each sequence stands for and the ranges and gimbal-lock rule.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct EulerSequence {
-    axes: [EulerAxis; 3],
-    intrinsic: bool,
-}
-
-impl EulerSequence {
-    /// Intrinsic Z-Y-X, the sequence of [`EulerZyx`] (angles `[yaw, pitch, roll]`).
-    pub const ZYX: Self = Self {
-        axes: [EulerAxis::Z, EulerAxis::Y, EulerAxis::X],
-        intrinsic: true,
+/// The rotation of the angles `[a, b, c]` (radians): intrinsic `R_1(a) R_2(b) R_3(c)`,
+/// extrinsic `R_3(c) R_2(b) R_1(a)`, with `R_k` the elementary rotation about the k-th axis
+/// of the sequence.
+#[inline]
+#[must_use]
+pub fn to_matrix(seq: EulerSequence, angles: [Real; 3]) -> So3 {
+    let r: [Mat3; 3] =
+        core::array::from_fn(|k| elementary_matrix(seq.axes()[k].index(), angles[k]));
+    let m = if seq.is_intrinsic() {
+        r[0] * r[1] * r[2]
+    } else {
+        r[2] * r[1] * r[0]
     };
-
-    /// The sequence about `axes` (applied in the order given), intrinsic or extrinsic; `None` if
-    /// two consecutive axes are equal.
-    #[inline]
-    #[must_use]
-    pub fn new(axes: [EulerAxis; 3], intrinsic: bool) -> Option<Self> {
-        if axes[0] == axes[1] || axes[1] == axes[2] {
-            None
-        } else {
-            Some(Self { axes, intrinsic })
-        }
-    }
-
-    /// Parses scipy's notation: three letters, all of `X, Y, Z` (intrinsic) or all of `x, y, z`
-    /// (extrinsic), no two consecutive equal. `None` otherwise (mixed case, wrong length, …).
-    #[inline]
-    #[must_use]
-    pub fn parse(s: &str) -> Option<Self> {
-        let b = s.as_bytes();
-        if b.len() != 3 {
-            return None;
-        }
-        let intrinsic = b[0].is_ascii_uppercase();
-        let mut axes = [EulerAxis::X; 3];
-        for (k, &ch) in b.iter().enumerate() {
-            if ch.is_ascii_uppercase() != intrinsic {
-                return None;
-            }
-            axes[k] = match ch.to_ascii_lowercase() {
-                b'x' => EulerAxis::X,
-                b'y' => EulerAxis::Y,
-                b'z' => EulerAxis::Z,
-                _ => return None,
-            };
-        }
-        Self::new(axes, intrinsic)
-    }
-
-    /// All 24 sequences: the 12 intrinsic ones, then the 12 extrinsic ones.
-    #[inline]
-    #[must_use]
-    pub fn all() -> [Self; 24] {
-        use EulerAxis::{X, Y, Z};
-        let orders = [
-            [X, Y, Z],
-            [X, Z, Y],
-            [Y, X, Z],
-            [Y, Z, X],
-            [Z, X, Y],
-            [Z, Y, X],
-            [X, Y, X],
-            [X, Z, X],
-            [Y, X, Y],
-            [Y, Z, Y],
-            [Z, X, Z],
-            [Z, Y, Z],
-        ];
-        let mut out = [Self::ZYX; 24];
-        for (k, axes) in orders.into_iter().enumerate() {
-            out[k] = Self {
-                axes,
-                intrinsic: true,
-            };
-            out[k + 12] = Self {
-                axes,
-                intrinsic: false,
-            };
-        }
-        out
-    }
-
-    /// The axes, in the order the angles are given.
-    #[inline]
-    #[must_use]
-    pub fn axes(self) -> [EulerAxis; 3] {
-        self.axes
-    }
-
-    /// Whether the rotations are about the moving (body) axes.
-    #[inline]
-    #[must_use]
-    pub fn is_intrinsic(self) -> bool {
-        self.intrinsic
-    }
-
-    /// Whether this is a proper Euler sequence (first axis = third, e.g. `"zxz"`); otherwise it is
-    /// Tait–Bryan (three distinct axes, e.g. `"xyz"`).
-    #[inline]
-    #[must_use]
-    pub fn is_proper(self) -> bool {
-        self.axes[0] == self.axes[2]
-    }
-
-    /// The rotation of the angles `[a, b, c]` (radians): intrinsic `R_1(a) R_2(b) R_3(c)`,
-    /// extrinsic `R_3(c) R_2(b) R_1(a)`, with `R_k` the elementary rotation about the k-th axis
-    /// of the sequence.
-    #[inline]
-    #[must_use]
-    pub fn to_matrix(self, angles: [Real; 3]) -> So3 {
-        let r: [Mat3; 3] =
-            core::array::from_fn(|k| elementary_matrix(self.axes[k].index(), angles[k]));
-        let m = if self.intrinsic {
-            r[0] * r[1] * r[2]
-        } else {
-            r[2] * r[1] * r[0]
-        };
-        So3 { m }
-    }
-
-    /// The unit quaternion of the angles, the same product as [`EulerSequence::to_matrix`] of
-    /// elementary half-angle quaternions (not re-signed).
-    #[inline]
-    #[must_use]
-    pub fn to_quat(self, angles: [Real; 3]) -> UnitQuat {
-        let q: [GlamQuat; 3] =
-            core::array::from_fn(|k| elementary_quat(self.axes[k].index(), angles[k]));
-        let q = if self.intrinsic {
-            q[0] * q[1] * q[2]
-        } else {
-            q[2] * q[1] * q[0]
-        };
-        UnitQuat { q }
-    }
-
-    /// The angles of a rotation matrix (through its quaternion, [`matrix_to_quat`], which is
-    /// robust to entries slightly outside [−1, 1]); see [`EulerSequence::from_quat`].
-    #[inline]
-    #[must_use]
-    pub fn from_matrix(self, r: &So3) -> ([Real; 3], GimbalLock) {
-        self.angles_of(matrix_to_quat(r.m))
-    }
-
-    /// The angles of a unit quaternion, by the direct method of Bernardes & Viollet (2022), as
-    /// scipy computes them; `q` and `−q` give the same angles. Ranges and the gimbal-lock rule as
-    /// in the module docs.
-    #[inline]
-    #[must_use]
-    pub fn from_quat(self, q: &UnitQuat) -> ([Real; 3], GimbalLock) {
-        self.angles_of(q.q)
-    }
-
-    fn angles_of(self, q: GlamQuat) -> ([Real; 3], GimbalLock) {
-        let q = canonical_quat(q);
-        let qv = [q.x, q.y, q.z];
-        // The method is written for extrinsic sequences; an intrinsic one is the reversed
-        // extrinsic sequence with reversed angles.
-        let (i, j, mut k) = if self.intrinsic {
-            (
-                self.axes[2].index(),
-                self.axes[1].index(),
-                self.axes[0].index(),
-            )
-        } else {
-            (
-                self.axes[0].index(),
-                self.axes[1].index(),
-                self.axes[2].index(),
-            )
-        };
-        let symmetric = i == k;
-        if symmetric {
-            k = 3 - i - j;
-        }
-        // +1 for an even permutation (i, j, k), −1 for odd.
-        let sign: Real = if (i + 1) % 3 == j { 1.0 } else { -1.0 };
-        let (a, b, c, d) = if symmetric {
-            (q.w, qv[i], qv[j], qv[k] * sign)
-        } else {
-            (
-                q.w - qv[j],
-                qv[i] + qv[k] * sign,
-                qv[j] + q.w,
-                qv[k] * sign - qv[i],
-            )
-        };
-        let hab = a.hypot(b);
-        let hcd = c.hypot(d);
-        let mut middle = 2.0 * hcd.atan2(hab);
-        // sin(middle) = 2 hab hcd / (a² + b² + c² + d²), scale-free.
-        let n2 = a * a + b * b + c * c + d * d;
-        let locked = 2.0 * hab * hcd <= GIMBAL_LOCK_TOL * n2;
-        let half_sum = b.atan2(a);
-        let half_diff = d.atan2(c);
-        // Index of the method's first and third angle in the output (the output follows the
-        // sequence as written).
-        let (first, third) = if self.intrinsic { (2, 0) } else { (0, 2) };
-        let mut angles = [0.0; 3];
-        let lock = if locked {
-            // The third angle of the sequence as written is 0; the other takes everything.
-            let near_zero = hcd <= hab;
-            let free = if near_zero {
-                2.0 * half_sum
-            } else if self.intrinsic {
-                2.0 * half_diff
-            } else {
-                -2.0 * half_diff
-            };
-            angles[0] = free;
-            angles[2] = 0.0;
-            if near_zero {
-                GimbalLock::PitchDown
-            } else {
-                GimbalLock::PitchUp
-            }
-        } else {
-            angles[first] = half_sum - half_diff;
-            angles[third] = half_sum + half_diff;
-            GimbalLock::None
-        };
-        if !symmetric {
-            angles[third] *= sign;
-            middle -= consts::FRAC_PI_2;
-        }
-        angles[1] = middle;
-        angles[0] = wrap_angle(angles[0]);
-        angles[2] = wrap_angle(angles[2]);
-        (angles, lock)
-    }
+    So3 { m }
 }
 
-impl core::fmt::Display for EulerSequence {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        for axis in self.axes {
-            let ch = match (axis, self.intrinsic) {
-                (EulerAxis::X, true) => 'X',
-                (EulerAxis::Y, true) => 'Y',
-                (EulerAxis::Z, true) => 'Z',
-                (EulerAxis::X, false) => 'x',
-                (EulerAxis::Y, false) => 'y',
-                (EulerAxis::Z, false) => 'z',
-            };
-            write!(f, "{ch}")?;
-        }
-        Ok(())
-    }
+/// The unit quaternion of the angles, the same product as [`to_matrix`] of
+/// elementary half-angle quaternions (not re-signed).
+#[inline]
+#[must_use]
+pub fn to_quat(seq: EulerSequence, angles: [Real; 3]) -> UnitQuat {
+    let q: [GlamQuat; 3] =
+        core::array::from_fn(|k| elementary_quat(seq.axes()[k].index(), angles[k]));
+    let q = if seq.is_intrinsic() {
+        q[0] * q[1] * q[2]
+    } else {
+        q[2] * q[1] * q[0]
+    };
+    UnitQuat { q }
 }
 
-impl core::str::FromStr for EulerSequence {
-    type Err = ParseEulerSequenceError;
-    #[inline]
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Self::parse(s).ok_or(ParseEulerSequenceError)
-    }
+/// The angles of a rotation matrix (through its quaternion, [`matrix_to_quat`], which is
+/// robust to entries slightly outside [−1, 1]); see [`from_quat`].
+#[inline]
+#[must_use]
+pub fn from_matrix(seq: EulerSequence, r: So3) -> ([Real; 3], GimbalLock) {
+    angles_of(seq, matrix_to_quat(r.m))
 }
 
-/// The error of parsing an [`EulerSequence`]: not three letters of one case from `xyz`/`XYZ`
-/// with no two consecutive equal.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct ParseEulerSequenceError;
+/// The angles of a unit quaternion, by the direct method of Bernardes & Viollet (2022), as
+/// scipy computes them; `q` and `−q` give the same angles. Ranges and the gimbal-lock rule as
+/// in the module docs.
+#[inline]
+#[must_use]
+pub fn from_quat(seq: EulerSequence, q: UnitQuat) -> ([Real; 3], GimbalLock) {
+    angles_of(seq, q.q)
+}
 
-impl core::fmt::Display for ParseEulerSequenceError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        write!(
-            f,
-            "not an Euler sequence: expected three letters, all of XYZ (intrinsic) or all of xyz \
-             (extrinsic), no two consecutive equal"
+fn angles_of(seq: EulerSequence, q: GlamQuat) -> ([Real; 3], GimbalLock) {
+    let q = canonical_quat(q);
+    let qv = [q.x, q.y, q.z];
+    // The method is written for extrinsic sequences; an intrinsic one is the reversed
+    // extrinsic sequence with reversed angles.
+    let (i, j, mut k) = if seq.is_intrinsic() {
+        (
+            seq.axes()[2].index(),
+            seq.axes()[1].index(),
+            seq.axes()[0].index(),
         )
+    } else {
+        (
+            seq.axes()[0].index(),
+            seq.axes()[1].index(),
+            seq.axes()[2].index(),
+        )
+    };
+    let symmetric = i == k;
+    if symmetric {
+        k = 3 - i - j;
     }
+    // +1 for an even permutation (i, j, k), −1 for odd.
+    let sign: Real = if (i + 1) % 3 == j { 1.0 } else { -1.0 };
+    let (a, b, c, d) = if symmetric {
+        (q.w, qv[i], qv[j], qv[k] * sign)
+    } else {
+        (
+            q.w - qv[j],
+            qv[i] + qv[k] * sign,
+            qv[j] + q.w,
+            qv[k] * sign - qv[i],
+        )
+    };
+    let hab = a.hypot(b);
+    let hcd = c.hypot(d);
+    let mut middle = 2.0 * hcd.atan2(hab);
+    // sin(middle) = 2 hab hcd / (a² + b² + c² + d²), scale-free.
+    let n2 = a * a + b * b + c * c + d * d;
+    let locked = 2.0 * hab * hcd <= GIMBAL_LOCK_TOL * n2;
+    let half_sum = b.atan2(a);
+    let half_diff = d.atan2(c);
+    // Index of the method's first and third angle in the output (the output follows the
+    // sequence as written).
+    let (first, third) = if seq.is_intrinsic() { (2, 0) } else { (0, 2) };
+    let mut angles = [0.0; 3];
+    let lock = if locked {
+        // The third angle of the sequence as written is 0; the other takes everything.
+        let near_zero = hcd <= hab;
+        let free = if near_zero {
+            2.0 * half_sum
+        } else if seq.is_intrinsic() {
+            2.0 * half_diff
+        } else {
+            -2.0 * half_diff
+        };
+        angles[0] = free;
+        angles[2] = 0.0;
+        if near_zero {
+            GimbalLock::PitchDown
+        } else {
+            GimbalLock::PitchUp
+        }
+    } else {
+        angles[first] = half_sum - half_diff;
+        angles[third] = half_sum + half_diff;
+        GimbalLock::None
+    };
+    if !symmetric {
+        angles[third] *= sign;
+        middle -= consts::FRAC_PI_2;
+    }
+    angles[1] = middle;
+    angles[0] = wrap_angle(angles[0]);
+    angles[2] = wrap_angle(angles[2]);
+    (angles, lock)
 }
-
-impl std::error::Error for ParseEulerSequenceError {}
 
 #[cfg(test)]
 mod tests {
@@ -554,18 +362,18 @@ mod tests {
             let s = EulerSequence::parse(&n).unwrap();
             for _ in 0..50 {
                 let a: [Real; 3] = core::array::from_fn(|_| rng.random_range(-4.0..4.0));
-                let m = s.to_matrix(a).m;
+                let m = to_matrix(s, a).m;
                 assert!(max_diff(m, hand_product(&n, a)) < 8.0 * TOL, "{n}");
                 assert!(
-                    max_diff(quat_to_matrix(s.to_quat(a).q), m) < 8.0 * TOL,
+                    max_diff(quat_to_matrix(to_quat(s, a).q), m) < 8.0 * TOL,
                     "{n}"
                 );
             }
         }
         // intrinsic ZYX [a, b, c] == extrinsic xyz [c, b, a]
         let (a, b, c) = (0.3, -1.1, 2.4);
-        let zyx = EulerSequence::parse("ZYX").unwrap().to_matrix([a, b, c]).m;
-        let xyz = EulerSequence::parse("xyz").unwrap().to_matrix([c, b, a]).m;
+        let zyx = to_matrix(EulerSequence::parse("ZYX").unwrap(), [a, b, c]).m;
+        let xyz = to_matrix(EulerSequence::parse("xyz").unwrap(), [c, b, a]).m;
         assert!(max_diff(zyx, xyz) < 4.0 * TOL);
         // EulerZyx closed forms agree with the sequence
         let e = EulerZyx::new(c, b, a);
@@ -580,12 +388,12 @@ mod tests {
         // = [0.39190384, 0.36042341, 0.43967974, 0.72331741] (x, y, z, w).
         let d = consts::PI / 180.0;
         let s = EulerSequence::parse("zyx").unwrap();
-        let q = canonical_quat(s.to_quat([45.0 * d, 60.0 * d, 30.0 * d]).q);
+        let q = canonical_quat(to_quat(s, [45.0 * d, 60.0 * d, 30.0 * d]).q);
         let expect = [0.39190384, 0.36042341, 0.43967974, 0.72331741];
         for (got, want) in [q.x, q.y, q.z, q.w].iter().zip(expect) {
             assert!((got - want).abs() < 1e-6, "{q:?}");
         }
-        let (back, lock) = s.from_quat(&UnitQuat { q });
+        let (back, lock) = from_quat(s, UnitQuat { q });
         assert_eq!(lock, GimbalLock::None);
         for (got, want) in back.iter().zip([45.0 * d, 60.0 * d, 30.0 * d]) {
             assert!((got - want).abs() < 4.0 * TOL);
@@ -601,7 +409,7 @@ mod tests {
             for _ in 0..300 {
                 let q = random_quat(&mut rng);
                 let m = quat_to_matrix(q);
-                let (a, lock) = s.from_matrix(&So3 { m });
+                let (a, lock) = from_matrix(s, So3 { m });
                 assert_eq!(lock, GimbalLock::None);
                 let mid = if s.is_proper() {
                     0.0..=consts::PI
@@ -610,11 +418,11 @@ mod tests {
                 };
                 assert!(mid.contains(&a[1]), "{n} {a:?}");
                 assert!(a[0].abs() <= consts::PI && a[2].abs() <= consts::PI);
-                let err = max_diff(s.to_matrix(a).m, m);
+                let err = max_diff(to_matrix(s, a).m, m);
                 worst = worst.max(err);
                 // q and −q give the same angles
-                let (b, _) = s.from_quat(&UnitQuat { q: -q });
-                let (c, _) = s.from_quat(&UnitQuat { q });
+                let (b, _) = from_quat(s, UnitQuat { q: -q });
+                let (c, _) = from_quat(s, UnitQuat { q });
                 assert_eq!(b, c);
             }
             // angles in range come back
@@ -629,7 +437,7 @@ mod tests {
                     mid,
                     rng.random_range(-3.1..3.1),
                 ];
-                let (b, _) = s.from_matrix(&s.to_matrix(a));
+                let (b, _) = from_matrix(s, to_matrix(s, a));
                 for k in 0..3 {
                     assert!((a[k] - b[k]).abs() < 64.0 * TOL, "{n} {a:?} {b:?}");
                 }
@@ -661,14 +469,14 @@ mod tests {
                         mid,
                         rng.random_range(-3.0..3.0),
                     ];
-                    let r = s.to_matrix(a);
-                    let (b, lock) = s.from_matrix(&r);
+                    let r = to_matrix(s, a);
+                    let (b, lock) = from_matrix(s, r);
                     assert_eq!(lock, want, "{n} {a:?} {b:?}");
                     assert!(lock.is_locked());
                     assert_eq!(b[2], 0.0);
                     assert!(b.iter().all(|x| x.is_finite()));
                     assert!(
-                        max_diff(s.to_matrix(b).m, r.m) < 8.0 * TOL,
+                        max_diff(to_matrix(s, b).m, r.m) < 8.0 * TOL,
                         "{n} {a:?} {b:?}"
                     );
                 }
@@ -685,15 +493,15 @@ mod tests {
             let r = So3 {
                 m: quat_to_matrix(q),
             };
-            let (e, lock) = EulerZyx::from_matrix(&r);
-            let (a, lock2) = s.from_matrix(&r);
+            let (e, lock) = EulerZyx::from_matrix(r);
+            let (a, lock2) = from_matrix(s, r);
             assert_eq!(lock, lock2);
             assert!((e.yaw - a[0]).abs() < 16.0 * TOL);
             assert!((e.pitch - a[1]).abs() < 16.0 * TOL);
             assert!((e.roll - a[2]).abs() < 16.0 * TOL);
             assert!(max_diff(e.to_matrix().m, r.m) < 8.0 * TOL);
-            let (eq, _) = EulerZyx::from_quat(&UnitQuat { q });
-            let (eqn, _) = EulerZyx::from_quat(&UnitQuat { q: -q });
+            let (eq, _) = EulerZyx::from_quat(UnitQuat { q });
+            let (eqn, _) = EulerZyx::from_quat(UnitQuat { q: -q });
             assert_eq!(eq, eqn);
             assert!((eq.yaw - e.yaw).abs() < 16.0 * TOL);
         }
@@ -703,12 +511,12 @@ mod tests {
             (-consts::FRAC_PI_2, GimbalLock::PitchDown, 0.5 + 0.3),
         ] {
             let r = EulerZyx::new(0.3, pitch, 0.5).to_matrix();
-            let (e, lock) = EulerZyx::from_matrix(&r);
+            let (e, lock) = EulerZyx::from_matrix(r);
             assert_eq!(lock, want);
             assert_eq!(e.roll, 0.0);
             assert!((e.yaw - yaw).abs() < 8.0 * TOL, "{e:?}");
             assert!((e.pitch - pitch).abs() < 8.0 * TOL);
-            let (a, lock2) = s.from_matrix(&r);
+            let (a, lock2) = from_matrix(s, r);
             assert_eq!(lock2, want);
             assert!((a[0] - yaw).abs() < 8.0 * TOL && a[2] == 0.0);
         }
@@ -719,19 +527,19 @@ mod tests {
         // Ry(π/2) with r20 rounded past −1.
         let m = rows([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.000_000_1, 0.0, 0.0]]);
         let r = So3 { m };
-        let (e, lock) = EulerZyx::from_matrix(&r);
+        let (e, lock) = EulerZyx::from_matrix(r);
         assert!(e.to_array().iter().all(|x| x.is_finite()));
         assert_eq!(lock, GimbalLock::PitchUp);
         assert!((e.pitch - consts::FRAC_PI_2).abs() < 4.0 * TOL);
         for n in names() {
             let s = EulerSequence::parse(&n).unwrap();
-            let (a, _) = s.from_matrix(&r);
+            let (a, _) = from_matrix(s, r);
             assert!(a.iter().all(|x| x.is_finite()), "{n}");
-            assert!(max_diff(s.to_matrix(a).m, m) < 1e-6, "{n}");
+            assert!(max_diff(to_matrix(s, a).m, m) < 1e-6, "{n}");
         }
         // a matrix entry above 1 on the diagonal
         let m = rows([[1.000_000_1, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
-        let (e, _) = EulerZyx::from_matrix(&So3 { m });
+        let (e, _) = EulerZyx::from_matrix(So3 { m });
         assert!(e.to_array().iter().all(|x| x.is_finite()));
     }
 
@@ -749,16 +557,16 @@ mod tests {
                         rng.random_range(-3.0..3.0),
                     );
                     let r = e.to_matrix();
-                    let (back, _) = EulerZyx::from_matrix(&r);
+                    let (back, _) = EulerZyx::from_matrix(r);
                     worst = worst.max(max_diff(back.to_matrix().m, r.m));
                     for n in names() {
                         let s = EulerSequence::parse(&n).unwrap();
-                        let (a, _) = s.from_matrix(&r);
-                        worst = worst.max(max_diff(s.to_matrix(a).m, r.m));
+                        let (a, _) = from_matrix(s, r);
+                        worst = worst.max(max_diff(to_matrix(s, a).m, r.m));
                     }
                     // also a matrix carrying only absolute accuracy (renormalised product)
                     let m = quat_to_matrix(matrix_to_quat(r.m));
-                    let (back, _) = EulerZyx::from_matrix(&So3 { m });
+                    let (back, _) = EulerZyx::from_matrix(So3 { m });
                     worst = worst.max(max_diff(back.to_matrix().m, m));
                 }
             }

@@ -7,6 +7,7 @@
 use super::rodrigues;
 use super::so3::{So3, So3Tangent};
 use super::{GlamQuat, Mat3, Real, Vec3, consts};
+use crate::types::InvalidRotation;
 use core::ops::{Add, Mul, Neg, Sub};
 
 /// A quaternion `w + xi + yj + zk` of any norm, scalar first. The algebra of the lecture:
@@ -360,12 +361,11 @@ impl UnitQuat {
         q: GlamQuat::IDENTITY,
     };
 
-    /// The rotation of the quaternion `[w, x, y, z]` (scalar first), normalised. A zero or
-    /// non-finite input gives [`Self::IDENTITY`] (use [`Self::try_from_wxyz`] to reject it).
+    /// The identity rotation, the same as [`Self::IDENTITY`].
     #[inline]
     #[must_use]
-    pub fn from_wxyz(w: Real, x: Real, y: Real, z: Real) -> Self {
-        Self::try_from_wxyz(w, x, y, z).unwrap_or(Self::IDENTITY)
+    pub const fn identity() -> Self {
+        Self::IDENTITY
     }
 
     /// The rotation of `[w, x, y, z]` (scalar first), normalised; `None` when all components
@@ -401,18 +401,33 @@ impl UnitQuat {
     }
 
     /// The rotation of the scalar-LAST quaternion `[x, y, z, w]` (ROS, scipy's default),
-    /// normalised like [`Self::from_wxyz`] (zero or non-finite gives the identity).
+    /// normalised like [`Self::try_from_wxyz`]; `None` when it is zero or not finite.
     #[inline]
     #[must_use]
-    pub fn from_xyzw(x: Real, y: Real, z: Real, w: Real) -> Self {
-        Self::from_wxyz(w, x, y, z)
+    pub fn try_from_xyzw(x: Real, y: Real, z: Real, w: Real) -> Option<Self> {
+        Self::try_from_wxyz(w, x, y, z)
     }
 
-    /// From a glam quaternion (stored `x, y, z, w`), normalised like [`Self::from_wxyz`].
+    /// The scalar-LAST `[x, y, z, w]` taken as it is: the caller guarantees a unit norm.
     #[inline]
     #[must_use]
-    pub fn from_glam(q: GlamQuat) -> Self {
-        Self::from_wxyz(q.w, q.x, q.y, q.z)
+    pub fn from_xyzw_unchecked(x: Real, y: Real, z: Real, w: Real) -> Self {
+        Self::from_wxyz_unchecked(w, x, y, z)
+    }
+
+    /// The rotation of a glam quaternion (stored `x, y, z, w`), normalised like
+    /// [`Self::try_from_wxyz`]; `None` when it is zero or not finite.
+    #[inline]
+    #[must_use]
+    pub fn try_from_glam(q: GlamQuat) -> Option<Self> {
+        Self::try_from_wxyz(q.w, q.x, q.y, q.z)
+    }
+
+    /// A glam quaternion taken as it is: the caller guarantees a unit norm.
+    #[inline]
+    #[must_use]
+    pub const fn from_glam_unchecked(q: GlamQuat) -> Self {
+        Self { q }
     }
 
     /// The glam quaternion of this rotation (same sign).
@@ -527,21 +542,54 @@ impl UnitQuat {
         So3Tangent(rodrigues::log_quat(self.q))
     }
 
-    /// The rotation matrix `R(q) = E(q) G(q)ᵀ`.
+    /// The rotation `R(q) = E(q) G(q)ᵀ` as an [`So3`].
     #[inline]
     #[must_use]
-    pub fn to_rotation_matrix(self) -> So3 {
+    pub fn to_so3(self) -> So3 {
         So3 {
             m: rodrigues::quat_to_matrix(self.q),
         }
     }
 
-    /// The canonical unit quaternion of a rotation matrix (Shepperd's method, exact at 180°).
+    /// The canonical unit quaternion of a rotation (Shepperd's method, exact at 180°).
     #[inline]
     #[must_use]
-    pub fn from_rotation_matrix(r: &So3) -> Self {
+    pub fn from_so3(r: So3) -> Self {
         Self {
             q: rodrigues::matrix_to_quat(r.m),
+        }
+    }
+
+    /// The rotation matrix `R(q) = E(q) G(q)ᵀ` (glam, column-major).
+    #[inline]
+    #[must_use]
+    pub fn to_matrix(self) -> Mat3 {
+        rodrigues::quat_to_matrix(self.q)
+    }
+
+    /// The canonical quaternion of a matrix that is a rotation within the contract's tolerance
+    /// ([`So3::try_from_matrix`]: finite, `‖mᵀm − I‖_F ≤ 64 ε`, `det m > 0`); `None` otherwise.
+    #[inline]
+    #[must_use]
+    pub fn try_from_matrix(m: Mat3) -> Option<Self> {
+        So3::try_from_matrix(m).map(Self::from_so3)
+    }
+
+    /// The canonical quaternion of the rotation nearest to `m` (it projects,
+    /// [`So3::project_matrix`]); `None` when `m` is not finite or `det m ≤ 0`.
+    #[inline]
+    #[must_use]
+    pub fn project_matrix(m: Mat3) -> Option<Self> {
+        So3::project_matrix(m).map(Self::from_so3)
+    }
+
+    /// The quaternion of `m` by Shepperd's method, on the caller's word that `m` is a rotation
+    /// (no check).
+    #[inline]
+    #[must_use]
+    pub fn from_matrix_unchecked(m: Mat3) -> Self {
+        Self {
+            q: rodrigues::matrix_to_quat(m),
         }
     }
 
@@ -587,80 +635,21 @@ impl UnitQuat {
         }
     }
 
-    /// The rotation by `angle` (radians, right-handed) about `axis` (normalised here; a zero or
-    /// non-finite axis gives the identity).
+    /// The rotation by `angle` (radians, right-handed) about `axis` (normalised here, scaled
+    /// first so tiny and huge axes work); `None` when the axis is zero or not finite, or the
+    /// angle is not finite.
     #[inline]
     #[must_use]
-    pub fn from_axis_angle(axis: Vec3, angle: Real) -> Self {
-        match axis.try_normalize() {
-            Some(a) => Self::exp(So3Tangent(a * angle)),
-            None => Self::IDENTITY,
+    pub fn try_from_axis_angle(axis: Vec3, angle: Real) -> Option<Self> {
+        if !axis.is_finite() || !angle.is_finite() {
+            return None;
         }
-    }
-
-    /// The geodesic distance to `other`: the angle ∈ [0, π] of `self⁻¹ ∘ other` (q and −q are at
-    /// distance 0).
-    #[inline]
-    #[must_use]
-    pub fn angle_to(self, other: Self) -> Real {
-        self.between(other).angle()
-    }
-
-    /// Spherical linear interpolation along the shortest arc: `self ∘ exp(t log(self⁻¹ ∘ other))`
-    /// (t = 0 gives `self`, t = 1 the rotation of `other`). Robust for almost equal inputs (the
-    /// log/exp series, no division by the sine of a tiny angle); for exactly opposite rotations
-    /// (180° apart) one of the two arcs is chosen.
-    #[inline]
-    #[must_use]
-    pub fn slerp(self, other: Self, t: Real) -> Self {
-        let d = rodrigues::log_quat(self.q.conjugate() * other.q);
-        Self {
-            q: (self.q * rodrigues::exp_quat(d * t)).normalize(),
+        let m = axis.abs().max_element();
+        if m == 0.0 {
+            return None;
         }
-    }
-
-    /// Geodesic interpolation, the same as [`Self::slerp`] (the name every group shares).
-    #[inline]
-    #[must_use]
-    pub fn interpolate(self, other: Self, t: Real) -> Self {
-        self.slerp(other, t)
-    }
-
-    /// `self ∘ Exp(τ)`: the right (body-frame) perturbation.
-    #[inline]
-    #[must_use]
-    pub fn rplus(self, tau: So3Tangent) -> Self {
-        self * Self::exp(tau)
-    }
-
-    /// `Log(other⁻¹ ∘ self)`: the body-frame difference, so `other.rplus(self.rminus(other))`
-    /// is `self`.
-    #[inline]
-    #[must_use]
-    pub fn rminus(self, other: Self) -> So3Tangent {
-        other.between(self).log()
-    }
-
-    /// `Exp(τ) ∘ self`: the left (world-frame) perturbation.
-    #[inline]
-    #[must_use]
-    pub fn lplus(self, tau: So3Tangent) -> Self {
-        Self::exp(tau) * self
-    }
-
-    /// `Log(self ∘ other⁻¹)`: the world-frame difference, so `other.lplus(self.lminus(other))`
-    /// is `self`.
-    #[inline]
-    #[must_use]
-    pub fn lminus(self, other: Self) -> So3Tangent {
-        (self * other.inverse()).log()
-    }
-
-    /// `self⁻¹ ∘ other`, the rotation from `self` to `other` in `self`'s frame.
-    #[inline]
-    #[must_use]
-    pub fn between(self, other: Self) -> Self {
-        self.inverse() * other
+        let a = axis / m;
+        Some(Self::exp(So3Tangent(a / a.length() * angle)))
     }
 
     /// The adjoint of SO(3), `Ad_q = R(q)`: `q ∘ Exp(τ) ∘ q⁻¹ = Exp(Ad_q τ)`.
@@ -682,20 +671,27 @@ impl UnitQuat {
         let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
         let (s2, c2) = (tau * u2).sin_cos();
         let (s3, c3) = (tau * u3).sin_cos();
-        Self::from_wxyz(
-            (b * c3) as Real,
-            (a * s2) as Real,
-            (a * c2) as Real,
-            (b * s3) as Real,
-        )
+        // A unit quaternion up to rounding: normalised in f64, then rounded to the width (and
+        // normalised again there, which is exact up to the width's rounding).
+        let n = ((b * c3).powi(2) + (a * s2).powi(2) + (a * c2).powi(2) + (b * s3).powi(2)).sqrt();
+        let q = GlamQuat::from_xyzw(
+            (a * s2 / n) as Real,
+            (a * c2 / n) as Real,
+            (b * s3 / n) as Real,
+            (b * c3 / n) as Real,
+        );
+        Self { q: q.normalize() }
     }
 
-    /// Re-normalises (for a quaternion that drifted by rounding). Zero or non-finite gives the
-    /// identity.
+    /// Re-normalises (for a quaternion that drifted by rounding; scaled first, like
+    /// [`Self::try_from_wxyz`]). A zero or non-finite value (only reachable through
+    /// `*_unchecked`) gives NaN components, never the identity.
     #[inline]
     #[must_use]
     pub fn normalize(self) -> Self {
-        Self::from_glam(self.q)
+        Self::try_from_glam(self.q).unwrap_or(Self {
+            q: GlamQuat::from_xyzw(Real::NAN, Real::NAN, Real::NAN, Real::NAN),
+        })
     }
 
     /// Whether every component is finite and `|‖q‖ − 1| ≤ tol`.
@@ -742,6 +738,8 @@ impl UnitQuat {
     }
 }
 
+derived_ops!(rotation UnitQuat, So3Tangent);
+
 impl Mul for UnitQuat {
     type Output = Self;
     /// The composition `self ∘ rhs` (see [`UnitQuat::compose`]).
@@ -760,11 +758,31 @@ impl Mul<Vec3> for UnitQuat {
     }
 }
 
-impl From<GlamQuat> for UnitQuat {
-    /// Normalising, like [`UnitQuat::from_glam`].
+impl TryFrom<GlamQuat> for UnitQuat {
+    type Error = InvalidRotation;
+    /// Normalising, like [`UnitQuat::try_from_glam`]; a zero or non-finite quaternion is an
+    /// error.
     #[inline]
-    fn from(q: GlamQuat) -> Self {
-        Self::from_glam(q)
+    fn try_from(q: GlamQuat) -> Result<Self, InvalidRotation> {
+        Self::try_from_glam(q).ok_or(InvalidRotation)
+    }
+}
+
+impl TryFrom<Quaternion> for UnitQuat {
+    type Error = InvalidRotation;
+    /// The rotation of any finite, non-zero quaternion, normalised like
+    /// [`UnitQuat::try_from_wxyz`]; a zero or non-finite one is an error.
+    #[inline]
+    fn try_from(q: Quaternion) -> Result<Self, InvalidRotation> {
+        Self::try_from_wxyz(q.w, q.x, q.y, q.z).ok_or(InvalidRotation)
+    }
+}
+
+impl From<So3> for UnitQuat {
+    /// The canonical quaternion of the rotation ([`UnitQuat::from_so3`]).
+    #[inline]
+    fn from(r: So3) -> Self {
+        Self::from_so3(r)
     }
 }
 
@@ -793,11 +811,13 @@ impl From<UnitQuat> for mint::Quaternion<Real> {
 }
 
 #[cfg(feature = "mint")]
-impl From<mint::Quaternion<Real>> for UnitQuat {
-    /// Field by name (`w = s`, `(x, y, z) = v`), normalised like [`UnitQuat::from_wxyz`].
+impl TryFrom<mint::Quaternion<Real>> for UnitQuat {
+    type Error = InvalidRotation;
+    /// Field by name (`w = s`, `(x, y, z) = v`), normalised like [`UnitQuat::try_from_wxyz`];
+    /// a zero or non-finite quaternion is an error.
     #[inline]
-    fn from(q: mint::Quaternion<Real>) -> Self {
-        Self::from_wxyz(q.s, q.v.x, q.v.y, q.v.z)
+    fn try_from(q: mint::Quaternion<Real>) -> Result<Self, InvalidRotation> {
+        Self::try_from_wxyz(q.s, q.v.x, q.v.y, q.v.z).ok_or(InvalidRotation)
     }
 }
 
@@ -947,7 +967,7 @@ mod tests {
 
     #[test]
     fn constructors_and_interop() {
-        let q = UnitQuat::from_wxyz(2.0, 0.0, 0.0, 0.0);
+        let q = UnitQuat::try_from_wxyz(2.0, 0.0, 0.0, 0.0).unwrap();
         assert_eq!(q, UnitQuat::IDENTITY);
         assert!(UnitQuat::try_from_wxyz(0.0, 0.0, 0.0, 0.0).is_none());
         // Finite quaternions whose squared norm over- or underflows are rotations too.
@@ -963,13 +983,19 @@ mod tests {
         assert!(UnitQuat::try_from_wxyz(Real::MAX, Real::NAN, 0.0, 0.0).is_none());
         assert!(UnitQuat::try_from_wxyz(Real::NAN, 0.0, 0.0, 1.0).is_none());
         assert!(UnitQuat::try_from_wxyz(Real::INFINITY, 0.0, 0.0, 1.0).is_none());
-        assert_eq!(UnitQuat::from_wxyz(0.0, 0.0, 0.0, 0.0), UnitQuat::IDENTITY);
-        let q = UnitQuat::from_wxyz(1.0, 2.0, 3.0, 4.0);
+        // Zero and NaN never become the identity: the fallible conversions refuse them, and
+        // normalize of an unchecked zero gives NaN.
+        assert!(UnitQuat::try_from(GlamQuat::from_xyzw(0.0, 0.0, 0.0, 0.0)).is_err());
+        assert!(UnitQuat::try_from(Quaternion::new(Real::NAN, 0.0, 0.0, 1.0)).is_err());
+        assert!(So3::try_from(GlamQuat::from_xyzw(0.0, 0.0, 0.0, 0.0)).is_err());
+        let zero = UnitQuat::from_wxyz_unchecked(0.0, 0.0, 0.0, 0.0).normalize();
+        assert!(zero.w().is_nan() && !zero.is_valid(1.0));
+        let q = UnitQuat::try_from_wxyz(1.0, 2.0, 3.0, 4.0).unwrap();
         let n = (30.0 as Real).sqrt();
         assert!((q.w() - 1.0 / n).abs() < 4.0 * Real::EPSILON);
         assert!((q.z() - 4.0 / n).abs() < 4.0 * Real::EPSILON);
         let xyzw = q.to_xyzw();
-        let back = UnitQuat::from_xyzw(xyzw[0], xyzw[1], xyzw[2], xyzw[3]);
+        let back = UnitQuat::try_from_xyzw(xyzw[0], xyzw[1], xyzw[2], xyzw[3]).unwrap();
         assert!(close(
             back.as_quaternion(),
             q.as_quaternion(),
@@ -979,7 +1005,7 @@ mod tests {
         assert_eq!(q.to_wxyz(), [q.w(), q.x(), q.y(), q.z()]);
         let g: GlamQuat = q.into();
         assert!(close(
-            UnitQuat::from(g).as_quaternion(),
+            UnitQuat::try_from(g).unwrap().as_quaternion(),
             q.as_quaternion(),
             2.0 * Real::EPSILON
         ));
@@ -1017,21 +1043,24 @@ mod tests {
             assert!(UnitQuat::exp(So3Tangent(w)).angle_to(q) <= TOL, "{th}");
             let (a, t) = q.axis_angle();
             assert!((t - th).abs() <= TOL);
-            assert!(UnitQuat::from_axis_angle(a, t).angle_to(q) <= TOL);
+            assert!(UnitQuat::try_from_axis_angle(a, t).unwrap().angle_to(q) <= TOL);
             // q and −q: same angle, log and matrix.
             let nq = UnitQuat { q: -q.q };
             assert!(nq.angle_to(q) <= TOL);
             assert!((nq.angle() - q.angle()).abs() <= TOL);
             assert!(nq.canonical().is_canonical());
             // Matrix roundtrip.
-            let back = UnitQuat::from_rotation_matrix(&q.to_rotation_matrix());
+            let back = UnitQuat::from_so3(q.to_so3());
             assert!(back.angle_to(q) <= TOL * 2.0);
             assert!(back.is_canonical());
         }
-        assert_eq!(
-            UnitQuat::from_axis_angle(Vec3::ZERO, 1.0),
-            UnitQuat::IDENTITY
-        );
+        // No axis, no rotation: a zero or non-finite axis or angle is refused, not the identity.
+        assert!(UnitQuat::try_from_axis_angle(Vec3::ZERO, 1.0).is_none());
+        assert!(UnitQuat::try_from_axis_angle(Vec3::new(Real::NAN, 0.0, 1.0), 1.0).is_none());
+        assert!(UnitQuat::try_from_axis_angle(Vec3::Z, Real::INFINITY).is_none());
+        assert!(So3::try_from_axis_angle(Vec3::ZERO, 1.0).is_none());
+        let tiny = UnitQuat::try_from_axis_angle(Vec3::new(0.0, 0.0, 1e-30), 0.5).unwrap();
+        assert!(tiny.angle_to(UnitQuat::exp(So3Tangent::new(0.0, 0.0, 0.5))) <= TOL);
         assert_eq!(UnitQuat::IDENTITY.axis_angle(), (Vec3::X, 0.0));
         // The angle is 2 atan2, not 2 acos: exact for tiny angles.
         let q = UnitQuat::exp(So3Tangent(Vec3::new(1e-9, 0.0, 0.0)));
@@ -1047,7 +1076,7 @@ mod tests {
             let tau = So3Tangent(Vec3::new(rng.random(), rng.random(), rng.random()));
             assert!(a.rplus(b.rminus(a)).angle_to(b) <= 4.0 * TOL);
             assert!(a.lplus(b.lminus(a)).angle_to(b) <= 4.0 * TOL);
-            assert!((a * a.between(b)).angle_to(b) <= 4.0 * TOL);
+            assert!((a * b.ominus(a)).angle_to(b) <= 4.0 * TOL);
             assert!((a.rplus(tau).rminus(a).0 - tau.0).length() <= 4.0 * TOL);
             assert!((a.lplus(tau).lminus(a).0 - tau.0).length() <= 4.0 * TOL);
             // Adjoint: q Exp(τ) q⁻¹ = Exp(Ad τ).
@@ -1079,7 +1108,11 @@ mod tests {
             assert!((b.angle_to(m) - d / 2.0).abs() <= 4.0 * TOL);
             // Against glam's slerp (an independent implementation; its near-equal branch lerps).
             let g = a.q.slerp(b.q, 0.37);
-            assert!(a.slerp(b, 0.37).angle_to(UnitQuat::from_glam(g)) <= 1e3 * TOL);
+            assert!(
+                a.slerp(b, 0.37)
+                    .angle_to(UnitQuat::try_from_glam(g).unwrap())
+                    <= 1e3 * TOL
+            );
             // Almost equal inputs.
             let c = a.rplus(So3Tangent(Vec3::new(1e-9, -2e-9, 0.5e-9)));
             let s = a.slerp(c, 0.5);
@@ -1178,7 +1211,7 @@ mod tests {
             let r = So3 {
                 m: Mat3::from_diagonal(Vec3::from_array(d)),
             };
-            let q = UnitQuat::from_rotation_matrix(&r);
+            let q = UnitQuat::from_so3(r);
             assert_eq!(q.to_wxyz(), want);
             assert!((q.angle() - consts::PI).abs() <= TOL);
         }
@@ -1188,7 +1221,7 @@ mod tests {
         let r = So3 {
             m: rows_to_mat3([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]),
         };
-        let q = UnitQuat::from_rotation_matrix(&r);
+        let q = UnitQuat::from_so3(r);
         for c in q.to_wxyz() {
             assert!((c - 0.5).abs() <= 4.0 * Real::EPSILON);
         }
@@ -1197,14 +1230,14 @@ mod tests {
         let r = So3 {
             m: rows_to_mat3([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]]),
         };
-        let q = UnitQuat::from_rotation_matrix(&r);
+        let q = UnitQuat::from_so3(r);
         let h = consts::FRAC_1_SQRT_2;
         let want = [0.0, h, h, 0.0];
         for (c, w) in q.to_wxyz().iter().zip(want) {
             assert!((c - w).abs() <= 4.0 * Real::EPSILON);
         }
         // 90° about z: q = (cos 45°, 0, 0, sin 45°).
-        let q = UnitQuat::from_axis_angle(Vec3::Z, consts::FRAC_PI_2);
+        let q = UnitQuat::try_from_axis_angle(Vec3::Z, consts::FRAC_PI_2).unwrap();
         assert!(
             (q.w() - h).abs() <= 4.0 * Real::EPSILON && (q.z() - h).abs() <= 4.0 * Real::EPSILON
         );

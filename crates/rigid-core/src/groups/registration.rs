@@ -42,70 +42,7 @@ use glam::{DMat3, DVec3};
 /// extent along it.
 pub const DEGENERATE_RTOL: Real = 1000.0 * Real::EPSILON;
 
-/// Why a registration has no (unique) answer.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum RegistrationError {
-    /// Fewer than 3 points carry a positive weight.
-    TooFewPoints {
-        /// Points with a positive weight (all points without weights).
-        count: usize,
-    },
-    /// The slices differ in length (`which` is `"b"` or `"weights"`; `expected` is the length of
-    /// `a`).
-    LengthMismatch {
-        /// The slice that is off.
-        which: &'static str,
-        /// The length of `a`.
-        expected: usize,
-        /// Its length.
-        found: usize,
-    },
-    /// A coordinate or a weight is NaN or infinite (the first such row, 0-based in the problem).
-    NonFinite {
-        /// The row.
-        index: usize,
-    },
-    /// A weight is negative (the first such row).
-    NegativeWeight {
-        /// The row.
-        index: usize,
-    },
-    /// The weights sum to zero.
-    ZeroWeight,
-    /// The points are collinear or coincide: the singular values of the centred
-    /// cross-covariance `H` (descending) have `σ₁ ≤ DEGENERATE_RTOL · σ₀`, or `σ₁` is no
-    /// larger than the rounding noise of the sums ([`Moments::noise_floor`]: weights that
-    /// put nearly all the mass on one or two points).
-    Degenerate {
-        /// The singular values of `H`, descending.
-        singular_values: [f64; 3],
-    },
-}
-
-impl core::fmt::Display for RegistrationError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            Self::TooFewPoints { count } => {
-                write!(f, "registration needs at least 3 points, got {count}")
-            }
-            Self::LengthMismatch {
-                which,
-                expected,
-                found,
-            } => write!(f, "`{which}` has {found} rows, `a` has {expected}"),
-            Self::NonFinite { index } => write!(f, "row {index} has a non-finite value"),
-            Self::NegativeWeight { index } => write!(f, "row {index} has a negative weight"),
-            Self::ZeroWeight => write!(f, "the weights sum to zero"),
-            Self::Degenerate { singular_values: s } => write!(
-                f,
-                "degenerate point set (collinear or coincident): covariance singular values {:e}, {:e}, {:e}",
-                s[0], s[1], s[2]
-            ),
-        }
-    }
-}
-
-impl std::error::Error for RegistrationError {}
+pub use crate::types::{LengthMismatch, RegistrationError};
 
 /// The weighted first and second moments of a registration problem, in f64 whatever the width:
 /// what the two passes over the data produce, and all the solve needs. Sums are NOT normalised.
@@ -161,28 +98,28 @@ pub struct Registration {
 #[inline]
 fn check_inputs(a: &[Vec3], b: &[Vec3], weights: Option<&[Real]>) -> Result<(), RegistrationError> {
     if b.len() != a.len() {
-        return Err(RegistrationError::LengthMismatch {
-            which: "b",
+        return Err(RegistrationError::Length(LengthMismatch {
+            slice: "b",
+            len: b.len(),
             expected: a.len(),
-            found: b.len(),
-        });
+        }));
     }
     if let Some(w) = weights
         && w.len() != a.len()
     {
-        return Err(RegistrationError::LengthMismatch {
-            which: "weights",
+        return Err(RegistrationError::Length(LengthMismatch {
+            slice: "weights",
+            len: w.len(),
             expected: a.len(),
-            found: w.len(),
-        });
+        }));
     }
     for i in 0..a.len() {
         let wi = weights.map_or(1.0, |w| w[i]);
         if !(a[i].is_finite() && b[i].is_finite() && wi.is_finite()) {
-            return Err(RegistrationError::NonFinite { index: i });
+            return Err(RegistrationError::NonFinite { row: i });
         }
         if wi < 0.0 {
-            return Err(RegistrationError::NegativeWeight { index: i });
+            return Err(RegistrationError::NegativeWeight { row: i });
         }
     }
     Ok(())
@@ -260,7 +197,7 @@ pub fn from_moments(m: &Moments, with_scale: bool) -> Result<Registration, Regis
     }
     let h = DMat3::from_cols_array_2d(&m.cov).transpose() / m.weight;
     if !(h.is_finite() && m.sum_sq_a.is_finite() && m.sum_sq_b.is_finite()) {
-        return Err(RegistrationError::NonFinite { index: 0 });
+        return Err(RegistrationError::NonFinite { row: 0 });
     }
     let (u, sig, v) = svd3(h);
     let singular_values = sig.to_array();
@@ -291,11 +228,11 @@ pub fn from_moments(m: &Moments, with_scale: bool) -> Result<Registration, Regis
     let t = mb - r * ma * s;
     let msd = (var_b - 2.0 * s * trace_sd + s * s * var_a).max(0.0);
     let q = matrix_to_quat(r);
-    let pose = Se3::from_parts(
+    let pose = Se3::try_from_parts(
         Vec3::new(t.x as Real, t.y as Real, t.z as Real),
         GlamQuat::from_xyzw(q.x as Real, q.y as Real, q.z as Real, q.w as Real),
     )
-    .ok_or(RegistrationError::NonFinite { index: 0 })?;
+    .ok_or(RegistrationError::NonFinite { row: 0 })?;
     Ok(Registration {
         pose,
         scale: s as Real,
@@ -360,8 +297,9 @@ pub fn residual_rmsd(
 /// problems). Each result is what [`register`] gives for its rows.
 ///
 /// # Errors
-/// The outer error is for the whole call: mismatched lengths, or `offsets` decreasing or past
-/// the end (reported as [`RegistrationError::LengthMismatch`] with `which = "offsets"`).
+/// The outer error is for the whole call: mismatched lengths ([`RegistrationError::Length`]),
+/// or an offset that decreases or lies past the end ([`RegistrationError::InvalidOffset`], its
+/// position in `offsets`).
 #[inline]
 pub fn register_many(
     a: &[Vec3],
@@ -371,38 +309,30 @@ pub fn register_many(
     with_scale: bool,
 ) -> Result<Vec<Result<Registration, RegistrationError>>, RegistrationError> {
     if b.len() != a.len() {
-        return Err(RegistrationError::LengthMismatch {
-            which: "b",
+        return Err(RegistrationError::Length(LengthMismatch {
+            slice: "b",
+            len: b.len(),
             expected: a.len(),
-            found: b.len(),
-        });
+        }));
     }
     if let Some(w) = weights
         && w.len() != a.len()
     {
-        return Err(RegistrationError::LengthMismatch {
-            which: "weights",
+        return Err(RegistrationError::Length(LengthMismatch {
+            slice: "weights",
+            len: w.len(),
             expected: a.len(),
-            found: w.len(),
-        });
-    }
-    for pair in offsets.windows(2) {
-        if pair[1] < pair[0] || pair[1] > a.len() {
-            return Err(RegistrationError::LengthMismatch {
-                which: "offsets",
-                expected: a.len(),
-                found: pair[1],
-            });
-        }
+        }));
     }
     if let Some(&first) = offsets.first()
         && first > a.len()
     {
-        return Err(RegistrationError::LengthMismatch {
-            which: "offsets",
-            expected: a.len(),
-            found: first,
-        });
+        return Err(RegistrationError::InvalidOffset { row: 0 });
+    }
+    for (k, pair) in offsets.windows(2).enumerate() {
+        if pair[1] < pair[0] || pair[1] > a.len() {
+            return Err(RegistrationError::InvalidOffset { row: k + 1 });
+        }
     }
     Ok(offsets
         .windows(2)
@@ -521,7 +451,7 @@ mod tests {
         let mut rng = StdRng::seed_from_u64(14);
         let off = Vec3::new(1e6, -2e6, 5e5);
         for _ in 0..20 {
-            let g = Se3::from_parts(
+            let g = Se3::try_from_parts(
                 Vec3::new(3.0, 2.0, 1.0),
                 Se3::random(&mut rng, 0.0).quaternion(),
             )
@@ -605,7 +535,7 @@ mod tests {
     #[test]
     fn weight_on_one_point_is_degenerate() {
         let rot =
-            Se3::from_parts(Vec3::new(1e-4, 0.0, 0.0), GlamQuat::from_rotation_z(0.7)).unwrap();
+            Se3::try_from_parts(Vec3::new(1e-4, 0.0, 0.0), GlamQuat::from_rotation_z(0.7)).unwrap();
         let a = [
             Vec3::new(7.1e-4, 9.0e-9, 7.1e-4),
             Vec3::new(9.4e-4, 0.0, 2.5e-4),
@@ -636,7 +566,7 @@ mod tests {
         );
         assert!(matches!(
             register(&p, &p[..3], None, false),
-            Err(RegistrationError::LengthMismatch { which: "b", .. })
+            Err(RegistrationError::Length(LengthMismatch { slice: "b", .. }))
         ));
         let line: Vec<Vec3> = (0..10)
             .map(|i| Vec3::new(1.0, 2.0, 3.0) * i as Real)
@@ -654,7 +584,7 @@ mod tests {
         bad[2].y = Real::NAN;
         assert_eq!(
             register(&p, &bad, None, false),
-            Err(RegistrationError::NonFinite { index: 2 })
+            Err(RegistrationError::NonFinite { row: 2 })
         );
         assert_eq!(
             register(&p, &p, Some(&[0.0; 4]), false),
@@ -662,14 +592,15 @@ mod tests {
         );
         assert_eq!(
             register(&p, &p, Some(&[1.0, -1.0, 1.0, 1.0]), false),
-            Err(RegistrationError::NegativeWeight { index: 1 })
+            Err(RegistrationError::NegativeWeight { row: 1 })
         );
         assert!(matches!(
             register(&p, &p, Some(&[1.0; 3]), false),
-            Err(RegistrationError::LengthMismatch {
-                which: "weights",
-                ..
-            })
+            Err(RegistrationError::Length(LengthMismatch {
+                slice: "weights",
+                len: 3,
+                expected: 4
+            }))
         ));
         let m = Moments {
             count: 3,
@@ -709,7 +640,17 @@ mod tests {
                 assert!(ea < if F32 { 2e-5 } else { 1e-12 });
             }
         }
-        assert!(register_many(&a, &b, None, &[0, 10, 5], false).is_err());
-        assert!(register_many(&a, &b, None, &[0, a.len() + 1], false).is_err());
+        assert_eq!(
+            register_many(&a, &b, None, &[0, 10, 5], false),
+            Err(RegistrationError::InvalidOffset { row: 2 })
+        );
+        assert_eq!(
+            register_many(&a, &b, None, &[0, a.len() + 1], false),
+            Err(RegistrationError::InvalidOffset { row: 1 })
+        );
+        assert_eq!(
+            register_many(&a, &b, None, &[a.len() + 1], false),
+            Err(RegistrationError::InvalidOffset { row: 0 })
+        );
     }
 }

@@ -59,6 +59,13 @@ impl Se2Tangent {
         w: 0.0,
     };
 
+    /// The rotation angle ω (signed, radians, not wrapped).
+    #[inline]
+    #[must_use]
+    pub fn angle(self) -> Real {
+        self.w
+    }
+
     /// The tangent `(vx, vy, ω)`.
     #[inline]
     #[must_use]
@@ -191,6 +198,13 @@ impl Se2 {
         rot: So2::IDENTITY,
     };
 
+    /// The identity pose, the same as [`Self::IDENTITY`].
+    #[inline]
+    #[must_use]
+    pub const fn identity() -> Self {
+        Self::IDENTITY
+    }
+
     /// The pose at `(x, y)` with heading `theta` (radians).
     #[inline]
     #[must_use]
@@ -243,6 +257,13 @@ impl Se2 {
         self.rot
     }
 
+    /// The rotation angle: the heading θ wrapped to `[−π, π)` (the same as [`Self::theta`]).
+    #[inline]
+    #[must_use]
+    pub fn angle(self) -> Real {
+        self.theta()
+    }
+
     /// The components `[x, y, θ]`, θ wrapped to `[−π, π)`.
     #[inline]
     #[must_use]
@@ -276,27 +297,6 @@ impl Se2 {
     #[must_use]
     pub fn act(self, s: Vec2) -> Vec2 {
         self.rot.act(s) + self.t
-    }
-
-    /// The lecture's smart plus `x_t ⊕ x_(t+1) = (p_t + R(θ_t) p_(t+1), θ_t + θ_(t+1))`, which
-    /// equals `self · other` (the heading reads back wrapped through [`Se2::theta`]).
-    #[inline]
-    #[must_use]
-    pub fn oplus(self, other: Self) -> Self {
-        self.compose(other)
-    }
-
-    /// The lecture's smart minus `x_(t+1) ⊖ x_t = (R(θ_t)ᵀ (p_(t+1) − p_t), θ_(t+1) − θ_t)` with
-    /// `self = x_(t+1)`, `other = x_t`; equals `other⁻¹ · self`, so `other.oplus(self.ominus(other))
-    /// == self`.
-    #[inline]
-    #[must_use]
-    pub fn ominus(self, other: Self) -> Self {
-        let ri = other.rot.inverse();
-        Self {
-            t: ri.act(self.t - other.t),
-            rot: ri.compose(self.rot),
-        }
     }
 
     /// The exponential map: `(V(ω) v, R(ω))` (see the module docs for V).
@@ -336,28 +336,43 @@ impl Se2 {
         )
     }
 
-    /// The pose of a homogeneous 3×3 matrix: translation from the last column, rotation the
-    /// projection of the upper-left 2×2 block ([`So2::try_from_matrix`]); the last row is ignored.
-    /// `None` when the block has no closest rotation or the translation is not finite.
+    /// The pose of a homogeneous 3×3 matrix that is a rigid transform within the contract's
+    /// tolerance: the upper-left block a rotation ([`So2::try_from_matrix`]: `‖BᵀB − I‖_F ≤ 64 ε`,
+    /// `det B > 0`), a finite translation column and the last row `[0, 0, 1]` within `64 ε`;
+    /// `None` otherwise.
     #[inline]
     #[must_use]
     pub fn try_from_matrix(m: Mat3) -> Option<Self> {
-        let block = Mat2::from_cols(m.x_axis.truncate(), m.y_axis.truncate());
-        let t = Vec2::new(m.z_axis.x, m.z_axis.y);
-        if !t.is_finite() {
+        let row = Vec3::new(m.x_axis.z, m.y_axis.z, m.z_axis.z - 1.0);
+        if row.is_nan() || row.abs().max_element() > 64.0 * Real::EPSILON {
             return None;
         }
-        So2::try_from_matrix(block).map(|rot| Self { t, rot })
+        let t = Vec2::new(m.z_axis.x, m.z_axis.y);
+        let rot = So2::try_from_matrix(block(m))?;
+        t.is_finite().then_some(Self { t, rot })
     }
 
-    /// The pose of a homogeneous 3×3 matrix (see [`Se2::try_from_matrix`]).
-    ///
-    /// # Panics
-    /// When [`Se2::try_from_matrix`] returns `None`.
+    /// The pose nearest to a homogeneous 3×3 matrix (it projects): the rotation nearest to the
+    /// upper-left block ([`So2::project_matrix`]) and the translation column; the last row is
+    /// ignored. `None` when the block is not finite or has `det ≤ 0`, or the translation is not
+    /// finite.
     #[inline]
     #[must_use]
-    pub fn from_matrix(m: Mat3) -> Self {
-        Self::try_from_matrix(m).expect("Se2::from_matrix: not a rigid transform")
+    pub fn project_matrix(m: Mat3) -> Option<Self> {
+        let t = Vec2::new(m.z_axis.x, m.z_axis.y);
+        let rot = So2::project_matrix(block(m))?;
+        t.is_finite().then_some(Self { t, rot })
+    }
+
+    /// The pose of a homogeneous 3×3 matrix on the caller's word ([`So2::from_matrix_unchecked`]
+    /// of the block, the translation column; no check).
+    #[inline]
+    #[must_use]
+    pub fn from_matrix_unchecked(m: Mat3) -> Self {
+        Self {
+            t: Vec2::new(m.z_axis.x, m.z_axis.y),
+            rot: So2::from_matrix_unchecked(block(m)),
+        }
     }
 
     /// The adjoint `Ad_g` (3×3, `(v, ω)` order), `(g ζ̂ g⁻¹)^∨ = Ad_g ζ`:
@@ -371,49 +386,6 @@ impl Se2 {
             Vec3::new(-s, c, 0.0),
             Vec3::new(self.t.y, -self.t.x, 1.0),
         )
-    }
-
-    /// Right plus: `self · Exp(τ)` (τ in the body frame).
-    #[inline]
-    #[must_use]
-    pub fn rplus(self, tau: Se2Tangent) -> Self {
-        self.compose(Self::exp(tau))
-    }
-
-    /// Right minus: `Log(other⁻¹ · self)`.
-    #[inline]
-    #[must_use]
-    pub fn rminus(self, other: Self) -> Se2Tangent {
-        self.ominus(other).log()
-    }
-
-    /// Left plus: `Exp(τ) · self` (τ in the world frame).
-    #[inline]
-    #[must_use]
-    pub fn lplus(self, tau: Se2Tangent) -> Self {
-        Self::exp(tau).compose(self)
-    }
-
-    /// Left minus: `Log(self · other⁻¹)`.
-    #[inline]
-    #[must_use]
-    pub fn lminus(self, other: Self) -> Se2Tangent {
-        self.compose(other.inverse()).log()
-    }
-
-    /// The relative pose `self⁻¹ · other`.
-    #[inline]
-    #[must_use]
-    pub fn between(self, other: Self) -> Self {
-        other.ominus(self)
-    }
-
-    /// Geodesic interpolation `self · Exp(t · Log(self⁻¹ · other))` (`t = 0`: `self`, `t = 1`:
-    /// `other`); the rotation takes the shorter arc.
-    #[inline]
-    #[must_use]
-    pub fn interpolate(self, other: Self, t: Real) -> Self {
-        self.rplus(self.between(other).log() * t)
     }
 
     /// Whether the translation is finite and the rotation is valid within `tol`
@@ -459,6 +431,14 @@ impl Se2 {
             rot: So2::random(rng),
         }
     }
+}
+
+derived_ops!(Se2, Se2Tangent);
+
+/// The upper-left 2×2 block of a 3×3 matrix.
+#[inline]
+fn block(m: Mat3) -> Mat2 {
+    Mat2::from_cols(m.x_axis.truncate(), m.y_axis.truncate())
 }
 
 impl core::ops::Mul for Se2 {
@@ -602,11 +582,11 @@ mod tests {
             assert!((a * s - (a.to_matrix() * s.extend(1.0)).truncate()).length() < 16.0 * TOL);
             // lecture formulas written out
             let o = a.oplus(b);
-            let expect_t = a.t + a.rot.matrix() * b.t;
+            let expect_t = a.t + a.rot.to_matrix() * b.t;
             assert!((o.t - expect_t).length() < 16.0 * TOL);
             assert!(angle_difference(o.theta(), a.theta() + b.theta()).abs() < 4.0 * TOL);
             let m = b.ominus(a);
-            let expect_t = a.rot.matrix().transpose() * (b.t - a.t);
+            let expect_t = a.rot.to_matrix().transpose() * (b.t - a.t);
             assert!((m.t - expect_t).length() < 16.0 * TOL);
             assert!(angle_difference(m.theta(), b.theta() - a.theta()).abs() < 4.0 * TOL);
             assert!((-consts::PI..consts::PI).contains(&m.theta()));
@@ -615,14 +595,18 @@ mod tests {
             // tangent plus/minus
             assert!(close(a.rplus(b.rminus(a)), b, 64.0 * TOL));
             assert!(close(a.lplus(b.lminus(a)), b, 64.0 * TOL));
-            assert!(close(a * a.between(b), b, 32.0 * TOL));
+            assert!(close(a * b.ominus(a), b, 32.0 * TOL));
             assert!(close(a.interpolate(b, 0.0), a, 16.0 * TOL));
             assert!(close(a.interpolate(b, 1.0), b, 64.0 * TOL));
             // the midpoint is on the geodesic: half-step twice gives b
             let h = a.interpolate(b, 0.5);
-            assert!(close(h.rplus(a.between(b).log() * 0.5), b, 64.0 * TOL));
+            assert!(close(h.rplus(b.ominus(a).log() * 0.5), b, 64.0 * TOL));
             // matrix roundtrip
-            assert!(close(Se2::from_matrix(a.to_matrix()), a, 4.0 * TOL));
+            assert!(close(
+                Se2::project_matrix(a.to_matrix()).unwrap(),
+                a,
+                4.0 * TOL
+            ));
         }
     }
 

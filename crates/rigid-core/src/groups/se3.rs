@@ -22,7 +22,7 @@ use super::mat6::{Mat6, Vec6};
 use super::quat::UnitQuat;
 use super::rodrigues;
 use super::so3::So3;
-use super::{GlamQuat, Mat3, Mat4, Real, Vec3, consts};
+use super::{GlamQuat, Mat3, Mat4, Real, Vec3, Vec4};
 
 // ---------------------------------------------------------------------------------------------
 // Series coefficients of Barfoot's Q matrix
@@ -347,27 +347,6 @@ fn uniform01(rng: &mut impl rand_core::RngCore) -> Real {
     (rng.next_u64() >> (64 - BITS)) as Real * (1.0 / (1u64 << BITS) as Real)
 }
 
-/// A Haar-uniform unit quaternion by Shoemake's method ("Uniform random rotations", Graphics
-/// Gems III): `(√(1−u₁) sin 2πu₂, √(1−u₁) cos 2πu₂, √u₁ sin 2πu₃, √u₁ cos 2πu₃)`.
-#[inline]
-fn random_quat(rng: &mut impl rand_core::RngCore) -> GlamQuat {
-    let u1 = uniform01(rng);
-    let u2 = uniform01(rng);
-    let u3 = uniform01(rng);
-    let a = (1.0 - u1).max(0.0).sqrt();
-    let b = u1.sqrt();
-    let (s2, c2) = (consts::TAU * u2).sin_cos();
-    let (s3, c3) = (consts::TAU * u3).sin_cos();
-    GlamQuat::from_xyzw(a * s2, a * c2, b * s3, b * c3).normalize()
-}
-
-/// The angle in [0, π] of the rotation of a unit quaternion, `2 atan2(‖q_v‖, |q_w|)`.
-#[inline]
-fn quat_angle(q: GlamQuat) -> Real {
-    let n = Vec3::new(q.x, q.y, q.z).length();
-    2.0 * n.atan2(q.w.abs())
-}
-
 impl Se3 {
     /// The identity pose `(0, [1, 0, 0, 0])`.
     pub const IDENTITY: Self = Self {
@@ -384,25 +363,23 @@ impl Se3 {
         Self { t, rot }
     }
 
-    /// The pose with translation `t` and the rotation of the glam quaternion `q`, normalised
-    /// (any finite non-zero `q`, however large or small); `None` when `q` is zero or any
-    /// component of `t` or `q` is not finite.
+    /// The identity pose, the same as [`Self::IDENTITY`].
     #[inline]
     #[must_use]
-    pub fn from_parts(t: Vec3, q: GlamQuat) -> Option<Self> {
-        if !t.is_finite() || !q.is_finite() {
+    pub const fn identity() -> Self {
+        Self::IDENTITY
+    }
+
+    /// The pose with translation `t` and the rotation of the glam quaternion `q`, normalised
+    /// ([`UnitQuat::try_from_glam`]: any finite non-zero `q`, however large or small); `None`
+    /// when `q` is zero or any component of `t` or `q` is not finite.
+    #[inline]
+    #[must_use]
+    pub fn try_from_parts(t: Vec3, q: GlamQuat) -> Option<Self> {
+        if !t.is_finite() {
             return None;
         }
-        // Scale by the largest component first, so that huge finite inputs cannot overflow.
-        let m = q.x.abs().max(q.y.abs()).max(q.z.abs()).max(q.w.abs());
-        if m == 0.0 {
-            return None;
-        }
-        let q = q / m;
-        Some(Self {
-            t,
-            rot: UnitQuat { q: q / q.length() },
-        })
+        UnitQuat::try_from_glam(q).map(|rot| Self { t, rot })
     }
 
     /// The pure translation `(t, identity)`.
@@ -429,7 +406,7 @@ impl Se3 {
     #[inline]
     #[must_use]
     pub fn try_from_array(a: [Real; 7]) -> Option<Self> {
-        Self::from_parts(
+        Self::try_from_parts(
             Vec3::new(a[0], a[1], a[2]),
             GlamQuat::from_xyzw(a[4], a[5], a[6], a[3]),
         )
@@ -438,7 +415,7 @@ impl Se3 {
     /// The components `[tx, ty, tz, qw, qx, qy, qz]` (scalar-first quaternion, sign as stored).
     #[inline]
     #[must_use]
-    pub fn to_array(&self) -> [Real; 7] {
+    pub fn to_array(self) -> [Real; 7] {
         let q = self.rot.q;
         [self.t.x, self.t.y, self.t.z, q.w, q.x, q.y, q.z]
     }
@@ -446,67 +423,67 @@ impl Se3 {
     /// The translation `p` (the body origin in world coordinates).
     #[inline]
     #[must_use]
-    pub fn translation(&self) -> Vec3 {
+    pub fn translation(self) -> Vec3 {
         self.t
     }
 
     /// The rotation `q` (world-from-body).
     #[inline]
     #[must_use]
-    pub fn rotation(&self) -> UnitQuat {
+    pub fn rotation(self) -> UnitQuat {
         self.rot
     }
 
     /// The rotation as a glam quaternion (glam stores `x, y, z, w`; the value is the same).
     #[inline]
     #[must_use]
-    pub fn quaternion(&self) -> GlamQuat {
+    pub fn quaternion(self) -> GlamQuat {
         self.rot.q
     }
 
     /// The rotation matrix `R(q)` (world-from-body).
     #[inline]
     #[must_use]
-    pub fn rotation_matrix(&self) -> Mat3 {
+    pub fn rotation_matrix(self) -> Mat3 {
         rodrigues::quat_to_matrix(self.rot.q)
     }
 
-    /// A random pose: rotation Haar-uniform on SO(3) (Shoemake's method), translation uniform in
-    /// the cube `[−translation_scale, translation_scale]³`.
+    /// A random pose: the rotation drawn first, by [`UnitQuat::random`] (Haar-uniform, so one
+    /// seed gives the same rotation as `UnitQuat::random` and `So3::random`), then the
+    /// translation uniform in the cube `[−translation_scale, translation_scale]³`.
     #[inline]
     #[must_use]
     pub fn random(rng: &mut impl rand_core::RngCore, translation_scale: Real) -> Self {
-        let q = random_quat(rng);
+        let rot = UnitQuat::random(rng);
         let mut c = || (2.0 * uniform01(rng) - 1.0) * translation_scale;
         let t = Vec3::new(c(), c(), c());
-        Self {
-            t,
-            rot: UnitQuat { q },
-        }
+        Self { t, rot }
     }
 
     /// `true` when every component is finite and `|‖q‖ − 1| ≤ tol`.
     #[inline]
     #[must_use]
-    pub fn is_valid(&self, tol: Real) -> bool {
+    pub fn is_valid(self, tol: Real) -> bool {
         self.t.is_finite() && self.rot.q.is_finite() && (self.rot.q.length() - 1.0).abs() <= tol
     }
 
-    /// The pose with its quaternion renormalised to unit length. A zero or non-finite quaternion
-    /// (not a valid pose) becomes the identity rotation.
+    /// The pose with its quaternion renormalised to unit length ([`UnitQuat::normalize`]: a
+    /// zero or non-finite quaternion, only reachable through `*_unchecked`, gives NaN, never
+    /// the identity).
     #[inline]
     #[must_use]
-    pub fn normalize(&self) -> Self {
-        let n = self.rot.q.length();
-        let q = if n > 0.0 && n.is_finite() {
-            self.rot.q / n
-        } else {
-            GlamQuat::IDENTITY
-        };
+    pub fn normalize(self) -> Self {
         Self {
             t: self.t,
-            rot: UnitQuat { q },
+            rot: self.rot.normalize(),
         }
+    }
+
+    /// The rotation angle ∈ [0, π] of the pose's rotation.
+    #[inline]
+    #[must_use]
+    pub fn angle(self) -> Real {
+        self.rot.angle()
     }
 
     // --- group operations -------------------------------------------------------------------
@@ -515,7 +492,7 @@ impl Se3 {
     /// `self`: world-from-a · a-from-b = world-from-b).
     #[inline]
     #[must_use]
-    pub fn compose(&self, other: &Self) -> Self {
+    pub fn compose(self, other: Self) -> Self {
         Self {
             t: self.rot.q * other.t + self.t,
             rot: UnitQuat {
@@ -527,7 +504,7 @@ impl Se3 {
     /// The inverse `g⁻¹ = (−Rᵀp, q⁻¹)` (body-from-world).
     #[inline]
     #[must_use]
-    pub fn inverse(&self) -> Self {
+    pub fn inverse(self) -> Self {
         let qi = self.rot.q.conjugate();
         Self {
             t: -(qi * self.t),
@@ -535,80 +512,10 @@ impl Se3 {
         }
     }
 
-    /// The lecture's "smart plus" `x_a ⊕ x_b = x_a x_b = (p_a + R_a p_b, q_a q_b)`, `self = x_a`.
-    #[inline]
-    #[must_use]
-    pub fn oplus(&self, other: &Self) -> Self {
-        self.compose(other)
-    }
-
-    /// The lecture's "smart minus" `x_b ⊖ x_a = x_a⁻¹ x_b = (R_aᵀ(p_b − p_a), q_a⁻¹ q_b)`, with
-    /// `self = x_b` and `other = x_a` (the pose of b seen from a).
-    #[inline]
-    #[must_use]
-    pub fn ominus(&self, other: &Self) -> Self {
-        let qi = other.rot.q.conjugate();
-        Self {
-            t: qi * (self.t - other.t),
-            rot: UnitQuat { q: qi * self.rot.q },
-        }
-    }
-
-    /// manif's `between(X_a, X_b) = X_a⁻¹ X_b`, with `self = X_a` (equal to `b.ominus(a)`).
-    #[inline]
-    #[must_use]
-    pub fn between(&self, other: &Self) -> Self {
-        other.ominus(self)
-    }
-
-    /// manif's right plus `X ⊕ τ = X · Exp(τ)` (τ in the body frame of X).
-    #[inline]
-    #[must_use]
-    pub fn rplus(&self, tau: Twist) -> Self {
-        self.compose(&Self::exp(tau))
-    }
-
-    /// manif's right minus `X_b ⊖ X_a = Log(X_a⁻¹ X_b)`, with `self = X_b`, `other = X_a`.
-    #[inline]
-    #[must_use]
-    pub fn rminus(&self, other: &Self) -> Twist {
-        self.ominus(other).log()
-    }
-
-    /// manif's left plus `τ ⊕ X = Exp(τ) · X` (τ in the world frame).
-    #[inline]
-    #[must_use]
-    pub fn lplus(&self, tau: Twist) -> Self {
-        Self::exp(tau).compose(self)
-    }
-
-    /// manif's left minus `Log(X_b X_a⁻¹)`, with `self = X_b`, `other = X_a`.
-    #[inline]
-    #[must_use]
-    pub fn lminus(&self, other: &Self) -> Twist {
-        self.compose(&other.inverse()).log()
-    }
-
-    /// The geodesic interpolation `a · Exp(t · Log(a⁻¹ b))` with `self = a`: `a` at `t = 0`, `b`
-    /// at `t = 1` (constant body twist in between; any real `t` extrapolates). When the relative
-    /// rotation is exactly π the geodesic is not unique and one of the two is taken.
-    #[inline]
-    #[must_use]
-    pub fn interpolate(&self, other: &Self, t: Real) -> Self {
-        self.rplus(other.rminus(self) * t)
-    }
-
-    /// The angle in [0, π] of the relative rotation `q_a⁻¹ q_b` (`self = a`).
-    #[inline]
-    #[must_use]
-    pub fn angle_to(&self, other: &Self) -> Real {
-        quat_angle(self.rot.q.conjugate() * other.rot.q)
-    }
-
     /// The Euclidean distance `‖p_b − p_a‖` between the two origins (`self = a`).
     #[inline]
     #[must_use]
-    pub fn distance(&self, other: &Self) -> Real {
+    pub fn distance(self, other: Self) -> Real {
         (other.t - self.t).length()
     }
 
@@ -617,34 +524,52 @@ impl Se3 {
     /// The action on a point, `s_W = R s_B + p` (body to world coordinates).
     #[inline]
     #[must_use]
-    pub fn act(&self, s_b: Vec3) -> Vec3 {
+    pub fn act(self, s_b: Vec3) -> Vec3 {
         self.rot.q * s_b + self.t
     }
 
     /// The action on a free vector (a direction or a velocity): rotation only, `R u_B`.
     #[inline]
     #[must_use]
-    pub fn act_vector(&self, u_b: Vec3) -> Vec3 {
+    pub fn act_vector(self, u_b: Vec3) -> Vec3 {
         self.rot.q * u_b
     }
 
     /// The homogeneous matrix `[R p; 0 1]` (glam, column-major).
     #[inline]
     #[must_use]
-    pub fn to_matrix(&self) -> Mat4 {
+    pub fn to_matrix(self) -> Mat4 {
         to_homogeneous(self.rotation_matrix(), self.t)
     }
 
-    /// The pose of a homogeneous matrix `[R p; 0 1]`: the rotation through the robust
-    /// matrix-to-quaternion conversion ([`rodrigues::matrix_to_quat`], normalised, canonical
-    /// sign), the translation from the last column; the bottom row is ignored.
+    /// The pose of a homogeneous matrix `[R p; 0 1]` that is a rigid transform within the
+    /// contract's tolerance ([`So3::try_from_matrix`] on the block, a finite translation, the
+    /// bottom row `[0, 0, 0, 1]` within `64 ε`), with the canonical quaternion of `R`; `None`
+    /// otherwise.
     #[inline]
     #[must_use]
-    pub fn from_matrix(m: Mat4) -> Self {
-        let q = rodrigues::matrix_to_quat(Mat3::from_mat4(m));
+    pub fn try_from_matrix(m: Mat4) -> Option<Self> {
+        Se3Mat::try_from_matrix(m).map(Self::from)
+    }
+
+    /// The pose nearest to a homogeneous matrix (it projects, [`So3::project_matrix`] on the
+    /// block; the bottom row is ignored); `None` when the block is not finite or has `det ≤ 0`,
+    /// or the translation is not finite.
+    #[inline]
+    #[must_use]
+    pub fn project_matrix(m: Mat4) -> Option<Self> {
+        Se3Mat::project_matrix(m).map(Self::from)
+    }
+
+    /// The pose of a homogeneous matrix on the caller's word: the quaternion of the block by
+    /// Shepperd's method and the translation column, without any check (the bottom row is
+    /// ignored).
+    #[inline]
+    #[must_use]
+    pub fn from_matrix_unchecked(m: Mat4) -> Self {
         Self {
             t: m.w_axis.truncate(),
-            rot: UnitQuat { q },
+            rot: UnitQuat::from_matrix_unchecked(Mat3::from_mat4(m)),
         }
     }
 
@@ -668,7 +593,7 @@ impl Se3 {
     /// `v` matches the `ω` returned, so `exp(log(g)) = g` always.
     #[inline]
     #[must_use]
-    pub fn log(&self) -> Twist {
+    pub fn log(self) -> Twist {
         let w = rodrigues::log_quat(self.rot.q);
         Twist {
             v: rodrigues::left_jacobian_inverse(w) * self.t,
@@ -682,7 +607,7 @@ impl Se3 {
     /// body-frame twist to the world frame.
     #[inline]
     #[must_use]
-    pub fn adjoint(&self) -> Mat6 {
+    pub fn adjoint(self) -> Mat6 {
         let r = self.rotation_matrix();
         Mat6::from_blocks(r, rodrigues::hat(self.t) * r, Mat3::ZERO, r)
     }
@@ -690,7 +615,7 @@ impl Se3 {
     /// `Ad_g ζ = (Rv + p × Rω, Rω)` without forming the 6×6 matrix.
     #[inline]
     #[must_use]
-    pub fn adjoint_act(&self, z: Twist) -> Twist {
+    pub fn adjoint_act(self, z: Twist) -> Twist {
         let rw = self.rot.q * z.w;
         Twist {
             v: self.rot.q * z.v + self.t.cross(rw),
@@ -704,7 +629,7 @@ impl Se3 {
     /// `g(t + dt) = Exp(ζ dt) · g(t)`.
     #[inline]
     #[must_use]
-    pub fn integrate_world(&self, twist: Twist, dt: Real) -> Self {
+    pub fn integrate_world(self, twist: Twist, dt: Real) -> Self {
         self.lplus(twist * dt)
     }
 
@@ -712,17 +637,19 @@ impl Se3 {
     /// `g(t + dt) = g(t) · Exp(ζ_B dt)`.
     #[inline]
     #[must_use]
-    pub fn integrate_body(&self, twist_b: Twist, dt: Real) -> Self {
+    pub fn integrate_body(self, twist_b: Twist, dt: Real) -> Self {
         self.rplus(twist_b * dt)
     }
 }
+
+derived_ops!(Se3, Twist);
 
 impl Mul for Se3 {
     type Output = Self;
     /// The composition [`Se3::compose`].
     #[inline]
     fn mul(self, rhs: Self) -> Self {
-        self.compose(&rhs)
+        self.compose(rhs)
     }
 }
 
@@ -782,11 +709,29 @@ impl Se3Mat {
         Self { t, rot }
     }
 
-    /// The pose with translation `t` and rotation matrix `r`, taken as given (precondition:
-    /// `rᵀr = I`, `det r = 1`; see [`Se3Mat::normalize`] to project a nearly orthogonal matrix).
+    /// The identity pose, the same as [`Self::IDENTITY`].
     #[inline]
     #[must_use]
-    pub const fn from_parts(t: Vec3, r: Mat3) -> Self {
+    pub const fn identity() -> Self {
+        Self::IDENTITY
+    }
+
+    /// The pose with translation `t` and rotation matrix `r`, checked: `r` a rotation within
+    /// the contract's tolerance ([`So3::try_from_matrix`]) and `t` finite; `None` otherwise.
+    #[inline]
+    #[must_use]
+    pub fn try_from_parts(t: Vec3, r: Mat3) -> Option<Self> {
+        if !t.is_finite() {
+            return None;
+        }
+        So3::try_from_matrix(r).map(|rot| Self { t, rot })
+    }
+
+    /// The pose with translation `t` and rotation matrix `r` on the caller's word (no check:
+    /// `rᵀr = I`, `det r = 1` is the caller's promise).
+    #[inline]
+    #[must_use]
+    pub const fn from_parts_unchecked(t: Vec3, r: Mat3) -> Self {
         Self {
             t,
             rot: So3 { m: r },
@@ -796,28 +741,28 @@ impl Se3Mat {
     /// The translation `p`.
     #[inline]
     #[must_use]
-    pub fn translation(&self) -> Vec3 {
+    pub fn translation(self) -> Vec3 {
         self.t
     }
 
     /// The rotation `R` (world-from-body).
     #[inline]
     #[must_use]
-    pub fn rotation(&self) -> So3 {
+    pub fn rotation(self) -> So3 {
         self.rot
     }
 
     /// The rotation matrix `R` (world-from-body).
     #[inline]
     #[must_use]
-    pub fn rotation_matrix(&self) -> Mat3 {
+    pub fn rotation_matrix(self) -> Mat3 {
         self.rot.m
     }
 
     /// `true` when every entry is finite, `max |RᵀR − I| ≤ tol` and `|det R − 1| ≤ tol`.
     #[inline]
     #[must_use]
-    pub fn is_valid(&self, tol: Real) -> bool {
+    pub fn is_valid(self, tol: Real) -> bool {
         let m = self.rot.m;
         let e = (m.transpose() * m - Mat3::IDENTITY).abs().to_cols_array();
         self.t.is_finite()
@@ -830,20 +775,24 @@ impl Se3Mat {
     /// matrix round trip (exact for a rotation; a nearby rotation for a nearly orthogonal one).
     #[inline]
     #[must_use]
-    pub fn normalize(&self) -> Self {
-        let q = rodrigues::matrix_to_quat(self.rot.m);
+    pub fn normalize(self) -> Self {
         Self {
             t: self.t,
-            rot: So3 {
-                m: rodrigues::quat_to_matrix(q),
-            },
+            rot: self.rot.normalize(),
         }
+    }
+
+    /// The rotation angle ∈ [0, π] of the pose's rotation.
+    #[inline]
+    #[must_use]
+    pub fn angle(self) -> Real {
+        self.rot.angle()
     }
 
     /// The composition `g₁g₂ = (R₁p₂ + p₁, R₁R₂)`, `self = g₁`.
     #[inline]
     #[must_use]
-    pub fn compose(&self, other: &Self) -> Self {
+    pub fn compose(self, other: Self) -> Self {
         Self {
             t: self.rot.m * other.t + self.t,
             rot: So3 {
@@ -855,7 +804,7 @@ impl Se3Mat {
     /// The inverse `g⁻¹ = (−Rᵀp, Rᵀ)`.
     #[inline]
     #[must_use]
-    pub fn inverse(&self) -> Self {
+    pub fn inverse(self) -> Self {
         let rt = self.rot.m.transpose();
         Self {
             t: -(rt * self.t),
@@ -863,51 +812,58 @@ impl Se3Mat {
         }
     }
 
-    /// The lecture's `x_a ⊕ x_b = (p_a + R_a p_b, R_a R_b)`, `self = x_a`.
-    #[inline]
-    #[must_use]
-    pub fn oplus(&self, other: &Self) -> Self {
-        self.compose(other)
-    }
-
-    /// The lecture's `x_b ⊖ x_a = x_a⁻¹ x_b = (R_aᵀ(p_b − p_a), R_aᵀ R_b)`, `self = x_b`,
-    /// `other = x_a`.
-    #[inline]
-    #[must_use]
-    pub fn ominus(&self, other: &Self) -> Self {
-        let rt = other.rot.m.transpose();
-        Self {
-            t: rt * (self.t - other.t),
-            rot: So3 { m: rt * self.rot.m },
-        }
-    }
-
     /// The action on a point, `s_W = R s_B + p`.
     #[inline]
     #[must_use]
-    pub fn act(&self, s_b: Vec3) -> Vec3 {
+    pub fn act(self, s_b: Vec3) -> Vec3 {
         self.rot.m * s_b + self.t
     }
 
     /// The action on a free vector: `R u_B`.
     #[inline]
     #[must_use]
-    pub fn act_vector(&self, u_b: Vec3) -> Vec3 {
+    pub fn act_vector(self, u_b: Vec3) -> Vec3 {
         self.rot.m * u_b
     }
 
     /// The homogeneous matrix `[R p; 0 1]`.
     #[inline]
     #[must_use]
-    pub fn to_matrix(&self) -> Mat4 {
+    pub fn to_matrix(self) -> Mat4 {
         to_homogeneous(self.rot.m, self.t)
     }
 
-    /// The pose of a homogeneous matrix, taken as given (the upper-left block is used as the
-    /// rotation without projection; the bottom row is ignored).
+    /// The pose of a homogeneous matrix `[R p; 0 1]` that is a rigid transform within the
+    /// contract's tolerance: [`So3::try_from_matrix`] on the block, a finite translation and
+    /// the bottom row `[0, 0, 0, 1]` within `64 ε`; `None` otherwise.
     #[inline]
     #[must_use]
-    pub fn from_matrix(m: Mat4) -> Self {
+    pub fn try_from_matrix(m: Mat4) -> Option<Self> {
+        let row = Vec4::new(m.x_axis.w, m.y_axis.w, m.z_axis.w, m.w_axis.w - 1.0);
+        if row.is_nan() || row.abs().max_element() > 64.0 * Real::EPSILON {
+            return None;
+        }
+        Self::try_from_parts(m.w_axis.truncate(), Mat3::from_mat4(m))
+    }
+
+    /// The pose nearest to a homogeneous matrix (it projects, [`So3::project_matrix`] on the
+    /// block; the bottom row is ignored); `None` when the block is not finite or has `det ≤ 0`,
+    /// or the translation is not finite.
+    #[inline]
+    #[must_use]
+    pub fn project_matrix(m: Mat4) -> Option<Self> {
+        let t = m.w_axis.truncate();
+        if !t.is_finite() {
+            return None;
+        }
+        So3::project_matrix(Mat3::from_mat4(m)).map(|rot| Self { t, rot })
+    }
+
+    /// The pose of a homogeneous matrix on the caller's word (the block as the rotation, the
+    /// translation column; no check, the bottom row ignored).
+    #[inline]
+    #[must_use]
+    pub fn from_matrix_unchecked(m: Mat4) -> Self {
         Self {
             t: m.w_axis.truncate(),
             rot: So3 {
@@ -931,7 +887,7 @@ impl Se3Mat {
     /// The logarithm: `ω = log(R)^∨` (θ ∈ [0, π], robust near π) and `v = J_l(ω)⁻¹ p`.
     #[inline]
     #[must_use]
-    pub fn log(&self) -> Twist {
+    pub fn log(self) -> Twist {
         let w = rodrigues::log_matrix(self.rot.m);
         Twist {
             v: rodrigues::left_jacobian_inverse(w) * self.t,
@@ -942,7 +898,7 @@ impl Se3Mat {
     /// The adjoint `Ad_g = [[R, p̂R], [0, R]]` in (v, ω) order.
     #[inline]
     #[must_use]
-    pub fn adjoint(&self) -> Mat6 {
+    pub fn adjoint(self) -> Mat6 {
         let r = self.rot.m;
         Mat6::from_blocks(r, rodrigues::hat(self.t) * r, Mat3::ZERO, r)
     }
@@ -950,62 +906,12 @@ impl Se3Mat {
     /// `Ad_g ζ = (Rv + p × Rω, Rω)` without forming the 6×6 matrix.
     #[inline]
     #[must_use]
-    pub fn adjoint_act(&self, z: Twist) -> Twist {
+    pub fn adjoint_act(self, z: Twist) -> Twist {
         let rw = self.rot.m * z.w;
         Twist {
             v: self.rot.m * z.v + self.t.cross(rw),
             w: rw,
         }
-    }
-
-    /// manif's `between(X_a, X_b) = X_a⁻¹ X_b`, with `self = X_a` (equal to `b.ominus(a)`).
-    #[inline]
-    #[must_use]
-    pub fn between(&self, other: &Self) -> Self {
-        other.ominus(self)
-    }
-
-    /// manif's right plus `X ⊕ τ = X · Exp(τ)` (τ in the body frame of X).
-    #[inline]
-    #[must_use]
-    pub fn rplus(&self, tau: Twist) -> Self {
-        self.compose(&Self::exp(tau))
-    }
-
-    /// manif's right minus `X_b ⊖ X_a = Log(X_a⁻¹ X_b)`, with `self = X_b`, `other = X_a`.
-    #[inline]
-    #[must_use]
-    pub fn rminus(&self, other: &Self) -> Twist {
-        self.ominus(other).log()
-    }
-
-    /// manif's left plus `τ ⊕ X = Exp(τ) · X` (τ in the world frame).
-    #[inline]
-    #[must_use]
-    pub fn lplus(&self, tau: Twist) -> Self {
-        Self::exp(tau).compose(self)
-    }
-
-    /// manif's left minus `Log(X_b X_a⁻¹)`, with `self = X_b`, `other = X_a`.
-    #[inline]
-    #[must_use]
-    pub fn lminus(&self, other: &Self) -> Twist {
-        self.compose(&other.inverse()).log()
-    }
-
-    /// The geodesic interpolation `a · Exp(t · Log(a⁻¹ b))` with `self = a` (see
-    /// [`Se3::interpolate`]).
-    #[inline]
-    #[must_use]
-    pub fn interpolate(&self, other: &Self, t: Real) -> Self {
-        self.rplus(other.rminus(self) * t)
-    }
-
-    /// The angle in [0, π] of the relative rotation `R_aᵀ R_b` (`self = a`).
-    #[inline]
-    #[must_use]
-    pub fn angle_to(&self, other: &Self) -> Real {
-        self.rot.angle_to(other.rot)
     }
 
     /// A random pose with the distribution of [`Se3::random`]: rotation Haar-uniform, translation
@@ -1017,12 +923,14 @@ impl Se3Mat {
     }
 }
 
+derived_ops!(Se3Mat, Twist);
+
 impl Mul for Se3Mat {
     type Output = Self;
     /// The composition [`Se3Mat::compose`].
     #[inline]
     fn mul(self, rhs: Self) -> Self {
-        self.compose(&rhs)
+        self.compose(rhs)
     }
 }
 
@@ -1065,6 +973,7 @@ impl From<Se3Mat> for Se3 {
 // `x as f64` is a no-op in the f64 build of this shared file.
 #[allow(clippy::unnecessary_cast)]
 mod tests {
+    use super::super::consts;
     use super::*;
     use rand::{Rng, SeedableRng, rngs::StdRng};
 
@@ -1217,7 +1126,7 @@ mod tests {
     }
 
     /// Rotation angle of `a⁻¹b`, or the translation gap relative to `1 + ‖p_a‖`, whichever larger.
-    fn pose_err(a: &Se3, b: &Se3) -> Real {
+    fn pose_err(a: Se3, b: Se3) -> Real {
         a.angle_to(b).max(a.distance(b) / (1.0 + a.t.length()))
     }
 
@@ -1229,7 +1138,7 @@ mod tests {
     }
 
     fn pose_from_quat(t: Vec3, q: GlamQuat) -> Se3 {
-        Se3::from_parts(t, q).unwrap()
+        Se3::try_from_parts(t, q).unwrap()
     }
 
     // --- exp against the matrix exponential -------------------------------------------------------
@@ -1301,7 +1210,7 @@ mod tests {
         for z in edge_twists(&mut rng) {
             let g = Se3::exp(z);
             let back = Se3::exp(g.log());
-            let e = pose_err(&g, &back);
+            let e = pose_err(g, back);
             assert!(e <= TOL, "{z:?}: {e:e}");
             let w = g.log().w.length();
             assert!(
@@ -1331,10 +1240,10 @@ mod tests {
             ));
         }
         for g in poses {
-            let e = pose_err(&g, &Se3::exp(g.log()));
+            let e = pose_err(g, Se3::exp(g.log()));
             assert!(e <= TOL, "{g:?}: {e:e}");
             let gm = Se3Mat::from(g);
-            let em = pose_err(&g, &Se3::from(Se3Mat::exp(gm.log())));
+            let em = pose_err(g, Se3::from(Se3Mat::exp(gm.log())));
             assert!(em <= TOL, "{g:?}: {em:e}");
         }
     }
@@ -1367,7 +1276,7 @@ mod tests {
             let b = Se3::random(&mut rng, 2.0);
             let s = 4.0 * TOL * 9.0;
             assert!(
-                (a.compose(&b))
+                (a.compose(b))
                     .adjoint()
                     .max_abs_diff(&(a.adjoint() * b.adjoint()))
                     <= s
@@ -1376,8 +1285,8 @@ mod tests {
             assert!(inv.max_abs_diff(&a.inverse().adjoint()) <= s);
             let z = random_twists(&mut rng, 1)[0];
             let lhs = Se3::exp(a.adjoint_act(z));
-            let rhs = a.compose(&Se3::exp(z)).compose(&a.inverse());
-            assert!(pose_err(&lhs, &rhs) <= 4.0 * TOL * (1.0 + z.v.length()));
+            let rhs = a.compose(Se3::exp(z)).compose(a.inverse());
+            assert!(pose_err(lhs, rhs) <= 4.0 * TOL * (1.0 + z.v.length()));
         }
     }
 
@@ -1409,11 +1318,11 @@ mod tests {
             let b = Se3::random(&mut rng, 5.0);
             let c = Se3::random(&mut rng, 5.0);
             let s = 4.0 * TOL;
-            assert!(pose_err(&(Se3::IDENTITY * a), &a) <= s);
-            assert!(pose_err(&(a * Se3::IDENTITY), &a) <= s);
-            assert!(pose_err(&(a * a.inverse()), &Se3::IDENTITY) <= 8.0 * s);
-            assert!(pose_err(&(a.inverse() * a), &Se3::IDENTITY) <= 8.0 * s);
-            assert!(pose_err(&((a * b) * c), &(a * (b * c))) <= 8.0 * s);
+            assert!(pose_err(Se3::IDENTITY * a, a) <= s);
+            assert!(pose_err(a * Se3::IDENTITY, a) <= s);
+            assert!(pose_err(a * a.inverse(), Se3::IDENTITY) <= 8.0 * s);
+            assert!(pose_err(a.inverse() * a, Se3::IDENTITY) <= 8.0 * s);
+            assert!(pose_err((a * b) * c, a * (b * c)) <= 8.0 * s);
             // The action is a group action and agrees with the homogeneous matrix.
             let p = random_vec(&mut rng, 3.0);
             assert!(((a * b) * p - a * (b * p)).length() <= 20.0 * s * (1.0 + p.length()));
@@ -1433,25 +1342,25 @@ mod tests {
             let s = 40.0 * TOL;
             let ra = a.rotation_matrix();
             // x_a ⊕ x_b = (p_a + R_a p_b, q_a q_b)
-            let ab = a.oplus(&b);
+            let ab = a.oplus(b);
             assert!((ab.t - (a.t + ra * b.t)).length() <= s);
             assert!(
-                ab.angle_to(&Se3::from_rotation(UnitQuat {
+                ab.angle_to(Se3::from_rotation(UnitQuat {
                     q: a.rot.q * b.rot.q
                 })) <= s
             );
             // x_b ⊖ x_a = (R_aᵀ(p_b − p_a), q_a⁻¹ q_b) = x_a⁻¹ x_b
-            let d = b.ominus(&a);
+            let d = b.ominus(a);
             assert!((d.t - ra.transpose() * (b.t - a.t)).length() <= s);
-            assert!(pose_err(&d, &(a.inverse() * b)) <= s);
-            assert!(pose_err(&d, &a.between(&b)) <= s);
-            assert!(pose_err(&a.oplus(&b.ominus(&a)), &b) <= s);
+            assert!(pose_err(d, a.inverse() * b) <= s);
+            assert!(pose_err(d, b.ominus(a)) <= s);
+            assert!(pose_err(a.oplus(b.ominus(a)), b) <= s);
             // tangent-space plus/minus round trip
-            assert!(pose_err(&a.rplus(b.rminus(&a)), &b) <= s);
-            assert!(pose_err(&a.lplus(b.lminus(&a)), &b) <= s);
+            assert!(pose_err(a.rplus(b.rminus(a)), b) <= s);
+            assert!(pose_err(a.lplus(b.lminus(a)), b) <= s);
             let tau = random_twists(&mut rng, 1)[0];
-            assert!(twist_err(a.rplus(tau).rminus(&a), tau) <= s * (1.0 + tau.v.length()));
-            assert!(twist_err(a.lplus(tau).lminus(&a), tau) <= s * (1.0 + a.t.length()) * 4.0);
+            assert!(twist_err(a.rplus(tau).rminus(a), tau) <= s * (1.0 + tau.v.length()));
+            assert!(twist_err(a.lplus(tau).lminus(a), tau) <= s * (1.0 + a.t.length()) * 4.0);
         }
     }
 
@@ -1466,8 +1375,8 @@ mod tests {
             let close = |x: Mat4, y: Mat4| (x - y).abs().to_cols_array().iter().all(|d| *d <= s);
             assert!(close(a.to_matrix(), am.to_matrix()));
             assert!(close((a * b).to_matrix(), (am * bm).to_matrix()));
-            assert!(close(a.oplus(&b).to_matrix(), am.oplus(&bm).to_matrix()));
-            assert!(close(b.ominus(&a).to_matrix(), bm.ominus(&am).to_matrix()));
+            assert!(close(a.oplus(b).to_matrix(), am.oplus(bm).to_matrix()));
+            assert!(close(b.ominus(a).to_matrix(), bm.ominus(am).to_matrix()));
             assert!(close(a.inverse().to_matrix(), am.inverse().to_matrix()));
             assert!(am.is_valid(s) && a.is_valid(s));
             let p = random_vec(&mut rng, 2.0);
@@ -1476,11 +1385,11 @@ mod tests {
             assert!(twist_err(a.log(), am.log()) <= 1e3 * TOL);
             let z = random_twists(&mut rng, 1)[0];
             assert!(close(Se3::exp(z).to_matrix(), Se3Mat::exp(z).to_matrix()));
-            assert!(pose_err(&Se3::from(Se3Mat::from(a)), &a) <= s);
-            assert!(pose_err(&Se3::from_matrix(a.to_matrix()), &a) <= s);
-            let mm = Se3Mat::from_matrix(am.to_matrix());
+            assert!(pose_err(Se3::from(Se3Mat::from(a)), a) <= s);
+            assert!(pose_err(Se3::project_matrix(a.to_matrix()).unwrap(), a) <= s);
+            let mm = Se3Mat::from_matrix_unchecked(am.to_matrix());
             assert_eq!(mm, am);
-            assert!(pose_err(&Se3::from(am.normalize()), &a) <= s);
+            assert!(pose_err(Se3::from(am.normalize()), a) <= s);
         }
         assert_eq!(Se3Mat::default(), Se3Mat::IDENTITY);
         assert_eq!(Se3::default(), Se3::IDENTITY);
@@ -1520,7 +1429,10 @@ mod tests {
                 q: GlamQuat::from_xyzw(0.0, 0.0, 0.0, 0.0),
             },
         };
-        assert_eq!(zero.normalize(), Se3::from_translation(Vec3::ONE));
+        // A zero quaternion cannot be normalised: NaN, never the identity.
+        let n = zero.normalize();
+        assert_eq!(n.translation(), Vec3::ONE);
+        assert!(n.quaternion().is_nan() && !n.is_valid(1.0));
         // Twist arrays
         let z = Twist::from_array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
         assert_eq!(z.v, Vec3::new(1.0, 2.0, 3.0));
@@ -1542,9 +1454,9 @@ mod tests {
             let d = Twist::from_array(e);
             let (gp, gm) = (Se3::exp(z + d), Se3::exp(z - d));
             let (p, q) = if left {
-                (gp.lminus(&g0), gm.lminus(&g0))
+                (gp.lminus(g0), gm.lminus(g0))
             } else {
-                (gp.rminus(&g0), gm.rminus(&g0))
+                (gp.rminus(g0), gm.rminus(g0))
             };
             let col = ((p - q) * (0.5 / h)).to_array();
             for (r, c) in col.iter().enumerate() {
@@ -1710,7 +1622,7 @@ mod tests {
             // A body twist ζ_B is the world twist Ad_g ζ_B.
             let wb = g.integrate_body(z, dt);
             let ww = g.integrate_world(g.adjoint_act(z), dt);
-            assert!(pose_err(&wb, &ww) <= s * (1.0 + z.v.length()));
+            assert!(pose_err(wb, ww) <= s * (1.0 + z.v.length()));
             // ġ = ζ̂ g at t = 0 (first order).
             let h: Real = if F32 { 1e-2 } else { 1e-6 };
             let gp = g.integrate_world(z, h).to_matrix();
@@ -1731,13 +1643,13 @@ mod tests {
         for _ in 0..50 {
             let a = Se3::random(&mut rng, 3.0);
             let b = Se3::random(&mut rng, 3.0);
-            assert!(pose_err(&a.interpolate(&b, 0.0), &a) <= s);
-            if a.between(&b).log().angle() < consts::PI - 1e-3 {
-                assert!(pose_err(&a.interpolate(&b, 1.0), &b) <= s * 10.0);
-                let m = a.interpolate(&b, 0.5);
+            assert!(pose_err(a.interpolate(b, 0.0), a) <= s);
+            if b.ominus(a).log().angle() < consts::PI - 1e-3 {
+                assert!(pose_err(a.interpolate(b, 1.0), b) <= s * 10.0);
+                let m = a.interpolate(b, 0.5);
                 // Equal steps of one constant body twist.
-                assert!(twist_err(a.between(&m).log(), m.between(&b).log()) <= s * 10.0);
-                assert!((a.angle_to(&m) - 0.5 * a.angle_to(&b)).abs() <= s * 10.0);
+                assert!(twist_err(m.ominus(a).log(), b.ominus(m).log()) <= s * 10.0);
+                assert!((a.angle_to(m) - 0.5 * a.angle_to(b)).abs() <= s * 10.0);
             }
         }
     }

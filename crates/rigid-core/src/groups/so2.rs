@@ -135,6 +135,13 @@ impl So2 {
     /// The identity rotation (θ = 0).
     pub const IDENTITY: Self = Self { c: 1.0, s: 0.0 };
 
+    /// The identity rotation (θ = 0), the same as [`Self::IDENTITY`].
+    #[inline]
+    #[must_use]
+    pub const fn identity() -> Self {
+        Self::IDENTITY
+    }
+
     /// The rotation by `theta` radians (counter-clockwise), `(cos θ, sin θ)`.
     #[inline]
     #[must_use]
@@ -167,33 +174,49 @@ impl So2 {
         Some(Self { c: z.x, s: z.y })
     }
 
-    /// The rotation of the complex number `z = (re, im)` after normalisation.
-    ///
-    /// # Panics
-    /// If `z` is zero or not finite (use [`So2::try_from_complex`] to handle that).
-    #[inline]
-    #[must_use]
-    pub fn from_complex(z: Vec2) -> Self {
-        Self::try_from_complex(z).expect("So2::from_complex: zero or non-finite complex number")
-    }
-
-    /// The closest rotation to a 2×2 matrix (Frobenius norm): the normalised
-    /// `(m00 + m11, m10 − m01)`; `None` when that is zero or not finite (e.g. a reflection
-    /// `diag(1, −1)`, for which every rotation is equally close).
+    /// The rotation of a 2×2 matrix that is one within the contract's tolerance: finite,
+    /// `‖mᵀm − I‖_F ≤ 64 ε` and `det m > 0`; `None` for anything else (CONVENTIONS.md, "One
+    /// policy for bad rotations"). The accepted matrix is rounded to the nearest rotation.
     #[inline]
     #[must_use]
     pub fn try_from_matrix(m: Mat2) -> Option<Self> {
+        let e = m.transpose() * m - Mat2::IDENTITY;
+        let err = e.to_cols_array().iter().map(|x| x * x).sum::<Real>().sqrt();
+        if err.is_nan() || err > 64.0 * Real::EPSILON {
+            return None;
+        }
+        Self::project_matrix(m)
+    }
+
+    /// The rotation nearest to `m` in the Frobenius norm (it projects): the normalised
+    /// `(m00 + m11, m10 − m01)`, for any finite `m` with `det m > 0`; `None` when `m` is not
+    /// finite or `det m ≤ 0` (a reflection is never a rotation).
+    #[inline]
+    #[must_use]
+    pub fn project_matrix(m: Mat2) -> Option<Self> {
+        let det = m.determinant();
+        if !m.is_finite() || det.is_nan() || det <= 0.0 {
+            return None;
+        }
         Self::try_from_complex(Vec2::new(m.x_axis.x + m.y_axis.y, m.x_axis.y - m.y_axis.x))
     }
 
-    /// The closest rotation to a 2×2 matrix (see [`So2::try_from_matrix`]).
-    ///
-    /// # Panics
-    /// If the projection is undefined (see [`So2::try_from_matrix`]).
+    /// The rotation `(m00, m10)` of `m` taken on the caller's word: no check, no
+    /// normalisation (the caller guarantees `mᵀm = I`, `det m = 1`).
     #[inline]
     #[must_use]
-    pub fn from_matrix(m: Mat2) -> Self {
-        Self::try_from_matrix(m).expect("So2::from_matrix: matrix has no closest rotation")
+    pub fn from_matrix_unchecked(m: Mat2) -> Self {
+        Self {
+            c: m.x_axis.x,
+            s: m.x_axis.y,
+        }
+    }
+
+    /// The unit complex number `(c, s)` taken on the caller's word: no check, no normalisation.
+    #[inline]
+    #[must_use]
+    pub const fn from_complex_unchecked(z: Vec2) -> Self {
+        Self { c: z.x, s: z.y }
     }
 
     /// `cos θ`, the real part.
@@ -227,7 +250,7 @@ impl So2 {
     /// The rotation matrix `R(θ) = [[c, −s], [s, c]]`.
     #[inline]
     #[must_use]
-    pub fn matrix(self) -> Mat2 {
+    pub fn to_matrix(self) -> Mat2 {
         Mat2::from_cols(Vec2::new(self.c, self.s), Vec2::new(-self.s, self.c))
     }
 
@@ -272,50 +295,6 @@ impl So2 {
         So2Tangent(self.angle())
     }
 
-    /// Right plus: `self · Exp(τ)`.
-    #[inline]
-    #[must_use]
-    pub fn rplus(self, tau: So2Tangent) -> Self {
-        self.compose(Self::exp(tau))
-    }
-
-    /// Right minus: `Log(other⁻¹ · self)` (manif's `self ⊖ other`), in `[−π, π)`.
-    #[inline]
-    #[must_use]
-    pub fn rminus(self, other: Self) -> So2Tangent {
-        other.inverse().compose(self).log()
-    }
-
-    /// Left plus: `Exp(τ) · self`.
-    #[inline]
-    #[must_use]
-    pub fn lplus(self, tau: So2Tangent) -> Self {
-        Self::exp(tau).compose(self)
-    }
-
-    /// Left minus: `Log(self · other⁻¹)`, in `[−π, π)`.
-    #[inline]
-    #[must_use]
-    pub fn lminus(self, other: Self) -> So2Tangent {
-        self.compose(other.inverse()).log()
-    }
-
-    /// The relative rotation `self⁻¹ · other` (from `self` to `other`).
-    #[inline]
-    #[must_use]
-    pub fn between(self, other: Self) -> Self {
-        self.inverse().compose(other)
-    }
-
-    /// Geodesic interpolation `self · Exp(t · Log(self⁻¹ · other))`: `t = 0` gives `self`,
-    /// `t = 1` gives `other`, along the shorter arc (for exactly opposite rotations the relative
-    /// angle is −π, so the arc runs clockwise).
-    #[inline]
-    #[must_use]
-    pub fn interpolate(self, other: Self, t: Real) -> Self {
-        self.rplus(self.between(other).log() * t)
-    }
-
     /// The adjoint of SO(2), which is 1 (the group is commutative).
     #[inline]
     #[must_use]
@@ -332,11 +311,16 @@ impl So2 {
             && (self.c * self.c + self.s * self.s - 1.0).abs() <= tol
     }
 
-    /// Rescales `(c, s)` to unit norm (identity if it is zero or not finite).
+    /// Rescales `(c, s)` to unit norm (for a value that drifted by rounding). A zero or
+    /// non-finite value (only reachable through `*_unchecked`) gives NaN components, never the
+    /// identity.
     #[inline]
     #[must_use]
     pub fn normalize(self) -> Self {
-        Self::try_from_complex(self.to_complex()).unwrap_or(Self::IDENTITY)
+        Self::try_from_complex(self.to_complex()).unwrap_or(Self {
+            c: Real::NAN,
+            s: Real::NAN,
+        })
     }
 
     /// A rotation with angle uniform in `[−π, π)`.
@@ -346,6 +330,8 @@ impl So2 {
         Self::new(wrap_angle(-consts::PI + consts::TAU * uniform01(rng)))
     }
 }
+
+derived_ops!(rotation So2, So2Tangent);
 
 impl core::ops::Mul for So2 {
     type Output = Self;
@@ -416,16 +402,20 @@ mod tests {
             let a: Real = rng.random_range(-4.0..4.0);
             let b: Real = rng.random_range(-4.0..4.0);
             let (ra, rb) = (So2::new(a), So2::new(b));
-            let m = ra.matrix();
+            let m = ra.to_matrix();
             // independent: the matrix by hand
             let expect = Mat2::from_cols_array(&[a.cos(), a.sin(), -a.sin(), a.cos()]);
             assert!(m.abs_diff_eq(expect, TOL));
             let p = Vec2::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
             assert!((ra.act(p) - m * p).length() < TOL * 4.0);
-            assert!((ra * rb).matrix().abs_diff_eq(m * rb.matrix(), TOL * 4.0));
+            assert!(
+                (ra * rb)
+                    .to_matrix()
+                    .abs_diff_eq(m * rb.to_matrix(), TOL * 4.0)
+            );
             assert!(
                 (ra * ra.inverse())
-                    .matrix()
+                    .to_matrix()
                     .abs_diff_eq(Mat2::IDENTITY, TOL)
             );
             assert!(
@@ -433,16 +423,29 @@ mod tests {
             );
             // projection recovers the rotation from a scaled, perturbed matrix
             let noisy = m * 3.0 + Mat2::from_cols_array(&[0.0, 1e-3, 1e-3, 0.0]);
-            assert!(So2::from_matrix(noisy).matrix().abs_diff_eq(m, TOL * 4.0));
+            assert!(
+                So2::project_matrix(noisy)
+                    .unwrap()
+                    .to_matrix()
+                    .abs_diff_eq(m, TOL * 4.0)
+            );
             // plus/minus
             let d = rb.rminus(ra);
-            assert!(ra.rplus(d).matrix().abs_diff_eq(rb.matrix(), 4.0 * TOL));
-            let d = rb.lminus(ra);
-            assert!(ra.lplus(d).matrix().abs_diff_eq(rb.matrix(), 4.0 * TOL));
             assert!(
-                (ra * ra.between(rb))
-                    .matrix()
-                    .abs_diff_eq(rb.matrix(), 4.0 * TOL)
+                ra.rplus(d)
+                    .to_matrix()
+                    .abs_diff_eq(rb.to_matrix(), 4.0 * TOL)
+            );
+            let d = rb.lminus(ra);
+            assert!(
+                ra.lplus(d)
+                    .to_matrix()
+                    .abs_diff_eq(rb.to_matrix(), 4.0 * TOL)
+            );
+            assert!(
+                (ra * rb.ominus(ra))
+                    .to_matrix()
+                    .abs_diff_eq(rb.to_matrix(), 4.0 * TOL)
             );
             // hat/exp against the power series of the 2×2 hat matrix
             let h = So2Tangent(a).hat();
@@ -459,11 +462,11 @@ mod tests {
 
     #[test]
     fn complex_constructors() {
-        let r = So2::from_complex(Vec2::new(3.0, 4.0));
+        let r = So2::try_from_complex(Vec2::new(3.0, 4.0)).unwrap();
         assert!((r.cos() - 0.6).abs() < TOL && (r.sin() - 0.8).abs() < TOL);
-        let tiny = So2::from_complex(Vec2::new(1e-30, 1e-30));
+        let tiny = So2::try_from_complex(Vec2::new(1e-30, 1e-30)).unwrap();
         assert!(tiny.is_valid(4.0 * Real::EPSILON));
-        let huge = So2::from_complex(Vec2::new(Real::MAX, Real::MAX));
+        let huge = So2::try_from_complex(Vec2::new(Real::MAX, Real::MAX)).unwrap();
         assert!(huge.is_valid(4.0 * Real::EPSILON));
         assert!(So2::try_from_complex(Vec2::ZERO).is_none());
         assert!(So2::try_from_complex(Vec2::new(Real::NAN, 1.0)).is_none());
@@ -479,11 +482,15 @@ mod tests {
         let b = So2::new(-consts::PI + 0.1);
         let m = a.interpolate(b, 0.5);
         assert!((m.angle().abs() - consts::PI).abs() < 4.0 * TOL);
-        assert!(a.interpolate(b, 0.0).matrix().abs_diff_eq(a.matrix(), TOL));
+        assert!(
+            a.interpolate(b, 0.0)
+                .to_matrix()
+                .abs_diff_eq(a.to_matrix(), TOL)
+        );
         assert!(
             a.interpolate(b, 1.0)
-                .matrix()
-                .abs_diff_eq(b.matrix(), 4.0 * TOL)
+                .to_matrix()
+                .abs_diff_eq(b.to_matrix(), 4.0 * TOL)
         );
         let q = So2::new(0.2).interpolate(So2::new(0.6), 0.25);
         assert!((q.angle() - 0.3).abs() < 4.0 * TOL);

@@ -6,6 +6,10 @@
 
 use super::quat::UnitQuat;
 use super::{GlamQuat, Mat3, Real, Vec3, linalg, rodrigues};
+use crate::types::InvalidRotation;
+
+/// The contract's tolerance of [`So3::try_from_matrix`]: `‖RᵀR − I‖_F ≤ 64 ε`.
+pub const MATRIX_TOL: Real = 64.0 * Real::EPSILON;
 use core::ops::{Add, Mul, Neg, Sub};
 
 /// A tangent vector of SO(3): the rotation vector `ω = θ ξ` (angle θ = ‖ω‖ about the unit axis ξ),
@@ -230,13 +234,25 @@ impl So3 {
         ]
     }
 
-    /// The rotation of `m` if it is one to `tol` (see [`Self::is_valid`]), taken as it is (not
-    /// re-orthonormalised); `None` otherwise.
+    /// The identity rotation, the same as [`Self::IDENTITY`].
     #[inline]
     #[must_use]
-    pub fn from_matrix(m: Mat3, tol: Real) -> Option<Self> {
+    pub const fn identity() -> Self {
+        Self::IDENTITY
+    }
+
+    /// The rotation of `m` if it is one within the contract's tolerance: finite,
+    /// `‖mᵀm − I‖_F ≤ 64 ε` and `det m > 0` (CONVENTIONS.md, "One policy for bad rotations");
+    /// taken as it is (not re-orthonormalised). `None` for anything else, e.g. `2·I` or a
+    /// reflection. For another tolerance use [`Self::from_matrix_unchecked`] and
+    /// [`Self::is_valid`]; for the nearest rotation, [`Self::project_matrix`].
+    #[inline]
+    #[must_use]
+    pub fn try_from_matrix(m: Mat3) -> Option<Self> {
         let r = Self { m };
-        r.is_valid(tol).then_some(r)
+        let det = m.determinant();
+        let ok = m.is_finite() && r.orthogonality_error() <= MATRIX_TOL && det > 0.0;
+        ok.then_some(r)
     }
 
     /// `m` taken as a rotation without any check: the caller guarantees `mᵀm = I`, det = 1.
@@ -249,15 +265,22 @@ impl So3 {
     /// The rotation matrix (glam, column-major storage).
     #[inline]
     #[must_use]
-    pub const fn matrix(self) -> Mat3 {
+    pub const fn to_matrix(self) -> Mat3 {
         self.m
     }
 
-    /// From rows `[[r00, r01, r02], [r10, r11, r12], [r20, r21, r22]]` (row-major), WITHOUT a
-    /// check (use [`Self::from_matrix`] on `Mat3::from_cols_array_2d(&rows).transpose()` to check).
+    /// The rotation of the rows `[[r00, r01, r02], [r10, r11, r12], [r20, r21, r22]]`
+    /// (row-major), checked like [`Self::try_from_matrix`]; `None` when they are not a rotation.
     #[inline]
     #[must_use]
-    pub fn from_rows(rows: [[Real; 3]; 3]) -> Self {
+    pub fn try_from_rows(rows: [[Real; 3]; 3]) -> Option<Self> {
+        Self::try_from_matrix(Mat3::from_cols_array_2d(&rows).transpose())
+    }
+
+    /// The rows (row-major) taken on the caller's word: no check, no normalisation.
+    #[inline]
+    #[must_use]
+    pub fn from_rows_unchecked(rows: [[Real; 3]; 3]) -> Self {
         Self {
             m: Mat3::from_cols_array_2d(&rows).transpose(),
         }
@@ -297,15 +320,12 @@ impl So3 {
         }
     }
 
-    /// The rotation by `angle` (radians, right-handed) about `axis` (normalised here; a zero or
-    /// non-finite axis gives the identity).
+    /// The rotation by `angle` (radians, right-handed) about `axis` (normalised here); `None`
+    /// when the axis is zero or not finite, or the angle is not finite.
     #[inline]
     #[must_use]
-    pub fn from_axis_angle(axis: Vec3, angle: Real) -> Self {
-        match axis.try_normalize() {
-            Some(a) => Self::exp(So3Tangent(a * angle)),
-            None => Self::IDENTITY,
-        }
+    pub fn try_from_axis_angle(axis: Vec3, angle: Real) -> Option<Self> {
+        UnitQuat::try_from_axis_angle(axis, angle).map(UnitQuat::to_so3)
     }
 
     /// The composition `self · other` (apply `other` first).
@@ -354,14 +374,14 @@ impl So3 {
     #[inline]
     #[must_use]
     pub fn to_quat(self) -> UnitQuat {
-        UnitQuat::from_rotation_matrix(&self)
+        UnitQuat::from_so3(self)
     }
 
     /// The rotation matrix `R(q) = E(q) G(q)ᵀ` of a unit quaternion.
     #[inline]
     #[must_use]
     pub fn from_quat(q: UnitQuat) -> Self {
-        q.to_rotation_matrix()
+        q.to_so3()
     }
 
     /// Whether the matrix is finite, `‖RᵀR − I‖_F ≤ tol` and `|det R − 1| ≤ tol`.
@@ -381,48 +401,28 @@ impl So3 {
         e.to_cols_array().iter().map(|x| x * x).sum::<Real>().sqrt()
     }
 
-    /// The rotation nearest to `m` in the Frobenius norm, `U diag(1, 1, det(UVᵀ)) Vᵀ` from the
-    /// SVD `m = U Σ Vᵀ`: for det m > 0 the orthogonal polar factor. For det m ≤ 0 the result is
-    /// still the nearest proper rotation (the direction of the smallest singular value is
-    /// flipped; not unique when the two smallest are equal); the zero matrix gives `I`.
+    /// The rotation nearest to `m` in the Frobenius norm (it projects): the orthogonal polar
+    /// factor `U Vᵀ` of the SVD `m = U Σ Vᵀ`, for any finite `m` with `det m > 0`. `None` when
+    /// `m` is not finite or `det m ≤ 0` (a reflection or a singular matrix is never a rotation).
     #[inline]
     #[must_use]
-    pub fn project(m: Mat3) -> Self {
-        Self {
-            m: linalg::nearest_rotation(m),
+    pub fn project_matrix(m: Mat3) -> Option<Self> {
+        let det = m.determinant();
+        if !m.is_finite() || det.is_nan() || det <= 0.0 {
+            return None;
         }
+        let r = linalg::nearest_rotation(m);
+        r.is_finite().then_some(Self { m: r })
     }
 
     /// Re-orthonormalises a matrix that drifted from SO(3) by rounding (cheap: through the robust
-    /// quaternion conversion and back). For large errors use [`Self::project`].
+    /// quaternion conversion and back). For large errors use [`Self::project_matrix`].
     #[inline]
     #[must_use]
-    pub fn renormalize(self) -> Self {
+    pub fn normalize(self) -> Self {
         Self {
             m: rodrigues::quat_to_matrix(rodrigues::matrix_to_quat(self.m)),
         }
-    }
-
-    /// Interpolation along the geodesic: `self · exp(t log(selfᵀ other))` (t = 0 gives `self`,
-    /// t = 1 `other`; for rotations 180° apart one of the two arcs).
-    #[inline]
-    #[must_use]
-    pub fn slerp(self, other: Self, t: Real) -> Self {
-        self * Self::exp(self.between(other).log() * t)
-    }
-
-    /// Geodesic interpolation, the same as [`Self::slerp`] (the name every group shares).
-    #[inline]
-    #[must_use]
-    pub fn interpolate(self, other: Self, t: Real) -> Self {
-        self.slerp(other, t)
-    }
-
-    /// The geodesic distance: the angle ∈ [0, π] of `selfᵀ other`.
-    #[inline]
-    #[must_use]
-    pub fn angle_to(self, other: Self) -> Real {
-        self.between(other).log().angle()
     }
 
     /// The rotation angle θ ∈ [0, π].
@@ -430,41 +430,6 @@ impl So3 {
     #[must_use]
     pub fn angle(self) -> Real {
         self.log().angle()
-    }
-
-    /// `self · Exp(τ)`: the right (body-frame) perturbation.
-    #[inline]
-    #[must_use]
-    pub fn rplus(self, tau: So3Tangent) -> Self {
-        self * Self::exp(tau)
-    }
-
-    /// `Log(otherᵀ · self)`, so `other.rplus(self.rminus(other))` is `self`.
-    #[inline]
-    #[must_use]
-    pub fn rminus(self, other: Self) -> So3Tangent {
-        other.between(self).log()
-    }
-
-    /// `Exp(τ) · self`: the left (world-frame) perturbation.
-    #[inline]
-    #[must_use]
-    pub fn lplus(self, tau: So3Tangent) -> Self {
-        Self::exp(tau) * self
-    }
-
-    /// `Log(self · otherᵀ)`, so `other.lplus(self.lminus(other))` is `self`.
-    #[inline]
-    #[must_use]
-    pub fn lminus(self, other: Self) -> So3Tangent {
-        (self * other.inverse()).log()
-    }
-
-    /// `selfᵀ · other`, the rotation from `self` to `other` in `self`'s frame.
-    #[inline]
-    #[must_use]
-    pub fn between(self, other: Self) -> Self {
-        self.inverse() * other
     }
 
     /// The adjoint `Ad_R = R`: `R exp(ω̂) Rᵀ = exp((Rω)^)`.
@@ -478,9 +443,11 @@ impl So3 {
     #[inline]
     #[must_use]
     pub fn random(rng: &mut impl rand_core::RngCore) -> Self {
-        UnitQuat::random(rng).to_rotation_matrix()
+        UnitQuat::random(rng).to_so3()
     }
 }
+
+derived_ops!(rotation So3, So3Tangent);
 
 impl Mul for So3 {
     type Output = Self;
@@ -512,23 +479,28 @@ impl From<UnitQuat> for So3 {
     /// `R(q)`.
     #[inline]
     fn from(q: UnitQuat) -> Self {
-        q.to_rotation_matrix()
+        q.to_so3()
     }
 }
 
-impl From<So3> for UnitQuat {
-    /// The canonical quaternion of the matrix.
+impl TryFrom<GlamQuat> for So3 {
+    type Error = InvalidRotation;
+    /// `R(q)` of the quaternion, normalised first ([`UnitQuat::try_from_glam`]); a zero or
+    /// non-finite quaternion is an error.
     #[inline]
-    fn from(r: So3) -> Self {
-        r.to_quat()
+    fn try_from(q: GlamQuat) -> Result<Self, InvalidRotation> {
+        UnitQuat::try_from_glam(q)
+            .map(UnitQuat::to_so3)
+            .ok_or(InvalidRotation)
     }
 }
 
-impl From<GlamQuat> for So3 {
-    /// `R(q)` of the quaternion, normalised first (zero or non-finite gives `I`).
+impl TryFrom<Mat3> for So3 {
+    type Error = InvalidRotation;
+    /// The rotation of the matrix, checked like [`So3::try_from_matrix`].
     #[inline]
-    fn from(q: GlamQuat) -> Self {
-        UnitQuat::from_glam(q).to_rotation_matrix()
+    fn try_from(m: Mat3) -> Result<Self, InvalidRotation> {
+        Self::try_from_matrix(m).ok_or(InvalidRotation)
     }
 }
 
@@ -543,7 +515,7 @@ impl From<So3> for GlamQuat {
 #[cfg(feature = "mint")]
 impl From<So3> for mint::ColumnMatrix3<Real> {
     /// The matrix in column-major layout (for the reverse, check it with
-    /// `So3::from_matrix(Mat3::from(m), tol)`).
+    /// `So3::try_from_matrix(Mat3::from(m))`).
     #[inline]
     fn from(r: So3) -> Self {
         r.m.into()
@@ -882,18 +854,19 @@ mod tests {
             assert!((m.angle_to(a) - 0.5 * a.angle_to(b)).abs() <= 4.0 * TOL);
             assert!(So3::from_quat(qa.slerp(qb, 0.3)).angle_to(a.slerp(b, 0.3)) <= 4.0 * TOL);
             // Rows roundtrip.
-            assert_eq!(So3::from_rows(a.to_rows()), a);
+            assert_eq!(So3::from_rows_unchecked(a.to_rows()), a);
             assert_eq!(a.to_rows()[0][1], a.m.y_axis.x);
-            assert_eq!(So3::from_matrix(a.m, 1e-4), Some(a));
+            assert_eq!(So3::try_from_matrix(a.m), Some(a));
         }
-        assert!(So3::from_matrix(Mat3::IDENTITY * 2.0, 1e-3).is_none());
-        assert!(So3::from_matrix(-Mat3::IDENTITY, 1e-3).is_none());
+        assert!(So3::try_from_matrix(Mat3::IDENTITY * 2.0).is_none());
+        assert!(So3::try_from_matrix(-Mat3::IDENTITY).is_none());
         assert!(
-            So3::from_matrix(Mat3::from_diagonal(Vec3::new(1.0, 1.0, Real::NAN)), 1e-3).is_none()
+            So3::try_from_matrix(Mat3::from_diagonal(Vec3::new(1.0, 1.0, Real::NAN))).is_none()
         );
         assert_eq!(So3::default(), So3::IDENTITY);
         assert!(
-            So3::from_axis_angle(Vec3::new(0.0, 0.0, 2.0), PI / 2.0)
+            So3::try_from_axis_angle(Vec3::new(0.0, 0.0, 2.0), PI / 2.0)
+                .unwrap()
                 .angle_to(So3::rotation_z(PI / 2.0))
                 <= TOL
         );
@@ -908,7 +881,7 @@ mod tests {
             // order.
             for eps in [1e-7, 1e-4] {
                 let noisy = r.m + rm(&mut rng) * eps;
-                let p = So3::project(noisy);
+                let p = So3::project_matrix(noisy).unwrap();
                 assert!(p.is_valid(20.0 * Real::EPSILON));
                 assert!(p.angle_to(r) <= 3.0 * eps + TOL);
                 // Against the SVD form, written out here.
@@ -917,7 +890,7 @@ mod tests {
                 let want = u * Mat3::from_diagonal(Vec3::new(1.0, 1.0, d)) * v.transpose();
                 assert!(maxabs(p.m - want) <= 20.0 * Real::EPSILON);
                 // renormalize of the rounding-drifted matrix.
-                let rn = So3 { m: noisy }.renormalize();
+                let rn = So3 { m: noisy }.normalize();
                 assert!(rn.is_valid(20.0 * Real::EPSILON));
                 assert!(rn.angle_to(r) <= 3.0 * eps + TOL);
                 assert!(So3 { m: noisy }.orthogonality_error() > 0.0);
@@ -936,17 +909,18 @@ mod tests {
                 for _ in 0..60 {
                     x = (x + x.inverse().transpose()) * 0.5;
                 }
-                assert!(maxabs(So3::project(a).m - x) <= 1e3 * Real::EPSILON);
+                assert!(maxabs(So3::project_matrix(a).unwrap().m - x) <= 1e3 * Real::EPSILON);
             }
             // A scaled rotation projects to itself.
-            assert!(So3::project(r.m * 3.0).angle_to(r) <= TOL);
+            assert!(So3::project_matrix(r.m * 3.0).unwrap().angle_to(r) <= TOL);
         }
-        // det ≤ 0: still a rotation.
-        let p = So3::project(-Mat3::IDENTITY);
-        assert!(p.is_valid(20.0 * Real::EPSILON));
-        let p = So3::project(Mat3::from_diagonal(Vec3::new(1.0, 1.0, -0.5)));
-        assert!(p.angle_to(So3::IDENTITY) <= TOL);
-        assert_eq!(So3::project(Mat3::ZERO), So3::IDENTITY);
+        // det ≤ 0 is never a rotation: no projection (a reflection does not silently become a
+        // rotation), and neither for a non-finite matrix.
+        assert!(So3::project_matrix(-Mat3::IDENTITY).is_none());
+        assert!(So3::project_matrix(Mat3::from_diagonal(Vec3::new(1.0, 1.0, -0.5))).is_none());
+        assert!(So3::project_matrix(Mat3::ZERO).is_none());
+        assert!(So3::project_matrix(Mat3::from_diagonal(Vec3::new(1.0, Real::NAN, 1.0))).is_none());
+        assert!(So3::project_matrix(Mat3::from_diagonal(Vec3::new(1.0, 1.0, 1e-3))).is_some());
     }
 
     #[test]
@@ -971,8 +945,12 @@ mod tests {
             assert!(l.0.is_finite(), "{m:?}");
             assert!(r.to_quat().as_glam().is_finite());
             assert!(r.angle().is_finite());
-            assert!(r.renormalize().m.is_finite());
-            assert!(So3::project(m).is_valid(20.0 * Real::EPSILON));
+            assert!(r.normalize().m.is_finite());
+            assert!(
+                So3::project_matrix(m)
+                    .unwrap()
+                    .is_valid(20.0 * Real::EPSILON)
+            );
             assert!(r.angle_to(So3::IDENTITY).is_finite());
         }
     }
