@@ -48,3 +48,6 @@ pub use so2::{So2, So2Tangent};
 pub use so3::{So3, So3Tangent};
 #[path = "groups/registration.rs"]
 pub mod registration;
+#[cfg(feature = "serde")]
+#[path = "groups/serde_repr.rs"]
+mod serde_repr;

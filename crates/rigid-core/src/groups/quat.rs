@@ -29,7 +29,11 @@ pub struct Quaternion {
 /// `q` and `−q` are the same rotation; constructors keep whatever sign they are given unless they
 /// say they canonicalise.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "super::serde_repr::UnitQuatRepr")
+)]
 pub struct UnitQuat {
     pub(crate) q: GlamQuat,
 }

@@ -25,7 +25,11 @@ pub struct Se2Tangent {
 
 /// A planar pose `(p, θ)`, world-from-body: `s_W = R(θ) s_B + p`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "super::serde_repr::Se2Repr")
+)]
 pub struct Se2 {
     /// Translation `p = (x, y)`, the body origin in world coordinates.
     pub t: Vec2,

@@ -326,7 +326,11 @@ impl Mul<Twist> for Real {
 ///
 /// Composition does not renormalise the quaternion; call [`Se3::normalize`] after long chains.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "super::serde_repr::Se3Repr")
+)]
 pub struct Se3 {
     pub(crate) t: Vec3,
     pub(crate) rot: UnitQuat,
@@ -681,7 +685,11 @@ fn to_homogeneous(r: Mat3, t: Vec3) -> Mat4 {
 /// (`s_W = R s_B + p`), the lecture's matrix form. The same group as [`Se3`], with the same
 /// operations; convert with `From`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "super::serde_repr::Se3MatRepr")
+)]
 pub struct Se3Mat {
     pub(crate) t: Vec3,
     pub(crate) rot: So3,

@@ -19,7 +19,11 @@ pub struct So2Tangent(pub Real);
 /// Constructors normalise; products of unit complex numbers drift by rounding only, and
 /// [`So2::normalize`] restores the unit norm.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "super::serde_repr::So2Repr")
+)]
 pub struct So2 {
     pub(crate) c: Real,
     pub(crate) s: Real,

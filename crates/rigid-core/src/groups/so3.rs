@@ -21,7 +21,11 @@ pub struct So3Tangent(pub Vec3);
 /// A rotation as a 3×3 orthogonal matrix with det = 1, world-from-body: `s_W = R s_B`.
 /// Stored as glam's column-major `Mat3`; row-major names `r00 … r22` are used in docs and files.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "super::serde_repr::So3Repr")
+)]
 pub struct So3 {
     pub(crate) m: Mat3,
 }
