@@ -20,16 +20,22 @@ pub mod linalg;
 pub mod mat6;
 #[path = "groups/quat.rs"]
 pub mod quat;
+#[path = "groups/quaternion.rs"]
+mod quaternion;
 #[path = "groups/rodrigues.rs"]
 pub mod rodrigues;
 #[path = "groups/se2.rs"]
 pub mod se2;
 #[path = "groups/se3.rs"]
 pub mod se3;
+#[path = "groups/se3_mat.rs"]
+mod se3_mat;
 #[path = "groups/so2.rs"]
 pub mod so2;
 #[path = "groups/so3.rs"]
 pub mod so3;
+#[path = "groups/twist.rs"]
+mod twist;
 
 pub use crate::types::{
     AverageError, AverageMethod, EulerAxis, EulerSequence, GimbalLock, InvalidRotation,
