@@ -16,11 +16,47 @@
 //! - planar angles wrap to `[−π, π)` (π comes back as −π), rotation angles returned by `log` lie
 //!   in `[0, π]`.
 //!
+//! ## The API rules
+//! The same for every group (`So2`, `Se2`, `So3`, `UnitQuat`, `Se3`, `Se3Mat`) and both widths;
+//! the full text is `CONVENTIONS.md`, "The library API".
+//! - **Names.** Every group has `identity`, `compose`, `inverse`, `act`, `exp`, `log`,
+//!   `adjoint`, `oplus`, `ominus`, `rplus`, `rminus`, `lplus`, `lminus`, `interpolate`,
+//!   `angle`, `angle_to`, `is_valid`, `normalize`, `random`, `to_matrix`, `try_from_matrix`,
+//!   `project_matrix` and `from_matrix_unchecked`; rotations also `slerp`. `a.oplus(b)` = a b,
+//!   `b.ominus(a)` = a⁻¹ b (there is no `between`), `x.rplus(τ)` = x Exp(τ), `b.rminus(a)` =
+//!   Log(a⁻¹ b), `x.lplus(τ)` = Exp(τ) x, `b.lminus(a)` = Log(b a⁻¹). The composites are derived
+//!   once from `compose`, `inverse`, `exp` and `log`, so no group can differ.
+//! - **Constructors.** `new`, `from_*` and `From` never fail and never correct; `try_*` checks
+//!   and returns `Option` (`try_from_wxyz` normalises any finite non-zero quaternion;
+//!   `try_from_matrix` accepts a rotation within `64 ε`, `‖RᵀR − I‖_F`, det > 0);
+//!   `project_matrix` returns the nearest rotation of any finite matrix with det > 0 and `None`
+//!   otherwise; `*_unchecked` takes the caller's word. Fallible conversions from foreign types
+//!   (glam, mint, serde) are `TryFrom` with [`InvalidRotation`]. Zero or NaN never becomes the
+//!   identity; a matrix with det ≤ 0 is never a rotation.
+//! - **Receivers.** Every type is `Copy` and every method takes `self` (and its other group
+//!   arguments) by value.
+//! - **Errors.** The types that do not depend on the width ([`GimbalLock`], [`EulerAxis`],
+//!   [`EulerSequence`], [`AverageMethod`], [`AverageError`], [`RegistrationError`],
+//!   [`LengthMismatch`], [`InvalidRotation`]) live here at the crate root and are re-exported by
+//!   each width, so an `f32` call fails with the same type as an `f64` call. Every length check
+//!   is a [`LengthMismatch`]; rows are 0-based and named `row`.
+//!
+//! ```
+//! use rigid_core::f64::{Mat3, So3, UnitQuat, Vec3};
+//! assert!(UnitQuat::try_from_wxyz(0.0, 0.0, 0.0, 0.0).is_none());
+//! assert!(So3::try_from_matrix(Mat3::IDENTITY * 2.0).is_none());
+//! assert_eq!(So3::project_matrix(Mat3::IDENTITY * 2.0), Some(So3::identity()));
+//! assert!(So3::project_matrix(Mat3::from_diagonal(Vec3::new(-1.0, 1.0, 1.0))).is_none());
+//! let (a, b) = (So3::rotation_x(0.3), So3::rotation_z(1.0));
+//! assert!(a.oplus(b.ominus(a)).angle_to(b) < 1e-12);
+//! ```
+//!
 //! ## Layout
-//! Each group lives in one file under `src/groups/`; the file is written once against the aliases
+//! Each group lives in files under `src/groups/`, written once against the aliases
 //! `Real`, `Vec3`, `Mat3`, … and compiled twice, into [`f32`](mod@f32) (glam's `Vec3`, `Mat3`,
 //! `Quat`) and [`f64`](mod@f64) (glam's `DVec3`, `DMat3`, `DQuat`), so both widths have the same
-//! API and the same code.
+//! API and the same code. The width-neutral types are in `src/types.rs` (compiled once), the
+//! derived composites in the `derived_ops!` macro (`src/groups/derived.rs`).
 //!
 //! ```
 //! use rigid_core::f64::{So3, So3Tangent, Vec3};

@@ -78,7 +78,7 @@ impl Mat6 {
     /// If `i > 1` or `j > 1`.
     #[inline]
     #[must_use]
-    pub fn block(&self, i: usize, j: usize) -> Mat3 {
+    pub fn block(self, i: usize, j: usize) -> Mat3 {
         assert!(i < 2 && j < 2, "Mat6::block: block indices must be 0 or 1");
         let (r, c) = (3 * i, 3 * j);
         let col =
@@ -108,21 +108,21 @@ impl Mat6 {
     /// Row `i` (0–5).
     #[inline]
     #[must_use]
-    pub fn row(&self, i: usize) -> Vec6 {
+    pub fn row(self, i: usize) -> Vec6 {
         self.0[i]
     }
 
     /// Column `j` (0–5).
     #[inline]
     #[must_use]
-    pub fn col(&self, j: usize) -> Vec6 {
+    pub fn col(self, j: usize) -> Vec6 {
         core::array::from_fn(|i| self.0[i][j])
     }
 
     /// The transpose.
     #[inline]
     #[must_use]
-    pub fn transpose(&self) -> Self {
+    pub fn transpose(self) -> Self {
         Self(core::array::from_fn(|i| {
             core::array::from_fn(|j| self.0[j][i])
         }))
@@ -131,14 +131,14 @@ impl Mat6 {
     /// The trace (sum of the diagonal).
     #[inline]
     #[must_use]
-    pub fn trace(&self) -> Real {
+    pub fn trace(self) -> Real {
         (0..6).map(|i| self.0[i][i]).sum()
     }
 
     /// The largest absolute entry-wise difference `max |a_ij − b_ij|` (NaN if any entry is NaN).
     #[inline]
     #[must_use]
-    pub fn max_abs_diff(&self, other: &Self) -> Real {
+    pub fn max_abs_diff(self, other: Self) -> Real {
         let mut m: Real = 0.0;
         for i in 0..6 {
             for j in 0..6 {
@@ -155,14 +155,14 @@ impl Mat6 {
     /// The largest absolute entry `max |a_ij|`.
     #[inline]
     #[must_use]
-    pub fn max_abs(&self) -> Real {
-        self.max_abs_diff(&Self::ZERO)
+    pub fn max_abs(self) -> Real {
+        self.max_abs_diff(Self::ZERO)
     }
 
     /// `true` when every entry is finite.
     #[inline]
     #[must_use]
-    pub fn is_finite(&self) -> bool {
+    pub fn is_finite(self) -> bool {
         self.0.iter().all(|r| r.iter().all(|x| x.is_finite()))
     }
 
@@ -170,7 +170,7 @@ impl Mat6 {
     /// singular to working precision (a pivot `|p| ≤ 6 ε max|a_ij|`) or has non-finite entries.
     #[inline]
     #[must_use]
-    pub fn inverse(&self) -> Option<Self> {
+    pub fn inverse(self) -> Option<Self> {
         if !self.is_finite() {
             return None;
         }
@@ -354,7 +354,7 @@ mod tests {
         let mut rng = StdRng::seed_from_u64(7);
         let m = random(&mut rng);
         let n = random(&mut rng);
-        assert!(((m + n) - n).max_abs_diff(&m) < TOL);
+        assert!(((m + n) - n).max_abs_diff(m) < TOL);
         assert_eq!((m * 2.0).0[3][4], 2.0 * m.0[3][4]);
         assert_eq!(2.0 * m, m * 2.0);
         assert_eq!(-m + m, Mat6::ZERO);
@@ -370,8 +370,8 @@ mod tests {
         for _ in 0..50 {
             let m = random(&mut rng) + Mat6::IDENTITY * 3.0;
             let inv = m.inverse().expect("well-conditioned");
-            assert!((m * inv).max_abs_diff(&Mat6::IDENTITY) < TOL);
-            assert!((inv * m).max_abs_diff(&Mat6::IDENTITY) < TOL);
+            assert!((m * inv).max_abs_diff(Mat6::IDENTITY) < TOL);
+            assert!((inv * m).max_abs_diff(Mat6::IDENTITY) < TOL);
         }
         // A permutation matrix has zeros on the diagonal: needs pivoting.
         let mut p = Mat6::ZERO;

@@ -260,7 +260,7 @@ pub fn register(
     check_inputs(a, b, weights)?;
     let m = moments(a, b, weights);
     let mut reg = from_moments(&m, with_scale)?;
-    reg.rmsd = residual_rmsd(a, b, weights, &reg.pose, reg.scale);
+    reg.rmsd = residual_rmsd(a, b, weights, reg.pose, reg.scale);
     Ok(reg)
 }
 
@@ -273,7 +273,7 @@ pub fn residual_rmsd(
     a: &[Vec3],
     b: &[Vec3],
     weights: Option<&[Real]>,
-    b_from_a: &Se3,
+    b_from_a: Se3,
     scale: Real,
 ) -> Real {
     let q = b_from_a.quaternion();

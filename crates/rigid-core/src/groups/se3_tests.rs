@@ -306,11 +306,11 @@ fn adjoint_is_a_homomorphism_and_conjugates_exp() {
         assert!(
             (a.compose(b))
                 .adjoint()
-                .max_abs_diff(&(a.adjoint() * b.adjoint()))
+                .max_abs_diff(a.adjoint() * b.adjoint())
                 <= s
         );
         let inv = a.adjoint().inverse().unwrap();
-        assert!(inv.max_abs_diff(&a.inverse().adjoint()) <= s);
+        assert!(inv.max_abs_diff(a.inverse().adjoint()) <= s);
         let z = random_twists(&mut rng, 1)[0];
         let lhs = Se3::exp(a.adjoint_act(z));
         let rhs = a.compose(Se3::exp(z)).compose(a.inverse());
@@ -532,8 +532,8 @@ fn jacobians_match_finite_differences() {
     let mut worst: Real = 0.0;
     for z in jacobian_twists(&mut rng) {
         let scale = (1.0 + z.v.length()) * (1.0 + z.angle()).powi(2);
-        let el = fd_jacobian(z, h, true).max_abs_diff(&z.left_jacobian()) / scale;
-        let er = fd_jacobian(z, h, false).max_abs_diff(&z.right_jacobian()) / scale;
+        let el = fd_jacobian(z, h, true).max_abs_diff(z.left_jacobian()) / scale;
+        let er = fd_jacobian(z, h, false).max_abs_diff(z.right_jacobian()) / scale;
         worst = worst.max(el).max(er);
         assert!(el <= tol && er <= tol, "{z:?}: left {el:e} right {er:e}");
     }
@@ -598,11 +598,11 @@ fn jacobians_times_inverses_are_identity() {
         let scale = (1.0 + z.v.length()) * (1.0 + z.angle()).powi(2);
         let l = z.left_jacobian() * z.left_jacobian_inverse();
         let r = z.right_jacobian() * z.right_jacobian_inverse();
-        assert!(l.max_abs_diff(&Mat6::IDENTITY) <= tol * scale, "{z:?}");
-        assert!(r.max_abs_diff(&Mat6::IDENTITY) <= tol * scale, "{z:?}");
+        assert!(l.max_abs_diff(Mat6::IDENTITY) <= tol * scale, "{z:?}");
+        assert!(r.max_abs_diff(Mat6::IDENTITY) <= tol * scale, "{z:?}");
         let li = z.left_jacobian().inverse().unwrap();
         assert!(
-            li.max_abs_diff(&z.left_jacobian_inverse()) <= tol * scale,
+            li.max_abs_diff(z.left_jacobian_inverse()) <= tol * scale,
             "{z:?}"
         );
     }
@@ -617,7 +617,7 @@ fn left_and_right_jacobians_are_related_by_the_adjoint() {
         let scale = (1.0 + z.v.length()).powi(2) * (1.0 + z.angle()).powi(2);
         let lhs = z.left_jacobian();
         let rhs = Se3::exp(z).adjoint() * z.right_jacobian();
-        assert!(lhs.max_abs_diff(&rhs) <= tol * scale, "{z:?}");
+        assert!(lhs.max_abs_diff(rhs) <= tol * scale, "{z:?}");
     }
 }
 
