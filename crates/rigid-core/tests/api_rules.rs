@@ -227,6 +227,26 @@ macro_rules! width_rules {
                 }
                 assert!(Se3::project_matrix(refl4).is_none());
                 assert!(Se3Mat::project_matrix(refl4).is_none());
+
+                // A homogeneous matrix is a pose only with the last row [0, …, 0, 1]; the
+                // projection ignores that row.
+                let mut m4 = Se3::exp(Twist::new(Vec3::X, Vec3::new(0.1, 0.2, 0.3))).to_matrix();
+                m4.x_axis.w = 0.5;
+                assert!(Se3::try_from_matrix(m4).is_none());
+                assert!(Se3Mat::try_from_matrix(m4).is_none());
+                assert!(Se3::project_matrix(m4).is_some());
+                let mut m3 = Se2::new(1.0, 2.0, 0.3).to_matrix();
+                m3.z_axis.z = 2.0;
+                assert!(Se2::try_from_matrix(m3).is_none());
+                assert!(Se2::project_matrix(m3).is_some());
+                // A non-finite translation is not a pose, even through the projection.
+                let mut m4 = Mat4::IDENTITY;
+                m4.w_axis.x = nan;
+                assert!(Se3::try_from_matrix(m4).is_none());
+                assert!(Se3::project_matrix(m4).is_none());
+                let mut m3 = Mat3::IDENTITY;
+                m3.z_axis.y = inf;
+                assert!(Se2::project_matrix(m3).is_none());
             }
 
             #[test]
@@ -246,3 +266,41 @@ macro_rules! width_rules {
 
 width_rules!(f32_rules, f32);
 width_rules!(f64_rules, f64);
+
+/// An `f32` call fails with the same error type and value as the `f64` call (the errors live
+/// at the crate root), lengths are `LengthMismatch` and rows are `row`.
+#[test]
+fn errors_are_width_neutral() {
+    use rigid_core::{AverageError, LengthMismatch, RegistrationError};
+    let weights = LengthMismatch {
+        slice: "weights",
+        len: 1,
+        expected: 2,
+    };
+    let q32 = [rigid_core::f32::UnitQuat::IDENTITY; 2];
+    let q64 = [rigid_core::f64::UnitQuat::IDENTITY; 2];
+    let e32 = rigid_core::f32::average::average(&q32, Some(&[1.0]), &Default::default());
+    let e64 = rigid_core::f64::average::average(&q64, Some(&[1.0]), &Default::default());
+    assert_eq!(e32.unwrap_err(), AverageError::Length(weights));
+    assert_eq!(e64.unwrap_err(), AverageError::Length(weights));
+    let e32 = rigid_core::f32::angle::angle_mean(&[0.0, f32::NAN], None, Default::default());
+    let e64 =
+        rigid_core::f64::angle::angle_mean(&[0.0, 1.0], Some(&[1.0, -1.0]), Default::default());
+    assert_eq!(e32.unwrap_err(), AverageError::InvalidAngle { row: 1 });
+    assert_eq!(e64.unwrap_err(), AverageError::InvalidWeight { row: 1 });
+    let p32 = [rigid_core::f32::Vec3::ZERO; 3];
+    let p64 = [rigid_core::f64::Vec3::ZERO; 3];
+    let b = LengthMismatch {
+        slice: "b",
+        len: 2,
+        expected: 3,
+    };
+    let r32 = rigid_core::f32::registration::register(&p32, &p32[..2], None, false);
+    let r64 = rigid_core::f64::registration::register(&p64, &p64[..2], None, false);
+    assert_eq!(r32.unwrap_err(), RegistrationError::Length(b));
+    assert_eq!(r64.unwrap_err(), RegistrationError::Length(b));
+    assert_eq!(
+        AverageError::Length(weights).to_string(),
+        "slice `weights` has 1 elements, expected 2"
+    );
+}
