@@ -1,6 +1,49 @@
 // The per-group adapters of the group-law suite and its width instantiations. Included by
 // `group_laws.rs`.
 
+/// The adapter methods that only forward to the group's own operation of the same name: one
+/// set for every group (CONVENTIONS.md, "One set of operations per group").
+macro_rules! uniform_ops {
+    () => {
+        fn identity() -> Self {
+            Self::identity()
+        }
+        fn compose(&self, o: &Self) -> Self {
+            Self::compose(*self, *o)
+        }
+        fn inverse(&self) -> Self {
+            Self::inverse(*self)
+        }
+        fn exp(t: Self::T) -> Self {
+            Self::exp(t)
+        }
+        fn log(&self) -> Self::T {
+            Self::log(*self)
+        }
+        fn rplus(&self, t: Self::T) -> Self {
+            Self::rplus(*self, t)
+        }
+        fn rminus(&self, o: &Self) -> Self::T {
+            Self::rminus(*self, *o)
+        }
+        fn lplus(&self, t: Self::T) -> Self {
+            Self::lplus(*self, t)
+        }
+        fn lminus(&self, o: &Self) -> Self::T {
+            Self::lminus(*self, *o)
+        }
+        fn ominus(&self, o: &Self) -> Self {
+            Self::ominus(*self, *o)
+        }
+        fn interpolate(&self, o: &Self, t: f64) -> Self {
+            Self::interpolate(*self, *o, t as Real)
+        }
+        fn is_valid(&self, tol: f64) -> bool {
+            Self::is_valid(*self, tol as Real)
+        }
+    };
+}
+
 /// The two tests (curated, generated) of each group of one width.
 macro_rules! group_tests {
     ($w:ident; $($g:ident => $cur:ident, $gen:ident;)*) => {$(
@@ -75,21 +118,7 @@ macro_rules! width_suite {
                 const EPS: f64 = EPS;
                 const TOL: f64 = TOL;
                 const SCALES: &'static [f64] = &[ROT];
-                fn identity() -> Self {
-                    So2::IDENTITY
-                }
-                fn compose(&self, o: &Self) -> Self {
-                    So2::compose(*self, *o)
-                }
-                fn inverse(&self) -> Self {
-                    So2::inverse(*self)
-                }
-                fn exp(t: So2Tangent) -> Self {
-                    So2::exp(t)
-                }
-                fn log(&self) -> So2Tangent {
-                    So2::log(*self)
-                }
+                uniform_ops!();
                 fn act(&self, p: &[f64]) -> Vec<f64> {
                     let q = So2::act(*self, Vec2::new(p[0] as Real, p[1] as Real));
                     vec![q.x as f64, q.y as f64]
@@ -123,27 +152,6 @@ macro_rules! width_suite {
                 }
                 fn bracket(a: So2Tangent, b: So2Tangent) -> So2Tangent {
                     a.bracket(b)
-                }
-                fn rplus(&self, t: So2Tangent) -> Self {
-                    So2::rplus(*self, t)
-                }
-                fn rminus(&self, o: &Self) -> So2Tangent {
-                    So2::rminus(*self, *o)
-                }
-                fn lplus(&self, t: So2Tangent) -> Self {
-                    So2::lplus(*self, t)
-                }
-                fn lminus(&self, o: &Self) -> So2Tangent {
-                    So2::lminus(*self, *o)
-                }
-                fn ominus(&self, o: &Self) -> Self {
-                    So2::ominus(*self, *o)
-                }
-                fn interpolate(&self, o: &Self, t: f64) -> Self {
-                    So2::interpolate(*self, *o, t as Real)
-                }
-                fn is_valid(&self, tol: f64) -> bool {
-                    So2::is_valid(*self, tol as Real)
                 }
                 fn tscale(&self) -> f64 {
                     0.0
@@ -191,21 +199,7 @@ macro_rules! width_suite {
                 const EPS: f64 = EPS;
                 const TOL: f64 = TOL;
                 const SCALES: &'static [f64] = &[TR, TR, ROT];
-                fn identity() -> Self {
-                    Se2::IDENTITY
-                }
-                fn compose(&self, o: &Self) -> Self {
-                    Se2::compose(*self, *o)
-                }
-                fn inverse(&self) -> Self {
-                    Se2::inverse(*self)
-                }
-                fn exp(t: Se2Tangent) -> Self {
-                    Se2::exp(t)
-                }
-                fn log(&self) -> Se2Tangent {
-                    Se2::log(*self)
-                }
+                uniform_ops!();
                 fn act(&self, p: &[f64]) -> Vec<f64> {
                     let q = Se2::act(*self, Vec2::new(p[0] as Real, p[1] as Real));
                     vec![q.x as f64, q.y as f64]
@@ -233,27 +227,6 @@ macro_rules! width_suite {
                 }
                 fn bracket(a: Se2Tangent, b: Se2Tangent) -> Se2Tangent {
                     a.bracket(b)
-                }
-                fn rplus(&self, t: Se2Tangent) -> Self {
-                    Se2::rplus(*self, t)
-                }
-                fn rminus(&self, o: &Self) -> Se2Tangent {
-                    Se2::rminus(*self, *o)
-                }
-                fn lplus(&self, t: Se2Tangent) -> Self {
-                    Se2::lplus(*self, t)
-                }
-                fn lminus(&self, o: &Self) -> Se2Tangent {
-                    Se2::lminus(*self, *o)
-                }
-                fn ominus(&self, o: &Self) -> Self {
-                    Se2::ominus(*self, *o)
-                }
-                fn interpolate(&self, o: &Self, t: f64) -> Self {
-                    Se2::interpolate(*self, *o, t as Real)
-                }
-                fn is_valid(&self, tol: f64) -> bool {
-                    Se2::is_valid(*self, tol as Real)
                 }
                 fn tscale(&self) -> f64 {
                     self.t.length() as f64
@@ -345,47 +318,12 @@ macro_rules! width_suite {
                     fn example_tangents() -> Vec<(String, So3Tangent)> {
                         so3_tangents()
                     }
-                    fn identity() -> Self {
-                        Self::IDENTITY
-                    }
-                    fn compose(&self, o: &Self) -> Self {
-                        Self::compose(*self, *o)
-                    }
-                    fn inverse(&self) -> Self {
-                        Self::inverse(*self)
-                    }
-                    fn exp(t: So3Tangent) -> Self {
-                        Self::exp(t)
-                    }
-                    fn log(&self) -> So3Tangent {
-                        Self::log(*self)
-                    }
+                    uniform_ops!();
                     fn act(&self, p: &[f64]) -> Vec<f64> {
                         f3(Self::act(*self, v3(p)))
                     }
                     fn adjoint(&self) -> Dense {
                         d3(Self::adjoint(*self))
-                    }
-                    fn rplus(&self, t: So3Tangent) -> Self {
-                        Self::rplus(*self, t)
-                    }
-                    fn rminus(&self, o: &Self) -> So3Tangent {
-                        Self::rminus(*self, *o)
-                    }
-                    fn lplus(&self, t: So3Tangent) -> Self {
-                        Self::lplus(*self, t)
-                    }
-                    fn lminus(&self, o: &Self) -> So3Tangent {
-                        Self::lminus(*self, *o)
-                    }
-                    fn ominus(&self, o: &Self) -> Self {
-                        Self::ominus(*self, *o)
-                    }
-                    fn interpolate(&self, o: &Self, t: f64) -> Self {
-                        Self::interpolate(*self, *o, t as Real)
-                    }
-                    fn is_valid(&self, tol: f64) -> bool {
-                        Self::is_valid(*self, tol as Real)
                     }
                 };
             }
@@ -503,21 +441,7 @@ macro_rules! width_suite {
                     fn example_tangents() -> Vec<(String, Twist)> {
                         twists()
                     }
-                    fn identity() -> Self {
-                        Self::IDENTITY
-                    }
-                    fn compose(&self, o: &Self) -> Self {
-                        Self::compose(*self, *o)
-                    }
-                    fn inverse(&self) -> Self {
-                        Self::inverse(*self)
-                    }
-                    fn exp(t: Twist) -> Self {
-                        Self::exp(t)
-                    }
-                    fn log(&self) -> Twist {
-                        Self::log(*self)
-                    }
+                    uniform_ops!();
                     fn act(&self, p: &[f64]) -> Vec<f64> {
                         f3(Self::act(*self, v3(p)))
                     }
@@ -526,27 +450,6 @@ macro_rules! width_suite {
                     }
                     fn adjoint(&self) -> Dense {
                         d6(Self::adjoint(*self))
-                    }
-                    fn rplus(&self, t: Twist) -> Self {
-                        Self::rplus(*self, t)
-                    }
-                    fn rminus(&self, o: &Self) -> Twist {
-                        Self::rminus(*self, *o)
-                    }
-                    fn lplus(&self, t: Twist) -> Self {
-                        Self::lplus(*self, t)
-                    }
-                    fn lminus(&self, o: &Self) -> Twist {
-                        Self::lminus(*self, *o)
-                    }
-                    fn ominus(&self, o: &Self) -> Self {
-                        Self::ominus(*self, *o)
-                    }
-                    fn interpolate(&self, o: &Self, t: f64) -> Self {
-                        Self::interpolate(*self, *o, t as Real)
-                    }
-                    fn is_valid(&self, tol: f64) -> bool {
-                        Self::is_valid(*self, tol as Real)
                     }
                 };
             }
