@@ -7,6 +7,7 @@
 //! count, and every element is computed by the same instructions wherever it lands, so serial
 //! and parallel results are bit-identical.
 
+use crate::error::{LengthMismatch, check_len};
 use crate::simd::{Fused, Madd, Plain, SimdLevel};
 
 /// Batches shorter than this run serially whatever [`Par`] says (the cost of waking threads
@@ -87,10 +88,136 @@ split_tuple!(A a);
 split_tuple!(A a, B b);
 split_tuple!(A a, B b, C c);
 split_tuple!(A a, B b, C c, D d);
+split_tuple!(A a, B b, C c, D d, E e);
+split_tuple!(A a, B b, C c, D d, E e, F f);
+
+/// One member of a kernel's tuple of views: its length and how many of its elements lie before
+/// its first 64-byte boundary ([`head_len`] of its first component).
+pub(crate) trait Member {
+    /// Number of elements.
+    fn member_len(&self) -> usize;
+    /// [`head_len`] of the first component.
+    fn head(&self) -> usize;
+}
+
+impl<T> Member for &[T] {
+    #[inline]
+    fn member_len(&self) -> usize {
+        self.len()
+    }
+    #[inline]
+    fn head(&self) -> usize {
+        head_len(self.as_ptr(), self.len())
+    }
+}
+
+impl<T> Member for &mut [T] {
+    #[inline]
+    fn member_len(&self) -> usize {
+        self.len()
+    }
+    #[inline]
+    fn head(&self) -> usize {
+        head_len(self.as_ptr(), self.len())
+    }
+}
+
+/// A tuple of [`Member`]s: the argument of [`map`].
+pub(crate) trait Members {
+    /// Checks every member's length against member 0's; the error names the first member that
+    /// differs by its entry of `names` (one name per member, in order).
+    fn check(&self, names: &[&'static str]) -> Result<(), LengthMismatch>;
+    /// [`Member::head`] of member `i` (0 past the last member).
+    fn head_of(&self, i: usize) -> usize;
+}
+
+macro_rules! members_tuple {
+    ($($t:ident $i:tt),+) => {
+        impl<$($t: Member),+> Members for ($($t,)+) {
+            #[inline]
+            fn check(&self, names: &[&'static str]) -> Result<(), LengthMismatch> {
+                let n = self.0.member_len();
+                $(check_len(names.get($i).copied().unwrap_or("?"), self.$i.member_len(), n)?;)+
+                Ok(())
+            }
+            #[inline]
+            fn head_of(&self, i: usize) -> usize {
+                $(if i == $i { return self.$i.head(); })+
+                0
+            }
+        }
+    };
+}
+members_tuple!(A 0);
+members_tuple!(A 0, B 1);
+members_tuple!(A 0, B 1, C 2);
+members_tuple!(A 0, B 1, C 2, D 3);
+members_tuple!(A 0, B 1, C 2, D 3, E 4);
+members_tuple!(A 0, B 1, C 2, D 3, E 4, F 5);
+
+/// A read-only batch whose element `i` can be loaded as one row of lanes (implemented for the
+/// SoA views by `rows!` and for plain slices).
+pub(crate) trait RowsRef: Copy {
+    /// One element's components.
+    type Row: Copy;
+    /// Every component re-sliced to `n` elements (so the loop's bounds checks vanish).
+    fn cut(self, n: usize) -> Self;
+    /// Element `i`.
+    fn get(&self, i: usize) -> Self::Row;
+}
+
+/// A mutable batch whose element `i` can be loaded and stored as one row.
+pub(crate) trait RowsMut {
+    /// One element's components.
+    type Row: Copy;
+    /// Number of elements.
+    fn n(&self) -> usize;
+    /// Every component re-sliced to `n` elements.
+    fn cut(self, n: usize) -> Self;
+    /// Element `i`.
+    fn get(&self, i: usize) -> Self::Row;
+    /// Stores element `i`.
+    fn set(&mut self, i: usize, r: Self::Row);
+}
+
+impl<T: Copy + Sync> RowsRef for &[T] {
+    type Row = T;
+    #[inline(always)]
+    fn cut(self, n: usize) -> Self {
+        &self[..n]
+    }
+    #[inline(always)]
+    fn get(&self, i: usize) -> T {
+        self[i]
+    }
+}
+
+impl<T: Copy + Send> RowsMut for &mut [T] {
+    type Row = T;
+    #[inline(always)]
+    fn n(&self) -> usize {
+        self.len()
+    }
+    #[inline(always)]
+    fn cut(self, n: usize) -> Self {
+        &mut self[..n]
+    }
+    #[inline(always)]
+    fn get(&self, i: usize) -> T {
+        self[i]
+    }
+    #[inline(always)]
+    fn set(&mut self, i: usize, r: T) {
+        self[i] = r;
+    }
+}
 
 /// A kernel body: the element-wise loop over `A`, generic over how it multiplies-adds.
 /// Implementations are `#[inline(always)]` so they are compiled inside each SIMD instantiation.
 pub(crate) trait Body<A>: Copy + Send + Sync {
+    /// The member of `A` that is the (first) output, whose alignment [`map`] aligns the split
+    /// to: the last member for bodies that write a separate output, the first for in-place ones.
+    const OUT: usize = 0;
     /// Processes every element of `args`.
     fn run<M: Madd>(self, args: A);
 }
@@ -174,6 +301,29 @@ pub(crate) fn head_len<T>(p: *const T, n: usize) -> usize {
 #[inline]
 pub(crate) fn execute_aligned<A: Split, K: Body<A>, T>(par: Par, k: K, a: A, out: *const T) {
     let h = head_len(out, a.len());
+    run_split(par, k, a, h);
+}
+
+/// The one entry of every element-wise kernel (in the manner of arrow-rs `unary`/`binary`):
+/// checks that every member of `args` has the length of member 0 (the error names the first
+/// that differs by its entry of `names`), then runs `k` over `args` with [`execute_aligned`],
+/// aligned to the output member `K::OUT`.
+#[inline]
+pub(crate) fn map<A: Split + Members, K: Body<A>>(
+    par: Par,
+    k: K,
+    args: A,
+    names: &[&'static str],
+) -> Result<(), LengthMismatch> {
+    args.check(names)?;
+    let h = args.head_of(K::OUT).min(args.len());
+    run_split(par, k, args, h);
+    Ok(())
+}
+
+/// [`execute`] with the first `h` elements run serially on their own.
+#[inline]
+fn run_split<A: Split, K: Body<A>>(par: Par, k: K, a: A, h: usize) {
     if h == 0 {
         execute(par, k, a);
     } else {

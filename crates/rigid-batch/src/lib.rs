@@ -74,6 +74,7 @@ mod error;
 pub(crate) mod exec;
 mod macros;
 mod simd;
+mod validation;
 
 pub mod f32;
 pub mod f64;
@@ -82,6 +83,7 @@ pub use aligned::ALIGN;
 pub use error::{IndexedError, LengthMismatch};
 pub use exec::{CHUNK, PARALLEL_THRESHOLD, Par};
 pub use simd::{SimdLevel, set_simd_level};
+pub use validation::Validation;
 
 #[cfg(test)]
 pub(crate) mod testutil;

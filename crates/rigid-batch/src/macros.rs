@@ -1,41 +1,116 @@
-//! `lanewise!`: stamps the [`crate::exec::Body`] of an element-wise kernel from a lane function.
+//! The two macros of the kernel plumbing: `rows!` (row access to a pair of SoA views) and
+//! `body!` (the [`crate::exec::Body`] of an element-wise kernel from one lane expression).
+//! Together with [`crate::exec::map`] they are the whole shell of an element-wise kernel.
 
-/// Defines a kernel body struct that applies a lane function `fn<M: Madd>(Real, …) -> [Real; K]`
-/// to every element.
+/// Implements [`crate::exec::RowsRef`] / [`crate::exec::RowsMut`] and [`crate::exec::Member`]
+/// for a pair of SoA views with the given components (`Real` of the invoking width).
 ///
-/// Out of place: `lanewise!(Name: InRef [field: binding, …] => OutMut [field: binding, …], lane);`
-/// In place: `lanewise!(Name: inplace ViewMut [field: binding, …], lane);`
-/// Bindings name the re-sliced component slices (they must be distinct). Broadcast parameters:
-/// `lanewise!(Name { p: [Real; 12] }: …, lane)` passes `self.p` as the lane's first argument.
-macro_rules! lanewise {
-    ($Body:ident $({ $p:ident : $pt:ty })? : $In:ident [$($if:ident : $ib:ident),+] => $Out:ident [$($of:ident : $ob:ident),+], $lane:ident) => {
-        #[derive(Clone, Copy)]
-        struct $Body { $($p: $pt)? }
-        impl<'a, 'b> $crate::exec::Body<($In<'a>, $Out<'b>)> for $Body {
+/// `rows!(PosesRef, PosesMut, 7, [tx, ty, tz, qw, qx, qy, qz]);`
+macro_rules! rows {
+    ($Ref:ident, $Mut:ident, $k:literal, [$first:ident $(, $f:ident)*]) => {
+        impl $crate::exec::RowsRef for $Ref<'_> {
+            type Row = [Real; $k];
             #[inline(always)]
-            fn run<M: $crate::simd::Madd>(self, (src, dst): ($In<'a>, $Out<'b>)) {
-                let n = src.len();
-                $(let $ib = &src.$if[..n];)+
-                $(let $ob = &mut dst.$of[..n];)+
+            fn cut(self, n: usize) -> Self {
+                $Ref { $first: &self.$first[..n] $(, $f: &self.$f[..n])* }
+            }
+            #[inline(always)]
+            fn get(&self, i: usize) -> [Real; $k] {
+                [self.$first[i] $(, self.$f[i])*]
+            }
+        }
+        impl $crate::exec::RowsMut for $Mut<'_> {
+            type Row = [Real; $k];
+            #[inline(always)]
+            fn n(&self) -> usize {
+                self.$first.len()
+            }
+            #[inline(always)]
+            fn cut(self, n: usize) -> Self {
+                $Mut { $first: &mut self.$first[..n] $(, $f: &mut self.$f[..n])* }
+            }
+            #[inline(always)]
+            fn get(&self, i: usize) -> [Real; $k] {
+                [self.$first[i] $(, self.$f[i])*]
+            }
+            #[inline(always)]
+            fn set(&mut self, i: usize, r: [Real; $k]) {
+                let [$first $(, $f)*] = r;
+                self.$first[i] = $first;
+                $(self.$f[i] = $f;)*
+            }
+        }
+        impl $crate::exec::Member for $Ref<'_> {
+            #[inline]
+            fn member_len(&self) -> usize {
+                self.$first.len()
+            }
+            #[inline]
+            fn head(&self) -> usize {
+                $crate::exec::head_len(self.$first.as_ptr(), self.$first.len())
+            }
+        }
+        impl $crate::exec::Member for $Mut<'_> {
+            #[inline]
+            fn member_len(&self) -> usize {
+                self.$first.len()
+            }
+            #[inline]
+            fn head(&self) -> usize {
+                $crate::exec::head_len(self.$first.as_ptr(), self.$first.len())
+            }
+        }
+    };
+}
+pub(crate) use rows;
+
+/// Defines an element-wise kernel body: a `Copy` struct of broadcast parameters implementing
+/// [`crate::exec::Body`] for `(inputs…, output)`, whose loop loads row `i` of every input,
+/// evaluates one lane expression and stores row `i` of the output.
+///
+/// `body!(Name { p: T, … } : (a: ARef, b: BRef) => o: OutMut, <M> |s| expr);` — inside `expr`,
+/// `a`, `b` are the rows of element `i`, `s` is the struct, `M` the multiply-add.
+/// `body!(Name … : (b: BRef) => inplace o: OMut, <M> |s| expr);` is the in-place form: the body
+/// takes `(o, inputs…)` (the in-out view first) and `o` is also the row of element `i`.
+macro_rules! body {
+    ($Body:ident $({ $($p:ident : $pt:ty),* $(,)? })? : ($($v:ident : $V:ident),*) => $o:ident : $O:ident, <$m:ident> |$s:ident| $e:expr) => {
+        #[derive(Clone, Copy)]
+        struct $Body { $($($p: $pt),*)? }
+        impl<'a> $crate::exec::Body<($($V<'a>,)* $O<'a>,)> for $Body {
+            const OUT: usize = [$(stringify!($v)),*].len();
+            #[inline(always)]
+            #[allow(unused_variables)]
+            fn run<$m: $crate::simd::Madd>(self, ($($v,)* $o,): ($($V<'a>,)* $O<'a>,)) {
+                let $s = self;
+                let n = $crate::exec::RowsMut::n(&$o);
+                $(let $v = $crate::exec::RowsRef::cut($v, n);)*
+                let mut out = $crate::exec::RowsMut::cut($o, n);
                 for i in 0..n {
-                    [$($ob[i]),+] = $lane::<M>($(self.$p,)? $($ib[i]),+);
+                    $(let $v = $crate::exec::RowsRef::get(&$v, i);)*
+                    $crate::exec::RowsMut::set(&mut out, i, $e);
                 }
             }
         }
     };
-    ($Body:ident $({ $p:ident : $pt:ty })? : inplace $View:ident [$($f:ident : $b:ident),+], $lane:ident) => {
+    ($Body:ident $({ $($p:ident : $pt:ty),* $(,)? })? : ($($v:ident : $V:ident),*) => inplace $o:ident : $O:ident, <$m:ident> |$s:ident| $e:expr) => {
         #[derive(Clone, Copy)]
-        struct $Body { $($p: $pt)? }
-        impl<'a> $crate::exec::Body<($View<'a>,)> for $Body {
+        struct $Body { $($($p: $pt),*)? }
+        impl<'a> $crate::exec::Body<($O<'a>, $($V<'a>,)*)> for $Body {
+            const OUT: usize = 0;
             #[inline(always)]
-            fn run<M: $crate::simd::Madd>(self, (v,): ($View<'a>,)) {
-                let n = v.len();
-                $(let $b = &mut v.$f[..n];)+
+            #[allow(unused_variables)]
+            fn run<$m: $crate::simd::Madd>(self, ($o, $($v,)*): ($O<'a>, $($V<'a>,)*)) {
+                let $s = self;
+                let n = $crate::exec::RowsMut::n(&$o);
+                $(let $v = $crate::exec::RowsRef::cut($v, n);)*
+                let mut out = $crate::exec::RowsMut::cut($o, n);
                 for i in 0..n {
-                    [$($b[i]),+] = $lane::<M>($(self.$p,)? $($b[i]),+);
+                    $(let $v = $crate::exec::RowsRef::get(&$v, i);)*
+                    let $o = $crate::exec::RowsMut::get(&out, i);
+                    $crate::exec::RowsMut::set(&mut out, i, $e);
                 }
             }
         }
     };
 }
-pub(crate) use lanewise;
+pub(crate) use body;

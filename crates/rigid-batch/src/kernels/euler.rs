@@ -22,11 +22,11 @@
 //! within 1e-12 rad (f64) / 2e-6 rad (f32), also at and near gimbal lock.
 
 use super::Real;
+use super::lanemath::quat::{matrix_poison, quat_to_matrix_any_lane};
 use super::lanemath::{atan2_m, sin_cos_m};
-use super::rotations::{execute_aligned, quat_to_matrix_lane};
 use super::soa::{MatsMut, MatsRef, QuatsMut, QuatsRef};
-use crate::error::{LengthMismatch, check_len};
-use crate::exec::{Body, Par};
+use crate::error::LengthMismatch;
+use crate::exec::{Body, Par, map};
 use crate::simd::Madd;
 
 /// Gimbal flag: not locked, all three angles determined (`GimbalLock::None`).
@@ -75,12 +75,23 @@ pub(crate) fn euler_from_matrix_lane<M: Madd>(
     ([roll, pitch, yaw], flag)
 }
 
-/// `([roll, pitch, yaw], flag)` of a unit quaternion: the rule of [`euler_from_matrix_lane`] on
-/// `R(q)` (= `EulerZyx::from_quat`), so `q` and `−q` give the same angles.
+/// `([roll, pitch, yaw], flag)` of a quaternion of any finite non-zero size: the rule of
+/// [`euler_from_matrix_lane`] on `R(q/|q|)` (= `EulerZyx::from_quat`), so `q` and `−q` give the
+/// same angles. A zero or non-finite quaternion gives NaN angles and [`GIMBAL_NONE`].
 #[inline(always)]
 pub(crate) fn euler_from_quat_lane<M: Madd>(w: Real, x: Real, y: Real, z: Real) -> ([Real; 3], u8) {
-    let [r00, r01, r02, r10, r11, r12, r20, _, _] = quat_to_matrix_lane::<M>(w, x, y, z);
+    let [r00, r01, r02, r10, r11, r12, r20, _, _] = quat_to_matrix_any_lane::<M>(w, x, y, z);
     euler_from_matrix_lane::<M>(r00, r01, r02, r10, r11, r12, r20)
+}
+
+/// `([roll, pitch, yaw], flag)` of a full matrix: [`euler_from_matrix_lane`], NaN angles and
+/// [`GIMBAL_NONE`] for a matrix that is not finite or has det ≤ 0.
+#[inline(always)]
+fn euler_from_checked_matrix_lane<M: Madd>(r: [Real; 9]) -> ([Real; 3], u8) {
+    let p = matrix_poison::<M>(r);
+    let ([a, b, c], f) = euler_from_matrix_lane::<M>(r[0], r[1], r[2], r[3], r[4], r[5], r[6]);
+    let f = if p == 0.0 { f } else { GIMBAL_NONE };
+    ([a + p, b + p, c + p], f)
 }
 
 /// The unit quaternion `q_z(yaw) ∘ q_y(pitch) ∘ q_x(roll)` `[w, x, y, z]` (= `EulerZyx::to_quat`,
@@ -123,17 +134,25 @@ pub(crate) fn euler_to_matrix_lane<M: Madd>(roll: Real, pitch: Real, yaw: Real) 
 // Bodies
 // ---------------------------------------------------------------------------------------------
 
-/// The angle outputs: roll, pitch, yaw slices.
-type AnglesOut<'b> = (&'b mut [Real], &'b mut [Real], &'b mut [Real]);
-/// The angle inputs.
-type AnglesIn<'b> = (&'b [Real], &'b [Real], &'b [Real]);
+/// The members of an extraction: the source, then roll, pitch, yaw and the flags.
+type Extract<'b, S> = (
+    S,
+    &'b mut [Real],
+    &'b mut [Real],
+    &'b mut [Real],
+    &'b mut [u8],
+);
+/// The members of a construction: roll, pitch, yaw, then the output.
+type Build<'a, O> = (&'a [Real], &'a [Real], &'a [Real], O);
 
+/// Angle extraction from a quaternion or matrix source view (`Q`: quaternions, else matrices).
 #[derive(Clone, Copy)]
-struct QuatToEuler;
+struct ToEuler<const Q: bool>;
 
-impl<'a, 'b> Body<(QuatsRef<'a>, AnglesOut<'b>, &'b mut [u8])> for QuatToEuler {
+impl<'a, 'b> Body<Extract<'b, QuatsRef<'a>>> for ToEuler<true> {
+    const OUT: usize = 1;
     #[inline(always)]
-    fn run<M: Madd>(self, (q, (ro, po, yo), fl): (QuatsRef<'a>, AnglesOut<'b>, &'b mut [u8])) {
+    fn run<M: Madd>(self, (q, ro, po, yo, fl): Extract<'b, QuatsRef<'a>>) {
         let n = q.len();
         let (w, x, y, z) = (&q.w[..n], &q.x[..n], &q.y[..n], &q.z[..n]);
         let (ro, po, yo, fl) = (&mut ro[..n], &mut po[..n], &mut yo[..n], &mut fl[..n]);
@@ -147,20 +166,19 @@ impl<'a, 'b> Body<(QuatsRef<'a>, AnglesOut<'b>, &'b mut [u8])> for QuatToEuler {
     }
 }
 
-#[derive(Clone, Copy)]
-struct MatToEuler;
-
-impl<'a, 'b> Body<(MatsRef<'a>, AnglesOut<'b>, &'b mut [u8])> for MatToEuler {
+impl<'a, 'b> Body<Extract<'b, MatsRef<'a>>> for ToEuler<false> {
+    const OUT: usize = 1;
     #[inline(always)]
-    fn run<M: Madd>(self, (m, (ro, po, yo), fl): (MatsRef<'a>, AnglesOut<'b>, &'b mut [u8])) {
+    fn run<M: Madd>(self, (m, ro, po, yo, fl): Extract<'b, MatsRef<'a>>) {
         let n = m.len();
         let (r00, r01, r02) = (&m.r00[..n], &m.r01[..n], &m.r02[..n]);
         let (r10, r11, r12) = (&m.r10[..n], &m.r11[..n], &m.r12[..n]);
-        let r20 = &m.r20[..n];
+        let (r20, r21, r22) = (&m.r20[..n], &m.r21[..n], &m.r22[..n]);
         let (ro, po, yo, fl) = (&mut ro[..n], &mut po[..n], &mut yo[..n], &mut fl[..n]);
         for i in 0..n {
-            let ([r, p, yw], f) =
-                euler_from_matrix_lane::<M>(r00[i], r01[i], r02[i], r10[i], r11[i], r12[i], r20[i]);
+            let ([r, p, yw], f) = euler_from_checked_matrix_lane::<M>([
+                r00[i], r01[i], r02[i], r10[i], r11[i], r12[i], r20[i], r21[i], r22[i],
+            ]);
             ro[i] = r;
             po[i] = p;
             yo[i] = yw;
@@ -172,9 +190,10 @@ impl<'a, 'b> Body<(MatsRef<'a>, AnglesOut<'b>, &'b mut [u8])> for MatToEuler {
 #[derive(Clone, Copy)]
 struct EulerToQuat;
 
-impl<'a, 'b> Body<(AnglesIn<'a>, QuatsMut<'b>)> for EulerToQuat {
+impl<'a, 'b> Body<Build<'a, QuatsMut<'b>>> for EulerToQuat {
+    const OUT: usize = 3;
     #[inline(always)]
-    fn run<M: Madd>(self, ((ro, po, yo), q): (AnglesIn<'a>, QuatsMut<'b>)) {
+    fn run<M: Madd>(self, (ro, po, yo, q): Build<'a, QuatsMut<'b>>) {
         let n = ro.len();
         let (ro, po, yo) = (&ro[..n], &po[..n], &yo[..n]);
         let (w, x, y, z) = (&mut q.w[..n], &mut q.x[..n], &mut q.y[..n], &mut q.z[..n]);
@@ -187,9 +206,10 @@ impl<'a, 'b> Body<(AnglesIn<'a>, QuatsMut<'b>)> for EulerToQuat {
 #[derive(Clone, Copy)]
 struct EulerToMat;
 
-impl<'a, 'b> Body<(AnglesIn<'a>, MatsMut<'b>)> for EulerToMat {
+impl<'a, 'b> Body<Build<'a, MatsMut<'b>>> for EulerToMat {
+    const OUT: usize = 3;
     #[inline(always)]
-    fn run<M: Madd>(self, ((ro, po, yo), m): (AnglesIn<'a>, MatsMut<'b>)) {
+    fn run<M: Madd>(self, (ro, po, yo, m): Build<'a, MatsMut<'b>>) {
         let n = ro.len();
         let (ro, po, yo) = (&ro[..n], &po[..n], &yo[..n]);
         let (r00, r01, r02) = (&mut m.r00[..n], &mut m.r01[..n], &mut m.r02[..n]);
@@ -207,32 +227,21 @@ impl<'a, 'b> Body<(AnglesIn<'a>, MatsMut<'b>)> for EulerToMat {
 // Public kernels
 // ---------------------------------------------------------------------------------------------
 
-/// Checks the three angle slices and the flag slice against `n`.
-fn check_angles(
-    n: usize,
-    roll: usize,
-    pitch: usize,
-    yaw: usize,
-    lock: Option<usize>,
-) -> Result<(), LengthMismatch> {
-    check_len("roll", roll, n)?;
-    check_len("pitch", pitch, n)?;
-    check_len("yaw", yaw, n)?;
-    if let Some(l) = lock {
-        check_len("lock", l, n)?;
-    }
-    Ok(())
-}
+/// The names of an extraction's members, in order.
+const EXTRACT: &[&str] = &["src", "roll", "pitch", "yaw", "lock"];
+/// The names of a construction's members, in order.
+const BUILD: &[&str] = &["roll", "pitch", "yaw", "out"];
 
-/// Each unit quaternion (scalar first, Hamilton) to its Euler Z-Y-X angles (radians; roll,
-/// yaw ∈ [−π, π], pitch ∈ [−π/2, π/2]) and gimbal flag (`EulerZyx::from_quat`, element by
-/// element: the rule of [`mats_to_euler`] on `R(q)`, so `q` and `−q` give the same angles).
+/// Each quaternion (scalar first, Hamilton; normalised first) to its Euler Z-Y-X angles
+/// (radians; roll, yaw ∈ [−π, π], pitch ∈ [−π/2, π/2]) and gimbal flag (`EulerZyx::from_quat`,
+/// row by row: the rule of [`from_mats`] on `R(q)`, so `q` and `−q` give the same angles). A
+/// zero or non-finite quaternion gives NaN angles (flag [`GIMBAL_NONE`]).
 ///
 /// # Errors
 /// [`LengthMismatch`] (`roll`, `pitch`, `yaw` or `lock`) if an output differs in length from
 /// `src`.
 #[inline]
-pub fn quats_to_euler(
+pub fn from_quats(
     src: QuatsRef<'_>,
     roll: &mut [Real],
     pitch: &mut [Real],
@@ -240,27 +249,19 @@ pub fn quats_to_euler(
     lock: &mut [u8],
     par: Par,
 ) -> Result<(), LengthMismatch> {
-    check_angles(
-        src.len(),
-        roll.len(),
-        pitch.len(),
-        yaw.len(),
-        Some(lock.len()),
-    )?;
-    let p = roll.as_ptr();
-    execute_aligned(par, QuatToEuler, (src, (roll, pitch, yaw), lock), p);
-    Ok(())
+    map(par, ToEuler::<true>, (src, roll, pitch, yaw, lock), EXTRACT)
 }
 
 /// Each rotation matrix (world-from-body, row-major) to its Euler Z-Y-X angles and gimbal flag
-/// (`EulerZyx::from_matrix`, element by element; see the module docs for the rule, the accurate
-/// roll near lock and the lock rule: `√(r00² + r10²) ≤ 16 ε` gives roll = 0 and the flag).
+/// (`EulerZyx::from_matrix`, row by row; see the module docs for the rule, the accurate roll
+/// near lock and the lock rule: `√(r00² + r10²) ≤ 16 ε` gives roll = 0 and the flag). A matrix
+/// that is not finite or has det ≤ 0 gives NaN angles (flag [`GIMBAL_NONE`]).
 ///
 /// # Errors
 /// [`LengthMismatch`] (`roll`, `pitch`, `yaw` or `lock`) if an output differs in length from
 /// `src`.
 #[inline]
-pub fn mats_to_euler(
+pub fn from_mats(
     src: MatsRef<'_>,
     roll: &mut [Real],
     pitch: &mut [Real],
@@ -268,57 +269,45 @@ pub fn mats_to_euler(
     lock: &mut [u8],
     par: Par,
 ) -> Result<(), LengthMismatch> {
-    check_angles(
-        src.len(),
-        roll.len(),
-        pitch.len(),
-        yaw.len(),
-        Some(lock.len()),
-    )?;
-    let p = roll.as_ptr();
-    execute_aligned(par, MatToEuler, (src, (roll, pitch, yaw), lock), p);
-    Ok(())
+    map(
+        par,
+        ToEuler::<false>,
+        (src, roll, pitch, yaw, lock),
+        EXTRACT,
+    )
 }
 
 /// Euler Z-Y-X angles (radians, any values) to unit quaternions
-/// `q_z(yaw) ∘ q_y(pitch) ∘ q_x(roll)` (`EulerZyx::to_quat`, element by element; not re-signed,
-/// so `w` may be negative for large angles).
+/// `q_z(yaw) ∘ q_y(pitch) ∘ q_x(roll)` (`EulerZyx::to_quat`, row by row; not re-signed, so `w`
+/// may be negative for large angles).
 ///
 /// # Errors
 /// [`LengthMismatch`] (`pitch`, `yaw` or `out`) if a slice differs in length from `roll`.
 #[inline]
-pub fn euler_to_quats(
+pub fn to_quats(
     roll: &[Real],
     pitch: &[Real],
     yaw: &[Real],
     out: QuatsMut<'_>,
     par: Par,
 ) -> Result<(), LengthMismatch> {
-    check_angles(roll.len(), roll.len(), pitch.len(), yaw.len(), None)?;
-    check_len("out", out.len(), roll.len())?;
-    let p = out.w.as_ptr();
-    execute_aligned(par, EulerToQuat, ((roll, pitch, yaw), out), p);
-    Ok(())
+    map(par, EulerToQuat, (roll, pitch, yaw, out), BUILD)
 }
 
 /// Euler Z-Y-X angles (radians, any values) to rotation matrices `R_z(yaw) R_y(pitch)
-/// R_x(roll)` (world-from-body, row-major; `EulerZyx::to_matrix`, element by element).
+/// R_x(roll)` (world-from-body, row-major; `EulerZyx::to_matrix`, row by row).
 ///
 /// # Errors
 /// [`LengthMismatch`] (`pitch`, `yaw` or `out`) if a slice differs in length from `roll`.
 #[inline]
-pub fn euler_to_mats(
+pub fn to_mats(
     roll: &[Real],
     pitch: &[Real],
     yaw: &[Real],
     out: MatsMut<'_>,
     par: Par,
 ) -> Result<(), LengthMismatch> {
-    check_angles(roll.len(), roll.len(), pitch.len(), yaw.len(), None)?;
-    check_len("out", out.len(), roll.len())?;
-    let p = out.r00.as_ptr();
-    execute_aligned(par, EulerToMat, ((roll, pitch, yaw), out), p);
-    Ok(())
+    map(par, EulerToMat, (roll, pitch, yaw, out), BUILD)
 }
 
 #[cfg(test)]
@@ -488,12 +477,12 @@ mod tests {
         // angles → quats, mats (against the scalar, componentwise)
         let mut q = Quats::zeros(n);
         let mut qp = Quats::zeros(n);
-        euler_to_quats(&roll, &pitch, &yaw, q.as_mut(), Par::Seq).unwrap();
-        euler_to_quats(&roll, &pitch, &yaw, qp.as_mut(), Par::Rayon(0)).unwrap();
+        to_quats(&roll, &pitch, &yaw, q.as_mut(), Par::Seq).unwrap();
+        to_quats(&roll, &pitch, &yaw, qp.as_mut(), Par::Rayon(0)).unwrap();
         let mut m = Mats::zeros(n);
         let mut mp = Mats::zeros(n);
-        euler_to_mats(&roll, &pitch, &yaw, m.as_mut(), Par::Seq).unwrap();
-        euler_to_mats(&roll, &pitch, &yaw, mp.as_mut(), Par::Rayon(0)).unwrap();
+        to_mats(&roll, &pitch, &yaw, m.as_mut(), Par::Seq).unwrap();
+        to_mats(&roll, &pitch, &yaw, mp.as_mut(), Par::Rayon(0)).unwrap();
         let comp_tol = if F32 { 1e-6 } else { 2e-15 };
         for i in 0..n {
             assert_eq!(q.row(i), qp.row(i));
@@ -518,10 +507,10 @@ mod tests {
         }
         // quats → angles
         let (qa, ql) = seq_par_euler(n, |r, p, y, l, par| {
-            quats_to_euler(q.as_ref(), r, p, y, l, par).unwrap()
+            from_quats(q.as_ref(), r, p, y, l, par).unwrap()
         });
         let (ma, ml) = seq_par_euler(n, |r, p, y, l, par| {
-            mats_to_euler(m.as_ref(), r, p, y, l, par).unwrap()
+            from_mats(m.as_ref(), r, p, y, l, par).unwrap()
         });
         let (mut worst_q, mut worst_m, mut worst_lock) = (0.0f64, 0.0f64, 0.0f64);
         for i in 0..n {
@@ -642,7 +631,7 @@ mod tests {
                     .collect::<Vec<_>>(),
             );
             let (a, l) = seq_par_euler(n, |r, p, y, f, par| {
-                mats_to_euler(mats.as_ref(), r, p, y, f, par).unwrap()
+                from_mats(mats.as_ref(), r, p, y, f, par).unwrap()
             });
             for i in 0..n {
                 let (flag, pitch, comb) = expect[i];
@@ -685,7 +674,7 @@ mod tests {
                     .collect::<Vec<_>>(),
             );
             let (a, l) = seq_par_euler(rows.len(), |r, p, y, f, par| {
-                mats_to_euler(mats.as_ref(), r, p, y, f, par).unwrap()
+                from_mats(mats.as_ref(), r, p, y, f, par).unwrap()
             });
             for i in 0..rows.len() {
                 assert!(a[i].iter().all(|v| v.is_finite()), "matrix {i}: {:?}", a[i]);
@@ -693,7 +682,7 @@ mod tests {
             }
             let q = Quats::from_glam(&quats);
             let (a, _) = seq_par_euler(quats.len(), |r, p, y, f, par| {
-                quats_to_euler(q.as_ref(), r, p, y, f, par).unwrap()
+                from_quats(q.as_ref(), r, p, y, f, par).unwrap()
             });
             for i in 0..quats.len() {
                 assert!(a[i].iter().all(|v| v.is_finite()), "quat {i}: {:?}", a[i]);
@@ -707,14 +696,14 @@ mod tests {
     fn lengths_are_checked() {
         let q = Quats::zeros(3);
         let (mut r, mut p, mut y, mut l) = (vec![0.0; 3], vec![0.0; 3], vec![0.0; 2], vec![0u8; 3]);
-        let e = quats_to_euler(q.as_ref(), &mut r, &mut p, &mut y, &mut l, Par::Seq).unwrap_err();
+        let e = from_quats(q.as_ref(), &mut r, &mut p, &mut y, &mut l, Par::Seq).unwrap_err();
         assert_eq!(e.to_string(), "slice `yaw` has 2 elements, expected 3");
         let mut l4 = vec![0u8; 4];
         y.push(0.0);
-        let e = quats_to_euler(q.as_ref(), &mut r, &mut p, &mut y, &mut l4, Par::Seq).unwrap_err();
+        let e = from_quats(q.as_ref(), &mut r, &mut p, &mut y, &mut l4, Par::Seq).unwrap_err();
         assert_eq!(e.slice, "lock");
         let mut out = Quats::zeros(2);
-        let e = euler_to_quats(&r, &p, &y, out.as_mut(), Par::Seq).unwrap_err();
+        let e = to_quats(&r, &p, &y, out.as_mut(), Par::Seq).unwrap_err();
         assert_eq!(e.slice, "out");
     }
 

@@ -1,4 +1,6 @@
-//! Branch-free, vectorizable elementary functions for one lane: `sin_cos` and `atan2`.
+//! Branch-free, vectorizable lane math: the elementary functions `sin_cos` and `atan2` (here),
+//! the quaternion and rotation-matrix lanes (`quat`) and the pose, point and twist lanes
+//! (`pose`). A kernel file depends on `lanemath` and `exec` only.
 //!
 //! Written once for both widths (the coefficients come from the width's `coeffs` module). Every
 //! function is a straight line of multiplies, adds, one division at most and bit operations, with
@@ -21,6 +23,10 @@
 //! Outside the `sin_cos` domain the argument reduction loses exactness progressively (the result
 //! stays finite up to `|x| < 2^22 · π/2` in f32); infinite or NaN arguments give NaN.
 //! `atan2(±0, +0) = ±0`, `atan2(±0, −0) = ±π`, like libm.
+
+pub(crate) mod planar;
+pub(crate) mod pose;
+pub(crate) mod quat;
 
 use super::Real;
 use super::coeffs::{self, Bits};

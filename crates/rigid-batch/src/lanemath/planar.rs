@@ -1,0 +1,111 @@
+//! Planar lane math: the angle wrap `r(θ) = −π + mod(θ + π, 2π)` and the SE(2) compose,
+//! inverse, ⊖, exp, log and action for one lane (straight-line, branch-free; see the `se2`
+//! kernels for the accuracy).
+
+use super::super::{Real, coeffs, consts};
+use super::{sin_cos_m, sinc_small_m};
+use crate::simd::Madd;
+
+/// The high part of the width's `TAU` constant (`4 · PIO2_1`: few bits, so `k · TAU_HI` is exact
+/// for small integers k).
+const TAU_HI: Real = 4.0 * coeffs::PIO2_1;
+/// `TAU − TAU_HI`, exact (Sterbenz).
+const TAU_LO: Real = consts::TAU - TAU_HI;
+
+/// `r(θ) = −π + mod(θ + π, 2π)` ∈ `[−π, π)` for one lane (`wrap_angle` within 8 ε): angles
+/// in range are returned bit for bit; the quotient comes from the round-to-integer trick (no `floor`,
+/// which is a libm call without SSE4.1), off-by-one corrected by two selects.
+#[inline(always)]
+pub(crate) fn wrap_lane<M: Madd>(theta: Real) -> Real {
+    let in_range = (-consts::PI..consts::PI).contains(&theta);
+    let y = theta + consts::PI;
+    let q = M::madd(y, 1.0 / consts::TAU, -0.5);
+    let k = (q + coeffs::ROUND_MAGIC) - coeffs::ROUND_MAGIC;
+    let r = M::madd(-k, TAU_HI, y);
+    let r = M::madd(-k, TAU_LO, r);
+    let r = if r < 0.0 { r + consts::TAU } else { r };
+    let r = if r >= consts::TAU { r - consts::TAU } else { r };
+    let r = r - consts::PI;
+    let r = if r >= consts::PI { -consts::PI } else { r };
+    if in_range { theta } else { r }
+}
+
+/// `sin h / h` for `|h| ≤ π/2`: its polynomial up to π/4, the quotient above (`s = sin h`).
+#[inline(always)]
+pub(crate) fn sinc_half<M: Madd>(h: Real, s: Real) -> Real {
+    if h.abs() <= consts::FRAC_PI_4 {
+        sinc_small_m::<M>(h * h)
+    } else {
+        s / h
+    }
+}
+
+/// `R(θ) p + t` given `(s, c) = sin_cos θ`.
+#[inline(always)]
+pub(crate) fn act2<M: Madd>(s: Real, c: Real, p: [Real; 2], t: [Real; 2]) -> [Real; 2] {
+    [
+        M::madd(c, p[0], M::madd(-s, p[1], t[0])),
+        M::madd(s, p[0], M::madd(c, p[1], t[1])),
+    ]
+}
+
+/// `a b = (p_a + R(θ_a) p_b, r(θ_a + θ_b))` (`Se2::compose`).
+#[inline(always)]
+pub(crate) fn se2_compose_lane<M: Madd>(a: [Real; 3], b: [Real; 3]) -> [Real; 3] {
+    let (s, c) = sin_cos_m::<M>(a[2]);
+    let t = act2::<M>(s, c, [b[0], b[1]], [a[0], a[1]]);
+    [t[0], t[1], wrap_lane::<M>(a[2] + b[2])]
+}
+
+/// `g⁻¹ = (−R(θ)ᵀ p, r(−θ))` (`Se2::inverse`).
+#[inline(always)]
+pub(crate) fn se2_inverse_lane<M: Madd>(a: [Real; 3]) -> [Real; 3] {
+    let (s, c) = sin_cos_m::<M>(a[2]);
+    let (x, y) = (a[0], a[1]);
+    [
+        -M::madd(c, x, s * y),
+        -M::madd(-s, x, c * y),
+        wrap_lane::<M>(-a[2]),
+    ]
+}
+
+/// `b ⊖ a = (R(θ_a)ᵀ (p_b − p_a), r(θ_b − θ_a))` (`Se2::ominus`, `self = b`).
+#[inline(always)]
+pub(crate) fn se2_ominus_lane<M: Madd>(b: [Real; 3], a: [Real; 3]) -> [Real; 3] {
+    let (s, c) = sin_cos_m::<M>(a[2]);
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    [
+        M::madd(c, dx, s * dy),
+        M::madd(-s, dx, c * dy),
+        wrap_lane::<M>(b[2] - a[2]),
+    ]
+}
+
+/// `Exp(v, ω) = (A v + B J v, r(ω))`, `A = sinc(ω/2) cos(ω/2)`, `B = ω ½ sinc²(ω/2)`
+/// (`Se2::exp`; any ω).
+#[inline(always)]
+pub(crate) fn se2_exp_lane<M: Madd>(z: [Real; 3]) -> [Real; 3] {
+    let w = z[2];
+    let h = 0.5 * w;
+    let (s, c) = sin_cos_m::<M>(h);
+    // |h| may exceed π/2 here: sinc_half's quotient branch is exact there too.
+    let sh = sinc_half::<M>(h, s);
+    let a = sh * c;
+    let b = w * 0.5 * sh * sh;
+    [
+        M::madd(a, z[0], -(b * z[1])),
+        M::madd(a, z[1], b * z[0]),
+        wrap_lane::<M>(w),
+    ]
+}
+
+/// `Log(p, θ) = (a p − (ω/2) J p, ω)` with `ω = r(θ)`, `a = cos(ω/2)/sinc(ω/2)` (`Se2::log`).
+#[inline(always)]
+pub(crate) fn se2_log_lane<M: Madd>(g: [Real; 3]) -> [Real; 3] {
+    let w = wrap_lane::<M>(g[2]);
+    let h = 0.5 * w;
+    let (s, c) = sin_cos_m::<M>(h);
+    let a = c / sinc_half::<M>(h, s);
+    let (x, y) = (g[0], g[1]);
+    [M::madd(a, x, h * y), M::madd(a, y, -(h * x)), w]
+}
