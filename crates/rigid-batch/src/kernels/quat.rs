@@ -457,3 +457,7 @@ pub fn sign_continuity(
 #[cfg(test)]
 #[path = "quat_tests.rs"]
 mod tests;
+
+#[cfg(test)]
+#[path = "policy_tests.rs"]
+mod policy_tests;
