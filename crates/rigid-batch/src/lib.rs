@@ -54,6 +54,10 @@
 //! | `EulerZyx::from_matrix` | `euler::from_mats` |
 //! | `EulerZyx::to_quat` | `euler::to_quats` |
 //! | `EulerZyx::to_matrix` | `euler::to_mats` |
+//! | `EulerSequence::from_quat` (any of the 24 sequences) | `euler::sequence::from_quats` |
+//! | `EulerSequence::from_matrix` | `euler::sequence::from_mats` |
+//! | `EulerSequence::to_quat` | `euler::sequence::to_quats` |
+//! | `EulerSequence::to_matrix` | `euler::sequence::to_mats` |
 //!
 //! (`average`, `registration` and `trajectory` document their own kernels.)
 //!

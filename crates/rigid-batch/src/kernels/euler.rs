@@ -310,6 +310,9 @@ pub fn to_mats(
     map(par, EulerToMat, (roll, pitch, yaw, out), BUILD)
 }
 
+#[path = "euler_sequence.rs"]
+pub mod sequence;
+
 #[cfg(test)]
 #[allow(clippy::needless_range_loop, clippy::unnecessary_cast)] // shared by both widths
 mod tests {
