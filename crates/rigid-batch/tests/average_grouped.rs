@@ -27,12 +27,10 @@ macro_rules! grouped_tests {
         fn $name() {
             use rigid_batch::$w::Quats;
             use rigid_batch::$w::average::{
-                BatchAverageError, GroupIndex, GroupKeys, GroupedQuatAverages,
-                average_quats_grouped,
+                AverageMethod, AverageOptions, AverageStart, BatchAverageError, GroupIndex,
+                GroupKeys, GroupedQuatAverages, QuatAverage, average_grouped,
             };
-            use rigid_core::$w::average::{
-                AverageMethod, AverageOptions, AverageStart, QuatAverage, average,
-            };
+            use rigid_core::$w::average::average;
             use rigid_core::$w::{Real, UnitQuat};
             const F32: bool = Real::EPSILON > 1e-10;
             const TOL: f64 = if F32 { 2e-6 } else { 1e-12 };
@@ -74,9 +72,9 @@ macro_rules! grouped_tests {
             ) -> GroupedQuatAverages {
                 let idx = GroupIndex::from_u64(keys);
                 let q = soa(rows);
-                let g = average_quats_grouped(&idx, q.as_ref(), w, o, Par::Seq).unwrap();
+                let g = average_grouped(&idx, q.as_ref(), w, o, Par::Seq).unwrap();
                 for par in [Par::Rayon(0), Par::Rayon(3)] {
-                    let p = average_quats_grouped(&idx, q.as_ref(), w, o, par).unwrap();
+                    let p = average_grouped(&idx, q.as_ref(), w, o, par).unwrap();
                     assert_eq!(p.averages.as_ref().w(), g.averages.as_ref().w());
                     assert_eq!(p.averages.as_ref().x(), g.averages.as_ref().x());
                     assert_eq!(p.iterations, g.iterations);
@@ -93,7 +91,8 @@ macro_rules! grouped_tests {
                     let u: Vec<UnitQuat> = mine
                         .iter()
                         .map(|&r| {
-                            UnitQuat::from_wxyz(rows[r][0], rows[r][1], rows[r][2], rows[r][3])
+                            UnitQuat::try_from_wxyz(rows[r][0], rows[r][1], rows[r][2], rows[r][3])
+                                .unwrap()
                         })
                         .collect();
                     let ww: Option<Vec<Real>> = w.map(|w| mine.iter().map(|&r| w[r]).collect());
@@ -136,7 +135,9 @@ macro_rules! grouped_tests {
                         ..Default::default()
                     },
                     AverageOptions {
-                        start: AverageStart::Given(UnitQuat::from_wxyz(0.8, 0.2, -0.4, 0.4)),
+                        start: AverageStart::Given(
+                            UnitQuat::try_from_wxyz(0.8, 0.2, -0.4, 0.4).unwrap(),
+                        ),
                         max_iterations: 3,
                         ..Default::default()
                     },
@@ -208,7 +209,7 @@ macro_rules! grouped_tests {
                 let idx = GroupIndex::from_u64(&keys);
                 for par in [Par::Seq, Par::Rayon(0)] {
                     assert_eq!(
-                        average_quats_grouped(&idx, q.as_ref(), Some(&wz), &opts[0], par).err(),
+                        average_grouped(&idx, q.as_ref(), Some(&wz), &opts[0], par).err(),
                         Some(BatchAverageError::ZeroGroupWeight { row: first })
                     );
                 }

@@ -13,10 +13,9 @@ macro_rules! timing {
         #[test]
         #[ignore = "timing; run in release with --ignored --nocapture"]
         fn $name() {
-            use rigid_batch::$w::average::{GroupIndex, average_quats_grouped};
+            use rigid_batch::$w::average::{AverageOptions, GroupIndex, average_grouped};
             use rigid_batch::$w::rotations::log_from_quats;
             use rigid_batch::$w::{Quats, Real, RotVecs};
-            use rigid_core::$w::average::AverageOptions;
             let groups = 1_000_000usize;
             let per = 10usize;
             let n = groups * per;
@@ -29,7 +28,8 @@ macro_rules! timing {
             let centers: Vec<[Real; 3]> = (0..groups)
                 .map(|_| core::array::from_fn(|_| rng.random_range(-2.0..2.0)))
                 .collect();
-            let (mut w, mut x, mut y, mut z) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            let (mut w, mut x, mut y, mut z) =
+                (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
             for r in 0..n {
                 let c = centers[keys[r] as usize];
                 let v: [Real; 3] = core::array::from_fn(|k| c[k] + rng.random_range(-0.3..0.3));
@@ -58,7 +58,7 @@ macro_rules! timing {
             let o = AverageOptions::default();
             let mut res = None;
             let t_avg = best(&mut || {
-                res = Some(average_quats_grouped(&idx, q.as_ref(), None, &o, Par::Rayon(0)).unwrap())
+                res = Some(average_grouped(&idx, q.as_ref(), None, &o, Par::Rayon(0)).unwrap())
             });
             // The same groups with contiguous rows (sorted keys): the gather is sequential, so the
             // difference to the shuffled case is the cost of the random access.
@@ -69,17 +69,22 @@ macro_rules! timing {
             let sorted_keys: Vec<u64> = order.iter().map(|&r| keys[r]).collect();
             let sidx = GroupIndex::from_u64(&sorted_keys);
             let t_sorted = best(&mut || {
-                average_quats_grouped(&sidx, qs.as_ref(), None, &o, Par::Rayon(0)).unwrap();
+                average_grouped(&sidx, qs.as_ref(), None, &o, Par::Rayon(0)).unwrap();
             });
-            println!("{} threads {threads}: contiguous groups {:.1} ms", stringify!($w), t_sorted * 1e3);
+            println!(
+                "{} threads {threads}: contiguous groups {:.1} ms",
+                stringify!($w),
+                t_sorted * 1e3
+            );
             let r = res.unwrap();
             let it: usize = r.iterations.iter().sum();
             assert!(r.converged.iter().all(|&c| c));
             let mut out = RotVecs::zeros(n);
-            let t_log = best(&mut || log_from_quats(q.as_ref(), out.as_mut(), Par::Rayon(0)).unwrap());
+            let t_log =
+                best(&mut || log_from_quats(q.as_ref(), out.as_mut(), Par::Rayon(0)).unwrap());
             let passes = (it + groups) as f64 / groups as f64;
             println!(
-                "{} threads {threads}: GroupIndex::from_u64 {:.1} ms; average_quats_grouped {:.1} ms \
+                "{} threads {threads}: GroupIndex::from_u64 {:.1} ms; average_grouped {:.1} ms \
                  ({:.2} log passes per group on average); batch so3 log {:.1} ms; \
                  grouped / (passes × log) = {:.2}",
                 stringify!($w),

@@ -26,9 +26,10 @@ macro_rules! scale_tests {
         #[allow(clippy::unnecessary_cast)]
         fn $name() {
             use rigid_batch::$w::Quats;
-            use rigid_batch::$w::average::{GroupIndex, average_quats, average_quats_grouped};
+            use rigid_batch::$w::average::{
+                AverageMethod, AverageOptions, GroupIndex, average, average_grouped,
+            };
             use rigid_core::$w::Real;
-            use rigid_core::$w::average::{AverageMethod, AverageOptions};
             let _turn = LEVEL
                 .lock()
                 .unwrap_or_else(std::sync::PoisonError::into_inner);
@@ -74,8 +75,8 @@ macro_rules! scale_tests {
                         ..AverageOptions::default()
                     };
                     for wts in [None, Some(&w[..])] {
-                        let want = average_quats(qu.as_ref(), wts, &opt, Par::Seq).unwrap();
-                        let got = average_quats(qs.as_ref(), wts, &opt, Par::Rayon(0)).unwrap();
+                        let want = average(qu.as_ref(), wts, &opt, Par::Seq).unwrap();
+                        let got = average(qs.as_ref(), wts, &opt, Par::Rayon(0)).unwrap();
                         let (a, b) = (got.average.to_wxyz(), want.average.to_wxyz());
                         let d = dist64(wide(a), wide(b));
                         assert!(
@@ -83,11 +84,9 @@ macro_rules! scale_tests {
                             "{level:?} {method:?} one set: {a:?} vs {b:?} ({d:e})"
                         );
                         assert!(got.residual.is_finite());
-                        let gw = average_quats_grouped(&index, qu.as_ref(), wts, &opt, Par::Seq)
-                            .unwrap();
+                        let gw = average_grouped(&index, qu.as_ref(), wts, &opt, Par::Seq).unwrap();
                         let gs =
-                            average_quats_grouped(&index, qs.as_ref(), wts, &opt, Par::Rayon(0))
-                                .unwrap();
+                            average_grouped(&index, qs.as_ref(), wts, &opt, Par::Rayon(0)).unwrap();
                         for g in 0..index.groups() {
                             let (a, b) = (gs.averages.row(g).unwrap(), gw.averages.row(g).unwrap());
                             let d = dist64(wide(a), wide(b));
@@ -118,8 +117,10 @@ macro_rules! weight_tests {
             // gave NaN, and a total beyond the width's largest value was refused) — in the
             // batch (one set and grouped) and in the core.
             use rigid_batch::$w::Quats;
-            use rigid_batch::$w::average::{GroupIndex, average_quats, average_quats_grouped};
-            use rigid_core::$w::average::{AverageOptions, AverageStart, average};
+            use rigid_batch::$w::average::{
+                AverageOptions, AverageStart, GroupIndex, average, average_grouped,
+            };
+            use rigid_core::$w::average::average as core_average;
             use rigid_core::$w::{Real, UnitQuat};
             let _turn = LEVEL
                 .lock()
@@ -132,21 +133,20 @@ macro_rules! weight_tests {
                 start: AverageStart::First,
                 ..AverageOptions::default()
             };
-            let want = average_quats(q.as_ref(), Some(&[1.0, 1.0]), &opt, Par::Seq).unwrap();
+            let want = average(q.as_ref(), Some(&[1.0, 1.0]), &opt, Par::Seq).unwrap();
             // … and weights so small (subnormal) that `αᵢ eᵢ` would underflow to zero.
             let tiny = Real::MIN_POSITIVE * Real::EPSILON * 4.0;
             let units = [
-                UnitQuat::from_wxyz(1.0, 0.0, 0.0, 0.0),
-                UnitQuat::from_wxyz(h.1, 0.0, h.0, 0.0),
+                UnitQuat::try_from_wxyz(1.0, 0.0, 0.0, 0.0).unwrap(),
+                UnitQuat::try_from_wxyz(h.1, 0.0, h.0, 0.0).unwrap(),
             ];
             let one_group = GroupIndex::from_u32(&[7, 7]);
             for wt in [big, Real::MAX / 1.5, Real::MAX, tiny] {
                 let ws = [wt, wt];
-                let got = average_quats(q.as_ref(), Some(&ws), &opt, Par::Seq).unwrap();
-                let core = average(&units, Some(&ws), &opt).unwrap();
+                let got = average(q.as_ref(), Some(&ws), &opt, Par::Seq).unwrap();
+                let core = core_average(&units, Some(&ws), &opt).unwrap();
                 let grouped =
-                    average_quats_grouped(&one_group, q.as_ref(), Some(&ws), &opt, Par::Seq)
-                        .unwrap();
+                    average_grouped(&one_group, q.as_ref(), Some(&ws), &opt, Par::Seq).unwrap();
                 let b = want.average.to_wxyz();
                 for (what, a, converged) in [
                     ("batch", got.average.to_wxyz(), got.converged),
@@ -169,17 +169,16 @@ macro_rules! weight_tests {
             // Two angles of huge weight average to their midpoint, in the batch and the core.
             let beta: Real = -4.8215e-4;
             let ao = rigid_core::$w::angle::AngleMeanOptions::default();
-            let m =
-                rigid_batch::$w::average::angle_mean_batch(&[beta], Some(&[tiny]), &ao, Par::Seq)
-                    .unwrap();
+            let m = rigid_batch::$w::average::angle_mean(&[beta], Some(&[tiny]), &ao, Par::Seq)
+                .unwrap();
             assert!(
                 (m.mean - beta).abs() <= 4.0 * Real::EPSILON * beta.abs(),
                 "{m:?}"
             );
             for wt in [tiny, Real::MAX] {
                 let (pair, ws) = ([0.25 as Real, 0.75], [wt, wt]);
-                let b = rigid_batch::$w::average::angle_mean_batch(&pair, Some(&ws), &ao, Par::Seq)
-                    .unwrap();
+                let b =
+                    rigid_batch::$w::average::angle_mean(&pair, Some(&ws), &ao, Par::Seq).unwrap();
                 let c = rigid_core::$w::angle::angle_mean(&pair, Some(&ws), ao).unwrap();
                 for (what, mean) in [("batch", b.mean), ("core", c.mean)] {
                     assert!(
