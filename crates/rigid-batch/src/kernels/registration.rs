@@ -1,6 +1,7 @@
 //! Point-set registration over SoA points: the rigid (or similarity) transform `b ≈ s R a + t`
 //! that best aligns corresponding points `a_i ↔ b_i` (Kabsch/Umeyama with the reflection fix;
-//! the solve is `rigid_core::f64::registration::from_moments`, see its module docs).
+//! the solve is the core's `registration::from_moments`, in f64 for both widths; see its module
+//! docs).
 //!
 //! One big problem ([`register`], millions of points) takes exactly two passes over the data:
 //! 1. the weighted centroids `ā`, `b̄` (and `W = Σ α`);
@@ -15,50 +16,28 @@
 //! thread count (serial and parallel are bit-identical at one SIMD level).
 //!
 //! Many small independent problems ([`register_many`]) run one problem per task, each through
-//! the same scalar two-pass code as `rigid_core::f64::registration::register`.
+//! the core's `registration::register` of the width (two passes in f64).
 //!
-//! Results are [`PointRegistration`] (the width's glam types) and errors the core's
-//! [`RegistrationError`] (the f64 one, for both widths: its fields do not depend on the width).
+//! Results are the core's [`Registration`] of the width (the pose B-from-A as the width's core
+//! `Se3`, the scale, the rmsd, the singular values), errors the core's [`RegistrationError`],
+//! as the core's `registration::register` returns them (CONVENTIONS.md, "The library API").
 
 // One source, two widths: `as f64` is a no-op in the f64 build. Index loops over lanes are
 // what vectorizes (and read like the sums they are).
 #![allow(clippy::unnecessary_cast, clippy::needless_range_loop)]
 
 use super::core_width::average::rescaled_weights;
+use super::core_width::registration::from_moments;
+/// The moments, result and error of a registration (the core's, of this width).
+pub use super::core_width::registration::{Moments, Registration, RegistrationError};
 use super::soa::PointsRef;
-use super::{GlamQuat, Real, Vec3};
+use super::{Real, Vec3};
 use crate::exec::{Body, PARALLEL_THRESHOLD, Par, run_at};
 use crate::simd::{Madd, SimdLevel};
 use rayon::prelude::*;
-pub use rigid_core::f64::registration::{Moments, RegistrationError};
 
 /// Partial sums per quantity within a chunk (the vector width the loops are written for).
 pub const LANES: usize = 8;
-
-/// The result of a registration, in this width.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PointRegistration {
-    /// The rotation of B-from-A (unit, canonical sign: w ≥ 0).
-    pub rotation: GlamQuat,
-    /// The translation of B-from-A: `b ≈ scale · R(rotation) a + translation`.
-    pub translation: Vec3,
-    /// The Umeyama scale (exactly 1 unless asked for).
-    pub scale: Real,
-    /// `sqrt(Σ α_i ‖b_i − (s R a_i + t)‖² / Σ α_i)` (plain mean without weights), from the
-    /// moments (accurate to about `√ε_f64 · σ_b` for a near-perfect fit).
-    pub rmsd: Real,
-    /// The singular values of the centred cross-covariance `H / W`, descending.
-    pub singular_values: [f64; 3],
-}
-
-impl PointRegistration {
-    /// The pose as `(translation, rotation)`, the batch crate's pose pair.
-    #[inline]
-    #[must_use]
-    pub fn pose(&self) -> (Vec3, GlamQuat) {
-        (self.translation, self.rotation)
-    }
-}
 
 const CHUNK: usize = crate::exec::CHUNK;
 
@@ -298,26 +277,28 @@ fn first_bad_row(a: PointsRef<'_>, b: PointsRef<'_>, w: Option<&[Real]>) -> Regi
     RegistrationError::NonFinite { index: 0 }
 }
 
+/// The error of a slice `slice` of `len` rows where `expected` (the length of `a`) were due:
+/// the one place registration errors name a length.
+fn length_error(slice: &'static str, len: usize, expected: usize) -> RegistrationError {
+    RegistrationError::LengthMismatch {
+        which: slice,
+        expected,
+        found: len,
+    }
+}
+
 fn check_lengths(
     a: PointsRef<'_>,
     b: PointsRef<'_>,
     w: Option<&[Real]>,
 ) -> Result<(), RegistrationError> {
     if b.len() != a.len() {
-        return Err(RegistrationError::LengthMismatch {
-            which: "b",
-            expected: a.len(),
-            found: b.len(),
-        });
+        return Err(length_error("b", b.len(), a.len()));
     }
     if let Some(w) = w
         && w.len() != a.len()
     {
-        return Err(RegistrationError::LengthMismatch {
-            which: "weights",
-            expected: a.len(),
-            found: w.len(),
-        });
+        return Err(length_error("weights", w.len(), a.len()));
     }
     Ok(())
 }
@@ -376,20 +357,10 @@ pub fn moments(
     })
 }
 
-fn to_width(r: rigid_core::f64::registration::Registration) -> PointRegistration {
-    let q = r.pose.quaternion();
-    let t = r.pose.translation();
-    PointRegistration {
-        rotation: GlamQuat::from_xyzw(q.x as Real, q.y as Real, q.z as Real, q.w as Real),
-        translation: Vec3::new(t.x as Real, t.y as Real, t.z as Real),
-        scale: r.scale as Real,
-        rmsd: r.rmsd as Real,
-        singular_values: r.singular_values,
-    }
-}
-
 /// Registers one (large) problem: the transform B-from-A with `b_i ≈ s R a_i + t` (rigid, or
-/// similarity with `with_scale`), in two passes over the data (see the module docs).
+/// similarity with `with_scale`), in two passes over the data (see the module docs). The result
+/// is the core's [`Registration`]: `pose` is B-from-A (`b_i ≈ scale · pose.rotation() a_i +
+/// pose.translation()`, rotation with w ≥ 0), `rmsd` from the moments.
 ///
 /// # Errors
 /// [`RegistrationError`]: lengths, non-finite values, negative weights, fewer than 3 points of
@@ -400,9 +371,9 @@ pub fn register(
     weights: Option<&[Real]>,
     with_scale: bool,
     par: Par,
-) -> Result<PointRegistration, RegistrationError> {
+) -> Result<Registration, RegistrationError> {
     let m = moments(a, b, weights, par)?;
-    rigid_core::f64::registration::from_moments(&m, with_scale).map(to_width)
+    from_moments(&m, with_scale)
 }
 
 /// Many independent small problems: problem `k` is rows `offsets[k]..offsets[k + 1]` of `a`,
@@ -420,29 +391,22 @@ pub fn register_many(
     offsets: &[usize],
     with_scale: bool,
     par: Par,
-) -> Result<Vec<Result<PointRegistration, RegistrationError>>, RegistrationError> {
+) -> Result<Vec<Result<Registration, RegistrationError>>, RegistrationError> {
     check_lengths(a, b, weights)?;
     if let Some(bad) = offsets
         .iter()
         .enumerate()
         .find(|&(k, &o)| o > a.len() || (k > 0 && o < offsets[k - 1]))
     {
-        return Err(RegistrationError::LengthMismatch {
-            which: "offsets",
-            expected: a.len(),
-            found: *bad.1,
-        });
+        return Err(length_error("offsets", *bad.1, a.len()));
     }
     let solve = |p: &[usize]| {
         let (s, e) = (p[0], p[1]);
-        let pts = |v: PointsRef<'_>| -> Vec<glam::DVec3> {
-            (s..e)
-                .map(|i| glam::DVec3::new(v.x[i] as f64, v.y[i] as f64, v.z[i] as f64))
-                .collect()
+        let pts = |v: PointsRef<'_>| -> Vec<Vec3> {
+            (s..e).map(|i| Vec3::new(v.x[i], v.y[i], v.z[i])).collect()
         };
-        let w: Option<Vec<f64>> = weights.map(|w| w[s..e].iter().map(|&x| x as f64).collect());
-        rigid_core::f64::registration::register(&pts(a), &pts(b), w.as_deref(), with_scale)
-            .map(to_width)
+        let w = weights.map(|w| &w[s..e]);
+        super::core_width::registration::register(&pts(a), &pts(b), w, with_scale)
     };
     let serial = matches!(par, Par::Seq) || offsets.len() < 64;
     Ok(if serial {
@@ -454,6 +418,7 @@ pub fn register_many(
 
 #[cfg(test)]
 mod tests {
+    use super::super::GlamQuat;
     use super::super::soa::Points;
     use super::*;
     use rand::rngs::StdRng;
@@ -497,6 +462,10 @@ mod tests {
         (Points::from_glam(&pa), Points::from_glam(&pb), q, t)
     }
 
+    fn rot(r: &Registration) -> GlamQuat {
+        r.pose.rotation().as_glam()
+    }
+
     fn angle(a: GlamQuat, b: GlamQuat) -> Real {
         let d = a.inverse() * b;
         2.0 * d.xyz().length().atan2(d.w.abs())
@@ -511,7 +480,7 @@ mod tests {
         let (a, b, q, _) = setup(&mut rng, 1001, Vec3::new(3.0, 0.0, -1.0), 4.0);
         let w: Vec<Real> = (0..a.len()).map(|i| 1.0 + (i % 7) as Real).collect();
         let want = register(a.as_ref(), b.as_ref(), Some(&w), true, Par::Seq).unwrap();
-        assert!(angle(want.rotation, q) < if F32 { 2e-6 } else { 1e-12 });
+        assert!(angle(rot(&want), q) < if F32 { 2e-6 } else { 1e-12 });
         for s in [Real::MIN_POSITIVE * Real::EPSILON * 64.0, Real::MAX / 1e4] {
             let ws: Vec<Real> = w.iter().map(|x| x * s).collect();
             let r = register(a.as_ref(), b.as_ref(), Some(&ws), true, Par::Seq)
@@ -528,9 +497,9 @@ mod tests {
             let m = m[0].as_ref().unwrap_or_else(|e| panic!("many {s:e}: {e}"));
             for x in [&r, m] {
                 let tol = if F32 { 1e-5 } else { 1e-11 };
-                assert!(angle(x.rotation, want.rotation) < tol, "{s:e}: {x:?}");
+                assert!(angle(rot(x), rot(&want)) < tol, "{s:e}: {x:?}");
                 assert!(
-                    (x.translation - want.translation).length() < 10.0 * tol,
+                    (x.pose.translation() - want.pose.translation()).length() < 10.0 * tol,
                     "{s:e}"
                 );
                 assert!((x.scale - want.scale).abs() < tol, "{s:e}: {x:?}");
@@ -550,12 +519,8 @@ mod tests {
             let rp = register(a.as_ref(), b.as_ref(), None, false, Par::Rayon(0)).unwrap();
             assert_eq!(r, rp, "n={n}");
             let bound = if F32 { 2e-6 } else { 1e-12 };
-            assert!(
-                angle(r.rotation, q) < bound,
-                "n={n}: {:e}",
-                angle(r.rotation, q)
-            );
-            assert!((r.translation - t).length() < bound * 20.0);
+            assert!(angle(rot(&r), q) < bound, "n={n}: {:e}", angle(rot(&r), q));
+            assert!((r.pose.translation() - t).length() < bound * 20.0);
         }
     }
 
@@ -566,7 +531,7 @@ mod tests {
         let (a, b, q, _) = setup(&mut rng, 200_000, Vec3::new(1e6, 1e6, -1e6), 100.0);
         let r = register(a.as_ref(), b.as_ref(), None, false, Par::Rayon(0)).unwrap();
         let bound = if F32 { 2e-5 } else { 1e-12 };
-        assert!(angle(r.rotation, q) < bound, "{:e}", angle(r.rotation, q));
+        assert!(angle(rot(&r), q) < bound, "{:e}", angle(rot(&r), q));
     }
 
     #[test]
@@ -587,7 +552,7 @@ mod tests {
         b.as_mut().x()[17] = 1e3;
         let r = register(a.as_ref(), b.as_ref(), Some(&w), true, Par::Rayon(0)).unwrap();
         let tol = if F32 { 1e-5 } else { 1e-12 };
-        assert!(angle(r.rotation, q) < tol);
+        assert!(angle(rot(&r), q) < tol);
         assert!((r.scale - s).abs() < tol * s);
         // Problems of 10 rows each, one with a negative weight.
         let offsets: Vec<usize> = (0..=100).map(|k| k * 10).collect();
@@ -603,7 +568,7 @@ mod tests {
         .unwrap();
         assert_eq!(many.len(), 100);
         assert_eq!(many[3], Err(RegistrationError::NegativeWeight { index: 5 }));
-        assert!(angle(many[0].unwrap().rotation, q) < tol * 10.0);
+        assert!(angle(rot(&many[0].unwrap()), q) < tol * 10.0);
         assert!(
             register(a.as_ref(), b.as_ref(), Some(&w), true, Par::Seq)
                 == Err(RegistrationError::NegativeWeight { index: 35 })
@@ -636,5 +601,51 @@ mod tests {
             register(good.as_ref(), two.as_ref(), None, false, Par::Seq),
             Err(RegistrationError::LengthMismatch { which: "b", .. })
         ));
+    }
+
+    /// The batch gives what the core's `registration::register` of its width gives: the same
+    /// `Registration` (pose as the width's `Se3`) to rounding, and equal errors of the same type.
+    #[test]
+    fn matches_the_core_of_its_width() {
+        use super::super::core_width::registration::register as core_register;
+        let mut rng = StdRng::seed_from_u64(24);
+        let (a, b, _, _) = setup(&mut rng, 500, Vec3::new(2.0, -1.0, 0.5), 3.0);
+        let w: Vec<Real> = (0..a.len()).map(|i| 0.5 + (i % 5) as Real).collect();
+        let (ga, gb) = (a.to_glam(), b.to_glam());
+        let tol = if F32 { 1e-5 } else { 1e-12 };
+        for scale in [false, true] {
+            let want = core_register(&ga, &gb, Some(&w), scale).unwrap();
+            let got = register(a.as_ref(), b.as_ref(), Some(&w), scale, Par::Rayon(0)).unwrap();
+            let many = register_many(a.as_ref(), b.as_ref(), Some(&w), &[0, 500], scale, Par::Seq)
+                .unwrap();
+            for r in [&got, many[0].as_ref().unwrap()] {
+                assert!(angle(rot(r), rot(&want)) < tol, "{r:?} vs {want:?}");
+                let dt = (r.pose.translation() - want.pose.translation()).length();
+                assert!(dt < 10.0 * tol, "{r:?} vs {want:?}");
+                assert!((r.scale - want.scale).abs() < tol);
+                assert!((r.rmsd - want.rmsd).abs() < tol);
+            }
+            // register_many solves each problem as the core does, rmsd from the points.
+            assert_eq!(many[0].as_ref().unwrap(), &want);
+        }
+        // The same errors, of the same type, as the core's.
+        let mut bad = b.clone();
+        bad.as_mut().y()[7] = Real::INFINITY;
+        let gbad = bad.to_glam();
+        assert_eq!(
+            register(a.as_ref(), bad.as_ref(), None, false, Par::Seq),
+            core_register(&ga, &gbad, None, false)
+        );
+        let short = Points::from_glam(&gb[..499]);
+        assert_eq!(
+            register(a.as_ref(), short.as_ref(), None, false, Par::Seq),
+            core_register(&ga, &gb[..499], None, false)
+        );
+        let mut neg = w.clone();
+        neg[3] = -1.0;
+        assert_eq!(
+            register(a.as_ref(), b.as_ref(), Some(&neg), false, Par::Seq),
+            core_register(&ga, &gb, Some(&neg), false)
+        );
     }
 }
