@@ -14,8 +14,11 @@ use std::collections::HashMap;
 // Errors of the averages
 // ---------------------------------------------------------------------------------------------
 
-/// Why a batch average could not be computed. Rows are 0-based positions in the input (the
-/// original order, also for grouped averages).
+/// Why a batch average could not be computed, the same type for both widths. Rows are 0-based
+/// positions in the input (the original order, also for grouped averages). The variants the
+/// core's averages share are named as the core names them (`Empty`, `Length`,
+/// `InvalidWeight { row }`, `ZeroTotalWeight`, `InvalidQuaternion { row }`); the others are
+/// the batch's own (angles, groups, dictionary keys, a total that overflows).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BatchAverageError {
     /// The set is empty.
@@ -476,7 +479,8 @@ pub enum OutOfRange {
     Clamp,
 }
 
-/// The errors of trajectory sampling and de-skewing.
+/// The errors of trajectory sampling and de-skewing, the same type for both widths (times are
+/// f64 seconds in both).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum SampleError {
     /// A slice differs in length from the one it must match.
@@ -494,11 +498,11 @@ pub enum SampleError {
     OutOfRange {
         /// The (0-based) row of the point or sample.
         row: usize,
-        /// Its time.
+        /// Its time (seconds).
         time: f64,
-        /// The trajectory's first time.
+        /// The trajectory's first time (seconds).
         start: f64,
-        /// The trajectory's last time.
+        /// The trajectory's last time (seconds).
         end: f64,
     },
 }

@@ -333,7 +333,9 @@ impl<'a, 't> Body<(&'a [f64], PosesMut<'a>)> for Deskew<'t> {
 /// shorter arc), translation linear (`p_k + u (p_(k+1) − p_k)`). Rotation and translation are
 /// interpolated separately (the usual LiDAR/IMU convention), not along the SE(3) screw.
 ///
-/// `traj_times` must be finite and strictly ascending; the segment table (one slerp log per
+/// Times (`traj_times`, `times`) are seconds as f64 in both widths, so Unix or GPS time stamps
+/// (about 1.7e9 s) keep their microseconds; `u` is computed in f64. `traj_times` must be finite
+/// and strictly ascending; the segment table (one slerp log per
 /// segment) is built once per call; each sample costs a branch-free binary search over the
 /// trajectory times (⌈log₂ m⌉ steps) and one exp. A time outside `[t_first, t_last]` (or NaN)
 /// is an error naming its row, or, with [`OutOfRange::Clamp`], takes the end pose.
@@ -360,7 +362,7 @@ pub fn sample(
 
 /// De-skews a point cloud in one pass: each body-frame point `s_i` (taken at `times[i]`) is
 /// mapped to the world frame by the trajectory pose at its own time,
-/// `out[i] = R(t_i) s_i + p(t_i)`, with the pose interpolated as in [`sample`] (slerp +
+/// `out[i] = R(t_i) s_i + p(t_i)`, with the pose interpolated as in [`sample()`] (slerp +
 /// linear). NaN points pass through as NaN.
 ///
 /// # Errors
