@@ -1,9 +1,11 @@
 //! The differential kernel target: batch kernels against their scalar `rigid_core` references
 //! on arbitrary floats, in both widths and at every SIMD level the CPU has.
 //!
-//! Operations 0–13 are in `width.rs`, 14 onwards in `width_more.rs`; a number never changes
-//! meaning (new operations are appended, and corpus files carry an op byte below 14 for the
-//! first fourteen).
+//! The checks live in `width/`, one file per topic (`rotations.rs`, `euler.rs`, `poses.rs`,
+//! `planar.rs`, `trajectory.rs`, `average.rs`, `registration.rs`, with the shared helpers in
+//! `common.rs`), each included into both width modules; `width/run.rs` is the operation table.
+//! A number never changes meaning (new operations are appended, and corpus files carry their op
+//! byte).
 //!
 //! Input layout: byte 0 chooses the operation ([`OPS`] of them, taken modulo), byte 1 the width
 //! (bit 0: 0 = f64, 1 = f32) and the SIMD level (bits 1–2, capped at what the CPU supports); the
@@ -37,8 +39,15 @@ mod w32 {
     /// Largest translation / point / linear-velocity component kept.
     pub(super) const LIN_BOUND: Real = 1e6;
 
-    include!("width.rs");
-    include!("width_more.rs");
+    include!("width/common.rs");
+    include!("width/run.rs");
+    include!("width/rotations.rs");
+    include!("width/euler.rs");
+    include!("width/poses.rs");
+    include!("width/planar.rs");
+    include!("width/trajectory.rs");
+    include!("width/average.rs");
+    include!("width/registration.rs");
 }
 
 #[allow(clippy::unnecessary_cast, clippy::needless_range_loop)]
@@ -56,8 +65,15 @@ mod w64 {
     /// Largest translation / point / linear-velocity component kept.
     pub(super) const LIN_BOUND: Real = 1e9;
 
-    include!("width.rs");
-    include!("width_more.rs");
+    include!("width/common.rs");
+    include!("width/run.rs");
+    include!("width/rotations.rs");
+    include!("width/euler.rs");
+    include!("width/poses.rs");
+    include!("width/planar.rs");
+    include!("width/trajectory.rs");
+    include!("width/average.rs");
+    include!("width/registration.rs");
 }
 
 /// Fuzz body: see the module docs for the input layout.
