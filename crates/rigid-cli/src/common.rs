@@ -15,24 +15,7 @@ use rigid_arrow::{
 };
 use rigid_cli::parse::UsageError;
 
-/// What to do with an invalid rotation or pose value.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum Invalid {
-    /// A data error naming the row (the default).
-    #[default]
-    Error,
-    /// NaN in that row of the output.
-    Nan,
-}
-
-/// A bad value in one row of a batch.
-#[derive(Debug)]
-pub struct RowErr {
-    /// 0-based row within the batch.
-    pub row: usize,
-    /// What is wrong.
-    pub what: String,
-}
+pub use crate::ops::{Invalid, RowErr};
 
 /// Options shared by every command (the global flags).
 #[derive(Clone, Debug, Default)]
@@ -182,21 +165,21 @@ pub fn read_role<'a>(
     Ok(rc.read(&b.batch, b.first_row, ctx.nulls, scratch)?)
 }
 
-/// Run `$body` with `$c: &[&[Real]]` bound in the width module `$w` (`crate::f32` or
-/// `crate::f64`), for the float type of `$slices`.
+/// Run `$body` with `$c: &[&[Real]]` bound in the width module `$w` (`crate::ops::f32` or
+/// `crate::ops::f64`), for the float type of `$slices`.
 #[macro_export]
 macro_rules! by_width {
     ($slices:expr, |$w:ident, $c:ident| $body:expr) => {
         match $slices {
             rigid_arrow::FloatSlices::F32(v) => {
                 #[allow(unused_imports)]
-                use $crate::f32 as $w;
+                use $crate::ops::f32 as $w;
                 let $c: &[&[f32]] = &v;
                 $crate::common::Widened::F32($body)
             }
             rigid_arrow::FloatSlices::F64(v) => {
                 #[allow(unused_imports)]
-                use $crate::f64 as $w;
+                use $crate::ops::f64 as $w;
                 let $c: &[&[f64]] = &v;
                 $crate::common::Widened::F64($body)
             }

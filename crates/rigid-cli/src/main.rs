@@ -7,17 +7,11 @@
 // Structure-of-arrays code indexes several component vectors by one row index.
 #![allow(clippy::needless_range_loop, clippy::type_complexity)]
 
-mod align;
-mod average;
-mod bench;
+mod commands;
 mod common;
-mod demo;
-mod f32;
-mod f64;
-mod generate;
-mod inspect;
-mod rowwise;
-mod validate;
+mod ops;
+
+use commands::{align, average, bench, demo, generate, inspect, validate};
 
 use std::process::ExitCode;
 use std::time::Instant;
@@ -239,7 +233,7 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             ..
         } => done(
             "convert",
-            rowwise::convert(ctx, &input, &output, to, from)?,
+            commands::convert::convert(ctx, &input, &output, to, from)?,
             &output,
         ),
         Command::Transform {
@@ -252,23 +246,34 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             ..
         } => {
             let table = poses.as_deref().zip(index.as_deref());
-            let rows = rowwise::transform(ctx, &input, &output, pose.as_deref(), table, inverse)?;
+            let rows = commands::transform::transform(
+                ctx,
+                &input,
+                &output,
+                pose.as_deref(),
+                table,
+                inverse,
+            )?;
             done("transform", rows, &output)
         }
-        Command::Compose { a, b, output, .. } => {
-            done("compose", rowwise::compose(ctx, &a, &b, &output)?, &output)
-        }
-        Command::Invert { input, output, .. } => {
-            done("invert", rowwise::invert(ctx, &input, &output)?, &output)
-        }
+        Command::Compose { a, b, output, .. } => done(
+            "compose",
+            commands::compose::compose(ctx, &a, &b, &output)?,
+            &output,
+        ),
+        Command::Invert { input, output, .. } => done(
+            "invert",
+            commands::invert::invert(ctx, &input, &output)?,
+            &output,
+        ),
         Command::Relative { input, output, .. } => done(
             "relative",
-            rowwise::trajectory(ctx, &input, &output, false)?,
+            commands::trajectory::trajectory(ctx, &input, &output, false)?,
             &output,
         ),
         Command::Accumulate { input, output, .. } => done(
             "accumulate",
-            rowwise::trajectory(ctx, &input, &output, true)?,
+            commands::trajectory::trajectory(ctx, &input, &output, true)?,
             &output,
         ),
         Command::Integrate {
@@ -281,7 +286,7 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             ..
         } => done(
             "integrate",
-            rowwise::integrate(
+            commands::integrate::integrate(
                 ctx,
                 &input,
                 &output,

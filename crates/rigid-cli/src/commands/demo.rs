@@ -5,11 +5,10 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::average;
 use crate::cli::{Kind, Rep};
+use crate::commands::{average, convert, trajectory, transform};
 use crate::common::{CliError, Ctx, Res, print_line};
 use crate::generate::{self, Spec};
-use crate::rowwise;
 
 struct Step<'a> {
     dir: &'a Path,
@@ -144,7 +143,7 @@ fn run(ctx: &Ctx, dir: &Path, np: u64, nr: u64, nposes: u64) -> Res<()> {
     print_line("run (each step reads its input file and writes its output file):")?;
     let moved = st.path("cloud-moved.arrow");
     st.run("transform cloud by one pose", &[&cloud], np, || {
-        rowwise::transform(
+        transform::transform(
             ctx,
             &cloud,
             &moved,
@@ -158,31 +157,31 @@ fn run(ctx: &Ctx, dir: &Path, np: u64, nr: u64, nposes: u64) -> Res<()> {
         "transform cloud by its frame's pose (--poses --index frame)",
         &[&cloud, &traj],
         np,
-        || rowwise::transform(ctx, &cloud, &world, None, Some((&traj, "frame")), false),
+        || transform::transform(ctx, &cloud, &world, None, Some((&traj, "frame")), false),
     )?;
     let back = st.path("cloud-body.arrow");
     st.run("transform back (--inverse)", &[&world, &traj], np, || {
-        rowwise::transform(ctx, &world, &back, None, Some((&traj, "frame")), true)
+        transform::transform(ctx, &world, &back, None, Some((&traj, "frame")), true)
     })?;
     let mats = st.path("matrices.arrow");
     st.run("convert rotations quat -> matrix", &[&rots], nr, || {
-        rowwise::convert(ctx, &rots, &mats, Rep::Matrix, None)
+        convert::convert(ctx, &rots, &mats, Rep::Matrix, None)
     })?;
     let rv = st.path("rotvecs.arrow");
     st.run("convert matrix -> rotvec", &[&mats], nr, || {
-        rowwise::convert(ctx, &mats, &rv, Rep::Rotvec, None)
+        convert::convert(ctx, &mats, &rv, Rep::Rotvec, None)
     })?;
     let eul = st.path("euler.arrow");
     st.run("convert rotvec -> euler-zyx", &[&rv], nr, || {
-        rowwise::convert(ctx, &rv, &eul, Rep::EulerZyx, None)
+        convert::convert(ctx, &rv, &eul, Rep::EulerZyx, None)
     })?;
     let twists = st.path("twists.arrow");
     st.run("convert poses -> twist", &[&traj], nposes, || {
-        rowwise::convert(ctx, &traj, &twists, Rep::Twist, None)
+        convert::convert(ctx, &traj, &twists, Rep::Twist, None)
     })?;
     let steps = st.path("steps.arrow");
     st.run("relative (trajectory steps)", &[&traj], nposes, || {
-        rowwise::trajectory(ctx, &traj, &steps, false)
+        trajectory::trajectory(ctx, &traj, &steps, false)
     })?;
     let avg = st.path("averages.arrow");
     let opts = average::Options {

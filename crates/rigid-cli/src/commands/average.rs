@@ -8,7 +8,6 @@
 //! `--group`) averages every group over the threads of the global pool (`--threads`).
 
 use std::collections::HashMap;
-use std::fmt;
 use std::sync::Arc;
 
 use arrow_array::{
@@ -21,6 +20,7 @@ use rigid_arrow::{FloatBufs, FloatSlices, RecognizeOptions, Role, find_role};
 use crate::common::{
     CliError, Ctx, Progress, Res, RowErr, Widened, open, read_role, role_label, row_error,
 };
+use crate::ops::{AverageFailure, AverageParams, KeyCol, OutKeys};
 
 /// The options of `rigid average`.
 #[derive(Clone, Debug, Default)]
@@ -35,76 +35,6 @@ pub struct Options {
     pub tolerance: Option<f64>,
     /// `--max-iterations`.
     pub max_iterations: Option<usize>,
-}
-
-/// The method options of the average, for either width.
-#[derive(Clone, Copy, Debug)]
-pub struct AverageParams {
-    /// `--method chordal`.
-    pub chordal: bool,
-    /// `--tolerance` (radians).
-    pub tolerance: Option<f64>,
-    /// `--max-iterations`.
-    pub max_iterations: Option<usize>,
-}
-
-/// The group key of every row of the input, in row order.
-pub enum KeyCol {
-    /// A signed integer column (or dictionary of signed integers), widened to `i64`.
-    Signed(Vec<i64>),
-    /// An unsigned integer column (or dictionary of unsigned integers), widened to `u64`.
-    Unsigned(Vec<u64>),
-    /// A string or dictionary column: `names` are the distinct strings (in order of first
-    /// appearance), `ids[row]` indexes them.
-    Names {
-        /// The distinct strings.
-        names: Vec<String>,
-        /// One id per row.
-        ids: Vec<u32>,
-    },
-}
-
-/// The keys of the output, one per group, ascending.
-pub enum OutKeys {
-    /// Signed integer keys.
-    Signed(Vec<i64>),
-    /// Unsigned integer keys.
-    Unsigned(Vec<u64>),
-    /// String keys.
-    Str(Vec<String>),
-}
-
-/// One group key, for messages (strings quoted).
-pub enum OutKey {
-    /// A signed integer key.
-    Signed(i64),
-    /// An unsigned integer key.
-    Unsigned(u64),
-    /// A string key.
-    Str(String),
-}
-
-impl fmt::Display for OutKey {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Signed(k) => write!(f, "{k}"),
-            Self::Unsigned(k) => write!(f, "{k}"),
-            Self::Str(k) => write!(f, "{k:?}"),
-        }
-    }
-}
-
-/// Why the average could not be computed.
-pub enum AverageFailure {
-    /// One group cannot be averaged.
-    Group {
-        /// Its key.
-        key: OutKey,
-        /// Why.
-        what: String,
-    },
-    /// The whole set (or the call) failed.
-    Set(String),
 }
 
 /// How the keys of a group column are collected.
@@ -367,7 +297,7 @@ fn key_array(dt: &DataType, keys: OutKeys) -> ArrayRef {
 }
 
 /// The rows held, in the input's width.
-type Rows = Widened<crate::f32::ops::AverageRows, crate::f64::ops::AverageRows>;
+type Rows = Widened<crate::ops::f32::AverageRows, crate::ops::f64::AverageRows>;
 
 /// `rigid average`: returns (rows read, groups written, the most iterations any group took).
 pub fn average(ctx: &Ctx, input: &str, output: &str, o: &Options) -> Res<(u64, usize, u64)> {
@@ -414,8 +344,8 @@ pub fn average(ctx: &Ctx, input: &str, output: &str, o: &Options) -> Res<(u64, u
 
     let weighted = wrc.is_some();
     let mut rows_held: Rows = match float {
-        rigid_arrow::FloatType::F32 => Widened::F32(crate::f32::ops::AverageRows::new(weighted)),
-        rigid_arrow::FloatType::F64 => Widened::F64(crate::f64::ops::AverageRows::new(weighted)),
+        rigid_arrow::FloatType::F32 => Widened::F32(crate::ops::f32::AverageRows::new(weighted)),
+        rigid_arrow::FloatType::F64 => Widened::F64(crate::ops::f64::AverageRows::new(weighted)),
     };
     let mut keys = group.as_ref().map(|(_, g, kind, _)| KeyCollector {
         file: file.clone(),
@@ -437,9 +367,16 @@ pub fn average(ctx: &Ctx, input: &str, output: &str, o: &Options) -> Res<(u64, u
             |label: &str, e: RowErr| row_error(&file, label, b.first_row + e.row as u64, &e.what);
         // Checked and normalised in the input's width.
         let s = read_role(ctx, &rc, &b, &mut s1)?;
+        let viewed = |e: rigid_batch::LengthMismatch| {
+            CliError::data(format!("{file}: columns {label}: {e}"))
+        };
         match (&mut rows_held, s) {
-            (Widened::F32(r), FloatSlices::F32(c)) => r.push_quats(&c, ctx.invalid),
-            (Widened::F64(r), FloatSlices::F64(c)) => r.push_quats(&c, ctx.invalid),
+            (Widened::F32(r), FloatSlices::F32(c)) => {
+                r.push_quats(crate::ops::f32::quats(&c).map_err(viewed)?, ctx.invalid)
+            }
+            (Widened::F64(r), FloatSlices::F64(c)) => {
+                r.push_quats(crate::ops::f64::quats(&c).map_err(viewed)?, ctx.invalid)
+            }
             _ => {
                 return Err(CliError::data(format!(
                     "{file}: column '{label}' changed its float type"
@@ -451,11 +388,11 @@ pub fn average(ctx: &Ctx, input: &str, output: &str, o: &Options) -> Res<(u64, u
             let s = read_role(ctx, wrc, &b, &mut s2)?;
             match &mut rows_held {
                 Widened::F32(r) => {
-                    let w = crate::f32::ops::weights_checked(&s).map_err(|e| at(wlabel, e))?;
+                    let w = crate::ops::f32::weights_checked(&s).map_err(|e| at(wlabel, e))?;
                     r.push_weights(&w);
                 }
                 Widened::F64(r) => {
-                    let w = crate::f64::ops::weights_checked(&s).map_err(|e| at(wlabel, e))?;
+                    let w = crate::ops::f64::weights_checked(&s).map_err(|e| at(wlabel, e))?;
                     r.push_weights(&w);
                 }
             }
