@@ -1,7 +1,7 @@
 //! The numeric work of the commands on one batch, between the commands and the batch kernels:
 //! the commands (one file per command) read a role's Arrow columns into slices and call
-//! [`f32`] or [`f64`] by the columns' float type; this module calls `rigid_batch` and
-//! `rigid_core`, and depends on no command.
+//! [`f32`](mod@f32) or [`f64`](mod@f64) by the columns' float type; this module calls
+//! `rigid_batch` and `rigid_core`, and depends on no command.
 //!
 //! The types here do not depend on the width and are compiled once; the functions in
 //! `src/ops/width/` are compiled once per width (`src/ops/f32.rs`, `src/ops/f64.rs` include them
