@@ -2,29 +2,9 @@
 
 use core::fmt;
 
-/// A slice whose length differs from the others of a batch (checked once, when a view is built or
-/// a kernel is called).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct LengthMismatch {
-    /// The name of the slice that is off (a component such as `qy`, or an argument such as `out`).
-    pub slice: &'static str,
-    /// Its length.
-    pub len: usize,
-    /// The length the batch has.
-    pub expected: usize,
-}
-
-impl fmt::Display for LengthMismatch {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "slice `{}` has {} elements, expected {}",
-            self.slice, self.len, self.expected
-        )
-    }
-}
-
-impl std::error::Error for LengthMismatch {}
+/// The one length error of core and batch (`rigid_core::LengthMismatch`): the slice that is
+/// off, its length and the length the batch has.
+pub use rigid_core::LengthMismatch;
 
 /// Checks `len == expected`, naming `slice` otherwise.
 #[inline]

@@ -39,27 +39,6 @@ pub mod average;
 pub mod registration;
 #[path = "kernels/trajectory.rs"]
 pub mod trajectory;
+#[path = "kernels/interpolate.rs"]
+pub(crate) mod interpolate;
 
-/// The lane helpers and kernels `average` and `trajectory` import under their former module
-/// names (`rotations`, `poses`): thin re-exports of `lanemath` and `quat`.
-pub(crate) mod rotations {
-    pub(crate) use super::lanemath::quat::{
-        exp_quat_lane, log_quat_lane, normalize_any_lane, normalize_lane,
-    };
-    pub(crate) use super::quat::normalize as normalize_quats;
-}
-
-/// See [`rotations`].
-pub(crate) mod poses {
-    pub(crate) use super::lanemath::pose::{
-        Pose, Q, Slice, add3, axpy, compose_lane, exp_lane, join_pose, log_lane, ominus_lane,
-        qconj, qmul, rotate, split_pose,
-    };
-    pub(crate) use crate::exec::{RowsMut, RowsRef};
-    pub(crate) use crate::macros::body;
-
-    #[cfg(test)]
-    pub(crate) mod tests {
-        pub(crate) use super::super::se3::tests::*;
-    }
-}

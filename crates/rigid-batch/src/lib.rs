@@ -148,6 +148,7 @@ pub(crate) mod aligned;
 mod error;
 pub(crate) mod exec;
 mod macros;
+mod neutral;
 mod simd;
 mod validation;
 
@@ -157,6 +158,7 @@ pub mod f64;
 pub use aligned::ALIGN;
 pub use error::{IndexedError, LengthMismatch};
 pub use exec::{CHUNK, PARALLEL_THRESHOLD, Par};
+pub use neutral::{BatchAverageError, Frame, GroupIndex, GroupKeys, OutOfRange, SampleError};
 pub use simd::{SimdLevel, set_simd_level};
 pub use validation::Validation;
 

@@ -47,10 +47,6 @@
 
 #![allow(clippy::duplicate_mod)] // compiled once per width, like every shared kernel file
 
-// The crate's width-neutral types. Declared here until the crate root declares
-// `mod neutral;` (then this becomes `use crate::neutral;`).
-#[path = "../neutral.rs"]
-pub(crate) mod neutral;
 
 #[path = "average/angle.rs"]
 mod angle;
@@ -72,7 +68,7 @@ pub use super::core_width::average::{
 };
 pub use angle::angle_mean;
 pub use grouped::{GroupedAngleMeans, GroupedQuatAverages, angle_mean_grouped, average_grouped};
-pub use neutral::{BatchAverageError, GroupIndex, GroupKeys};
+pub use crate::neutral::{BatchAverageError, GroupIndex, GroupKeys};
 pub use one_set::average;
 pub use reduce::LANES;
 
@@ -80,7 +76,8 @@ use super::core_width::UnitQuat;
 use super::core_width::angle::{angle_mean as core_angle_mean, wrap_angle};
 use super::core_width::average::{chordal_from_moment, rescaled_weights};
 use super::lanemath::sin_cos_m;
-use super::rotations::{log_quat_lane, normalize_any_lane, normalize_quats};
+use super::lanemath::quat::{log_quat_lane, normalize_any_lane};
+use super::quat::normalize as normalize_quats;
 use super::soa::{Quats, QuatsRef};
 use super::{GlamQuat, Real, Vec3, coeffs, consts, rodrigues};
 use crate::error::LengthMismatch;

@@ -1,17 +1,16 @@
-//! Interpolation kernels: batch slerp of unit quaternions (`UnitQuat::slerp` row by row, to be
-//! re-exported as `quat::slerp`, `quat::slerp_one`) and SE(3) geodesic interpolation of poses
-//! (`Se3::interpolate`, as `se3::interpolate`, `se3::interpolate_one`). Formulas as in
+//! Interpolation kernels: batch slerp of unit quaternions (`UnitQuat::slerp` row by row, public
+//! as `quat::slerp`, `quat::slerp_one`) and SE(3) geodesic interpolation of poses
+//! (`Se3::interpolate`, public as `se3::interpolate`, `se3::interpolate_one`). Formulas as in
 //! CONVENTIONS.md ("Interpolation"): `a Exp(t Log(a⁻¹ b))`, quaternions `[w, x, y, z]` Hamilton,
 //! poses world-from-body `(p, q)`.
-//!
-//! `trajectory` declares this file for now, so the paths below go through `super::super`
-//! (the width module); declared from the width module they lose one `super::`.
 
-use super::super::Real;
-use super::super::poses::{Pose, Q, compose_lane, exp_lane, log_lane, ominus_lane, qconj, qmul};
-use super::super::poses::{RowsMut, RowsRef, Slice, body};
-use super::super::rotations::{exp_quat_lane, log_quat_lane, normalize_lane};
-use super::super::soa::{PosesMut, PosesRef, QuatsMut, QuatsRef};
+use super::Real;
+use super::lanemath::pose::{
+    Pose, Q, Slice, compose_lane, exp_lane, log_lane, ominus_lane, qconj, qmul,
+};
+use super::lanemath::quat::{exp_quat_lane, log_quat_lane, normalize_lane};
+use crate::macros::body;
+use super::soa::{PosesMut, PosesRef, QuatsMut, QuatsRef};
 use crate::Par;
 use crate::error::{LengthMismatch, check_len};
 use crate::exec::execute_aligned;
@@ -129,10 +128,10 @@ pub fn interpolate_one(
 // Shared by both widths: casts that are no-ops in one width, indexed loops over several columns.
 #[allow(clippy::unnecessary_cast, clippy::needless_range_loop)]
 mod tests {
-    use super::super::super::poses::tests::{
+    use super::se3::tests::{
         TOL, TTOL, Worst, pose_at, pose_err, poses, row64, seq_par,
     };
-    use super::super::super::soa::{Poses, Quats};
+    use super::soa::{Poses, Quats};
     use super::*;
     use crate::testutil::{LENGTHS, each_level};
     use glam::DQuat;

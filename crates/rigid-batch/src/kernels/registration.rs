@@ -268,23 +268,23 @@ fn first_bad_row(a: PointsRef<'_>, b: PointsRef<'_>, w: Option<&[Real]>) -> Regi
         let wi = w.map_or(1.0, |w| w[i]);
         let vals = [a.x[i], a.y[i], a.z[i], b.x[i], b.y[i], b.z[i], wi];
         if vals.iter().any(|v| !v.is_finite()) {
-            return RegistrationError::NonFinite { index: i };
+            return RegistrationError::NonFinite { row: i };
         }
         if wi < 0.0 {
-            return RegistrationError::NegativeWeight { index: i };
+            return RegistrationError::NegativeWeight { row: i };
         }
     }
-    RegistrationError::NonFinite { index: 0 }
+    RegistrationError::NonFinite { row: 0 }
 }
 
 /// The error of a slice `slice` of `len` rows where `expected` (the length of `a`) were due:
 /// the one place registration errors name a length.
 fn length_error(slice: &'static str, len: usize, expected: usize) -> RegistrationError {
-    RegistrationError::LengthMismatch {
-        which: slice,
+    RegistrationError::Length(crate::LengthMismatch {
+        slice,
+        len,
         expected,
-        found: len,
-    }
+    })
 }
 
 fn check_lengths(

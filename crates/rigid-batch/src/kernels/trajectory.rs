@@ -5,7 +5,7 @@
 //! Time stamps are f64 seconds in both widths. The element-wise interpolations (slerp, SE(3)
 //! geodesic) are in the `interpolate` kernels.
 //!
-//! Conventions as in [`super::poses`]: poses world-from-body `(p, q)`, `x_a ⊕ x_b = x_a x_b`,
+//! Conventions as in [`super::se3`]: poses world-from-body `(p, q)`, `x_a ⊕ x_b = x_a x_b`,
 //! `x_b ⊖ x_a = x_a⁻¹ x_b`, quaternions `[w, x, y, z]` Hamilton.
 //!
 //! ## The scan
@@ -25,28 +25,26 @@
 //! crate's BENCHMARKS/report): `|‖q‖ − 1|` stays at rounding level; the pose error grows like
 //! any chain of roundings, not from the norm.
 
-use super::poses::{
-    Pose, Q, RowsMut, RowsRef, Slice, add3, axpy, body, compose_lane, join_pose, ominus_lane,
-    qconj, qmul, rotate, split_pose,
+use super::lanemath::pose::{
+    Pose, Q, Slice, add3, axpy, compose_lane, join_pose, ominus_lane, qconj, qmul, rotate,
+    split_pose,
 };
-use super::rotations::{exp_quat_lane, log_quat_lane, normalize_lane};
+use super::lanemath::quat::{exp_quat_lane, log_quat_lane, normalize_lane};
+use crate::exec::{RowsMut, RowsRef};
+use crate::macros::body;
 use super::soa::{PointsMut, PointsRef, PosesMut, PosesRef, QuatsMut};
 use super::{GlamQuat, Real};
 use crate::error::{LengthMismatch, check_len};
 use crate::exec::{Body, Par, Split, execute_aligned, run_at, task_count};
 use crate::simd::{Madd, Plain, SimdLevel};
 
-// The element-wise interpolations; declared here until the width modules declare it (then
-// `quat` re-exports `slerp`, `slerp_one` and `se3` `interpolate`, `interpolate_one`).
-#[path = "interpolate.rs"]
-pub mod interpolate;
 #[path = "trajectory/sample.rs"]
 mod sample;
 #[cfg(test)]
 #[path = "trajectory/tests.rs"]
 mod tests;
 
-pub use super::average::neutral::{Frame, OutOfRange, SampleError};
+pub use crate::neutral::{Frame, OutOfRange, SampleError};
 pub use sample::{deskew, deskew_in_place, sample};
 
 /// The block length of the prefix scans (16 Ki elements; fixed, so serial and parallel runs cut

@@ -4,7 +4,7 @@
 // Shared by both widths: casts that are no-ops in one width, indexed loops over several columns.
 #![allow(clippy::unnecessary_cast, clippy::needless_range_loop)]
 
-use super::super::poses::tests::{
+use super::super::se3::tests::{
     F32, TOL, TTOL, Worst, pose_at, pose_err, poses, row64, seq_par, to64,
 };
 use super::super::soa::{Points, Poses, Quats};
