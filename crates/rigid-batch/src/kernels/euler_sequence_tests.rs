@@ -110,10 +110,10 @@ fn check(s: EulerSequence, n: usize) {
             qp.row(i).map(|r| r.map(Real::to_bits))
         );
         let t64 = [a[i] as f64, b[i] as f64, c[i] as f64];
-        let want = s64.to_quat(t64);
+        let want = rigid_core::f64::euler::to_quat(s64, t64);
         let qi = q.row(i).unwrap();
         assert!(qangle(q64(qi), want) <= TOL, "to_quats {what}");
-        let wm = glam::DMat3::from(s64.to_matrix(t64))
+        let wm = glam::DMat3::from(rigid_core::f64::euler::to_matrix(s64, t64))
             .transpose()
             .to_cols_array();
         let gm = m.row(i).unwrap();
@@ -121,14 +121,14 @@ fn check(s: EulerSequence, n: usize) {
         assert!(e <= 2.0 * TOL, "to_mats {what}: {e:e}");
         // extraction: the core of this width decides the flag; the angles reproduce the row
         let qw = core_width::UnitQuat::try_from_wxyz(qi[0], qi[1], qi[2], qi[3]).unwrap();
-        let (core_angles, core_lock) = s.from_quat(&qw);
+        let (core_angles, core_lock) = core_width::euler::from_quat(s, qw);
         for (o, l, src) in [(&fq, &lq, "from_quats"), (&fm, &lm, "from_mats")] {
             let got = [o[0][i] as f64, o[1][i] as f64, o[2][i] as f64];
             if src == "from_quats" {
                 assert_eq!(l[i], flag_of_w(core_lock), "{src} flag {what}");
             }
             assert!(
-                qangle(s64.to_quat(got), q64(qi)) <= 2.0 * TOL,
+                qangle(rigid_core::f64::euler::to_quat(s64, got), q64(qi)) <= 2.0 * TOL,
                 "{src} reproduces {what}: {got:?}"
             );
             for k in [0, 2] {

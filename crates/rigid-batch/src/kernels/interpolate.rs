@@ -128,10 +128,10 @@ pub fn interpolate_one(
 // Shared by both widths: casts that are no-ops in one width, indexed loops over several columns.
 #[allow(clippy::unnecessary_cast, clippy::needless_range_loop)]
 mod tests {
-    use super::se3::tests::{
+    use super::super::se3::tests::{
         TOL, TTOL, Worst, pose_at, pose_err, poses, row64, seq_par,
     };
-    use super::soa::{Poses, Quats};
+    use super::super::soa::{Poses, Quats};
     use super::*;
     use crate::testutil::{LENGTHS, each_level};
     use glam::DQuat;
@@ -193,7 +193,7 @@ mod tests {
                 for i in 0..n {
                     let (ai, bi) = (pose_at(&a, i), pose_at(&b, i));
                     // exactly opposite rotations (180° apart) have two geodesics: skip those
-                    if ai.angle_to(&bi) > std::f64::consts::PI - 1e-3 {
+                    if ai.angle_to(bi) > std::f64::consts::PI - 1e-3 {
                         continue;
                     }
                     let ti = t[i] as f64;
@@ -213,10 +213,10 @@ mod tests {
                         ),
                         0.0,
                     ));
-                    wg.add(pose_err(g.row(i).unwrap(), &ai.interpolate(&bi, ti)));
+                    wg.add(pose_err(g.row(i).unwrap(), &ai.interpolate(bi, ti)));
                     wg.add(pose_err(
                         g1.row(i).unwrap(),
-                        &ai.interpolate(&bi, 0.3 as Real as f64),
+                        &ai.interpolate(bi, 0.3 as Real as f64),
                     ));
                 }
                 ws.check("slerp", 2.0 * TOL, 0.0);

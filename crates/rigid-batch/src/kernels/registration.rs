@@ -306,7 +306,7 @@ fn check_lengths(
 /// The two-pass [`Moments`] of one problem over SoA points (`weights` optional, `α_i ≥ 0`).
 ///
 /// # Errors
-/// [`RegistrationError::LengthMismatch`]; [`RegistrationError::NonFinite`] /
+/// [`RegistrationError::Length`]; [`RegistrationError::NonFinite`] /
 /// [`RegistrationError::NegativeWeight`] naming the first offending row (found by a scan that
 /// runs only when pass 1 saw one).
 pub fn moments(
@@ -383,7 +383,7 @@ pub fn register(
 ///
 /// # Errors
 /// The outer error: mismatched lengths, or `offsets` decreasing or past the end
-/// ([`RegistrationError::LengthMismatch`] with `which = "offsets"`).
+/// ([`RegistrationError::Length`] naming `offsets`).
 pub fn register_many(
     a: PointsRef<'_>,
     b: PointsRef<'_>,
@@ -567,11 +567,11 @@ mod tests {
         )
         .unwrap();
         assert_eq!(many.len(), 100);
-        assert_eq!(many[3], Err(RegistrationError::NegativeWeight { index: 5 }));
+        assert_eq!(many[3], Err(RegistrationError::NegativeWeight { row: 5 }));
         assert!(angle(rot(&many[0].unwrap()), q) < tol * 10.0);
         assert!(
             register(a.as_ref(), b.as_ref(), Some(&w), true, Par::Seq)
-                == Err(RegistrationError::NegativeWeight { index: 35 })
+                == Err(RegistrationError::NegativeWeight { row: 35 })
         );
     }
 
@@ -595,11 +595,11 @@ mod tests {
         let good = Points::from_glam(&line);
         assert_eq!(
             register(good.as_ref(), bad.as_ref(), None, false, Par::Seq),
-            Err(RegistrationError::NonFinite { index: 42 })
+            Err(RegistrationError::NonFinite { row: 42 })
         );
         assert!(matches!(
             register(good.as_ref(), two.as_ref(), None, false, Par::Seq),
-            Err(RegistrationError::LengthMismatch { which: "b", .. })
+            Err(RegistrationError::Length(crate::LengthMismatch { slice: "b", .. }))
         ));
     }
 

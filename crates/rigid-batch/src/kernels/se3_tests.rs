@@ -252,11 +252,11 @@ fn check_all(n: usize, report: bool) -> [Worst; 9] {
         assert_eq!(cri.row(i), cr.row(i));
         assert_eq!(invi.row(i), inv.row(i));
         assert_eq!(ad1i.row(i), ad1.row(i));
-        w[0].add(pose_err(c.row(i).unwrap(), &ai.compose(&bi)));
-        w[1].add(pose_err(cl.row(i).unwrap(), &g64.compose(&bi)));
-        w[1].add(pose_err(cr.row(i).unwrap(), &ai.compose(&g64)));
+        w[0].add(pose_err(c.row(i).unwrap(), &ai.compose(bi)));
+        w[1].add(pose_err(cl.row(i).unwrap(), &g64.compose(bi)));
+        w[1].add(pose_err(cr.row(i).unwrap(), &ai.compose(g64)));
         w[2].add(pose_err(inv.row(i).unwrap(), &ai.inverse()));
-        w[3].add(pose_err(om.row(i).unwrap(), &bi.ominus(&ai)));
+        w[3].add(pose_err(om.row(i).unwrap(), &bi.ominus(ai)));
         w[4].add(pose_err(ex.row(i).unwrap(), &Se3::exp(zi)));
         // log: against the scalar log; at θ = π the sign of ω may differ, so compare the
         // rotation and check exp(log) = g.
@@ -401,8 +401,8 @@ fn unit_quaternion_reference_sanity() {
     for ax in [DVec3::X, DVec3::Y, DVec3::Z] {
         let g = Se3::new(
             DVec3::ZERO,
-            UnitQuat::from_axis_angle(ax, std::f64::consts::PI),
+            UnitQuat::try_from_axis_angle(ax, std::f64::consts::PI).unwrap(),
         );
-        assert!(g.compose(&g).log().angle() < 1e-15);
+        assert!(g.compose(g).log().angle() < 1e-15);
     }
 }

@@ -42,7 +42,7 @@ fn cluster(rng: &mut StdRng, n: usize, center: GlamQuat, spread: Real) -> Vec<Gl
 }
 
 fn units(v: &[GlamQuat]) -> Vec<UnitQuat> {
-    v.iter().map(|&q| UnitQuat::from_glam(q)).collect()
+    v.iter().map(|&q| UnitQuat::try_from_glam(q).unwrap()).collect()
 }
 
 fn batch(v: &[GlamQuat], w: Option<&[Real]>, o: &AverageOptions, par: Par) -> QuatAverage {
@@ -190,8 +190,8 @@ fn one_element_and_two_element_slerp() {
         let r = batch(&[a * 2.5], None, &AverageOptions::default(), Par::Seq);
         assert!(dist(r.average.as_glam(), a) <= KNOWN);
         assert!(r.residual <= AverageOptions::default().tolerance);
-        let mid = UnitQuat::from_glam(a)
-            .slerp(UnitQuat::from_glam(b), 0.5)
+        let mid = UnitQuat::try_from_glam(a).unwrap()
+            .slerp(UnitQuat::try_from_glam(b).unwrap(), 0.5)
             .as_glam();
         let r = batch(&[a, -b], None, &AverageOptions::default(), Par::Seq);
         assert!(
@@ -267,7 +267,7 @@ fn batch_equals_scalar_reference_and_serial_equals_parallel() {
             let starts = [
                 AverageStart::Chordal,
                 AverageStart::First,
-                AverageStart::Given(UnitQuat::from_glam(rv(0.9, -0.4, 0.3))),
+                AverageStart::Given(UnitQuat::try_from_glam(rv(0.9, -0.4, 0.3)).unwrap()),
             ];
             for o in starts
                 .iter()
@@ -488,7 +488,7 @@ fn grouped_equals_scalar_reference() {
     }
     for (k, key) in ks.iter().enumerate() {
         let rows = &rows_of[key];
-        let u: Vec<UnitQuat> = rows.iter().map(|&r| UnitQuat::from_glam(set[r])).collect();
+        let u: Vec<UnitQuat> = rows.iter().map(|&r| UnitQuat::try_from_glam(set[r]).unwrap()).collect();
         let ww: Vec<Real> = rows.iter().map(|&r| w[r]).collect();
         let c = core_average(&u, Some(&ww), &o).unwrap();
         assert_group_matches(&g, k, &c);
@@ -519,7 +519,7 @@ fn grouped_equals_scalar_reference() {
     for (k, name) in sorted.iter().enumerate() {
         let rows: Vec<usize> = (0..n).filter(|&r| skeys[r] == *name).collect();
         assert_eq!(sidx.group_rows(k), &rows[..]);
-        let u: Vec<UnitQuat> = rows.iter().map(|&r| UnitQuat::from_glam(set[r])).collect();
+        let u: Vec<UnitQuat> = rows.iter().map(|&r| UnitQuat::try_from_glam(set[r]).unwrap()).collect();
         let c = core_average(&u, None, &o).unwrap();
         assert_group_matches(&gs, k, &c);
     }

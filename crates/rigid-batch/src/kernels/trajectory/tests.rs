@@ -63,7 +63,7 @@ fn serial_accumulate(r: &Poses) -> Vec<Se3> {
     let mut acc = Se3::IDENTITY;
     (0..r.len())
         .map(|i| {
-            acc = acc.compose(&pose_at(r, i)).normalize();
+            acc = acc.compose(pose_at(r, i)).normalize();
             acc
         })
         .collect()
@@ -78,7 +78,7 @@ fn check_scan(n: usize) {
         let want = if k == 0 {
             pose_at(&x, 0)
         } else {
-            pose_at(&x, k).ominus(&pose_at(&x, k - 1))
+            pose_at(&x, k).ominus(pose_at(&x, k - 1))
         };
         w.add(pose_err(rel.row(k).unwrap(), &want));
     }
@@ -187,7 +187,7 @@ fn angular_velocity_integration() {
                     )
                     .unwrap());
                     let mut q = init.map_or(UnitQuat::IDENTITY, |g| {
-                        UnitQuat::from_wxyz(g.w as f64, g.x as f64, g.y as f64, g.z as f64)
+                        UnitQuat::try_from_wxyz(g.w as f64, g.x as f64, g.y as f64, g.z as f64).unwrap()
                     });
                     let eps = Real::EPSILON as f64;
                     for k in 0..n {
