@@ -17,7 +17,7 @@ fn trajectory_of(n: usize, seed: u64) -> Vec<Se3> {
     let mut x = Se3::random(&mut rng, 10.0);
     (0..n)
         .map(|_| {
-            x = x.compose(&step).normalize();
+            x = x.compose(step).normalize();
             x
         })
         .collect()
@@ -41,7 +41,7 @@ fn relative_then_accumulate_returns_the_trajectory() {
         // Row k of the steps is x_(k−1)⁻¹ x_k, as the core computes it.
         for k in (1..n).step_by(97) {
             let (t, q) = steps.get(k).unwrap();
-            let expect = traj[k].ominus(&traj[k - 1]);
+            let expect = traj[k].ominus(traj[k - 1]);
             assert!((t - expect.translation()).length() < 1e-9, "row {k}");
             let dq = q.dot(expect.rotation().as_glam()).abs();
             assert!(

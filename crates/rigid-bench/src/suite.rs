@@ -642,7 +642,7 @@ fn quat_to_euler(c: &mut Case<'_, '_>) {
         drop(dst);
         let mut dst = vec![Default::default(); n];
         c.map(Impl::Scalar, &src, &mut dst, |q| {
-            core_w::EulerZyx::from_quat(&uq(*q))
+            core_w::EulerZyx::from_quat(uq(*q))
         });
     }
 }
@@ -735,7 +735,7 @@ fn compose_poses(c: &mut Case<'_, '_>) {
         (Vec3::ZERO, GlamQuat::IDENTITY),
         |(ta, qa), (tb, qb)| (*qa * *tb + *ta, *qa * *qb),
         |(ta, qa), (tb, qb)| {
-            let c = core_w::Se3::new(*ta, uq(*qa)).compose(&core_w::Se3::new(*tb, uq(*qb)));
+            let c = core_w::Se3::new(*ta, uq(*qa)).compose(core_w::Se3::new(*tb, uq(*qb)));
             (c.translation(), c.quaternion())
         },
     );
@@ -858,7 +858,7 @@ fn relative_poses(c: &mut Case<'_, '_>) {
                 &x[..n - 1],
                 &mut dst[1..],
                 |(tb, qb), (ta, qa)| {
-                    let g = core_w::Se3::new(*tb, uq(*qb)).ominus(&core_w::Se3::new(*ta, uq(*qa)));
+                    let g = core_w::Se3::new(*tb, uq(*qb)).ominus(core_w::Se3::new(*ta, uq(*qa)));
                     (g.translation(), g.quaternion())
                 },
             );
@@ -1081,7 +1081,7 @@ mod tests {
             let (yaw, pitch, roll) = q.to_euler(glam::EulerRot::ZYX);
             let back = GlamQuat::from_euler(glam::EulerRot::ZYX, yaw, pitch, roll);
             assert!(back.dot(q).abs() > 1.0 - tol, "{q} {back}");
-            let (c, _) = core_w::EulerZyx::from_quat(&uq(q));
+            let (c, _) = core_w::EulerZyx::from_quat(uq(q));
             let core_back = c.to_quat().as_glam();
             assert!(core_back.dot(q).abs() > 1.0 - tol);
             let g = GlamQuat::from_euler(glam::EulerRot::ZYX, e.z, e.y, e.x);

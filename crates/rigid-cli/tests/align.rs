@@ -41,7 +41,7 @@ fn truth() -> (UnitQuat, [f64; 3]) {
     let half = 0.6f64;
     let (s, c) = half.sin_cos();
     (
-        UnitQuat::from_wxyz(c, s * 0.3 / n, s * 0.5 / n, s * 0.8 / n),
+        UnitQuat::try_from_wxyz(c, s * 0.3 / n, s * 0.5 / n, s * 0.8 / n).unwrap(),
         [1.5, -2.0, 0.25],
     )
 }
@@ -62,7 +62,7 @@ fn row(path: &str) -> std::collections::HashMap<String, f64> {
 }
 
 fn rmsd(a: &[[f64; 3]], b: &[[f64; 3]], r: &std::collections::HashMap<String, f64>) -> f64 {
-    let q = UnitQuat::from_wxyz(r["qw"], r["qx"], r["qy"], r["qz"]);
+    let q = UnitQuat::try_from_wxyz(r["qw"], r["qx"], r["qy"], r["qz"]).unwrap();
     let t = [r["tx"], r["ty"], r["tz"]];
     let s = r.get("scale").copied().unwrap_or(1.0);
     let sum: f64 = a

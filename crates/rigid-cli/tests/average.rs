@@ -85,7 +85,7 @@ fn data(kt: KeyType, groups: usize, seed: u64) -> Vec<Row> {
             let v: [f64; 4] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
             let n = v.iter().map(|x| x * x).sum::<f64>().sqrt();
             if n > 0.1 {
-                break UnitQuat::from_wxyz(v[0], v[1], v[2], v[3]);
+                break UnitQuat::try_from_wxyz(v[0], v[1], v[2], v[3]).unwrap();
             }
         };
         let size = rng.random_range(1..=20usize);
@@ -233,7 +233,7 @@ fn reference(
             .iter()
             .map(|r| {
                 let v = r.q.map(|x| x as f32);
-                rigid_core::f32::UnitQuat::from_wxyz(v[0], v[1], v[2], v[3])
+                rigid_core::f32::UnitQuat::try_from_wxyz(v[0], v[1], v[2], v[3]).unwrap()
             })
             .collect();
         let w: Vec<f32> = members.iter().map(|r| r.w as f32).collect();
@@ -257,7 +257,7 @@ fn reference(
         use rigid_core::f64::average::{AverageMethod, AverageOptions, average};
         let q: Vec<UnitQuat> = members
             .iter()
-            .map(|r| UnitQuat::from_wxyz(r.q[0], r.q[1], r.q[2], r.q[3]))
+            .map(|r| UnitQuat::try_from_wxyz(r.q[0], r.q[1], r.q[2], r.q[3]).unwrap())
             .collect();
         let w: Vec<f64> = members.iter().map(|r| r.w).collect();
         let opts = AverageOptions {
@@ -376,8 +376,8 @@ fn check(kt: KeyType, f32: bool, weighted: bool, chordal: bool, seed: u64) {
     let mut worst = 0.0f64;
     for (g, members) in groups.values().enumerate() {
         let (a, it, r, c, u) = reference(members, f32, weighted, chordal);
-        let gq = UnitQuat::from_wxyz(q[0][g], q[1][g], q[2][g], q[3][g]);
-        let d = gq.angle_to(UnitQuat::from_wxyz(a[0], a[1], a[2], a[3]));
+        let gq = UnitQuat::try_from_wxyz(q[0][g], q[1][g], q[2][g], q[3][g]).unwrap();
+        let d = gq.angle_to(UnitQuat::try_from_wxyz(a[0], a[1], a[2], a[3]).unwrap());
         worst = worst.max(d);
         let ctx = format!("{kt:?} f32={f32} weighted={weighted} chordal={chordal} group {g}");
         assert!(d <= tol, "{ctx}: {d} rad from the core");
@@ -526,13 +526,13 @@ fn invalid_rows_and_zero_weight_groups() {
     ];
     let refs: Vec<&Row> = members.iter().collect();
     let (a, ..) = reference(&refs, false, true, false);
-    let g5 = UnitQuat::from_wxyz(
+    let g5 = UnitQuat::try_from_wxyz(
         qw[1],
         col(&got, "qx")[1],
         col(&got, "qy")[1],
         col(&got, "qz")[1],
-    );
-    assert!(g5.angle_to(UnitQuat::from_wxyz(a[0], a[1], a[2], a[3])) < 1e-12);
+    ).unwrap();
+    assert!(g5.angle_to(UnitQuat::try_from_wxyz(a[0], a[1], a[2], a[3]).unwrap()) < 1e-12);
 
     // All-zero weights in group 7 (no rejected row there now): an error naming the group.
     let out = t.path("o2.arrow");

@@ -67,7 +67,7 @@ fn quat_batch(q: &[[f64; 4]], f32: bool) -> RecordBatch {
 }
 
 fn uq(q: [f64; 4]) -> UnitQuat {
-    UnitQuat::from_wxyz(q[0], q[1], q[2], q[3])
+    UnitQuat::try_from_wxyz(q[0], q[1], q[2], q[3]).unwrap()
 }
 
 /// Row `i` of the columns qw, qx, qy, qz of a file's batches.
@@ -383,7 +383,7 @@ fn points_flat(names: [&str; 3], f32: bool) -> RecordBatch {
 
 /// The expected image of (x, y, z) under the test pose.
 fn moved(p: [f64; 3], inverse: bool) -> [f64; 3] {
-    let q = UnitQuat::from_wxyz(0.5, 0.5, 0.5, 0.5);
+    let q = UnitQuat::try_from_wxyz(0.5, 0.5, 0.5, 0.5).unwrap();
     let t = Vec3::new(1.0, -2.0, 0.5);
     let v = Vec3::from_array(p);
     let r = if inverse {
@@ -830,7 +830,7 @@ fn pose_rows(b: &[RecordBatch]) -> Vec<(Vec3, UnitQuat)> {
         .map(|i| {
             (
                 Vec3::new(c[0][i], c[1][i], c[2][i]),
-                UnitQuat::from_wxyz(c[3][i], c[4][i], c[5][i], c[6][i]),
+                UnitQuat::try_from_wxyz(c[3][i], c[4][i], c[5][i], c[6][i]).unwrap(),
             )
         })
         .collect()
@@ -941,7 +941,7 @@ fn integrate_world_body_dt_and_time() {
         ])
     };
     t.write("w.arrow", &[mk(0, 17), mk(17, n)]);
-    let q0 = UnitQuat::from_wxyz(0.9, 0.1, -0.3, 0.2);
+    let q0 = UnitQuat::try_from_wxyz(0.9, 0.1, -0.3, 0.2).unwrap();
     for (frame, time_col) in [("world", false), ("body", false), ("body", true)] {
         let mut flags = vec!["--frame", frame, "--initial", "0.9,0.1,-0.3,0.2"];
         if time_col {

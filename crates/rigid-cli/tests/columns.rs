@@ -30,7 +30,7 @@ fn poses_of(n: usize, seed: u64) -> Vec<Se3> {
             let mut q = [next(), next(), next(), next()];
             let m = q.iter().map(|v| v * v).sum::<f64>().sqrt().max(0.2);
             q = q.map(|v| v / m);
-            Se3::new(t, UnitQuat::from_wxyz(q[0] + 0.3, q[1], q[2], q[3]))
+            Se3::new(t, UnitQuat::try_from_wxyz(q[0] + 0.3, q[1], q[2], q[3]).unwrap())
         })
         .collect()
 }
@@ -97,7 +97,7 @@ fn rerun_poses(b: &[RecordBatch]) -> Vec<Se3> {
         .map(|i| {
             Se3::new(
                 Vec3::new(t[3 * i], t[3 * i + 1], t[3 * i + 2]),
-                UnitQuat::from_wxyz(q[4 * i + 3], q[4 * i], q[4 * i + 1], q[4 * i + 2]),
+                UnitQuat::try_from_wxyz(q[4 * i + 3], q[4 * i], q[4 * i + 1], q[4 * i + 2]).unwrap(),
             )
         })
         .collect()
@@ -160,7 +160,7 @@ fn rerun_pose_layout_invert_and_compose_keep_the_lists() {
         for (i, got) in rerun_poses(&ab).iter().enumerate() {
             close(
                 got,
-                &a[i].compose(&b[i]),
+                &a[i].compose(b[i]),
                 tol(f32) * 10.0,
                 &format!("a∘b {i}"),
             );
@@ -181,7 +181,7 @@ fn rerun_pose_layout_relative_accumulate_and_transform_poses() {
         let steps = rerun_poses(&r);
         close(&steps[0], &p[0], tol(f32), "row 0");
         for i in 1..12 {
-            close(&steps[i], &p[i].ominus(&p[i - 1]), tol(f32) * 10.0, "step");
+            close(&steps[i], &p[i].ominus(p[i - 1]), tol(f32) * 10.0, "step");
         }
         let (_, acc) = t.run_read("accumulate", &["r.arrow", "acc.arrow"], &flags);
         for (i, got) in rerun_poses(&acc).iter().enumerate() {
@@ -289,12 +289,12 @@ fn struct_translation_with_flat_quaternion() {
                         struct_child(&out, "position", 1)[i],
                         struct_child(&out, "position", 2)[i],
                     ),
-                    UnitQuat::from_wxyz(
+                    UnitQuat::try_from_wxyz(
                         col(&out, "qw")[i],
                         col(&out, "qx")[i],
                         col(&out, "qy")[i],
                         col(&out, "qz")[i],
-                    ),
+                    ).unwrap(),
                 );
                 close(&got, &p[i].inverse(), tol(f32), &format!("{flags:?} {i}"));
             }
@@ -334,12 +334,12 @@ fn flat_columns_under_other_names() {
     for i in 0..5 {
         let got = Se3::new(
             Vec3::new(col(&out, "a")[i], col(&out, "b")[i], col(&out, "c")[i]),
-            UnitQuat::from_wxyz(
+            UnitQuat::try_from_wxyz(
                 col(&out, "r")[i],
                 col(&out, "i")[i],
                 col(&out, "j")[i],
                 col(&out, "k")[i],
-            ),
+            ).unwrap(),
         );
         close(&got, &p[i].inverse(), 1e-12, &format!("row {i}"));
     }

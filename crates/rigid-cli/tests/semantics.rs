@@ -220,7 +220,7 @@ fn time_stamps_must_increase_across_batches() {
     let write = |name: &str, ts: &[f64]| t.write(name, &[gyro(0, 5, ts), gyro(5, n, ts)]);
     write("good.arrow", &good);
     // A real time column works: the steps are the differences of the stamps, the first 0.
-    let q0 = UnitQuat::from_wxyz(0.9, 0.1, -0.3, 0.2);
+    let q0 = UnitQuat::try_from_wxyz(0.9, 0.1, -0.3, 0.2).unwrap();
     let (_, out) = t.run_read(
         "integrate",
         &["good.arrow", "q.arrow"],
@@ -238,12 +238,12 @@ fn time_stamps_must_increase_across_batches() {
         let step = if i == 0 { 0.0 } else { good[i] - good[i - 1] };
         let w = Vec3::new(0.3 * (i as f64).cos(), -0.2, 0.1 * i as f64);
         q = UnitQuat::exp(So3Tangent(w * step)).compose(q);
-        let got = UnitQuat::from_wxyz(
+        let got = UnitQuat::try_from_wxyz(
             col(&out, "qw")[i],
             col(&out, "qx")[i],
             col(&out, "qy")[i],
             col(&out, "qz")[i],
-        );
+        ).unwrap();
         assert!(got.angle_to(q) < 1e-12, "{i}");
     }
     // Equal, decreasing and NaN stamps, at the first row of the second batch and later.

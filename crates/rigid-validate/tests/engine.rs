@@ -284,7 +284,7 @@ macro_rules! width_suite {
                     }).collect();
                     let wts: Vec<f64> = (0..20).map(|_| rng.random_range(0.1..2.0) as Real as f64).collect();
                     let (r, _) = refr::chordal_average(&qs, Some(&wts));
-                    let uq: Vec<rc::UnitQuat> = qs.iter().map(|q| rc::UnitQuat::from_wxyz(q[0] as Real, q[1] as Real, q[2] as Real, q[3] as Real)).collect();
+                    let uq: Vec<rc::UnitQuat> = qs.iter().map(|q| rc::UnitQuat::try_from_wxyz(q[0] as Real, q[1] as Real, q[2] as Real, q[3] as Real).unwrap()).collect();
                     let wr: Vec<Real> = wts.iter().map(|&x| x as Real).collect();
                     let (c, _) = rc::average::chordal_average(&uq, Some(&wr)).unwrap();
                     let c = q64(c.as_glam());

@@ -64,7 +64,7 @@ fn check_average(
     );
     let us: Vec<core::UnitQuat> = qs
         .iter()
-        .map(|q| core::UnitQuat::from_glam(unit_exact(*q)))
+        .map(|q| core::UnitQuat::try_from_glam(unit_exact(*q)).unwrap())
         .collect();
     // The core rejects only what the batch rejects (weights); both scale weights near the
     // width's overflow or underflow.
@@ -229,7 +229,7 @@ fn average_grouped(v: &[Real], par: Par) {
         let gw: Vec<Real> = rows_g.iter().map(|&i| ws[i]).collect();
         let x = r.averages.row(g).expect("row");
         let a = core::average::QuatAverage {
-            average: core::UnitQuat::from_glam(GlamQuat::from_xyzw(x[1], x[2], x[3], x[0])),
+            average: core::UnitQuat::try_from_glam(GlamQuat::from_xyzw(x[1], x[2], x[3], x[0])).unwrap(),
             start: core::UnitQuat::default(),
             iterations: r.iterations[g],
             residual: r.residuals[g],

@@ -86,7 +86,7 @@ fn quats_to_euler(v: &[Real], par: Par) {
             continue;
         }
         let g = GlamQuat::from_xyzw(q[1], q[2], q[3], q[0]);
-        let s = core::EulerZyx::from_quat(&core::UnitQuat::from_glam(g));
+        let s = core::EulerZyx::from_quat(core::UnitQuat::try_from_glam(g).unwrap());
         check_euler([r[i], p[i], y[i]], l[i], q64(q).normalize(), s, "quats_to_euler");
     }
 }
@@ -104,7 +104,7 @@ fn mats_to_euler(v: &[Real], par: Par) {
         }
         let m = src[i];
         let want = rigid_core::f64::rodrigues::matrix_to_quat(m64(m));
-        let s = core::EulerZyx::from_matrix(&core::So3::from_matrix_unchecked(mat_from_rows(m)));
+        let s = core::EulerZyx::from_matrix(core::So3::from_matrix_unchecked(mat_from_rows(m)));
         check_euler([r[i], p[i], y[i]], l[i], want, s, "mats_to_euler");
     }
 }

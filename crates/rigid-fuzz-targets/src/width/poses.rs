@@ -150,8 +150,8 @@ fn compose_poses(v: &[Real], par: Par) {
         }
         let (ga, gb) = (se3(ar[i]), se3(br[i]));
         let scale = tlen(&ar[i]) + tlen(&br[i]) + f64::MIN_POSITIVE;
-        check_pose(out.row(i).expect("row"), ga.compose(&gb), scale, "compose");
-        check_pose(minus.row(i).expect("row"), gb.ominus(&ga), scale, "ominus");
+        check_pose(out.row(i).expect("row"), ga.compose(gb), scale, "compose");
+        check_pose(minus.row(i).expect("row"), gb.ominus(ga), scale, "ominus");
     }
 }
 
@@ -358,8 +358,8 @@ fn compose_one(v: &[Real], par: Par) {
         let scale = tlen(&g) + tlen(&pr[i]) + f64::MIN_POSITIVE;
         let l = left.row(i).expect("row");
         let r = right.row(i).expect("row");
-        check_pose(l, gg.compose(&b), scale, "compose_one_left");
-        check_pose(r, b.compose(&gg), scale, "compose_one_right");
+        check_pose(l, gg.compose(b), scale, "compose_one_left");
+        check_pose(r, b.compose(gg), scale, "compose_one_right");
         assert_eq!(
             il.row(i).expect("row").map(Real::to_bits),
             l.map(Real::to_bits),

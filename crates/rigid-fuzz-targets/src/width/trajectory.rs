@@ -38,7 +38,7 @@ fn relative_accumulate(v: &[Real], par: Par) {
             check_pose(got, se3(pr[0]), tlen(&pr[0]) + f64::MIN_POSITIVE, "relative[0]");
         } else {
             let scale = tlen(&pr[i]) + tlen(&pr[i - 1]) + f64::MIN_POSITIVE;
-            check_pose(got, se3(pr[i]).ominus(&se3(pr[i - 1])), scale, "relative");
+            check_pose(got, se3(pr[i]).ominus(se3(pr[i - 1])), scale, "relative");
         }
     }
     // accumulate: against the sequential fold in f64, while every input so far is valid; the
@@ -49,7 +49,7 @@ fn relative_accumulate(v: &[Real], par: Par) {
         if !el[i].1 {
             break;
         }
-        c = c.compose(&f64_pose(pr[i]));
+        c = c.compose(f64_pose(pr[i]));
         tsum += tlen(&pr[i]);
         let got = acc.row(i).expect("row");
         assert_finite(&got, "accumulate", &pr[i]);
@@ -111,7 +111,7 @@ fn integrate(v: &[Real], par: Par) {
     if has_q0 && q0.is_none() {
         return;
     }
-    let mut q = rigid_core::f64::UnitQuat::from_glam(q0.map_or(DQuat::IDENTITY, gq64));
+    let mut q = rigid_core::f64::UnitQuat::try_from_glam(q0.map_or(DQuat::IDENTITY, gq64)).unwrap();
     let mut bound = 0.0;
     for i in 0..n {
         let e = el[i];
@@ -169,8 +169,8 @@ fn slerp(v: &[Real], par: Par) {
         }
         // Exactly opposite rotations have two shortest arcs; near them rounding picks one.
         let dot = gq64(x).dot(gq64(y)).abs();
-        let ux = core::UnitQuat::from_glam(x);
-        let uy = core::UnitQuat::from_glam(y);
+        let ux = core::UnitQuat::try_from_glam(x).unwrap();
+        let uy = core::UnitQuat::try_from_glam(y).unwrap();
         let cases = [
             (t[i], o.row(i).expect("row"), "slerp"),
             (t1, o1.row(i).expect("row"), "slerp_one_t"),
@@ -232,7 +232,7 @@ fn interpolate(v: &[Real], par: Par) {
             if dot < 1e3 * EPS {
                 continue;
             }
-            let s = x.interpolate(&y, tt);
+            let s = x.interpolate(y, tt);
             let tm = 1.0 + (tt as f64).abs();
             let e = qdist(gq, gq64(s.quaternion()));
             assert!(
