@@ -83,7 +83,7 @@ fn per_point_poses_agree_with_the_core() {
         .collect();
     let src = Points::from_glam(&cloud);
     let mut out = Points::zeros(n);
-    points::transform_by_poses(poses.as_ref(), src.as_ref(), out.as_mut(), Par::default()).unwrap();
+    se3::act(poses.as_ref(), src.as_ref(), out.as_mut(), Par::default()).unwrap();
     for (i, (pose, p)) in traj.iter().zip(&cloud).enumerate() {
         let expect = pose.act(*p);
         let got = out.get(i).unwrap();

@@ -35,10 +35,9 @@ pub mod so3;
 
 #[path = "kernels/average.rs"]
 pub mod average;
+#[path = "kernels/interpolate.rs"]
+pub(crate) mod interpolate;
 #[path = "kernels/registration.rs"]
 pub mod registration;
 #[path = "kernels/trajectory.rs"]
 pub mod trajectory;
-#[path = "kernels/interpolate.rs"]
-pub(crate) mod interpolate;
-

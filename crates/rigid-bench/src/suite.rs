@@ -529,12 +529,12 @@ fn glam_chordal(parallel: bool, q: &[GlamQuat]) -> (GlamQuat, [f64; 3]) {
 fn transform_points(c: &mut Case<'_, '_>) {
     let (n, par) = (c.n, c.par);
     let (q, t) = fixed_pose();
+    let pose = core_w::Se3::new(t, uq(q));
     c.rigid(
         || batch::Points::from_glam(&gen_vec3(n, SEED, 10.0)),
         batch::Points::zeros,
-        |src, dst| batch::points::transform(q, t, black_box(src.as_ref()), dst.as_mut(), par),
+        |src, dst| batch::se3::act_one(pose, black_box(src.as_ref()), dst.as_mut(), par),
     );
-    let pose = core_w::Se3::new(t, uq(q));
     c.baselines(
         || gen_vec3(n, SEED, 10.0),
         Vec3::ZERO,
@@ -546,12 +546,12 @@ fn transform_points(c: &mut Case<'_, '_>) {
 fn rotate_points(c: &mut Case<'_, '_>) {
     let (n, par) = (c.n, c.par);
     let (q, _) = fixed_pose();
+    let rot = uq(q);
     c.rigid(
         || batch::Points::from_glam(&gen_vec3(n, SEED, 10.0)),
         batch::Points::zeros,
-        |src, dst| batch::points::rotate(q, black_box(src.as_ref()), dst.as_mut(), par),
+        |src, dst| batch::quat::act_one(rot, black_box(src.as_ref()), dst.as_mut(), par),
     );
-    let rot = uq(q);
     c.baselines(
         || gen_vec3(n, SEED, 10.0),
         Vec3::ZERO,
@@ -565,7 +565,7 @@ fn so3_exp(c: &mut Case<'_, '_>) {
     c.rigid(
         || batch::RotVecs::from_glam(&gen_rotvecs(n, SEED)),
         batch::Quats::zeros,
-        |src, dst| batch::rotations::exp_to_quats(black_box(src.as_ref()), dst.as_mut(), par),
+        |src, dst| batch::quat::exp(black_box(src.as_ref()), dst.as_mut(), par),
     );
     c.baselines(
         || gen_rotvecs(n, SEED),
@@ -580,7 +580,7 @@ fn so3_log(c: &mut Case<'_, '_>) {
     c.rigid(
         || batch::Quats::from_glam(&gen_quats(n, SEED)),
         batch::RotVecs::zeros,
-        |src, dst| batch::rotations::log_from_quats(black_box(src.as_ref()), dst.as_mut(), par),
+        |src, dst| batch::quat::log(black_box(src.as_ref()), dst.as_mut(), par),
     );
     c.baselines(
         || gen_quats(n, SEED),
@@ -598,7 +598,7 @@ fn quat_to_matrix(c: &mut Case<'_, '_>) {
     c.rigid(
         || batch::Quats::from_glam(&gen_quats(n, SEED)),
         batch::Mats::zeros,
-        |src, dst| batch::rotations::quats_to_mats(black_box(src.as_ref()), dst.as_mut(), par),
+        |src, dst| batch::so3::from_quats(black_box(src.as_ref()), dst.as_mut(), par),
     );
     c.baselines(
         || gen_quats(n, SEED),
@@ -613,7 +613,7 @@ fn matrix_to_quat(c: &mut Case<'_, '_>) {
     c.rigid(
         || batch::Mats::from_glam(&gen_mats(n, SEED)),
         batch::Quats::zeros,
-        |src, dst| batch::rotations::mats_to_quats(black_box(src.as_ref()), dst.as_mut(), par),
+        |src, dst| batch::quat::from_mats(black_box(src.as_ref()), dst.as_mut(), par),
     );
     c.baselines(
         || gen_mats(n, SEED),
@@ -629,7 +629,7 @@ fn quat_to_euler(c: &mut Case<'_, '_>) {
         || batch::Quats::from_glam(&gen_quats(n, SEED)),
         euler_outputs,
         |src, (ro, pi, ya, lock)| {
-            batch::euler::quats_to_euler(black_box(src.as_ref()), ro, pi, ya, lock, par)
+            batch::euler::from_quats(black_box(src.as_ref()), ro, pi, ya, lock, par)
         },
     );
     // glam and the core return different types: each gets its own output.
@@ -652,7 +652,7 @@ fn euler_to_quat(c: &mut Case<'_, '_>) {
     c.rigid(
         || euler_columns(&gen_euler(n, SEED)),
         batch::Quats::zeros,
-        |(ro, pi, ya), dst| batch::euler::euler_to_quats(black_box(ro), pi, ya, dst.as_mut(), par),
+        |(ro, pi, ya), dst| batch::euler::to_quats(black_box(ro), pi, ya, dst.as_mut(), par),
     );
     c.baselines(
         || gen_euler(n, SEED),
@@ -668,7 +668,7 @@ fn matrix_to_euler(c: &mut Case<'_, '_>) {
         || batch::Mats::from_glam(&gen_mats(n, SEED)),
         euler_outputs,
         |src, (ro, pi, ya, lock)| {
-            batch::euler::mats_to_euler(black_box(src.as_ref()), ro, pi, ya, lock, par)
+            batch::euler::from_mats(black_box(src.as_ref()), ro, pi, ya, lock, par)
         },
     );
     // glam and the core take different matrix types: each builds its own input.
@@ -686,7 +686,7 @@ fn matrix_to_euler(c: &mut Case<'_, '_>) {
             .collect();
         let mut dst = vec![Default::default(); n];
         c.map(Impl::Scalar, &src, &mut dst, |m| {
-            core_w::EulerZyx::from_matrix(m)
+            core_w::EulerZyx::from_matrix(*m)
         });
     }
 }
@@ -696,7 +696,7 @@ fn euler_to_matrix(c: &mut Case<'_, '_>) {
     c.rigid(
         || euler_columns(&gen_euler(n, SEED)),
         batch::Mats::zeros,
-        |(ro, pi, ya), dst| batch::euler::euler_to_mats(black_box(ro), pi, ya, dst.as_mut(), par),
+        |(ro, pi, ya), dst| batch::euler::to_mats(black_box(ro), pi, ya, dst.as_mut(), par),
     );
     // glam and the core return different types: each gets its own output.
     if c.wants_baselines() {
@@ -722,7 +722,7 @@ fn compose_poses(c: &mut Case<'_, '_>) {
         },
         batch::Poses::zeros,
         |(a, b), dst| {
-            batch::poses::compose(
+            batch::se3::compose(
                 black_box(a.as_ref()),
                 black_box(b.as_ref()),
                 dst.as_mut(),
@@ -746,7 +746,7 @@ fn invert_poses(c: &mut Case<'_, '_>) {
     c.rigid(
         || batch::Poses::from_glam(&gen_poses(n, SEED)),
         batch::Poses::zeros,
-        |a, dst| batch::poses::inverse(black_box(a.as_ref()), dst.as_mut(), par),
+        |a, dst| batch::se3::inverse(black_box(a.as_ref()), dst.as_mut(), par),
     );
     c.baselines(
         || gen_poses(n, SEED),
@@ -767,7 +767,7 @@ fn se3_exp(c: &mut Case<'_, '_>) {
     c.rigid(
         || twists_soa(&gen_twists(n, SEED)),
         batch::Poses::zeros,
-        |src, dst| batch::poses::exp(black_box(src.as_ref()), dst.as_mut(), par),
+        |src, dst| batch::se3::exp(black_box(src.as_ref()), dst.as_mut(), par),
     );
     c.baselines(
         || gen_twists(n, SEED),
@@ -785,7 +785,7 @@ fn se3_log(c: &mut Case<'_, '_>) {
     c.rigid(
         || batch::Poses::from_glam(&gen_poses(n, SEED)),
         batch::Twists::zeros,
-        |src, dst| batch::poses::log(black_box(src.as_ref()), dst.as_mut(), par),
+        |src, dst| batch::se3::log(black_box(src.as_ref()), dst.as_mut(), par),
     );
     c.baselines(
         || gen_poses(n, SEED),
@@ -807,7 +807,7 @@ fn transform_by_poses(c: &mut Case<'_, '_>) {
         },
         batch::Points::zeros,
         |(g, src), dst| {
-            batch::points::transform_by_poses(
+            batch::se3::act(
                 black_box(g.as_ref()),
                 black_box(src.as_ref()),
                 dst.as_mut(),
@@ -897,7 +897,7 @@ fn accumulate_poses(c: &mut Case<'_, '_>) {
         c.bench(Impl::Scalar, || {
             let mut acc = id;
             for (o, g) in dst.iter_mut().zip(black_box(&u)) {
-                acc = acc.compose(g);
+                acc = acc.compose(*g);
                 *o = acc;
             }
             black_box(&mut dst);
@@ -914,7 +914,7 @@ fn se2_compose(c: &mut Case<'_, '_>) {
         },
         batch::PlanarPoses::zeros,
         |(a, b), dst| {
-            batch::planar::compose(
+            batch::se2::compose(
                 black_box(a.as_ref()),
                 black_box(b.as_ref()),
                 dst.as_mut(),
@@ -946,7 +946,7 @@ fn se2_exp(c: &mut Case<'_, '_>) {
             src
         },
         batch::PlanarPoses::zeros,
-        |src, dst| batch::planar::exp(black_box(src.as_ref()), dst.as_mut(), par),
+        |src, dst| batch::se2::exp(black_box(src.as_ref()), dst.as_mut(), par),
     );
     // glam: V(ω) v with (sin ω / ω, (1 − cos ω) / ω), written by hand.
     c.baselines(
@@ -984,7 +984,7 @@ fn average_iteration(c: &mut Case<'_, '_>) {
     if c.wants(Impl::Rigid) {
         let q = batch::Quats::from_glam(&gen_clustered(n, SEED));
         c.bench_diff(Impl::Rigid, |k| {
-            let a = batch::average::average_quats(black_box(q.as_ref()), None, &forced(k), par)
+            let a = batch::average::average(black_box(q.as_ref()), None, &forced(k), par)
                 .expect("valid set");
             black_box(a);
         });
@@ -1017,7 +1017,7 @@ fn chordal_average(c: &mut Case<'_, '_>) {
     if c.wants(Impl::Rigid) {
         let q = batch::Quats::from_glam(&gen_clustered(n, SEED));
         c.bench(Impl::Rigid, || {
-            let a = batch::average::average_quats(black_box(q.as_ref()), None, &options, par)
+            let a = batch::average::average(black_box(q.as_ref()), None, &options, par)
                 .expect("valid set");
             black_box(a);
         });

@@ -531,7 +531,8 @@ fn invalid_rows_and_zero_weight_groups() {
         col(&got, "qx")[1],
         col(&got, "qy")[1],
         col(&got, "qz")[1],
-    ).unwrap();
+    )
+    .unwrap();
     assert!(g5.angle_to(UnitQuat::try_from_wxyz(a[0], a[1], a[2], a[3]).unwrap()) < 1e-12);
 
     // All-zero weights in group 7 (no rejected row there now): an error naming the group.

@@ -30,7 +30,10 @@ fn poses_of(n: usize, seed: u64) -> Vec<Se3> {
             let mut q = [next(), next(), next(), next()];
             let m = q.iter().map(|v| v * v).sum::<f64>().sqrt().max(0.2);
             q = q.map(|v| v / m);
-            Se3::new(t, UnitQuat::try_from_wxyz(q[0] + 0.3, q[1], q[2], q[3]).unwrap())
+            Se3::new(
+                t,
+                UnitQuat::try_from_wxyz(q[0] + 0.3, q[1], q[2], q[3]).unwrap(),
+            )
         })
         .collect()
 }
@@ -97,7 +100,8 @@ fn rerun_poses(b: &[RecordBatch]) -> Vec<Se3> {
         .map(|i| {
             Se3::new(
                 Vec3::new(t[3 * i], t[3 * i + 1], t[3 * i + 2]),
-                UnitQuat::try_from_wxyz(q[4 * i + 3], q[4 * i], q[4 * i + 1], q[4 * i + 2]).unwrap(),
+                UnitQuat::try_from_wxyz(q[4 * i + 3], q[4 * i], q[4 * i + 1], q[4 * i + 2])
+                    .unwrap(),
             )
         })
         .collect()
@@ -294,7 +298,8 @@ fn struct_translation_with_flat_quaternion() {
                         col(&out, "qx")[i],
                         col(&out, "qy")[i],
                         col(&out, "qz")[i],
-                    ).unwrap(),
+                    )
+                    .unwrap(),
                 );
                 close(&got, &p[i].inverse(), tol(f32), &format!("{flags:?} {i}"));
             }
@@ -339,7 +344,8 @@ fn flat_columns_under_other_names() {
                 col(&out, "i")[i],
                 col(&out, "j")[i],
                 col(&out, "k")[i],
-            ).unwrap(),
+            )
+            .unwrap(),
         );
         close(&got, &p[i].inverse(), 1e-12, &format!("row {i}"));
     }

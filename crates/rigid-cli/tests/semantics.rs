@@ -243,7 +243,8 @@ fn time_stamps_must_increase_across_batches() {
             col(&out, "qx")[i],
             col(&out, "qy")[i],
             col(&out, "qz")[i],
-        ).unwrap();
+        )
+        .unwrap();
         assert!(got.angle_to(q) < 1e-12, "{i}");
     }
     // Equal, decreasing and NaN stamps, at the first row of the second batch and later.

@@ -46,7 +46,7 @@ macro_rules! width {
         }
         let qv = bt::QuatsRef::new(&q[0], &q[1], &q[2], &q[3]).unwrap();
         let mut mats = bt::Mats::zeros(n);
-        bt::rotations::quats_to_mats(qv, mats.as_mut(), Par::Rayon(0)).unwrap();
+        bt::so3::from_quats(qv, mats.as_mut(), Par::Rayon(0)).unwrap();
         let m = mats.as_ref();
         let mcols: [&[Real]; 9] = [
             m.r00(), m.r01(), m.r02(), m.r10(), m.r11(), m.r12(), m.r20(), m.r21(), m.r22(),
@@ -92,7 +92,7 @@ macro_rules! width {
         let mut b = bt::Points::zeros(n);
         let rot = glam::DQuat::from_axis_angle(glam::DVec3::new(1.0, 2.0, 3.0).normalize(), 0.7);
         let qr = bt::GlamQuat::from_xyzw(rot.x as Real, rot.y as Real, rot.z as Real, rot.w as Real);
-        bt::points::transform(qr, bt::Vec3::new(1.0, 2.0, 3.0), av, b.as_mut(), Par::Rayon(0))
+        bt::se3::act_one(qr, bt::Vec3::new(1.0, 2.0, 3.0), av, b.as_mut(), Par::Rayon(0))
             .unwrap();
         let bv = b.as_ref();
         let (treg, reg) = best_of(5, || {

@@ -133,8 +133,8 @@ macro_rules! width_suite {
                 let src = bt::RotVecs::from_glam(&g);
                 let mut mats = bt::Mats::zeros(g.len());
                 let mut quats = bt::Quats::zeros(g.len());
-                bt::rotations::exp_to_mats(src.as_ref(), mats.as_mut(), Par::Seq).unwrap();
-                bt::rotations::exp_to_quats(src.as_ref(), quats.as_mut(), Par::Seq).unwrap();
+                bt::so3::exp(src.as_ref(), mats.as_mut(), Par::Seq).unwrap();
+                bt::quat::exp(src.as_ref(), quats.as_mut(), Par::Seq).unwrap();
                 let reference: Vec<M3> = ws.iter().map(|&w| refr::rotation_exp(w)).collect();
                 let (e_mat, i1) = worst(ws.len(), |i| refr::max_abs_diff(&from_glam_m(mats.get(i).unwrap()), &reference[i]));
                 let (e_quat, i2) = worst(ws.len(), |i| refr::max_abs_diff(&refr::quat_to_matrix(q64(quats.get(i).unwrap())), &reference[i]));
@@ -142,7 +142,7 @@ macro_rules! width_suite {
                 let (e_core, i3) = worst(ws.len(), |i| refr::max_abs_diff(&from_glam_m(rc::rodrigues::exp_matrix(g[i])), &reference[i]));
                 let (e_so3, i4) = worst(ws.len(), |i| {
                     let r = rc::So3::exp(rc::So3Tangent(g[i]));
-                    refr::max_abs_diff(&from_glam_m(r.matrix()), &reference[i])
+                    refr::max_abs_diff(&from_glam_m(r.to_matrix()), &reference[i])
                 });
                 eprintln!("{}: exp_to_mats {e_mat:.2e} (#{i1}), exp_to_quats {e_quat:.2e} (#{i2}), rodrigues::exp_matrix {e_core:.2e} (#{i3}), So3::exp {e_so3:.2e} (#{i4})", stringify!($w));
                 assert!(e_mat <= TOL && e_quat <= TOL && e_core <= TOL && e_so3 <= TOL);
@@ -154,11 +154,11 @@ macro_rules! width_suite {
                 let src = mats_soa(&ms);
                 let n = ms.len();
                 let mut from_mats = bt::RotVecs::zeros(n);
-                bt::rotations::log_from_mats(src.as_ref(), from_mats.as_mut(), Par::Seq).unwrap();
+                bt::so3::log(src.as_ref(), from_mats.as_mut(), Par::Seq).unwrap();
                 let mut quats = bt::Quats::zeros(n);
-                bt::rotations::mats_to_quats(src.as_ref(), quats.as_mut(), Par::Seq).unwrap();
+                bt::quat::from_mats(src.as_ref(), quats.as_mut(), Par::Seq).unwrap();
                 let mut from_quats = bt::RotVecs::zeros(n);
-                bt::rotations::log_from_quats(quats.as_ref(), from_quats.as_mut(), Par::Seq).unwrap();
+                bt::quat::log(quats.as_ref(), from_quats.as_mut(), Par::Seq).unwrap();
                 let check = |label: &str, get: &dyn Fn(usize) -> [f64; 3]| {
                     let mut worst_d = (0.0f64, 0usize);
                     let mut worst_w = (0.0f64, 0usize);
@@ -185,7 +185,8 @@ macro_rules! width_suite {
                 check("mats_to_quats+log_from_quats", &|i| from_quats.row(i).unwrap().map(|x| x as f64));
                 check("rodrigues::log_matrix", &|i| rc::rodrigues::log_matrix(glam_m(&ms[i])).to_array().map(|x| x as f64));
                 check("So3::log", &|i| {
-                    let r = rc::So3::from_matrix(glam_m(&ms[i]), 1e-3).expect("valid");
+                    let r = rc::So3::from_matrix_unchecked(glam_m(&ms[i]));
+                    assert!(r.is_valid(1e-3), "a rotation within 1e-3");
                     r.log().0.to_array().map(|x| x as f64)
                 });
             }
@@ -200,7 +201,7 @@ macro_rules! width_suite {
                 }).collect();
                 let src = bt::Quats::from_glam(&qs);
                 let mut mats = bt::Mats::zeros(qs.len());
-                bt::rotations::quats_to_mats(src.as_ref(), mats.as_mut(), Par::Seq).unwrap();
+                bt::so3::from_quats(src.as_ref(), mats.as_mut(), Par::Seq).unwrap();
                 let (e, i) = worst(qs.len(), |i| refr::max_abs_diff(&from_glam_m(mats.get(i).unwrap()), &refr::quat_to_matrix(q64(qs[i]))));
                 eprintln!("{}: quats_to_mats {e:.2e} (#{i})", stringify!($w));
                 assert!(e <= TOL);
@@ -217,7 +218,7 @@ macro_rules! width_suite {
                     let n = ms.len();
                     let src = mats_soa(&ms);
                     let mut quats = bt::Quats::zeros(n);
-                    bt::rotations::mats_to_quats(src.as_ref(), quats.as_mut(), Par::Seq).unwrap();
+                    bt::quat::from_mats(src.as_ref(), quats.as_mut(), Par::Seq).unwrap();
                     let mut worst_rel = 0.0f64;
                     let mut worst_nr = (0.0f64, 0usize);
                     for i in 0..n {
@@ -328,7 +329,7 @@ macro_rules! width_suite {
                     }
                 }
                 let mut poses = bt::Poses::zeros(n);
-                bt::poses::exp(tws.as_ref(), poses.as_mut(), Par::Seq).unwrap();
+                bt::se3::exp(tws.as_ref(), poses.as_mut(), Par::Seq).unwrap();
                 let reference: Vec<[[f64; 4]; 4]> = tw.iter().map(|(v, w)| refr::expm4(&refr::twist_hat(*v, *w))).collect();
                 let (e_exp, i1) = worst(n, |i| {
                     let (t, q) = poses.get(i).unwrap();
@@ -341,7 +342,7 @@ macro_rules! width_suite {
                 });
                 // log: exp(log g) = g through the reference expm, θ ∈ [0, π].
                 let mut logs = bt::Twists::zeros(n);
-                bt::poses::log(poses.as_ref(), logs.as_mut(), Par::Seq).unwrap();
+                bt::se3::log(poses.as_ref(), logs.as_mut(), Par::Seq).unwrap();
                 let (e_log, i3) = worst(n, |i| {
                     let r = logs.row(i).unwrap().map(|x| x as f64);
                     assert!(norm3([r[3], r[4], r[5]]) <= PI + 1e-6);
@@ -359,7 +360,7 @@ macro_rules! width_suite {
                     b.as_mut().set_row(i, row);
                 }
                 let mut c = bt::Poses::zeros(n);
-                bt::poses::compose(poses.as_ref(), b.as_ref(), c.as_mut(), Par::Seq).unwrap();
+                bt::se3::compose(poses.as_ref(), b.as_ref(), c.as_mut(), Par::Seq).unwrap();
                 let (e_comp, i4) = worst(n, |i| {
                     let (ta, qa) = poses.get(i).unwrap();
                     let (tb, qb) = b.get(i).unwrap();
@@ -368,7 +369,7 @@ macro_rules! width_suite {
                     let prod: [[f64; 4]; 4] = core::array::from_fn(|i| core::array::from_fn(|j| (0..4).map(|k| ma[i][k] * mb[k][j]).sum()));
                     refr::max_abs_diff(&pose_matrix(tc, qc), &prod) / (1.0 + norm3(tc.to_array().map(|x| x as f64)))
                 });
-                eprintln!("{}: poses::exp {e_exp:.2e} (#{i1}), Se3::exp {e_core:.2e} (#{i2}), poses::log roundtrip {e_log:.2e} (#{i3}), poses::compose {e_comp:.2e} (#{i4})", stringify!($w));
+                eprintln!("{}: se3::exp {e_exp:.2e} (#{i1}), Se3::exp {e_core:.2e} (#{i2}), se3::log roundtrip {e_log:.2e} (#{i3}), se3::compose {e_comp:.2e} (#{i4})", stringify!($w));
                 // Translations reach |t| ~ 3·θ: entries relative to 1 + |t|.
                 assert!(e_exp <= TOL * 10.0 && e_core <= TOL * 10.0, "exp");
                 assert!(e_log <= TOL * 4.0, "log");
@@ -389,7 +390,8 @@ macro_rules! width_suite {
                     let q = GlamQuat::from_xyzw((w[0] * s) as Real, (w[1] * s) as Real, (w[2] * s) as Real, (th / 2.0).cos() as Real);
                     let t = Vec3::new(1.5, -2.0, 0.25);
                     let mut out = bt::Points::zeros(n);
-                    bt::points::transform(q, t, src.as_ref(), out.as_mut(), Par::Rayon(0)).unwrap();
+                    let pose = rc::Se3::new(t, rc::UnitQuat::try_from_glam(q).unwrap());
+                    bt::se3::act_one(pose, src.as_ref(), out.as_mut(), Par::Rayon(0)).unwrap();
                     let r = refr::quat_to_matrix(q64(q));
                     for i in 0..n {
                         let p = pts[i];
@@ -400,7 +402,7 @@ macro_rules! width_suite {
                         }
                     }
                 }
-                eprintln!("{}: points::transform {worst_e:.2e} (relative to |p| ≤ 10)", stringify!($w));
+                eprintln!("{}: se3::act_one {worst_e:.2e} (relative to |p| ≤ 10)", stringify!($w));
                 assert!(worst_e <= TOL * 2.0);
             }
 
@@ -431,8 +433,8 @@ macro_rules! width_suite {
                     worst_core = (worst_core.0.max(d), worst_core.1.max(tt_e.max((reg.scale as f64 - sr).abs())));
                     let (pa, pb) = (bt::Points::from_glam(&ga), bt::Points::from_glam(&gb));
                     let rb = bt::registration::register(pa.as_ref(), pb.as_ref(), Some(&gw), with_scale, Par::Seq).unwrap();
-                    let d = refr::rotation_distance(&refr::quat_to_matrix(q64(rb.rotation)), &rr);
-                    let tb_e = norm3(core::array::from_fn(|i| rb.translation[i] as f64 - tr[i]));
+                    let d = refr::rotation_distance(&refr::quat_to_matrix(q64(rb.pose.quaternion())), &rr);
+                    let tb_e = norm3(core::array::from_fn(|i| rb.pose.translation()[i] as f64 - tr[i]));
                     worst_batch = (worst_batch.0.max(d), worst_batch.1.max(tb_e.max((rb.scale as f64 - sr).abs())));
                 }
                 eprintln!("{}: registration vs faer Kabsch: core rotation {:.2e} rad, translation/scale {:.2e}; batch {:.2e} rad, {:.2e}", stringify!($w), worst_core.0, worst_core.1, worst_batch.0, worst_batch.1);

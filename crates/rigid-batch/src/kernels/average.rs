@@ -47,7 +47,6 @@
 
 #![allow(clippy::duplicate_mod)] // compiled once per width, like every shared kernel file
 
-
 #[path = "average/angle.rs"]
 mod angle;
 #[path = "average/grouped.rs"]
@@ -66,17 +65,17 @@ pub use super::core_width::angle::{AngleMean, AngleMeanOptions, AngleMeanStart};
 pub use super::core_width::average::{
     AverageMethod, AverageOptions, AverageStart, DEFAULT_TOLERANCE, QuatAverage, UNIQUENESS_GAP,
 };
+pub use crate::neutral::{BatchAverageError, GroupIndex, GroupKeys};
 pub use angle::angle_mean;
 pub use grouped::{GroupedAngleMeans, GroupedQuatAverages, angle_mean_grouped, average_grouped};
-pub use crate::neutral::{BatchAverageError, GroupIndex, GroupKeys};
 pub use one_set::average;
 pub use reduce::LANES;
 
 use super::core_width::UnitQuat;
 use super::core_width::angle::{angle_mean as core_angle_mean, wrap_angle};
 use super::core_width::average::{chordal_from_moment, rescaled_weights};
-use super::lanemath::sin_cos_m;
 use super::lanemath::quat::{log_quat_lane, normalize_any_lane};
+use super::lanemath::sin_cos_m;
 use super::quat::normalize as normalize_quats;
 use super::soa::{Quats, QuatsRef};
 use super::{GlamQuat, Real, Vec3, coeffs, consts, rodrigues};

@@ -348,13 +348,21 @@ mod tests {
         if F32 {
             use rigid_core::f32 as c;
             let r = m.map(|v| v as f32);
-            let s = c::So3::from_rows_unchecked([[r[0], r[1], r[2]], [r[3], r[4], r[5]], [r[6], r[7], r[8]]]);
+            let s = c::So3::from_rows_unchecked([
+                [r[0], r[1], r[2]],
+                [r[3], r[4], r[5]],
+                [r[6], r[7], r[8]],
+            ]);
             let (e, l) = c::EulerZyx::from_matrix(s);
             (e.to_array().map(|a| a as Real), l as u8)
         } else {
             use rigid_core::f64 as c;
             let r = m.map(|v| v as f64);
-            let s = c::So3::from_rows_unchecked([[r[0], r[1], r[2]], [r[3], r[4], r[5]], [r[6], r[7], r[8]]]);
+            let s = c::So3::from_rows_unchecked([
+                [r[0], r[1], r[2]],
+                [r[3], r[4], r[5]],
+                [r[6], r[7], r[8]],
+            ]);
             let (e, l) = c::EulerZyx::from_matrix(s);
             (e.to_array().map(|a| a as Real), l as u8)
         }

@@ -9,11 +9,11 @@ use super::lanemath::pose::{
     Pose, Q, Slice, compose_lane, exp_lane, log_lane, ominus_lane, qconj, qmul,
 };
 use super::lanemath::quat::{exp_quat_lane, log_quat_lane, normalize_lane};
-use crate::macros::body;
 use super::soa::{PosesMut, PosesRef, QuatsMut, QuatsRef};
 use crate::Par;
 use crate::error::{LengthMismatch, check_len};
 use crate::exec::execute_aligned;
+use crate::macros::body;
 use crate::simd::Madd;
 
 #[inline(always)]
@@ -128,9 +128,7 @@ pub fn interpolate_one(
 // Shared by both widths: casts that are no-ops in one width, indexed loops over several columns.
 #[allow(clippy::unnecessary_cast, clippy::needless_range_loop)]
 mod tests {
-    use super::super::se3::tests::{
-        TOL, TTOL, Worst, pose_at, pose_err, poses, row64, seq_par,
-    };
+    use super::super::se3::tests::{TOL, TTOL, Worst, pose_at, pose_err, poses, row64, seq_par};
     use super::super::soa::{Poses, Quats};
     use super::*;
     use crate::testutil::{LENGTHS, each_level};

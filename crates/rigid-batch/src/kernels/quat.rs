@@ -10,8 +10,8 @@
 //! kernel equals the core method named in its docs, to the accuracy of the lane math
 //! (`lanemath`): f64 within 1e-12 rad, f32 within 2e-6 rad.
 
-pub use super::interpolate::{slerp, slerp_one};
 use super::core_width::UnitQuat;
+pub use super::interpolate::{slerp, slerp_one};
 use super::lanemath::pose::{Affine, affine_lane, qconj, qmul, rotate};
 use super::lanemath::quat::{
     exp_quat_lane, log_quat_any_lane, matrix_to_quat_checked_lane, neg_if, poison4, read_unit_lane,

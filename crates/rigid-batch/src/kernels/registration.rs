@@ -599,7 +599,10 @@ mod tests {
         );
         assert!(matches!(
             register(good.as_ref(), two.as_ref(), None, false, Par::Seq),
-            Err(RegistrationError::Length(crate::LengthMismatch { slice: "b", .. }))
+            Err(RegistrationError::Length(crate::LengthMismatch {
+                slice: "b",
+                ..
+            }))
         ));
     }
 

@@ -16,8 +16,8 @@
 //! kernel equals the core method named in its docs, to the accuracy of the lane math: rotations
 //! within 1e-12 rad (f64) / 2e-6 rad (f32), translations within a few ulps of their magnitude.
 
-pub use super::interpolate::{interpolate, interpolate_one};
 use super::core_width::Se3;
+pub use super::interpolate::{interpolate, interpolate_one};
 use super::lanemath::pose::{
     Affine, Fixed, add3, adjoint_lane, adjoint_mat_lane, affine, affine_lane, compose_lane,
     exp_lane, inverse_affine, inverse_lane, join_pose, log_lane, matvec, ominus_lane,

@@ -30,12 +30,12 @@ use super::lanemath::pose::{
     split_pose,
 };
 use super::lanemath::quat::{exp_quat_lane, log_quat_lane, normalize_lane};
-use crate::exec::{RowsMut, RowsRef};
-use crate::macros::body;
 use super::soa::{PointsMut, PointsRef, PosesMut, PosesRef, QuatsMut};
 use super::{GlamQuat, Real};
 use crate::error::{LengthMismatch, check_len};
 use crate::exec::{Body, Par, Split, execute_aligned, run_at, task_count};
+use crate::exec::{RowsMut, RowsRef};
+use crate::macros::body;
 use crate::simd::{Madd, Plain, SimdLevel};
 
 #[path = "trajectory/sample.rs"]

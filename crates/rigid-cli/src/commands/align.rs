@@ -160,8 +160,8 @@ pub fn align(
                 Par::Rayon(0),
             )
             .map_err(fail)?;
-            let q = r.rotation;
-            let t = r.translation.to_array();
+            let q = r.pose.quaternion();
+            let t = r.pose.translation().to_array();
             let res = Aligned::new(t, [q.w, q.x, q.y, q.z], r.scale, both_f32);
             let wide = |v| Columns::$V(v).into_f64();
             let w64 = w.map(|w| wide(vec![w]).swap_remove(0));
@@ -188,10 +188,10 @@ fn exact_rmsd(a: &[Vec<f64>], b: &[Vec<f64>], w: Option<&[f64]>, r: &Aligned) ->
             .collect()
     };
     let q = GlamQuat::from_xyzw(r.q[1], r.q[2], r.q[3], r.q[0]);
-    let Some(pose) = Se3::from_parts(Vec3::from_array(r.t), q) else {
+    let Some(pose) = Se3::try_from_parts(Vec3::from_array(r.t), q) else {
         return f64::NAN;
     };
-    residual_rmsd(&aos(a), &aos(b), w, &pose, r.scale)
+    residual_rmsd(&aos(a), &aos(b), w, pose, r.scale)
 }
 
 fn write(

@@ -4,7 +4,7 @@
 //! columns over the whole file: the four quaternion components in the input's width (checked
 //! and normalised), the weights, and one key per row (integers as `i64`/`u64`, strings and
 //! dictionary entries as ids into the distinct strings). Then one grouped call of the batch
-//! kernel (`rigid_batch::…::average::average_quats_grouped`, or `average_quats` without
+//! kernel (`rigid_batch::…::average::average_grouped`, or `average_quats` without
 //! `--group`) averages every group over the threads of the global pool (`--threads`).
 
 use std::collections::HashMap;

@@ -114,7 +114,7 @@ fn average_quats(v: &[Real], par: Par) {
     let opt = avg_options(hb);
     let q = soa!(Quats, qs, [0, 1, 2, 3]);
     let w = weighted.then_some(&ws[..]);
-    let r = batch::average::average_quats(q.as_ref(), w, &opt, par);
+    let r = batch::average::average(q.as_ref(), w, &opt, par);
     if qs.is_empty() {
         assert_eq!(r.map(|_| ()), Err(E::Empty), "average_quats of nothing");
         return;
@@ -182,9 +182,9 @@ fn average_grouped(v: &[Real], par: Par) {
     assert_eq!(index.rows(), keys.len(), "GroupIndex rows");
     let q = soa!(Quats, qs, [0, 1, 2, 3]);
     let w = weighted.then_some(&ws[..]);
-    let r = batch::average::average_quats_grouped(&index, q.as_ref(), w, &opt, par);
+    let r = batch::average::average_grouped(&index, q.as_ref(), w, &opt, par);
     let long = vec![1.0 as Real; ws.len() + 1];
-    let rl = batch::average::average_quats_grouped(&index, q.as_ref(), Some(&long), &opt, par);
+    let rl = batch::average::average_grouped(&index, q.as_ref(), Some(&long), &opt, par);
     assert!(rl.is_err(), "average_quats_grouped took weights of the wrong length");
     if weighted && let Some(row) = ws.iter().position(|x| weight_invalid(*x)) {
         assert!(
@@ -229,7 +229,7 @@ fn average_grouped(v: &[Real], par: Par) {
         let gw: Vec<Real> = rows_g.iter().map(|&i| ws[i]).collect();
         let x = r.averages.row(g).expect("row");
         let a = core::average::QuatAverage {
-            average: core::UnitQuat::try_from_glam(GlamQuat::from_xyzw(x[1], x[2], x[3], x[0])).unwrap(),
+            average: core::UnitQuat::from_wxyz_unchecked(x[0], x[1], x[2], x[3]),
             start: core::UnitQuat::default(),
             iterations: r.iterations[g],
             residual: r.residuals[g],
@@ -263,7 +263,7 @@ fn angle_means(v: &[Real], par: Par) {
         ..Default::default()
     };
     let w = weighted.then_some(&ws[..]);
-    let r = batch::average::angle_mean_batch(&an, w, &opt, par);
+    let r = batch::average::angle_mean(&an, w, &opt, par);
     let s = core::angle::angle_mean(&an, w, opt);
     // Known bug (reported; `average.rs` is not changed here): the batch's lane wrap has the
     // same round-to-integer limit as the planar one, so an angle beyond `WRAP_ROUND_LIMIT`

@@ -215,10 +215,12 @@ fn one_pose(e: &[Real]) -> Option<([Real; 7], bool)> {
     Some(pose_shape(e[..7].try_into().expect("7")))
 }
 
-fn glam_pose(p: [Real; 7]) -> (Vec3, GlamQuat) {
-    (
+/// The core pose of `tx, ty, tz, qw, qx, qy, qz`, unchecked: the caller's `ok` flag from
+/// [`pose_shape`] says whether its quaternion is a rotation (results are checked only then).
+fn glam_pose(p: [Real; 7]) -> core::Se3 {
+    core::Se3::new(
         Vec3::new(p[0], p[1], p[2]),
-        GlamQuat::from_xyzw(p[4], p[5], p[6], p[3]),
+        core::UnitQuat::from_wxyz_unchecked(p[3], p[4], p[5], p[6]),
     )
 }
 

@@ -67,10 +67,10 @@ fn quats_to_euler(v: &[Real], par: Par) {
     let input = soa!(Quats, qs, [0, 1, 2, 3]);
     let n = qs.len();
     let (mut r, mut p, mut y, mut l) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![9u8; n]);
-    batch::euler::quats_to_euler(input.as_ref(), &mut r, &mut p, &mut y, &mut l, par)
+    batch::euler::from_quats(input.as_ref(), &mut r, &mut p, &mut y, &mut l, par)
         .expect("lengths");
     if n > 0 {
-        let short = batch::euler::quats_to_euler(
+        let short = batch::euler::from_quats(
             input.as_ref(),
             &mut r,
             &mut p[1..],
@@ -96,7 +96,7 @@ fn mats_to_euler(v: &[Real], par: Par) {
     let input = soa!(Mats, src, [0, 1, 2, 3, 4, 5, 6, 7, 8]);
     let n = src.len();
     let (mut r, mut p, mut y, mut l) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![9u8; n]);
-    batch::euler::mats_to_euler(input.as_ref(), &mut r, &mut p, &mut y, &mut l, par)
+    batch::euler::from_mats(input.as_ref(), &mut r, &mut p, &mut y, &mut l, par)
         .expect("lengths");
     for i in 0..n {
         if !ok[i] {
@@ -116,10 +116,10 @@ fn euler_to(v: &[Real], par: Par) {
     let (r, p, y) = (col(0), col(1), col(2));
     let mut q = batch::Quats::zeros(n);
     let mut m = batch::Mats::zeros(n);
-    batch::euler::euler_to_quats(&r, &p, &y, q.as_mut(), par).expect("lengths");
-    batch::euler::euler_to_mats(&r, &p, &y, m.as_mut(), par).expect("lengths");
+    batch::euler::to_quats(&r, &p, &y, q.as_mut(), par).expect("lengths");
+    batch::euler::to_mats(&r, &p, &y, m.as_mut(), par).expect("lengths");
     if n > 0 {
-        let short = batch::euler::euler_to_quats(&r, &p[1..], &y, q.as_mut(), par);
+        let short = batch::euler::to_quats(&r, &p[1..], &y, q.as_mut(), par);
         assert!(short.is_err(), "euler_to_quats took a short pitch slice");
     }
     for i in 0..n {
@@ -140,7 +140,7 @@ fn euler_to(v: &[Real], par: Par) {
             close(eq, TOL * (1.0 + mag)),
             "euler_to_quats({e:?}) = {gq:?}: {eq:e}"
         );
-        let em = max_abs_diff(m64(gm), gm64(s.to_matrix().matrix()));
+        let em = max_abs_diff(m64(gm), gm64(s.to_matrix().to_matrix()));
         assert!(
             close(em, 2.0 * TOL * (1.0 + mag)),
             "euler_to_mats({e:?}) = {gm:?}: {em:e}"

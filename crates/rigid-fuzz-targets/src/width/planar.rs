@@ -44,13 +44,13 @@ fn planar_compose(v: &[Real], par: Par) {
     let mut c = batch::PlanarPoses::zeros(n);
     let mut m = batch::PlanarPoses::zeros(n);
     let mut inv = batch::PlanarPoses::zeros(n);
-    batch::planar::compose(pa.as_ref(), pb.as_ref(), c.as_mut(), par).expect("lengths");
-    batch::planar::ominus(pb.as_ref(), pa.as_ref(), m.as_mut(), par).expect("lengths");
-    batch::planar::inverse(pa.as_ref(), inv.as_mut(), par).expect("lengths");
+    batch::se2::compose(pa.as_ref(), pb.as_ref(), c.as_mut(), par).expect("lengths");
+    batch::se2::ominus(pb.as_ref(), pa.as_ref(), m.as_mut(), par).expect("lengths");
+    batch::se2::inverse(pa.as_ref(), inv.as_mut(), par).expect("lengths");
     let mut ci = batch::PlanarPoses::from_view(pa.as_ref());
-    batch::planar::compose_in_place(ci.as_mut(), pb.as_ref(), par).expect("lengths");
+    batch::se2::compose_in_place(ci.as_mut(), pb.as_ref(), par).expect("lengths");
     let mut ii = batch::PlanarPoses::from_view(pa.as_ref());
-    batch::planar::inverse_in_place(ii.as_mut(), par);
+    batch::se2::inverse_in_place(ii.as_mut(), par);
     for i in 0..n {
         let (x, y) = (a[i], b[i]);
         if !(finite(&x) && finite(&y)) {
@@ -84,8 +84,8 @@ fn planar_exp_log(v: &[Real], par: Par) {
     let n = el.len();
     let mut ex = batch::PlanarPoses::zeros(n);
     let mut lg = batch::PlanarTwists::zeros(n);
-    batch::planar::exp(ts.as_ref(), ex.as_mut(), par).expect("lengths");
-    batch::planar::log(ps.as_ref(), lg.as_mut(), par).expect("lengths");
+    batch::se2::exp(ts.as_ref(), ex.as_mut(), par).expect("lengths");
+    batch::se2::log(ps.as_ref(), lg.as_mut(), par).expect("lengths");
     for i in 0..n {
         let e = el[i];
         if !finite(&e) {
@@ -137,10 +137,11 @@ fn planar_act(v: &[Real], par: Par) {
     let qs = soa!(Points2, pts, [0, 1]);
     let n = pts.len();
     let (mut a1, mut a) = (batch::Points2::zeros(n), batch::Points2::zeros(n));
-    batch::planar::act_one(g, qs.as_ref(), a1.as_mut(), par).expect("lengths");
-    batch::planar::act(ps.as_ref(), qs.as_ref(), a.as_mut(), par).expect("lengths");
+    let g2 = core::Se2::new(g[0], g[1], g[2]);
+    batch::se2::act_one(g2, qs.as_ref(), a1.as_mut(), par).expect("lengths");
+    batch::se2::act(ps.as_ref(), qs.as_ref(), a.as_mut(), par).expect("lengths");
     let mut ai = batch::Points2::from_view(qs.as_ref());
-    batch::planar::act_one_in_place(g, ai.as_mut(), par);
+    batch::se2::act_one_in_place(g2, ai.as_mut(), par);
     let check = |pose: [Real; 3], p: [Real; 2], got: [Real; 2], what: &str| {
         assert_finite(&got, what, &p);
         let want = se2(pose).act(core::Vec2::new(p[0], p[1]));
@@ -185,11 +186,11 @@ fn angles(v: &[Real], par: Par) {
         batch::Angles::zeros(n),
         batch::Angles::zeros(n),
     );
-    batch::planar::wrap_angles(aa.as_ref(), w.as_mut(), par).expect("lengths");
-    batch::planar::compose_angles(aa.as_ref(), bb.as_ref(), c.as_mut(), par).expect("lengths");
-    batch::planar::angle_differences(aa.as_ref(), bb.as_ref(), d.as_mut(), par).expect("lengths");
+    batch::so2::wrap(aa.as_ref(), w.as_mut(), par).expect("lengths");
+    batch::so2::compose(aa.as_ref(), bb.as_ref(), c.as_mut(), par).expect("lengths");
+    batch::so2::ominus(aa.as_ref(), bb.as_ref(), d.as_mut(), par).expect("lengths");
     let mut wi = batch::Angles::from_view(aa.as_ref());
-    batch::planar::wrap_angles_in_place(wi.as_mut(), par);
+    batch::so2::wrap_in_place(wi.as_mut(), par);
     let check = |x: Real, got: Real, what: &str| {
         if !x.is_finite() {
             assert!(got.is_nan(), "{what}({x}) = {got}, want NaN");

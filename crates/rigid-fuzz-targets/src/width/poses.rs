@@ -13,14 +13,19 @@ fn transform_points(v: &[Real], par: Par) {
     let qraw = scale_quat([v[3], v[4], v[5], v[6]]);
     let pts = elements(&v[7..], lin_shape);
     let input = soa!(Points, pts, [0, 1, 2]);
-    let q = GlamQuat::from_xyzw(qraw[1], qraw[2], qraw[3], qraw[0]);
     let tv = Vec3::new(t[0], t[1], t[2]);
+    // A broadcast pose is a core value: a quaternion that is not a rotation cannot be one.
+    let Some(q) = core::UnitQuat::try_from_wxyz(qraw[0], qraw[1], qraw[2], qraw[3]) else {
+        assert!(unit(qraw).is_none(), "try_from_wxyz refused the rotation {qraw:?}");
+        return;
+    };
+    let g = core::Se3::new(tv, q);
     let mut fwd = batch::Points::zeros(pts.len());
     let mut inv = batch::Points::zeros(pts.len());
-    batch::points::transform(q, tv, input.as_ref(), fwd.as_mut(), par).expect("lengths");
-    batch::points::inverse_transform(q, tv, input.as_ref(), inv.as_mut(), par).expect("lengths");
+    batch::se3::act_one(g, input.as_ref(), fwd.as_mut(), par).expect("lengths");
+    batch::se3::inverse_act_one(g, input.as_ref(), inv.as_mut(), par).expect("lengths");
     let mut inplace = batch::Points::from_view(input.as_ref());
-    batch::points::transform_in_place(q, tv, inplace.as_mut(), par);
+    batch::se3::act_one_in_place(g, inplace.as_mut(), par);
     let Some(u) = unit(qraw).filter(|_| finite(&t)) else {
         return;
     };
@@ -99,9 +104,9 @@ fn transform_by_poses(v: &[Real], par: Par) {
     let input = soa!(Points, pts, [0, 1, 2]);
     let mut fwd = batch::Points::zeros(pts.len());
     let mut inv = batch::Points::zeros(pts.len());
-    batch::points::transform_by_poses(ps.as_ref(), input.as_ref(), fwd.as_mut(), par)
+    batch::se3::act(ps.as_ref(), input.as_ref(), fwd.as_mut(), par)
         .expect("lengths");
-    batch::points::inverse_transform_by_poses(ps.as_ref(), input.as_ref(), inv.as_mut(), par)
+    batch::se3::inverse_act(ps.as_ref(), input.as_ref(), inv.as_mut(), par)
         .expect("lengths");
     for i in 0..pts.len() {
         let ((pose, ok), p) = (poses[i], pts[i]);
@@ -141,9 +146,9 @@ fn compose_poses(v: &[Real], par: Par) {
     let pa = soa!(Poses, ar, [0, 1, 2, 3, 4, 5, 6]);
     let pb = soa!(Poses, br, [0, 1, 2, 3, 4, 5, 6]);
     let mut out = batch::Poses::zeros(ar.len());
-    batch::poses::compose(pa.as_ref(), pb.as_ref(), out.as_mut(), par).expect("lengths");
+    batch::se3::compose(pa.as_ref(), pb.as_ref(), out.as_mut(), par).expect("lengths");
     let mut minus = batch::Poses::zeros(ar.len());
-    batch::poses::ominus(pb.as_ref(), pa.as_ref(), minus.as_mut(), par).expect("lengths");
+    batch::se3::ominus(pb.as_ref(), pa.as_ref(), minus.as_mut(), par).expect("lengths");
     for i in 0..ar.len() {
         if !(a[i].1 && b[i].1) {
             continue;
@@ -160,9 +165,9 @@ fn inverse_poses(v: &[Real], par: Par) {
     let pr: Vec<[Real; 7]> = el.iter().map(|p| p.0).collect();
     let ps = soa!(Poses, pr, [0, 1, 2, 3, 4, 5, 6]);
     let mut out = batch::Poses::zeros(pr.len());
-    batch::poses::inverse(ps.as_ref(), out.as_mut(), par).expect("lengths");
+    batch::se3::inverse(ps.as_ref(), out.as_mut(), par).expect("lengths");
     let mut inplace = batch::Poses::from_view(ps.as_ref());
-    batch::poses::inverse_in_place(inplace.as_mut(), par);
+    batch::se3::inverse_in_place(inplace.as_mut(), par);
     for i in 0..pr.len() {
         if !el[i].1 {
             continue;
@@ -186,7 +191,7 @@ fn exp_poses(v: &[Real], par: Par) {
     });
     let ts = soa!(Twists, tw, [0, 1, 2, 3, 4, 5]);
     let mut out = batch::Poses::zeros(tw.len());
-    batch::poses::exp(ts.as_ref(), out.as_mut(), par).expect("lengths");
+    batch::se3::exp(ts.as_ref(), out.as_mut(), par).expect("lengths");
     for (i, z) in tw.iter().enumerate() {
         if !finite(z) {
             continue;
@@ -214,7 +219,7 @@ fn log_poses(v: &[Real], par: Par) {
     let pr: Vec<[Real; 7]> = el.iter().map(|p| p.0).collect();
     let ps = soa!(Poses, pr, [0, 1, 2, 3, 4, 5, 6]);
     let mut out = batch::Twists::zeros(pr.len());
-    batch::poses::log(ps.as_ref(), out.as_mut(), par).expect("lengths");
+    batch::se3::log(ps.as_ref(), out.as_mut(), par).expect("lengths");
     for i in 0..pr.len() {
         if !el[i].1 {
             continue;
@@ -294,7 +299,7 @@ fn adjoint_act(v: &[Real], par: Par) {
     let ps = soa!(Poses, pr, [0, 1, 2, 3, 4, 5, 6]);
     let ts = soa!(Twists, tw, [0, 1, 2, 3, 4, 5]);
     let mut out = batch::Twists::zeros(tw.len());
-    batch::poses::adjoint_act(ps.as_ref(), ts.as_ref(), out.as_mut(), par).expect("lengths");
+    batch::se3::adjoint_act(ps.as_ref(), ts.as_ref(), out.as_mut(), par).expect("lengths");
     for i in 0..tw.len() {
         if poses[i].1 && finite(&tw[i]) {
             check_adjoint(out.row(i).expect("row"), pr[i], tw[i], "adjoint_act");
@@ -307,10 +312,10 @@ fn adjoint_act_one(v: &[Real], par: Par) {
     let tw: Vec<[Real; 6]> = elements::<6>(&v[7..], twist_shape);
     let ts = soa!(Twists, tw, [0, 1, 2, 3, 4, 5]);
     let mut out = batch::Twists::zeros(tw.len());
-    batch::poses::adjoint_act_one(glam_pose(g), ts.as_ref(), out.as_mut(), par)
+    batch::se3::adjoint_act_one(glam_pose(g), ts.as_ref(), out.as_mut(), par)
         .expect("lengths");
     let mut inplace = batch::Twists::from_view(ts.as_ref());
-    batch::poses::adjoint_act_one_in_place(glam_pose(g), inplace.as_mut(), par);
+    batch::se3::adjoint_act_one_in_place(glam_pose(g), inplace.as_mut(), par);
     if !ok {
         return;
     }
@@ -338,14 +343,14 @@ fn compose_one(v: &[Real], par: Par) {
     let ps = soa!(Poses, pr, [0, 1, 2, 3, 4, 5, 6]);
     let n = pr.len();
     let (mut left, mut right) = (batch::Poses::zeros(n), batch::Poses::zeros(n));
-    batch::poses::compose_one_left(glam_pose(g), ps.as_ref(), left.as_mut(), par)
+    batch::se3::compose_one_left(glam_pose(g), ps.as_ref(), left.as_mut(), par)
         .expect("lengths");
-    batch::poses::compose_one_right(ps.as_ref(), glam_pose(g), right.as_mut(), par)
+    batch::se3::compose_one_right(ps.as_ref(), glam_pose(g), right.as_mut(), par)
         .expect("lengths");
     let mut il = batch::Poses::from_view(ps.as_ref());
-    batch::poses::compose_one_left_in_place(glam_pose(g), il.as_mut(), par);
+    batch::se3::compose_one_left_in_place(glam_pose(g), il.as_mut(), par);
     let mut ir = batch::Poses::from_view(ps.as_ref());
-    batch::poses::compose_one_right_in_place(ir.as_mut(), glam_pose(g), par);
+    batch::se3::compose_one_right_in_place(ir.as_mut(), glam_pose(g), par);
     if !ok {
         return;
     }
@@ -402,8 +407,8 @@ fn transform_indexed(v: &[Real], par: Par) {
     let fill = vec![sentinel; n];
     let mut fwd = batch::Points::from_slices(&fill, &fill, &fill).expect("lengths");
     let mut inv = batch::Points::zeros(n);
-    let rf = batch::points::transform_indexed(ts.as_ref(), &idx, input.as_ref(), fwd.as_mut(), par);
-    let ri = batch::points::inverse_transform_indexed(
+    let rf = batch::se3::act_indexed(ts.as_ref(), &idx, input.as_ref(), fwd.as_mut(), par);
+    let ri = batch::se3::inverse_act_indexed(
         ts.as_ref(),
         &idx,
         input.as_ref(),
@@ -456,6 +461,6 @@ fn transform_indexed(v: &[Real], par: Par) {
         }
     }
     let wrong = vec![0u32; n + 1];
-    let r = batch::points::transform_indexed(ts.as_ref(), &wrong, input.as_ref(), fwd.as_mut(), par);
+    let r = batch::se3::act_indexed(ts.as_ref(), &wrong, input.as_ref(), fwd.as_mut(), par);
     assert!(r.is_err(), "transform_indexed took an index of the wrong length");
 }

@@ -39,10 +39,10 @@ fn registration(v: &[Real], par: Par) {
     let many =
         batch::registration::register_many(pa.as_ref(), pb.as_ref(), w, &ranges, with_scale, par);
     if let Ok(x) = &r {
-        let q = quat_arr(x.rotation);
+        let q = quat_arr(x.pose.quaternion());
         assert_finite(&q, "register", &[]);
         assert_unit(q64(q), "register");
-        assert!(x.rotation.w >= 0.0, "register: rotation not canonical {q:?}");
+        assert!(x.pose.quaternion().w >= 0.0, "register: rotation not canonical {q:?}");
         assert!(
             x.scale.is_finite() && x.scale > 0.0 && x.rmsd.is_finite(),
             "register: {x:?}"
@@ -59,7 +59,7 @@ fn registration(v: &[Real], par: Par) {
         let cond = sv[0] / across;
         if cond < 1e3 {
             let floor = core::registration::moments(&ga, &gb, w).noise_floor();
-            let q = quat_arr(x.rotation);
+            let q = quat_arr(x.pose.quaternion());
             let e = qdist(q64(q), gq64(c.pose.quaternion()));
             let rt = 64.0 * TOL * (1.0 + cond) + 8.0 * floor / across;
             assert!(
@@ -67,7 +67,7 @@ fn registration(v: &[Real], par: Par) {
                 "register: {x:?} vs core {c:?}: rotation {e:e} (cond {cond:e})"
             );
             let scale = a.iter().chain(&b).map(vlen).fold(0.0, f64::max) + f64::MIN_POSITIVE;
-            let et = (gv64(x.translation) - gv64(c.pose.translation())).length();
+            let et = (gv64(x.pose.translation()) - gv64(c.pose.translation())).length();
             let tt = (rt + 64.0 * EPS) * scale * (x.scale as f64).max(1.0) + lin_tol(scale);
             assert!(
                 close(et, tt),

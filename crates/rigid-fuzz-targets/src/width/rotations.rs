@@ -9,7 +9,7 @@ fn exp_to_quats(v: &[Real], par: Par) {
     let src = elements(v, rotvec_shape);
     let input = soa!(RotVecs, src, [0, 1, 2]);
     let mut out = batch::Quats::zeros(src.len());
-    batch::rotations::exp_to_quats(input.as_ref(), out.as_mut(), par).expect("lengths");
+    batch::quat::exp(input.as_ref(), out.as_mut(), par).expect("lengths");
     let got = rows(src.len(), |i| out.row(i));
     for (r, q) in src.iter().zip(&got) {
         if !finite(r) {
@@ -31,7 +31,7 @@ fn exp_to_mats(v: &[Real], par: Par) {
     let src = elements(v, rotvec_shape);
     let input = soa!(RotVecs, src, [0, 1, 2]);
     let mut out = batch::Mats::zeros(src.len());
-    batch::rotations::exp_to_mats(input.as_ref(), out.as_mut(), par).expect("lengths");
+    batch::so3::exp(input.as_ref(), out.as_mut(), par).expect("lengths");
     let got = rows(src.len(), |i| out.row(i));
     for (r, m) in src.iter().zip(&got) {
         if !finite(r) {
@@ -75,7 +75,7 @@ fn log_from_quats(v: &[Real], par: Par) {
     let src = elements(v, scale_quat);
     let input = soa!(Quats, src, [0, 1, 2, 3]);
     let mut out = batch::RotVecs::zeros(src.len());
-    batch::rotations::log_from_quats(input.as_ref(), out.as_mut(), par).expect("lengths");
+    batch::quat::log(input.as_ref(), out.as_mut(), par).expect("lengths");
     let got = rows(src.len(), |i| out.row(i));
     for (q, w) in src.iter().zip(&got) {
         if !finite(q) || q.iter().all(|c| *c == 0.0) {
@@ -112,7 +112,7 @@ fn log_from_mats(v: &[Real], par: Par) {
     let (src, ok) = near_rotations(v);
     let input = soa!(Mats, src, [0, 1, 2, 3, 4, 5, 6, 7, 8]);
     let mut out = batch::RotVecs::zeros(src.len());
-    batch::rotations::log_from_mats(input.as_ref(), out.as_mut(), par).expect("lengths");
+    batch::so3::log(input.as_ref(), out.as_mut(), par).expect("lengths");
     let got = rows(src.len(), |i| out.row(i));
     for ((m, w), ok) in src.iter().zip(&got).zip(ok) {
         if !ok {
@@ -132,7 +132,7 @@ fn quats_to_mats(v: &[Real], par: Par) {
     let qs: Vec<[Real; 4]> = src.iter().map(|e| e.0).collect();
     let input = soa!(Quats, qs, [0, 1, 2, 3]);
     let mut out = batch::Mats::zeros(qs.len());
-    batch::rotations::quats_to_mats(input.as_ref(), out.as_mut(), par).expect("lengths");
+    batch::so3::from_quats(input.as_ref(), out.as_mut(), par).expect("lengths");
     let got = rows(qs.len(), |i| out.row(i));
     for ((q, ok), m) in src.iter().zip(&got) {
         if !ok {
@@ -150,7 +150,7 @@ fn mats_to_quats(v: &[Real], par: Par) {
     let (src, ok) = near_rotations(v);
     let input = soa!(Mats, src, [0, 1, 2, 3, 4, 5, 6, 7, 8]);
     let mut out = batch::Quats::zeros(src.len());
-    batch::rotations::mats_to_quats(input.as_ref(), out.as_mut(), par).expect("lengths");
+    batch::quat::from_mats(input.as_ref(), out.as_mut(), par).expect("lengths");
     let got = rows(src.len(), |i| out.row(i));
     for ((m, q), ok) in src.iter().zip(&got).zip(ok) {
         if !ok {
@@ -182,7 +182,7 @@ fn normalize_quats(v: &[Real], par: Par) {
 fn normalize_quats_of(src: &[[Real; 4]], par: Par) {
     let input = soa!(Quats, src, [0, 1, 2, 3]);
     let mut out = batch::Quats::zeros(src.len());
-    batch::rotations::normalize_quats(input.as_ref(), out.as_mut(), par).expect("lengths");
+    batch::quat::normalize(input.as_ref(), out.as_mut(), par).expect("lengths");
     let got = rows(src.len(), |i| out.row(i));
     for (q, n) in src.iter().zip(&got) {
         if !finite(q) || q.iter().all(|c| *c == 0.0) {
@@ -209,9 +209,9 @@ fn canonicalize_quats(v: &[Real], par: Par) {
     let src = elements::<4>(v, |e| e);
     let input = soa!(Quats, src, [0, 1, 2, 3]);
     let mut out = batch::Quats::zeros(src.len());
-    batch::rotations::canonicalize_quats(input.as_ref(), out.as_mut(), par).expect("lengths");
+    batch::quat::canonical(input.as_ref(), out.as_mut(), par).expect("lengths");
     let mut inplace = batch::Quats::from_view(input.as_ref());
-    batch::rotations::canonicalize_quats_in_place(inplace.as_mut(), par);
+    batch::quat::canonical_in_place(inplace.as_mut(), par);
     for i in 0..src.len() {
         let q = src[i];
         let s = core::rodrigues::canonical_quat(GlamQuat::from_xyzw(q[1], q[2], q[3], q[0]));

@@ -4,7 +4,7 @@
 fn f64_pose(p: [Real; 7]) -> rigid_core::f64::Se3 {
     let a = p.map(|x| x as f64);
     let q = DQuat::from_xyzw(a[4], a[5], a[6], a[3]).normalize();
-    rigid_core::f64::Se3::from_parts(DVec3::new(a[0], a[1], a[2]), q).expect("unit")
+    rigid_core::f64::Se3::try_from_parts(DVec3::new(a[0], a[1], a[2]), q).expect("unit")
 }
 
 fn relative_accumulate(v: &[Real], par: Par) {
@@ -157,8 +157,8 @@ fn slerp(v: &[Real], par: Par) {
     let qb = soa!(Quats, br, [0, 1, 2, 3]);
     let n = el.len();
     let (mut o, mut o1) = (batch::Quats::zeros(n), batch::Quats::zeros(n));
-    batch::trajectory::slerp(qa.as_ref(), qb.as_ref(), &t, o.as_mut(), par).expect("lengths");
-    batch::trajectory::slerp_one_t(qa.as_ref(), qb.as_ref(), t1, o1.as_mut(), par)
+    batch::quat::slerp(qa.as_ref(), qb.as_ref(), &t, o.as_mut(), par).expect("lengths");
+    batch::quat::slerp_one(qa.as_ref(), qb.as_ref(), t1, o1.as_mut(), par)
         .expect("lengths");
     for i in 0..n {
         let (Some(x), Some(y)) = (a[i], b[i]) else {
@@ -169,8 +169,12 @@ fn slerp(v: &[Real], par: Par) {
         }
         // Exactly opposite rotations have two shortest arcs; near them rounding picks one.
         let dot = gq64(x).dot(gq64(y)).abs();
-        let ux = core::UnitQuat::try_from_glam(x).unwrap();
-        let uy = core::UnitQuat::try_from_glam(y).unwrap();
+        let (Some(ux), Some(uy)) = (
+            core::UnitQuat::try_from_glam(x),
+            core::UnitQuat::try_from_glam(y),
+        ) else {
+            continue;
+        };
         let cases = [
             (t[i], o.row(i).expect("row"), "slerp"),
             (t1, o1.row(i).expect("row"), "slerp_one_t"),
@@ -211,9 +215,9 @@ fn interpolate(v: &[Real], par: Par) {
     let pb = soa!(Poses, br, [0, 1, 2, 3, 4, 5, 6]);
     let n = el.len();
     let (mut o, mut o1) = (batch::Poses::zeros(n), batch::Poses::zeros(n));
-    batch::trajectory::interpolate(pa.as_ref(), pb.as_ref(), &t, o.as_mut(), par)
+    batch::se3::interpolate(pa.as_ref(), pb.as_ref(), &t, o.as_mut(), par)
         .expect("lengths");
-    batch::trajectory::interpolate_one_t(pa.as_ref(), pb.as_ref(), t1, o1.as_mut(), par)
+    batch::se3::interpolate_one(pa.as_ref(), pb.as_ref(), t1, o1.as_mut(), par)
         .expect("lengths");
     for i in 0..n {
         if !(a[i].1 && b[i].1 && t[i].is_finite() && t1.is_finite()) {
@@ -324,11 +328,16 @@ fn sample_deskew(v: &[Real], par: Par) {
     let input = soa!(Points, pts, [0, 1, 2]);
     let n = pts.len();
     let mut out = batch::Points::zeros(n);
-    let rd = batch::trajectory::deskew(&times, ps.as_ref(), input.as_ref(), &pt, out.as_mut(), oor, par);
+    // Time stamps are f64 in every width.
+    let (times64, pt64): (Vec<f64>, Vec<f64>) = (
+        times.iter().map(|&t| t as f64).collect(),
+        pt.iter().map(|&t| t as f64).collect(),
+    );
+    let rd = batch::trajectory::deskew(&times64, ps.as_ref(), input.as_ref(), &pt64, out.as_mut(), oor, par);
     let mut sp = batch::Poses::zeros(n);
-    let rs = batch::trajectory::sample(&times, ps.as_ref(), &pt, sp.as_mut(), oor, par);
+    let rs = batch::trajectory::sample(&times64, ps.as_ref(), &pt64, sp.as_mut(), oor, par);
     let mut inplace = batch::Points::from_view(input.as_ref());
-    let ri = batch::trajectory::deskew_in_place(&times, ps.as_ref(), inplace.as_mut(), &pt, oor, par);
+    let ri = batch::trajectory::deskew_in_place(&times64, ps.as_ref(), inplace.as_mut(), &pt64, oor, par);
     // Debug text, not `==`: an error may carry a NaN time.
     assert_eq!(
         format!("{rd:?}"),
@@ -392,7 +401,7 @@ fn sample_deskew(v: &[Real], par: Par) {
             let (a, b) = (se3(pr[k]), se3(pr[k + 1]));
             let q = a.rotation().slerp(b.rotation(), u);
             let p = a.translation() + (b.translation() - a.translation()) * u;
-            let pose = core::Se3::from_parts(p, q.as_glam()).expect("unit");
+            let pose = core::Se3::new(p, q);
             (pose, tlen(&pr[k]) + tlen(&pr[k + 1]))
         };
         let sg = sp.row(i).expect("row");

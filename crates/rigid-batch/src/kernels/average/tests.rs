@@ -42,7 +42,9 @@ fn cluster(rng: &mut StdRng, n: usize, center: GlamQuat, spread: Real) -> Vec<Gl
 }
 
 fn units(v: &[GlamQuat]) -> Vec<UnitQuat> {
-    v.iter().map(|&q| UnitQuat::try_from_glam(q).unwrap()).collect()
+    v.iter()
+        .map(|&q| UnitQuat::try_from_glam(q).unwrap())
+        .collect()
 }
 
 fn batch(v: &[GlamQuat], w: Option<&[Real]>, o: &AverageOptions, par: Par) -> QuatAverage {
@@ -190,7 +192,8 @@ fn one_element_and_two_element_slerp() {
         let r = batch(&[a * 2.5], None, &AverageOptions::default(), Par::Seq);
         assert!(dist(r.average.as_glam(), a) <= KNOWN);
         assert!(r.residual <= AverageOptions::default().tolerance);
-        let mid = UnitQuat::try_from_glam(a).unwrap()
+        let mid = UnitQuat::try_from_glam(a)
+            .unwrap()
             .slerp(UnitQuat::try_from_glam(b).unwrap(), 0.5)
             .as_glam();
         let r = batch(&[a, -b], None, &AverageOptions::default(), Par::Seq);
@@ -488,7 +491,10 @@ fn grouped_equals_scalar_reference() {
     }
     for (k, key) in ks.iter().enumerate() {
         let rows = &rows_of[key];
-        let u: Vec<UnitQuat> = rows.iter().map(|&r| UnitQuat::try_from_glam(set[r]).unwrap()).collect();
+        let u: Vec<UnitQuat> = rows
+            .iter()
+            .map(|&r| UnitQuat::try_from_glam(set[r]).unwrap())
+            .collect();
         let ww: Vec<Real> = rows.iter().map(|&r| w[r]).collect();
         let c = core_average(&u, Some(&ww), &o).unwrap();
         assert_group_matches(&g, k, &c);
@@ -519,7 +525,10 @@ fn grouped_equals_scalar_reference() {
     for (k, name) in sorted.iter().enumerate() {
         let rows: Vec<usize> = (0..n).filter(|&r| skeys[r] == *name).collect();
         assert_eq!(sidx.group_rows(k), &rows[..]);
-        let u: Vec<UnitQuat> = rows.iter().map(|&r| UnitQuat::try_from_glam(set[r]).unwrap()).collect();
+        let u: Vec<UnitQuat> = rows
+            .iter()
+            .map(|&r| UnitQuat::try_from_glam(set[r]).unwrap())
+            .collect();
         let c = core_average(&u, None, &o).unwrap();
         assert_group_matches(&gs, k, &c);
     }

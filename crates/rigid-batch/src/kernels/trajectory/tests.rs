@@ -187,7 +187,8 @@ fn angular_velocity_integration() {
                     )
                     .unwrap());
                     let mut q = init.map_or(UnitQuat::IDENTITY, |g| {
-                        UnitQuat::try_from_wxyz(g.w as f64, g.x as f64, g.y as f64, g.z as f64).unwrap()
+                        UnitQuat::try_from_wxyz(g.w as f64, g.x as f64, g.y as f64, g.z as f64)
+                            .unwrap()
                     });
                     let eps = Real::EPSILON as f64;
                     for k in 0..n {

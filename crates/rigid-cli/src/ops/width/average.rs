@@ -186,7 +186,7 @@ impl AverageRows {
                 unique: Vec::new(),
             };
             let (a, i, r, c, u) = if rejected.is_empty() {
-                let r = rb::average::average_quats(quats, w.as_deref(), &opts, par())
+                let r = rb::average::average(quats, w.as_deref(), &opts, par())
                     .map_err(|e| AverageFailure::Set(e.to_string()))?;
                 (
                     r.average.canonical().to_wxyz(),
@@ -237,8 +237,8 @@ impl AverageRows {
                 }
             }
         }
-        let r = rb::average::average_quats_grouped(&index, quats, w.as_deref(), &opts, par())
-            .map_err(|e| match e {
+        let r = rb::average::average_grouped(&index, quats, w.as_deref(), &opts, par()).map_err(
+            |e| match e {
                 rb::average::BatchAverageError::ZeroGroupWeight { row } => {
                     let g = (0..index.groups())
                         .find(|&g| index.group_rows(g).first() == Some(&row))
@@ -249,7 +249,8 @@ impl AverageRows {
                     }
                 }
                 e => AverageFailure::Set(e.to_string()),
-            })?;
+            },
+        )?;
         let a = r.averages.as_ref();
         let mut t = AverageTable {
             keys: Some(match r.keys {

@@ -55,9 +55,11 @@ fn mats_to_quats(
         }
     }
     let mut q = zeros(4, n);
-    rb::rotations::mats_to_quats(m, quats_mut(&mut q)?, par())?;
+    rb::quat::from_mats(m, quats_mut(&mut q)?, par())?;
     for (i, mat) in project {
-        let p = rc::So3::project(mat).to_quat().to_wxyz();
+        // det > 0 and finite were checked above, so the projection exists; NaN (a bad row for
+        // the check below) if it ever did not.
+        let p = rc::So3::project_matrix(mat).map_or([Real::NAN; 4], |r| r.to_quat().to_wxyz());
         for (comp, v) in q.iter_mut().zip(p) {
             comp[i] = v;
         }
@@ -92,14 +94,14 @@ pub fn rot_to_quats(
         RotIn::RotVec(v) => {
             finite_checked(&[v.rx(), v.ry(), v.rz()], "rotation vector", invalid, rej)?;
             let mut q = zeros(4, n);
-            rb::rotations::exp_to_quats(v, quats_mut(&mut q)?, par())?;
+            rb::quat::exp(v, quats_mut(&mut q)?, par())?;
             Ok(q)
         }
         RotIn::Matrix(m) => mats_to_quats(m, invalid, rej),
         RotIn::Euler([roll, pitch, yaw]) => {
             finite_checked(&[roll, pitch, yaw], "Euler angle", invalid, rej)?;
             let mut q = zeros(4, n);
-            rb::euler::euler_to_quats(roll, pitch, yaw, quats_mut(&mut q)?, par())?;
+            rb::euler::to_quats(roll, pitch, yaw, quats_mut(&mut q)?, par())?;
             Ok(q)
         }
     }
@@ -110,7 +112,7 @@ pub fn rot_to_quats(
 /// # Errors
 /// Not four components of one length.
 pub fn canonicalize(q: &mut [Vec<Real>]) -> Result<(), OpError> {
-    rb::rotations::canonicalize_quats_in_place(quats_mut(q)?, par());
+    rb::quat::canonical_in_place(quats_mut(q)?, par());
     Ok(())
 }
 
@@ -130,19 +132,19 @@ pub fn quats_to_rot(
         }
         Rot::RotVec => {
             let mut v = zeros(3, n);
-            rb::rotations::log_from_quats(quats(&slices(&q))?, rotvecs_mut(&mut v)?, par())?;
+            rb::quat::log(quats(&slices(&q))?, rotvecs_mut(&mut v)?, par())?;
             (v, None)
         }
         Rot::Matrix => {
             let mut m = zeros(9, n);
-            rb::rotations::quats_to_mats(quats(&slices(&q))?, mats_mut(&mut m)?, par())?;
+            rb::so3::from_quats(quats(&slices(&q))?, mats_mut(&mut m)?, par())?;
             (m, None)
         }
         Rot::Euler => {
             let mut e = zeros(3, n);
             let mut lock = vec![0u8; n];
             if let [roll, pitch, yaw] = &mut e[..] {
-                rb::euler::quats_to_euler(quats(&slices(&q))?, roll, pitch, yaw, &mut lock, par())?;
+                rb::euler::from_quats(quats(&slices(&q))?, roll, pitch, yaw, &mut lock, par())?;
             }
             (e, Some(lock.into_iter().map(|l| l != 0).collect()))
         }
@@ -189,7 +191,7 @@ pub fn convert_se3(
                 checked
             } else {
                 let mut t = zeros(6, p.len());
-                rb::poses::log(poses(&slices(&checked))?, twists_mut(&mut t)?, par())?;
+                rb::se3::log(poses(&slices(&checked))?, twists_mut(&mut t)?, par())?;
                 t
             }
         }
@@ -198,7 +200,7 @@ pub fn convert_se3(
             finite_checked(&c, "twist", invalid, &mut rej)?;
             if to_pose {
                 let mut p = zeros(7, t.len());
-                rb::poses::exp(t, poses_mut(&mut p)?, par())?;
+                rb::se3::exp(t, poses_mut(&mut p)?, par())?;
                 canonicalize(&mut p[3..])?;
                 p
             } else {

@@ -5,19 +5,21 @@ use rigid_batch::{LengthMismatch, Par};
 
 use super::check::{Rejected, checked_as_poses, from_poses, nan_rows};
 use super::views::{PoseOrQuat, points_mut, poses, poses_mut, quats_mut, slices, zeros};
-use super::{Real, rb};
+use super::{Real, rb, rc};
 use crate::ops::{Input, Invalid, OpError, bad};
 
 fn par() -> Par {
     Par::default()
 }
 
-/// A pose `(t, q)` in this width from f64 values (q normalised by the caller).
+/// A pose in this width from f64 values `tx, ty, tz, qw, qx, qy, qz` (q normalised by the
+/// caller, `UnitQuat::try_from_wxyz`).
 #[must_use]
-pub fn pose_of(p: [f64; 7]) -> (rb::Vec3, rb::GlamQuat) {
-    (
-        rb::Vec3::new(p[0] as Real, p[1] as Real, p[2] as Real),
-        rb::GlamQuat::from_xyzw(p[4] as Real, p[5] as Real, p[6] as Real, p[3] as Real),
+pub fn pose_of(p: [f64; 7]) -> rc::Se3 {
+    let r = |v: f64| v as Real;
+    rc::Se3::new(
+        rb::Vec3::new(r(p[0]), r(p[1]), r(p[2])),
+        rc::UnitQuat::from_wxyz_unchecked(r(p[3]), r(p[4]), r(p[5]), r(p[6])),
     )
 }
 
@@ -30,12 +32,12 @@ pub fn transform_one(
     inverse: bool,
     pts: rb::PointsRef<'_>,
 ) -> Result<Vec<Vec<Real>>, OpError> {
-    let (t, q) = pose_of(pose);
+    let g = pose_of(pose);
     let mut out = zeros(3, pts.len());
     if inverse {
-        rb::points::inverse_transform(q, t, pts, points_mut(&mut out)?, par())
+        rb::se3::inverse_act_one(g, pts, points_mut(&mut out)?, par())
     } else {
-        rb::points::transform(q, t, pts, points_mut(&mut out)?, par())
+        rb::se3::act_one(g, pts, points_mut(&mut out)?, par())
     }?;
     Ok(out)
 }
@@ -54,9 +56,9 @@ pub fn transform_indexed(
     let mut out = zeros(3, pts.len());
     let o = points_mut(&mut out)?;
     if inverse {
-        rb::points::inverse_transform_indexed(table, index, pts, o, par())
+        rb::se3::inverse_act_indexed(table, index, pts, o, par())
     } else {
-        rb::points::transform_indexed(table, index, pts, o, par())
+        rb::se3::act_indexed(table, index, pts, o, par())
     }?;
     Ok(out)
 }
@@ -82,16 +84,17 @@ pub fn compose(
         let Some(g) = vb.row(0) else {
             return Ok(from_poses(a.is_pose(), out));
         };
-        let g = (
+        // Checked (normalised) above; NaN under `--invalid nan`, which the kernel propagates.
+        let g = rc::Se3::new(
             rb::Vec3::new(g[0], g[1], g[2]),
-            rb::GlamQuat::from_xyzw(g[4], g[5], g[6], g[3]),
+            rc::UnitQuat::from_wxyz_unchecked(g[3], g[4], g[5], g[6]),
         );
-        rb::poses::compose_one_right(va, g, poses_mut(&mut out)?, par())?;
+        rb::se3::compose_one_right(va, g, poses_mut(&mut out)?, par())?;
         if !b_rej.0.is_empty() {
             rej.0 = (0..n).collect();
         }
     } else {
-        rb::poses::compose(va, vb, poses_mut(&mut out)?, par())?;
+        rb::se3::compose(va, vb, poses_mut(&mut out)?, par())?;
         rej.0.extend(b_rej.0);
     }
     rej.apply(&mut out);
@@ -105,7 +108,7 @@ pub fn compose(
 pub fn invert(c: PoseOrQuat<'_>, invalid: Invalid) -> Result<Vec<Vec<Real>>, OpError> {
     let mut rej = Rejected::default();
     let mut p = checked_as_poses(c, invalid, &mut rej)?;
-    rb::poses::inverse_in_place(poses_mut(&mut p)?, par());
+    rb::se3::inverse_in_place(poses_mut(&mut p)?, par());
     rej.apply(&mut p);
     Ok(from_poses(c.is_pose(), p))
 }
@@ -138,7 +141,7 @@ pub fn relative(
         let prev: Vec<Vec<Real>> = x.iter().map(|&v| vec![v]).collect();
         let first: Vec<Vec<Real>> = first.iter().map(|&v| vec![v]).collect();
         let mut o = zeros(7, 1);
-        rb::poses::ominus(
+        rb::se3::ominus(
             poses(&slices(&first))?,
             poses(&slices(&prev))?,
             poses_mut(&mut o)?,
@@ -306,7 +309,7 @@ pub fn integrate(
         }
     }
     let mut q = zeros(4, n);
-    rb::rotations::exp_to_quats(
+    rb::quat::exp(
         super::views::rotvecs(&slices(&v))?,
         quats_mut(&mut q)?,
         par(),
