@@ -240,7 +240,9 @@ fn non_orthogonal_matrix_gives_nearest_rotation() {
         for _ in 0..60 {
             r = (r + r.inverse().transpose()) * 0.5;
         }
-        let want = So3::from_matrix(r, 1e-9).unwrap().to_quat();
+        let r = So3::from_matrix_unchecked(r);
+        assert!(r.is_valid(1e-9), "a rotation within 1e-9");
+        let want = r.to_quat();
         let got = quat_at(&q, i);
         let mm = Mat3::from_cols_array_2d(m).transpose();
         let defect = (mm.transpose() * mm - Mat3::IDENTITY)
