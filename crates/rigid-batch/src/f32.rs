@@ -11,6 +11,8 @@ pub(crate) use rigid_core::f32::rodrigues;
 
 #[path = "lanemath/coeffs_f32.rs"]
 pub(crate) mod coeffs;
+#[path = "kernels/interleaved.rs"]
+pub mod interleaved;
 #[path = "lanemath/mod.rs"]
 pub mod lanemath;
 #[path = "kernels/points.rs"]

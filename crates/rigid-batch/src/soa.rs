@@ -3,13 +3,44 @@
 //!
 //! Each kind comes three ways: a borrowed view (`PointsRef<'a>`, over any `&[Real]` slices:
 //! Arrow columns, numpy buffers, a user's `Vec`s, without copying), a mutable view
-//! (`PointsMut<'a>`) and an owned form (`Points`, 64-byte aligned buffers). Lengths are checked
-//! once, when a view is built; the error names the slice that is off.
+//! (`PointsMut<'a>`) and an owned form (`Points`). Lengths are checked once, when a view is
+//! built; the error names the slice that is off.
+//!
+//! Views over the caller's memory (`CONVENTIONS.md`, "Views over the caller's memory"): an owned
+//! container holds, per component, either a 64-byte-aligned buffer it allocated (`zeros`,
+//! `from_slices`, `from_glam`, `from_interleaved`, clones) or a `Vec` the caller gave to
+//! `from_vecs`, adopted without a copy (`into_vecs` gives it back, again without a copy). The
+//! kernels give the same results on both. `from_glam` and `from_interleaved(buf, stride,
+//! offset)` copy array-of-structures data in one pass over it, at the speed of memory, and
+//! `to_interleaved` / `write_interleaved` copy back; see [`super::interleaved`] for the layout
+//! rules and for transforms of interleaved buffers that need no copy at all.
 
+use super::core_width::{Se3, UnitQuat};
+use super::interleaved::{check_records, gather, record_count, scatter};
 use super::{GlamQuat, Mat3, Real, Vec3};
-use crate::aligned::AlignedBuf;
+use crate::aligned::{AlignedBuf, Storage};
 use crate::error::{LengthMismatch, check_len};
 use crate::exec::Split;
+use core::mem::MaybeUninit;
+
+/// `v` as its components: `T` is a glam type made of `K` `Real`s and nothing else (checked at
+/// compile time: the size is `K` reals and the alignment at least a real's).
+#[inline]
+fn flat<T, const K: usize>(v: &[T]) -> &[Real] {
+    const { assert!(size_of::<T>() == K * size_of::<Real>() && align_of::<T>() >= align_of::<Real>()) };
+    // SAFETY: T is `repr(C)` (glam's vector, quaternion and matrix types) of exactly K Reals with
+    // no padding (size checked above), so `v` is `K · len` initialised, aligned Reals.
+    unsafe { core::slice::from_raw_parts(v.as_ptr().cast::<Real>(), v.len() * K) }
+}
+
+/// [`flat`], mutably.
+#[inline]
+fn flat_mut<T, const K: usize>(v: &mut [T]) -> &mut [Real] {
+    const { assert!(size_of::<T>() == K * size_of::<Real>() && align_of::<T>() >= align_of::<Real>()) };
+    // SAFETY: as in `flat`; every bit pattern of K Reals is a valid T (plain floats), and the
+    // unique borrow of `v` is handed on.
+    unsafe { core::slice::from_raw_parts_mut(v.as_mut_ptr().cast::<Real>(), v.len() * K) }
+}
 
 macro_rules! soa {
     (
@@ -32,11 +63,11 @@ macro_rules! soa {
             $(pub(crate) $f: &'a mut [Real],)*
         }
 
-        #[doc = concat!("Owned ", $what, " in structure-of-arrays form, each component in its own 64-byte-aligned buffer (components as in [`", stringify!($Ref), "`]).")]
+        #[doc = concat!("Owned ", $what, " in structure-of-arrays form (components as in [`", stringify!($Ref), "`]): each component a 64-byte-aligned buffer, or a `Vec` adopted by `from_vecs`. A clone is aligned.")]
         #[derive(Clone, Debug)]
         pub struct $Own {
-            $first: AlignedBuf<Real>,
-            $($f: AlignedBuf<Real>,)*
+            $first: Storage<Real>,
+            $($f: Storage<Real>,)*
         }
 
         impl<'a> $Ref<'a> {
@@ -85,6 +116,41 @@ macro_rules! soa {
             #[must_use]
             pub fn row(&self, i: usize) -> Option<[Real; [stringify!($first) $(, stringify!($f))*].len()]> {
                 if i < self.len() { Some([self.$first[i] $(, self.$f[i])*]) } else { None }
+            }
+
+            /// The elements as interleaved records: `stride` values per element, the components
+            /// at `offset ..` of each record, the other values zero (see [`super::interleaved`]).
+            ///
+            /// # Errors
+            /// [`LengthMismatch`] (`stride`) if a record cannot hold the components at `offset`,
+            /// or `len · stride` values could not be allocated.
+            #[inline]
+            pub fn to_interleaved(&self, stride: usize, offset: usize) -> Result<Vec<Real>, LengthMismatch> {
+                const K: usize = [stringify!($first) $(, stringify!($f))*].len();
+                record_count(0, stride, offset, K)?;
+                // A buffer past `isize::MAX` bytes cannot exist: such a stride is an error.
+                let max = (isize::MAX as usize / size_of::<Real>()) / self.len().max(1);
+                if stride > max {
+                    return Err(LengthMismatch { slice: "stride", len: stride, expected: max });
+                }
+                let mut buf = vec![0.0; self.len() * stride];
+                self.write_interleaved(&mut buf, stride, offset)?;
+                Ok(buf)
+            }
+
+            /// Writes element `i` to the record `i` of `buf` (`stride` values per record, the
+            /// components at `offset ..`), leaving the other values as they are.
+            ///
+            /// # Errors
+            /// [`LengthMismatch`] (`stride` or `buf`) if the layout does not fit `buf` or `buf`
+            /// holds a different number of records than `self` has elements (see
+            /// [`super::interleaved`]); nothing is written then.
+            #[inline]
+            pub fn write_interleaved(&self, buf: &mut [Real], stride: usize, offset: usize) -> Result<(), LengthMismatch> {
+                const K: usize = [stringify!($first) $(, stringify!($f))*].len();
+                check_records(buf.len(), stride, offset, K, self.len())?;
+                scatter([self.$first $(, self.$f)*], buf, stride, core::array::from_fn(|k| offset + k));
+                Ok(())
             }
 
             /// The elements `start..end`.
@@ -197,7 +263,7 @@ macro_rules! soa {
             #[inline]
             #[must_use]
             pub fn zeros(n: usize) -> Self {
-                Self { $first: AlignedBuf::zeros(n) $(, $f: AlignedBuf::zeros(n))* }
+                Self { $first: Storage::zeros(n) $(, $f: Storage::zeros(n))* }
             }
 
             /// Copies the given component slices into aligned buffers.
@@ -208,24 +274,64 @@ macro_rules! soa {
             #[allow(clippy::too_many_arguments)]
             pub fn from_slices($first: &[Real] $(, $f: &[Real])*) -> Result<Self, LengthMismatch> {
                 let v = $Ref::new($first $(, $f)*)?;
-                Ok(Self { $first: AlignedBuf::from_slice(v.$first) $(, $f: AlignedBuf::from_slice(v.$f))* })
+                Ok(Self::from_view(v))
             }
 
-            /// Takes the given component vectors (copied once into aligned buffers).
+            /// Adopts the given component vectors as they are: no copy, no new allocation (the
+            /// kernels run the part before a 64-byte boundary on its own, so results do not
+            /// depend on where a `Vec` starts).
             ///
             /// # Errors
             /// [`LengthMismatch`] naming the first vector whose length differs from the first one's.
             #[inline]
             #[allow(clippy::too_many_arguments)]
             pub fn from_vecs($first: Vec<Real> $(, $f: Vec<Real>)*) -> Result<Self, LengthMismatch> {
-                Self::from_slices(&$first $(, &$f)*)
+                $(check_len(stringify!($f), $f.len(), $first.len())?;)*
+                Ok(Self { $first: Storage::Adopted($first) $(, $f: Storage::Adopted($f))* })
+            }
+
+            /// The component vectors, in order: those adopted by [`Self::from_vecs`] given back
+            /// without a copy, a copy of the others.
+            #[inline]
+            #[must_use]
+            pub fn into_vecs(self) -> [Vec<Real>; [stringify!($first) $(, stringify!($f))*].len()] {
+                [self.$first.into_vec() $(, self.$f.into_vec())*]
+            }
+
+            /// Copies interleaved records into SoA form, in one pass: element `i` is
+            /// `buf[offset + i·stride ..]`, one value per component in order (`x y z intensity`
+            /// records of points: `stride = 4, offset = 0`). `buf` holds `len.div_ceil(stride)`
+            /// records, the last of which may stop after its last component (see
+            /// [`super::interleaved`]).
+            ///
+            /// # Errors
+            /// [`LengthMismatch`] (`stride` or `buf`) if a record cannot hold the components at
+            /// `offset` or the last record is cut inside them.
+            #[inline]
+            pub fn from_interleaved(buf: &[Real], stride: usize, offset: usize) -> Result<Self, LengthMismatch> {
+                const K: usize = [stringify!($first) $(, stringify!($f))*].len();
+                let n = record_count(buf.len(), stride, offset, K)?;
+                Ok(Self::gathered(buf, stride, core::array::from_fn(|k| offset + k), n))
+            }
+
+            /// The `n` elements whose component `k` is value `offs[k]` of each record of `buf`
+            /// (the layout checked by the caller: `buf` holds `n` records, `offs[k] < stride`).
+            #[inline]
+            fn gathered(buf: &[Real], stride: usize, offs: [usize; [stringify!($first) $(, stringify!($f))*].len()], n: usize) -> Self {
+                let mut $first = AlignedBuf::<MaybeUninit<Real>>::uninit(n);
+                $(let mut $f = AlignedBuf::<MaybeUninit<Real>>::uninit(n);)*
+                gather(buf, stride, offs, [&mut $first[..] $(, &mut $f[..])*]);
+                // SAFETY: `gather` writes every element of every column (each has length n).
+                unsafe {
+                    Self { $first: $first.assume_init().into() $(, $f: $f.assume_init().into())* }
+                }
             }
 
             /// A copy of the elements of a view.
             #[inline]
             #[must_use]
             pub fn from_view(v: $Ref<'_>) -> Self {
-                Self { $first: AlignedBuf::from_slice(v.$first) $(, $f: AlignedBuf::from_slice(v.$f))* }
+                Self { $first: Storage::from_slice(v.$first) $(, $f: Storage::from_slice(v.$f))* }
             }
 
             /// Number of elements.
@@ -261,6 +367,18 @@ macro_rules! soa {
             #[must_use]
             pub fn row(&self, i: usize) -> Option<[Real; [stringify!($first) $(, stringify!($f))*].len()]> {
                 self.as_ref().row(i)
+            }
+
+            #[doc = concat!("[`", stringify!($Ref), "::to_interleaved`] of all elements.\n\n# Errors\nAs [`", stringify!($Ref), "::to_interleaved`].")]
+            #[inline]
+            pub fn to_interleaved(&self, stride: usize, offset: usize) -> Result<Vec<Real>, LengthMismatch> {
+                self.as_ref().to_interleaved(stride, offset)
+            }
+
+            #[doc = concat!("[`", stringify!($Ref), "::write_interleaved`] of all elements.\n\n# Errors\nAs [`", stringify!($Ref), "::write_interleaved`].")]
+            #[inline]
+            pub fn write_interleaved(&self, buf: &mut [Real], stride: usize, offset: usize) -> Result<(), LengthMismatch> {
+                self.as_ref().write_interleaved(buf, stride, offset)
             }
 
             #[doc = concat!("The `", stringify!($first), "` component.")]
@@ -354,16 +472,11 @@ soa!(
 );
 
 impl Points {
-    /// Copies glam vectors into SoA form.
+    /// Copies glam vectors into SoA form, in one pass (the speed of memory).
     #[inline]
     #[must_use]
     pub fn from_glam(v: &[Vec3]) -> Self {
-        let mut o = Self::zeros(v.len());
-        let mut m = o.as_mut();
-        for (i, p) in v.iter().enumerate() {
-            m.set_row(i, [p.x, p.y, p.z]);
-        }
-        o
+        Self::gathered(flat::<Vec3, 3>(v), 3, [0, 1, 2], v.len())
     }
 
     /// Element `i` as a glam vector, or `None` past the end.
@@ -373,27 +486,23 @@ impl Points {
         self.row(i).map(Vec3::from_array)
     }
 
-    /// All elements as glam vectors.
+    /// All elements as glam vectors, in one pass.
     #[inline]
     #[must_use]
     pub fn to_glam(&self) -> Vec<Vec3> {
-        (0..self.len())
-            .map(|i| Vec3::new(self.x[i], self.y[i], self.z[i]))
-            .collect()
+        let mut v = vec![Vec3::ZERO; self.len()];
+        let r = self.as_ref();
+        scatter([r.x, r.y, r.z], flat_mut::<Vec3, 3>(&mut v), 3, [0, 1, 2]);
+        v
     }
 }
 
 impl RotVecs {
-    /// Copies glam vectors (rotation vectors) into SoA form.
+    /// Copies glam vectors (rotation vectors) into SoA form, in one pass.
     #[inline]
     #[must_use]
     pub fn from_glam(v: &[Vec3]) -> Self {
-        let mut o = Self::zeros(v.len());
-        let mut m = o.as_mut();
-        for (i, p) in v.iter().enumerate() {
-            m.set_row(i, [p.x, p.y, p.z]);
-        }
-        o
+        Self::gathered(flat::<Vec3, 3>(v), 3, [0, 1, 2], v.len())
     }
 
     /// Element `i` as a glam vector, or `None` past the end.
@@ -405,17 +514,12 @@ impl RotVecs {
 }
 
 impl Quats {
-    /// Copies glam quaternions into SoA form (glam stores `x, y, z, w`; the SoA order is
-    /// `w, x, y, z`, the components are matched by name).
+    /// Copies glam quaternions into SoA form, in one pass (glam stores `x, y, z, w`; the SoA
+    /// order is `w, x, y, z`, the components are matched by name).
     #[inline]
     #[must_use]
     pub fn from_glam(v: &[GlamQuat]) -> Self {
-        let mut o = Self::zeros(v.len());
-        let mut m = o.as_mut();
-        for (i, q) in v.iter().enumerate() {
-            m.set_row(i, [q.w, q.x, q.y, q.z]);
-        }
-        o
+        Self::gathered(flat::<GlamQuat, 4>(v), 4, [3, 0, 1, 2], v.len())
     }
 
     /// Element `i` as a glam quaternion, or `None` past the end.
@@ -428,17 +532,12 @@ impl Quats {
 }
 
 impl Mats {
-    /// Copies glam matrices into SoA form (row-major components).
+    /// Copies glam matrices into SoA form (row-major components), in one pass.
     #[inline]
     #[must_use]
     pub fn from_glam(v: &[Mat3]) -> Self {
-        let mut o = Self::zeros(v.len());
-        let mut mm = o.as_mut();
-        for (i, m) in v.iter().enumerate() {
-            // glam is column-major: rIJ = m.col(J)[I], and transpose().to_cols_array() is row-major.
-            mm.set_row(i, m.transpose().to_cols_array());
-        }
-        o
+        // glam is column-major: rIJ is value 3J + I of a matrix.
+        Self::gathered(flat::<Mat3, 9>(v), 9, [0, 3, 6, 1, 4, 7, 2, 5, 8], v.len())
     }
 
     /// Element `i` as a glam matrix, or `None` past the end.
@@ -450,60 +549,60 @@ impl Mats {
 }
 
 impl Poses {
-    /// Copies (translation, rotation) pairs into SoA form.
+    /// Copies core poses into SoA form (`tx, ty, tz, qw, qx, qy, qz`, the quaternion as stored).
     #[inline]
     #[must_use]
-    pub fn from_glam(v: &[(Vec3, GlamQuat)]) -> Self {
-        let mut o = Self::zeros(v.len());
-        let mut m = o.as_mut();
-        for (i, (t, q)) in v.iter().enumerate() {
-            m.set_row(i, [t.x, t.y, t.z, q.w, q.x, q.y, q.z]);
+    pub fn from_glam(v: &[Se3]) -> Self {
+        let n = v.len();
+        let mut c: [AlignedBuf<MaybeUninit<Real>>; 7] =
+            core::array::from_fn(|_| AlignedBuf::uninit(n));
+        let [tx, ty, tz, qw, qx, qy, qz] = c.each_mut().map(|b| &mut b[..n]);
+        for (i, p) in v.iter().enumerate() {
+            let t = p.translation();
+            let [w, x, y, z] = p.rotation().to_wxyz();
+            tx[i].write(t.x);
+            ty[i].write(t.y);
+            tz[i].write(t.z);
+            qw[i].write(w);
+            qx[i].write(x);
+            qy[i].write(y);
+            qz[i].write(z);
         }
-        o
+        // SAFETY: the loop wrote element i of every column for every i < n.
+        let [tx, ty, tz, qw, qx, qy, qz] = c.map(|b| Storage::from(unsafe { b.assume_init() }));
+        Self {
+            tx,
+            ty,
+            tz,
+            qw,
+            qx,
+            qy,
+            qz,
+        }
     }
 
-    /// Element `i` as (translation, rotation), or `None` past the end.
+    /// Element `i` as a core pose, or `None` past the end. The stored quaternion is taken as it
+    /// is (`UnitQuat::from_wxyz_unchecked`): the caller's data is the caller's word, as in the
+    /// kernels that read it.
     #[inline]
     #[must_use]
-    pub fn get(&self, i: usize) -> Option<(Vec3, GlamQuat)> {
+    pub fn get(&self, i: usize) -> Option<Se3> {
         self.row(i).map(|[tx, ty, tz, w, x, y, z]| {
-            (Vec3::new(tx, ty, tz), GlamQuat::from_xyzw(x, y, z, w))
+            Se3::new(
+                Vec3::new(tx, ty, tz),
+                UnitQuat::from_wxyz_unchecked(w, x, y, z),
+            )
         })
     }
 }
 
+/// A pose as (translation, glam quaternion as stored), for the tests of other modules.
 #[cfg(test)]
-#[allow(clippy::needless_range_loop, clippy::unnecessary_cast)] // shared by both widths
-mod tests {
-    use super::*;
-
-    #[test]
-    fn lengths_are_checked_and_named() {
-        let a = [1.0 as Real; 10];
-        let b = [1.0 as Real; 9];
-        let e = QuatsRef::new(&a, &a, &b, &a).unwrap_err();
-        assert_eq!(e.to_string(), "slice `y` has 9 elements, expected 10");
-        let e = PosesRef::new(&a, &a, &a, &a, &a, &b, &a).unwrap_err();
-        assert_eq!(e.to_string(), "slice `qy` has 9 elements, expected 10");
-        assert!(Points::from_vecs(vec![0.0; 3], vec![0.0; 3], vec![0.0; 4]).is_err());
-        assert_eq!(PointsRef::new(&a, &a, &a).unwrap().len(), 10);
-    }
-
-    #[test]
-    fn owned_roundtrips_and_aligns() {
-        let v: Vec<Vec3> = (0..100)
-            .map(|i| Vec3::new(i as Real, 2.0, -(i as Real)))
-            .collect();
-        let p = Points::from_glam(&v);
-        assert_eq!(p.to_glam(), v);
-        assert_eq!(p.get(7), Some(v[7]));
-        assert_eq!(p.get(100), None);
-        assert_eq!(p.x().as_ptr() as usize % crate::aligned::ALIGN, 0);
-        let m = Mat3::from_cols_array(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]);
-        let ms = Mats::from_glam(&[m]);
-        assert_eq!(ms.r01()[0], m.y_axis.x);
-        assert_eq!(ms.get(0), Some(m));
-        let q = GlamQuat::from_xyzw(0.1, 0.2, 0.3, 0.9);
-        assert_eq!(Quats::from_glam(&[q]).get(0), Some(q));
-    }
+pub(crate) fn pose_parts(p: Se3) -> (Vec3, GlamQuat) {
+    let [w, x, y, z] = p.rotation().to_wxyz();
+    (p.translation(), GlamQuat::from_xyzw(x, y, z, w))
 }
+
+#[cfg(test)]
+#[path = "soa_tests.rs"]
+mod tests;

@@ -396,6 +396,13 @@ mod tests {
             .collect()
     }
 
+    fn as_se3(v: &[(Vec3, GlamQuat)]) -> Vec<super::super::core_width::Se3> {
+        use super::super::core_width::{Se3, UnitQuat};
+        v.iter()
+            .map(|(t, q)| Se3::new(*t, UnitQuat::from_wxyz_unchecked(q.w, q.x, q.y, q.z)))
+            .collect()
+    }
+
     fn close(a: Vec3, b: Vec3, what: &str, i: usize) {
         if b.is_nan() {
             assert!(a.is_nan(), "{what} {i}: NaN point must stay NaN, got {a:?}");
@@ -467,7 +474,7 @@ mod tests {
                 )
             })
             .collect();
-        let ps = Poses::from_glam(&poses);
+        let ps = Poses::from_glam(&as_se3(&poses));
         for inverse in [false, true] {
             let f = if inverse {
                 inverse_transform_by_poses
@@ -494,7 +501,7 @@ mod tests {
         let table: Vec<(Vec3, GlamQuat)> = (0..tn)
             .map(|k| (Vec3::new(k as Real, -2.0, 0.5), rand_quat(&mut rng)))
             .collect();
-        let tb = Poses::from_glam(&table);
+        let tb = Poses::from_glam(&as_se3(&table));
         let index: Vec<u32> = (0..n).map(|_| rng.random_range(0..tn as u32)).collect();
         for inverse in [false, true] {
             let f = if inverse {

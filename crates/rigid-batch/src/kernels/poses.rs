@@ -814,7 +814,7 @@ pub(crate) mod tests {
     }
 
     pub(crate) fn pose_at(p: &Poses, i: usize) -> Se3 {
-        to64(p.get(i).unwrap())
+        to64(p.get(i).map(super::super::soa::pose_parts).unwrap())
     }
 
     pub(crate) fn twist_at(t: &Twists, i: usize) -> Twist {

@@ -1186,8 +1186,16 @@ mod tests {
                 let b = poses(n, 91 + n as u64);
                 let mut rng = StdRng::seed_from_u64(n as u64);
                 let t: Vec<Real> = (0..n).map(|_| rng.random_range(-0.2..1.2)).collect();
-                let qa = Quats::from_glam(&(0..n).map(|i| a.get(i).unwrap().1).collect::<Vec<_>>());
-                let qb = Quats::from_glam(&(0..n).map(|i| b.get(i).unwrap().1).collect::<Vec<_>>());
+                let qa = Quats::from_glam(
+                    &(0..n)
+                        .map(|i| a.get(i).map(super::super::soa::pose_parts).unwrap().1)
+                        .collect::<Vec<_>>(),
+                );
+                let qb = Quats::from_glam(
+                    &(0..n)
+                        .map(|i| b.get(i).map(super::super::soa::pose_parts).unwrap().1)
+                        .collect::<Vec<_>>(),
+                );
                 let s = seq_par!(Quats, n, |o, par| slerp(
                     qa.as_ref(),
                     qb.as_ref(),
@@ -1350,6 +1358,7 @@ mod tests {
                             )
                             .unwrap()
                             .get(0)
+                            .map(super::super::soa::pose_parts)
                             .unwrap(),
                         );
                         let e2 = (g.act(DVec3::new(
@@ -1438,8 +1447,8 @@ mod tests {
             Par::Seq,
         )
         .unwrap();
-        let last = to64(traj.get(2).unwrap()).act(DVec3::Z);
-        let first = to64(traj.get(0).unwrap()).act(DVec3::X);
+        let last = to64(traj.get(2).map(super::super::soa::pose_parts).unwrap()).act(DVec3::Z);
+        let first = to64(traj.get(0).map(super::super::soa::pose_parts).unwrap()).act(DVec3::X);
         let tol = if F32 { 1e-5 } else { 1e-12 };
         assert!((DVec3::from_array(row64(o.row(2).unwrap())) - last).length() < tol);
         assert!((DVec3::from_array(row64(o.row(3).unwrap())) - first).length() < tol);
