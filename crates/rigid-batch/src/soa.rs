@@ -149,7 +149,7 @@ macro_rules! soa {
             pub fn write_interleaved(&self, buf: &mut [Real], stride: usize, offset: usize) -> Result<(), LengthMismatch> {
                 const K: usize = [stringify!($first) $(, stringify!($f))*].len();
                 check_records(buf.len(), stride, offset, K, self.len())?;
-                scatter([self.$first $(, self.$f)*], buf, stride, core::array::from_fn(|k| offset + k));
+                scatter([self.$first $(, self.$f)*], buf, stride, offset);
                 Ok(())
             }
 
@@ -311,20 +311,30 @@ macro_rules! soa {
             pub fn from_interleaved(buf: &[Real], stride: usize, offset: usize) -> Result<Self, LengthMismatch> {
                 const K: usize = [stringify!($first) $(, stringify!($f))*].len();
                 let n = record_count(buf.len(), stride, offset, K)?;
-                Ok(Self::gathered(buf, stride, core::array::from_fn(|k| offset + k), n))
+                Ok(Self::gathered(buf, stride, offset, core::array::from_fn(|k| k), n))
             }
 
-            /// The `n` elements whose component `k` is value `offs[k]` of each record of `buf`
-            /// (the layout checked by the caller: `buf` holds `n` records, `offs[k] < stride`).
+            /// The `n` elements whose component `order[k]` is value `offset + k` of each record
+            /// of `buf` (the layout checked by the caller: `buf` holds `n` records; `order` is a
+            /// permutation of the components, the identity for records in component order).
             #[inline]
-            fn gathered(buf: &[Real], stride: usize, offs: [usize; [stringify!($first) $(, stringify!($f))*].len()], n: usize) -> Self {
-                let mut $first = AlignedBuf::<MaybeUninit<Real>>::uninit(n);
-                $(let mut $f = AlignedBuf::<MaybeUninit<Real>>::uninit(n);)*
-                gather(buf, stride, offs, [&mut $first[..] $(, &mut $f[..])*]);
-                // SAFETY: `gather` writes every element of every column (each has length n).
-                unsafe {
-                    Self { $first: $first.assume_init().into() $(, $f: $f.assume_init().into())* }
+            fn gathered(
+                buf: &[Real],
+                stride: usize,
+                offset: usize,
+                order: [usize; [stringify!($first) $(, stringify!($f))*].len()],
+                n: usize,
+            ) -> Self {
+                let mut bufs: [AlignedBuf<MaybeUninit<Real>>; [stringify!($first) $(, stringify!($f))*].len()] =
+                    core::array::from_fn(|_| AlignedBuf::uninit(n));
+                {
+                    let mut refs = bufs.each_mut().map(|b| Some(&mut b[..]));
+                    let cols = order.map(|c| refs[c].take().expect("order is a permutation"));
+                    gather(buf, stride, offset, cols);
                 }
+                // SAFETY: `gather` wrote every element of every column (each of length n).
+                let [$first $(, $f)*] = bufs.map(|b| Storage::from(unsafe { b.assume_init() }));
+                Self { $first $(, $f)* }
             }
 
             /// A copy of the elements of a view.
@@ -476,7 +486,7 @@ impl Points {
     #[inline]
     #[must_use]
     pub fn from_glam(v: &[Vec3]) -> Self {
-        Self::gathered(flat::<Vec3, 3>(v), 3, [0, 1, 2], v.len())
+        Self::gathered(flat::<Vec3, 3>(v), 3, 0, [0, 1, 2], v.len())
     }
 
     /// Element `i` as a glam vector, or `None` past the end.
@@ -492,7 +502,7 @@ impl Points {
     pub fn to_glam(&self) -> Vec<Vec3> {
         let mut v = vec![Vec3::ZERO; self.len()];
         let r = self.as_ref();
-        scatter([r.x, r.y, r.z], flat_mut::<Vec3, 3>(&mut v), 3, [0, 1, 2]);
+        scatter([r.x, r.y, r.z], flat_mut::<Vec3, 3>(&mut v), 3, 0);
         v
     }
 }
@@ -502,7 +512,7 @@ impl RotVecs {
     #[inline]
     #[must_use]
     pub fn from_glam(v: &[Vec3]) -> Self {
-        Self::gathered(flat::<Vec3, 3>(v), 3, [0, 1, 2], v.len())
+        Self::gathered(flat::<Vec3, 3>(v), 3, 0, [0, 1, 2], v.len())
     }
 
     /// Element `i` as a glam vector, or `None` past the end.
@@ -519,7 +529,8 @@ impl Quats {
     #[inline]
     #[must_use]
     pub fn from_glam(v: &[GlamQuat]) -> Self {
-        Self::gathered(flat::<GlamQuat, 4>(v), 4, [3, 0, 1, 2], v.len())
+        // Record `x, y, z, w` into components `w, x, y, z`.
+        Self::gathered(flat::<GlamQuat, 4>(v), 4, 0, [1, 2, 3, 0], v.len())
     }
 
     /// Element `i` as a glam quaternion, or `None` past the end.
@@ -536,8 +547,14 @@ impl Mats {
     #[inline]
     #[must_use]
     pub fn from_glam(v: &[Mat3]) -> Self {
-        // glam is column-major: rIJ is value 3J + I of a matrix.
-        Self::gathered(flat::<Mat3, 9>(v), 9, [0, 3, 6, 1, 4, 7, 2, 5, 8], v.len())
+        // glam is column-major: value 3J + I of a matrix is rIJ, component 3I + J.
+        Self::gathered(
+            flat::<Mat3, 9>(v),
+            9,
+            0,
+            [0, 3, 6, 1, 4, 7, 2, 5, 8],
+            v.len(),
+        )
     }
 
     /// Element `i` as a glam matrix, or `None` past the end.

@@ -16,9 +16,8 @@
 //! The transforms apply one broadcast pose or rotation (the core value, valid by its type) to the
 //! `x, y, z` of every record, `s_W = R s_B + p` world-from-body as in [`Se3::act`], and leave the
 //! other values of each record as they are. The rotation is turned into a matrix once per call;
-//! the loop runs at every SIMD level through the crate's dispatch, the common layouts (stride
-//! 3, 4, 8 with the point first; stride 4 after one value) with constant offsets, so LLVM
-//! vectorises their de-interleaving. Serial and parallel calls give bit-identical results: a
+//! the loop runs at every SIMD level through the crate's dispatch, the common strides (3, 4, 6,
+//! 8, at any offset) with constant indices, so LLVM vectorises their de-interleaving. Serial and parallel calls give bit-identical results: a
 //! record is computed by the same operations wherever the chunk cuts fall.
 
 use super::core_width::{Se3, UnitQuat};
@@ -94,98 +93,102 @@ macro_rules! by_stride {
     };
 }
 
-/// Copies value `offs[k]` of each of the `n` records of `buf` into `cols[k]` (every column of
-/// length `n`, every element written). `buf` holds `n` records of `stride` values as
-/// [`record_count`] checked (the last possibly cut after its last used value), and every
-/// `offs[k] < stride`.
+/// Copies value `offset + k` of each record of `buf` into `cols[k]` (every column of length
+/// `n`, every element written). `buf` holds `n` records of `stride` values as [`record_count`]
+/// checked (the last possibly cut after its last used value).
 pub(crate) fn gather<const K: usize>(
     buf: &[Real],
     stride: usize,
-    offs: [usize; K],
+    offset: usize,
     cols: [&mut [MaybeUninit<Real>]; K],
 ) {
     let n = cols.first().map_or(0, |c| c.len());
-    let full = (buf.len() / stride.max(1)).min(n);
+    // Record i of the shifted buffer starts at i · stride with the used values first.
+    let b = &buf[offset.min(buf.len())..];
+    let full = (b.len() / stride.max(1)).min(n);
     let mut cols = cols;
     by_stride!(
         stride,
-        gather_s(buf, offs, &mut cols, full),
+        gather_s(b, &mut cols, full),
         for i in 0..full {
-            let r = &buf[i * stride..(i + 1) * stride];
+            let r = &b[i * stride..i * stride + K];
             for k in 0..K {
-                cols[k][i].write(r[offs[k]]);
+                cols[k][i].write(r[k]);
             }
         }
     );
     // The last record when it stops short of a whole stride.
     for i in full..n {
         for k in 0..K {
-            cols[k][i].write(buf[i * stride + offs[k]]);
+            cols[k][i].write(b[i * stride + k]);
         }
     }
 }
 
 #[inline(always)]
 fn gather_s<const S: usize, const K: usize>(
-    buf: &[Real],
-    offs: [usize; K],
+    b: &[Real],
     cols: &mut [&mut [MaybeUninit<Real>]; K],
     full: usize,
 ) {
-    let (recs, _) = buf[..full * S].as_chunks::<S>();
+    // Never taken (record_count requires stride ≥ K); keeps r[k] provably in bounds.
+    if S < K {
+        return;
+    }
+    let (recs, _) = b[..full * S].as_chunks::<S>();
     let recs = &recs[..full];
-    let o = offs.map(|o| o % S);
     let c = cols.each_mut().map(|c| &mut c[..full]);
     for i in 0..full {
         let r = &recs[i];
         for k in 0..K {
-            c[k][i].write(r[o[k]]);
+            c[k][i].write(r[k]);
         }
     }
 }
 
-/// Writes `cols[k][i]` to value `offs[k]` of record `i` of `buf` (the reverse of [`gather`],
-/// with the same preconditions; the other values of each record are left as they are).
+/// Writes `cols[k][i]` to value `offset + k` of record `i` of `buf` (the reverse of
+/// [`gather`], with the same preconditions; the other values of each record are left as they
+/// are).
 pub(crate) fn scatter<const K: usize>(
     cols: [&[Real]; K],
     buf: &mut [Real],
     stride: usize,
-    offs: [usize; K],
+    offset: usize,
 ) {
     let n = cols.first().map_or(0, |c| c.len());
-    let full = (buf.len() / stride.max(1)).min(n);
+    let at = offset.min(buf.len());
+    let b = &mut buf[at..];
+    let full = (b.len() / stride.max(1)).min(n);
     by_stride!(
         stride,
-        scatter_s(&cols, buf, offs, full),
+        scatter_s(&cols, b, full),
         for i in 0..full {
-            let r = &mut buf[i * stride..(i + 1) * stride];
+            let r = &mut b[i * stride..i * stride + K];
             for k in 0..K {
-                r[offs[k]] = cols[k][i];
+                r[k] = cols[k][i];
             }
         }
     );
     for i in full..n {
         for k in 0..K {
-            buf[i * stride + offs[k]] = cols[k][i];
+            b[i * stride + k] = cols[k][i];
         }
     }
 }
 
 #[inline(always)]
-fn scatter_s<const S: usize, const K: usize>(
-    cols: &[&[Real]; K],
-    buf: &mut [Real],
-    offs: [usize; K],
-    full: usize,
-) {
-    let (recs, _) = buf[..full * S].as_chunks_mut::<S>();
+fn scatter_s<const S: usize, const K: usize>(cols: &[&[Real]; K], b: &mut [Real], full: usize) {
+    // Never taken (record_count requires stride ≥ K); keeps r[k] provably in bounds.
+    if S < K {
+        return;
+    }
+    let (recs, _) = b[..full * S].as_chunks_mut::<S>();
     let recs = &mut recs[..full];
-    let o = offs.map(|o| o % S);
     let c = cols.map(|c| &c[..full]);
     for i in 0..full {
         let r = &mut recs[i];
         for k in 0..K {
-            r[o[k]] = c[k][i];
+            r[k] = c[k][i];
         }
     }
 }
@@ -285,13 +288,14 @@ impl Split for SrcRecords<'_> {
     }
 }
 
-/// The in-place transform of records of a constant stride `S` with the point at `O`.
+/// The in-place transform of the first `full` records of a constant stride `S`, the point
+/// first in each.
 #[inline(always)]
-fn in_place_s<M: Madd, const S: usize, const O: usize>(m: &Affine, buf: &mut [Real], full: usize) {
-    const { assert!(O + 3 <= S) };
-    let (recs, _) = buf[..full * S].as_chunks_mut::<S>();
+fn in_place_s<M: Madd, const S: usize>(m: &Affine, b: &mut [Real], full: usize) {
+    const { assert!(S >= 3) };
+    let (recs, _) = b[..full * S].as_chunks_mut::<S>();
     for r in recs.iter_mut() {
-        [r[O], r[O + 1], r[O + 2]] = affine_lane::<M>(m, r[O], r[O + 1], r[O + 2]);
+        [r[0], r[1], r[2]] = affine_lane::<M>(m, r[0], r[1], r[2]);
     }
 }
 
@@ -304,22 +308,25 @@ impl<'a> Body<(Records<'a>,)> for InPlace {
     #[inline(always)]
     fn run<M: Madd>(self, (r,): (Records<'a>,)) {
         let m = &self.m;
-        let (s, o, n) = (r.stride, r.offset, r.n);
-        let full = (r.buf.len() / s).min(n);
-        match (s, o) {
-            (3, 0) => in_place_s::<M, 3, 0>(m, r.buf, full),
-            (4, 0) => in_place_s::<M, 4, 0>(m, r.buf, full),
-            (4, 1) => in_place_s::<M, 4, 1>(m, r.buf, full),
-            (8, 0) => in_place_s::<M, 8, 0>(m, r.buf, full),
+        let (s, n) = (r.stride, r.n);
+        // Record i of the shifted buffer starts at i · s with the point first.
+        let at = r.offset.min(r.buf.len());
+        let b = &mut r.buf[at..];
+        let full = (b.len() / s).min(n);
+        match s {
+            3 => in_place_s::<M, 3>(m, b, full),
+            4 => in_place_s::<M, 4>(m, b, full),
+            6 => in_place_s::<M, 6>(m, b, full),
+            8 => in_place_s::<M, 8>(m, b, full),
             _ => {
                 for i in 0..full {
-                    let p = &mut r.buf[i * s + o..i * s + o + 3];
+                    let p = &mut b[i * s..i * s + 3];
                     [p[0], p[1], p[2]] = affine_lane::<M>(m, p[0], p[1], p[2]);
                 }
             }
         }
         for i in full..n {
-            let p = &mut r.buf[i * s + o..i * s + o + 3];
+            let p = &mut b[i * s..i * s + 3];
             [p[0], p[1], p[2]] = affine_lane::<M>(m, p[0], p[1], p[2]);
         }
     }
@@ -330,23 +337,23 @@ struct OutOfPlace {
     m: Affine,
 }
 
-/// The out-of-place transform of records of constant strides `S` (source, point at `O`) and `T`
-/// (output, point at `P`).
+/// The out-of-place transform of the first `full` records of constant strides `S` (source)
+/// and `T` (output), the point first in each.
 #[inline(always)]
-fn out_s<M: Madd, const S: usize, const O: usize, const T: usize, const P: usize>(
+fn out_s<M: Madd, const S: usize, const T: usize>(
     m: &Affine,
-    src: &[Real],
-    out: &mut [Real],
+    a: &[Real],
+    b: &mut [Real],
     full: usize,
 ) {
-    const { assert!(O + 3 <= S && P + 3 <= T) };
-    let (a, _) = src[..full * S].as_chunks::<S>();
-    let (b, _) = out[..full * T].as_chunks_mut::<T>();
+    const { assert!(S >= 3 && T >= 3) };
+    let (a, _) = a[..full * S].as_chunks::<S>();
+    let (b, _) = b[..full * T].as_chunks_mut::<T>();
     let a = &a[..full];
     let b = &mut b[..full];
     for i in 0..full {
         let r = &a[i];
-        [b[i][P], b[i][P + 1], b[i][P + 2]] = affine_lane::<M>(m, r[O], r[O + 1], r[O + 2]);
+        [b[i][0], b[i][1], b[i][2]] = affine_lane::<M>(m, r[0], r[1], r[2]);
     }
 }
 
@@ -355,26 +362,28 @@ impl<'a, 'b> Body<(SrcRecords<'a>, Records<'b>)> for OutOfPlace {
     fn run<M: Madd>(self, (s, d): (SrcRecords<'a>, Records<'b>)) {
         let m = &self.m;
         let n = s.n;
-        let full = (s.buf.len() / s.stride).min(d.buf.len() / d.stride).min(n);
-        match (s.stride, s.offset, d.stride, d.offset) {
-            (3, 0, 3, 0) => out_s::<M, 3, 0, 3, 0>(m, s.buf, d.buf, full),
-            (4, 0, 4, 0) => out_s::<M, 4, 0, 4, 0>(m, s.buf, d.buf, full),
-            (4, 0, 3, 0) => out_s::<M, 4, 0, 3, 0>(m, s.buf, d.buf, full),
-            (8, 0, 8, 0) => out_s::<M, 8, 0, 8, 0>(m, s.buf, d.buf, full),
+        let (ss, ds) = (s.stride, d.stride);
+        let a = &s.buf[s.offset.min(s.buf.len())..];
+        let at = d.offset.min(d.buf.len());
+        let b = &mut d.buf[at..];
+        let full = (a.len() / ss).min(b.len() / ds).min(n);
+        match (ss, ds) {
+            (3, 3) => out_s::<M, 3, 3>(m, a, b, full),
+            (4, 4) => out_s::<M, 4, 4>(m, a, b, full),
+            (4, 3) => out_s::<M, 4, 3>(m, a, b, full),
+            (3, 4) => out_s::<M, 3, 4>(m, a, b, full),
+            (8, 8) => out_s::<M, 8, 8>(m, a, b, full),
+            (8, 3) => out_s::<M, 8, 3>(m, a, b, full),
             _ => {
                 for i in 0..full {
-                    let a = s.offset + i * s.stride;
-                    let p = affine_lane::<M>(m, s.buf[a], s.buf[a + 1], s.buf[a + 2]);
-                    let b = d.offset + i * d.stride;
-                    d.buf[b..b + 3].copy_from_slice(&p);
+                    let p = affine_lane::<M>(m, a[i * ss], a[i * ss + 1], a[i * ss + 2]);
+                    b[i * ds..i * ds + 3].copy_from_slice(&p);
                 }
             }
         }
         for i in full..n {
-            let a = s.offset + i * s.stride;
-            let p = affine_lane::<M>(m, s.buf[a], s.buf[a + 1], s.buf[a + 2]);
-            let b = d.offset + i * d.stride;
-            d.buf[b..b + 3].copy_from_slice(&p);
+            let p = affine_lane::<M>(m, a[i * ss], a[i * ss + 1], a[i * ss + 2]);
+            b[i * ds..i * ds + 3].copy_from_slice(&p);
         }
     }
 }
