@@ -21,7 +21,9 @@
 //!   `to_scaled_axis` is an `acos`, which cannot reach the default 1e-12 in f64, so a
 //!   convergence test would make the glam loop always run to its cap). `rigid` is the whole call
 //!   from the keys (`GroupIndex::from_u64` + `average_quats_grouped`); `rigid_default` the same
-//!   with the default options (chordal start, default ε: what users call); `glam` sorts
+//!   with the default options (chordal start, default ε: what users call); `rigid_sorted` the
+//!   `rigid` call on the same groups with their rows contiguous (keys sorted), so the difference
+//!   is the cost of gathering shuffled rows; `glam` sorts
 //!   `(key, row)` and runs a per-group glam loop; `scalar` the same sort with
 //!   `rigid_core::average::average` per group; `copy` moves the 4 reals and the 8-byte key read
 //!   per row, halved (the averages written, a tenth of a row each, are left out).
@@ -288,6 +290,26 @@ macro_rules! averaging_width {
                             );
                         })
                     });
+                }
+                // The same groups with each group's rows contiguous (keys sorted): against
+                // `rigid`, the cost of gathering the rows of shuffled groups.
+                {
+                    let mut order: Vec<usize> = (0..rows).collect();
+                    order.sort_by_key(|&r| keys[r]);
+                    let sorted_keys: Vec<u64> = order.iter().map(|&r| keys[r]).collect();
+                    let sorted: Vec<Q> = order.iter().map(|&r| qs[r]).collect();
+                    let sq = Quats::from_glam(&sorted);
+                    for t in Threads::modes(rows) {
+                        g.bench_function(id("rigid_sorted", $dt, rows, t), |b| {
+                            b.iter(|| {
+                                let index = GroupIndex::from_u64(black_box(&sorted_keys));
+                                black_box(
+                                    average_quats_grouped(&index, sq.as_ref(), None, &first, t.par())
+                                        .unwrap(),
+                                );
+                            })
+                        });
+                    }
                 }
                 // What a user writes: sort (key, row), cut at key changes, average each group.
                 let grouped = |t: Threads| -> (Vec<(u64, u32)>, Vec<usize>) {

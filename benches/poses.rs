@@ -14,6 +14,9 @@
 //! - `accumulate_poses` (`trajectory::accumulate`, the prefix product `r_0 ⋯ r_k` as a parallel
 //!   blocked scan) vs the plain serial loops a user writes (`acc = acc * r_k` on glam, nalgebra,
 //!   `Se3::compose`): those are a serial chain, so they run on one thread only;
+//! - `integrate_angular_velocity` (`trajectory::integrate_angular_velocity`, body frame, a
+//!   blocked scan of `q ← q ∘ exp(ω dt / 2)`) vs the serial glam loop a user writes
+//!   (`(q * Quat::from_scaled_axis(ω dt)).normalize()`), 1T only;
 //! - `se2_compose` (`planar::compose`) vs glam `(p_a + R(θ_a) p_b, wrap(θ_a + θ_b))` over
 //!   `(DVec2, f64)`, nalgebra `Isometry2 * Isometry2`, scalar `Se2::compose`;
 //! - `se2_exp` (`planar::exp`) vs a glam `V(ω) v` written by hand, scalar `Se2::exp`;
@@ -39,7 +42,7 @@ macro_rules! poses_width {
         fn $name(c: &mut Criterion, n: usize) {
             use nalgebra::{Isometry2, Isometry3, Point3, Translation3, UnitQuaternion, Vector2};
             use rigid::batch::$w::{
-                PlanarPoses, PlanarTwists, Points, Poses, Twists, planar, points, poses,
+                PlanarPoses, PlanarTwists, Points, Poses, Quats, Twists, planar, points, poses,
                 trajectory,
             };
             use rigid::core::$w::{Se2, Se2Tangent, Se3, Twist, UnitQuat};
@@ -65,6 +68,8 @@ macro_rules! poses_width {
             let to_se3 = |(t, q): &(V3, Q)| {
                 Se3::new(*t, UnitQuat::from_wxyz_unchecked(q.w, q.x, q.y, q.z))
             };
+            // The SoA containers take core poses.
+            let se3s = |v: &[(V3, Q)]| -> Vec<Se3> { v.iter().map(to_se3).collect() };
             let id_pose = (V3::ZERO, Q::IDENTITY);
             let id_se3 = to_se3(&id_pose);
             let id_iso = Isometry3::<R>::identity();
@@ -76,7 +81,7 @@ macro_rules! poses_width {
                 let mut g = c.benchmark_group("compose_poses");
                 configure(&mut g, n);
                 {
-                    let (a, b) = (Poses::from_glam(&pa), Poses::from_glam(&pb));
+                    let (a, b) = (Poses::from_glam(&se3s(&pa)), Poses::from_glam(&se3s(&pb)));
                     let mut out = Poses::zeros(n);
                     bench_rigid(&mut g, $dt, n, |par| {
                         poses::compose(a.as_ref(), b.as_ref(), out.as_mut(), par).unwrap();
@@ -102,7 +107,7 @@ macro_rules! poses_width {
                 let mut g = c.benchmark_group("invert_poses");
                 configure(&mut g, n);
                 {
-                    let a = Poses::from_glam(&pa);
+                    let a = Poses::from_glam(&se3s(&pa));
                     let mut out = Poses::zeros(n);
                     bench_rigid(&mut g, $dt, n, |par| {
                         poses::inverse(a.as_ref(), out.as_mut(), par).unwrap();
@@ -174,7 +179,7 @@ macro_rules! poses_width {
                 let mut g = c.benchmark_group("se3_log");
                 configure(&mut g, n);
                 {
-                    let a = Poses::from_glam(&pa);
+                    let a = Poses::from_glam(&se3s(&pa));
                     let mut out = Twists::zeros(n);
                     bench_rigid(&mut g, $dt, n, |par| {
                         poses::log(a.as_ref(), out.as_mut(), par).unwrap();
@@ -215,7 +220,7 @@ macro_rules! poses_width {
                 let mut g = c.benchmark_group("transform_by_poses");
                 configure(&mut g, n);
                 {
-                    let a = Poses::from_glam(&pa);
+                    let a = Poses::from_glam(&se3s(&pa));
                     let src = Points::from_glam(&pts);
                     let mut out = Points::zeros(n);
                     bench_rigid(&mut g, $dt, n, |par| {
@@ -244,7 +249,7 @@ macro_rules! poses_width {
                 let mut g = c.benchmark_group("relative_poses");
                 configure(&mut g, n);
                 {
-                    let a = Poses::from_glam(&pa);
+                    let a = Poses::from_glam(&se3s(&pa));
                     let mut out = Poses::zeros(n);
                     bench_rigid(&mut g, $dt, n, |par| {
                         trajectory::relative(a.as_ref(), out.as_mut(), par).unwrap();
@@ -277,7 +282,7 @@ macro_rules! poses_width {
                 let mut g = c.benchmark_group("accumulate_poses");
                 configure(&mut g, n);
                 {
-                    let a = Poses::from_glam(&steps);
+                    let a = Poses::from_glam(&se3s(&steps));
                     let mut out = Poses::zeros(n);
                     bench_rigid(&mut g, $dt, n, |par| {
                         trajectory::accumulate(a.as_ref(), out.as_mut(), par).unwrap();
@@ -321,6 +326,45 @@ macro_rules! poses_width {
                 g.finish();
             }
             drop(pa);
+
+            // --- integrate angular velocities: 4 reals in (ω, dt), 4 out; a scan ----------
+            {
+                let w: Vec<V3> = common::rotvecs(n)
+                    .iter()
+                    .map(|v| V3::new(v[0] as R, v[1] as R, v[2] as R))
+                    .collect();
+                let dt: Vec<R> = vec![0.005; n];
+                let omega = Points::from_glam(&w);
+                let mut out = Quats::zeros(n);
+                let mut g = c.benchmark_group("integrate_angular_velocity");
+                configure(&mut g, n);
+                bench_rigid(&mut g, $dt, n, |par| {
+                    trajectory::integrate_angular_velocity(
+                        omega.as_ref(),
+                        &dt,
+                        trajectory::Frame::Body,
+                        None,
+                        out.as_mut(),
+                        par,
+                    )
+                    .unwrap();
+                    black_box(&mut out);
+                });
+                if baselines_at(n) {
+                    // The loop a user writes: q ← q ∘ exp(ω dt / 2), re-normalised.
+                    let mut gq = vec![Q::IDENTITY; n];
+                    bench_serial(&mut g, "glam", $dt, n, || {
+                        let mut q = Q::IDENTITY;
+                        for ((o, w), h) in gq.iter_mut().zip(black_box(&w)).zip(&dt) {
+                            q = (q * Q::from_scaled_axis(*w * *h)).normalize();
+                            *o = q;
+                        }
+                        black_box(&mut gq);
+                    });
+                }
+                bench_copy(&mut g, $dt, n, 4 * S);
+                g.finish();
+            }
 
             // --- planar: compose (6 reals in, 3 out) and exp (3 in, 3 out) -----------------
             {
