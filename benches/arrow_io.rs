@@ -11,7 +11,7 @@
 //!   does), `stream_mem` (`IpcWriter::to_writer` into a reused in-memory buffer: the encoding
 //!   without the disk), `file_lz4`, `stream_mem_lz4`;
 //! - `transform_file`: `rigid transform`'s path assembled from the public APIs — open a points
-//!   file, find the points role, per batch read the slices, `points::transform` by one pose into
+//!   file, find the points role, per batch read the slices, `se3::act_one` by one pose into
 //!   new columns, `replace_role`, write the file format (`IpcWriter::create`). Impl `rigid`.
 //!
 //! Each group has `copy`: a memcpy of the uncompressed payload per row (3 or 7 reals: a read
@@ -185,11 +185,11 @@ fn transform_file(input: &str, output: &str) {
         let rows = s.rows();
         let values = match s {
             FloatSlices::F32(c) => {
-                use rigid::batch::f32::{PointsMut, PointsRef, points};
+                use rigid::batch::f32::{PointsMut, PointsRef, quat, se3};
                 let (mut x, mut y, mut z) = (vec![0.0; rows], vec![0.0; rows], vec![0.0; rows]);
                 let rot = glam::Quat::from_xyzw(q[1] as f32, q[2] as f32, q[3] as f32, q[0] as f32);
                 let tr = glam::Vec3::new(t[0] as f32, t[1] as f32, t[2] as f32);
-                points::transform(
+                se3::act_one(
                     rot,
                     tr,
                     PointsRef::new(c[0], c[1], c[2]).expect("equal columns"),
@@ -200,11 +200,11 @@ fn transform_file(input: &str, output: &str) {
                 FloatVecs::F32(vec![x, y, z])
             }
             FloatSlices::F64(c) => {
-                use rigid::batch::f64::{PointsMut, PointsRef, points};
+                use rigid::batch::f64::{PointsMut, PointsRef, quat, se3};
                 let (mut x, mut y, mut z) = (vec![0.0; rows], vec![0.0; rows], vec![0.0; rows]);
                 let rot = glam::DQuat::from_xyzw(q[1], q[2], q[3], q[0]);
                 let tr = glam::DVec3::new(t[0], t[1], t[2]);
-                points::transform(
+                se3::act_one(
                     rot,
                     tr,
                     PointsRef::new(c[0], c[1], c[2]).expect("equal columns"),

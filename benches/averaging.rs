@@ -4,9 +4,9 @@
 //!
 //! - `average_iteration`: one geodesic iteration of the lecture's average over the whole set,
 //!   per quaternion. `rigid` is measured as the suite of `rigid bench` does: the difference of
-//!   `average::average_quats` forced to 5 iterations (tolerance 0) and forced to 1, divided by
+//!   `average::average` forced to 5 iterations (tolerance 0) and forced to 1, divided by
 //!   4, so the moment pass (chordal start, validation) and the residual pass cancel. In the same
-//!   group: `so3_log`, the batch so3 log kernel (`rotations::log_from_quats`) over the same
+//!   group: `so3_log`, the batch so3 log kernel (`quat::log`) over the same
 //!   quaternions, the iteration's floor (the goal is `rigid / so3_log ≤ 1.5`); `glam`, the loop a
 //!   user writes over `Vec<Quat>` (`Σ (q̃⁻¹ qᵢ).to_scaled_axis()` with the sign flip, then the
 //!   update); `scalar`, `rigid_core::average::average` measured by the same difference (serial:
@@ -21,7 +21,9 @@
 //!   `to_scaled_axis` is an `acos`, which cannot reach the default 1e-12 in f64, so a
 //!   convergence test would make the glam loop always run to its cap). `rigid` is the whole call
 //!   from the keys (`GroupIndex::from_u64` + `average_quats_grouped`); `rigid_default` the same
-//!   with the default options (chordal start, default ε: what users call); `glam` sorts
+//!   with the default options (chordal start, default ε: what users call); `rigid_sorted` the
+//!   `rigid` call on the same groups with their rows contiguous (keys sorted), so the difference
+//!   is the cost of gathering shuffled rows; `glam` sorts
 //!   `(key, row)` and runs a per-group glam loop; `scalar` the same sort with
 //!   `rigid_core::average::average` per group; `copy` moves the 4 reals and the 8-byte key read
 //!   per row, halved (the averages written, a tenth of a row each, are left out).
@@ -89,8 +91,8 @@ fn bench_diff(
 macro_rules! averaging_width {
     ($name:ident, $w:ident, $R:ty, $dt:literal, $V3:ty, $Q:ty) => {
         fn $name(c: &mut Criterion, n: usize) {
-            use rigid::batch::$w::average::{GroupIndex, average_quats, average_quats_grouped};
-            use rigid::batch::$w::{Quats, RotVecs, rotations};
+            use rigid::batch::$w::average::{GroupIndex, average, average_grouped};
+            use rigid::batch::$w::{Quats, RotVecs, quat, so3};
             use rigid::core::$w::UnitQuat;
             use rigid::core::$w::average::{
                 AverageMethod, AverageOptions, AverageStart, average,
@@ -118,7 +120,7 @@ macro_rules! averaging_width {
                 .map(|q| UnitQuat::from_wxyz_unchecked(q.w, q.x, q.y, q.z))
                 .collect();
             {
-                let r = average_quats(
+                let r = average(
                     soa.as_ref(),
                     None,
                     &AverageOptions::default(),
@@ -159,7 +161,7 @@ macro_rules! averaging_width {
                 let mut g = c.benchmark_group("average_iteration");
                 configure(&mut g, n);
                 bench_diff(&mut g, "rigid", $dt, n, &Threads::modes(n), |k, t| {
-                    let r = average_quats(
+                    let r = average(
                         black_box(soa.as_ref()),
                         None,
                         &forced(k, AverageStart::Chordal),
@@ -173,7 +175,7 @@ macro_rules! averaging_width {
                     for t in Threads::modes(n) {
                         g.bench_function(id("so3_log", $dt, n, t), |b| {
                             b.iter(|| {
-                                rotations::log_from_quats(soa.as_ref(), out.as_mut(), t.par())
+                                quat::log(soa.as_ref(), out.as_mut(), t.par())
                                     .unwrap();
                                 black_box(&mut out);
                             })
@@ -203,7 +205,7 @@ macro_rules! averaging_width {
                 let mut g = c.benchmark_group("chordal_average");
                 configure(&mut g, n);
                 bench_rigid(&mut g, $dt, n, |par| {
-                    black_box(average_quats(black_box(soa.as_ref()), None, &chordal, par).unwrap());
+                    black_box(average(black_box(soa.as_ref()), None, &chordal, par).unwrap());
                 });
                 // The moment Σ q qᵀ (10 sums), its top eigenvector by power iteration, then the
                 // residual pass (as the rigid call does).
@@ -275,7 +277,7 @@ macro_rules! averaging_width {
                 configure(&mut g, rows);
                 bench_rigid(&mut g, $dt, rows, |par| {
                     let index = GroupIndex::from_u64(black_box(&keys));
-                    black_box(average_quats_grouped(&index, gq.as_ref(), None, &first, par).unwrap());
+                    black_box(average_grouped(&index, gq.as_ref(), None, &first, par).unwrap());
                 });
                 for t in Threads::modes(rows) {
                     g.bench_function(id("rigid_default", $dt, rows, t), |b| {
@@ -283,11 +285,31 @@ macro_rules! averaging_width {
                             let index = GroupIndex::from_u64(black_box(&keys));
                             let opts = AverageOptions::default();
                             black_box(
-                                average_quats_grouped(&index, gq.as_ref(), None, &opts, t.par())
+                                average_grouped(&index, gq.as_ref(), None, &opts, t.par())
                                     .unwrap(),
                             );
                         })
                     });
+                }
+                // The same groups with each group's rows contiguous (keys sorted): against
+                // `rigid`, the cost of gathering the rows of shuffled groups.
+                {
+                    let mut order: Vec<usize> = (0..rows).collect();
+                    order.sort_by_key(|&r| keys[r]);
+                    let sorted_keys: Vec<u64> = order.iter().map(|&r| keys[r]).collect();
+                    let sorted: Vec<Q> = order.iter().map(|&r| qs[r]).collect();
+                    let sq = Quats::from_glam(&sorted);
+                    for t in Threads::modes(rows) {
+                        g.bench_function(id("rigid_sorted", $dt, rows, t), |b| {
+                            b.iter(|| {
+                                let index = GroupIndex::from_u64(black_box(&sorted_keys));
+                                black_box(
+                                    average_grouped(&index, sq.as_ref(), None, &first, t.par())
+                                        .unwrap(),
+                                );
+                            })
+                        });
+                    }
                 }
                 // What a user writes: sort (key, row), cut at key changes, average each group.
                 let grouped = |t: Threads| -> (Vec<(u64, u32)>, Vec<usize>) {

@@ -1,5 +1,5 @@
 //! Point kernels against their baselines, f32 and f64, one thread and all threads:
-//! `transform_points` (out of place, `rigid::batch::{f32,f64}::points::transform`) and
+//! `transform_points` (out of place, `rigid::batch::{f32,f64}::se3::act_one`) and
 //! `transform_points_in_place` (`transform_in_place`), each against
 //! - `glam`: `Quat * Vec3 + t` over a `Vec<Vec3>` (AoS, what users write);
 //! - `glam_mat3`: `Mat3 * Vec3 + t`, the quaternion turned into a matrix once;
@@ -22,7 +22,7 @@ use std::hint::black_box;
 macro_rules! transform_width {
     ($name:ident, $w:ident, $R:ty, $dt:literal, $V3:ty, $Q:ty, $M3:ty) => {
         fn $name(c: &mut Criterion, n: usize) {
-            use rigid::batch::$w::{Points, points};
+            use rigid::batch::$w::{Points, quat, se3};
             use rigid::core::$w::Se3;
             type R = $R;
             type Iso = nalgebra::Isometry3<R>;
@@ -56,7 +56,7 @@ macro_rules! transform_width {
                 for th in Threads::modes(n) {
                     g.bench_function(id("rigid", $dt, n, th), |b| {
                         b.iter(|| {
-                            points::transform(rot, tr, src.as_ref(), out.as_mut(), th.par())
+                            se3::act_one(rot, tr, src.as_ref(), out.as_mut(), th.par())
                                 .unwrap();
                             black_box(&mut out);
                         })
@@ -128,7 +128,7 @@ macro_rules! transform_width {
                 for th in Threads::modes(n) {
                     g.bench_function(id("rigid", $dt, n, th), |b| {
                         b.iter(|| {
-                            points::transform_in_place(rot, tr, pts.as_mut(), th.par());
+                            se3::act_one_in_place(rot, tr, pts.as_mut(), th.par());
                             black_box(&mut pts);
                         })
                     });

@@ -1,22 +1,25 @@
 //! Pose, trajectory and planar kernels against their baselines, f32 and f64, one thread and all
 //! threads (ids `<op>/<impl>/<dtype>/n=<N>/<threads>T`, see `benches/common/mod.rs`):
-//! - `compose_poses` (`poses::compose`, `out[i] = a[i] b[i]`) vs glam `(q_a t_b + t_a, q_a q_b)`
+//! - `compose_poses` (`se3::compose`, `out[i] = a[i] b[i]`) vs glam `(q_a t_b + t_a, q_a q_b)`
 //!   over `(DVec3, DQuat)` pairs, nalgebra `Isometry3 * Isometry3`, scalar `Se3::compose`;
-//! - `invert_poses` (`poses::inverse`) vs glam `(q̄ (−t), q̄)`, nalgebra `Isometry3::inverse`,
+//! - `invert_poses` (`se3::inverse`) vs glam `(q̄ (−t), q̄)`, nalgebra `Isometry3::inverse`,
 //!   scalar `Se3::inverse`;
-//! - `se3_exp` (`poses::exp`, twists `(v, ω)` → poses) vs a glam `J_l(ω) v` written by hand,
+//! - `se3_exp` (`se3::exp`, twists `(v, ω)` → poses) vs a glam `J_l(ω) v` written by hand,
 //!   scalar `Se3::exp` (nalgebra has no SE(3) exponential);
-//! - `se3_log` (`poses::log`) vs a glam `J_l(ω)⁻¹ p` written by hand, scalar `Se3::log`;
-//! - `transform_by_poses` (`points::transform_by_poses`, pose i applied to point i) vs glam
+//! - `se3_log` (`se3::log`) vs a glam `J_l(ω)⁻¹ p` written by hand, scalar `Se3::log`;
+//! - `transform_by_poses` (`se3::act`, pose i applied to point i) vs glam
 //!   `q_i p_i + t_i`, nalgebra `Isometry3 * Point3`, scalar `Se3::act`;
 //! - `relative_poses` (`trajectory::relative`, `x_(k−1)⁻¹ x_k`) vs glam, nalgebra
 //!   `inverse() * …`, scalar `Se3::ominus`, each over neighbouring pairs;
 //! - `accumulate_poses` (`trajectory::accumulate`, the prefix product `r_0 ⋯ r_k` as a parallel
 //!   blocked scan) vs the plain serial loops a user writes (`acc = acc * r_k` on glam, nalgebra,
 //!   `Se3::compose`): those are a serial chain, so they run on one thread only;
-//! - `se2_compose` (`planar::compose`) vs glam `(p_a + R(θ_a) p_b, wrap(θ_a + θ_b))` over
+//! - `integrate_angular_velocity` (`trajectory::integrate_angular_velocity`, body frame, a
+//!   blocked scan of `q ← q ∘ exp(ω dt / 2)`) vs the serial glam loop a user writes
+//!   (`(q * Quat::from_scaled_axis(ω dt)).normalize()`), 1T only;
+//! - `se2_compose` (`se2::compose`) vs glam `(p_a + R(θ_a) p_b, wrap(θ_a + θ_b))` over
 //!   `(DVec2, f64)`, nalgebra `Isometry2 * Isometry2`, scalar `Se2::compose`;
-//! - `se2_exp` (`planar::exp`) vs a glam `V(ω) v` written by hand, scalar `Se2::exp`;
+//! - `se2_exp` (`se2::exp`) vs a glam `V(ω) v` written by hand, scalar `Se2::exp`;
 //!
 //! each also against `copy`, a memcpy of `(reals read + reals written) / 2` per element.
 //! At n = 50M (`RIGID_BENCH_LARGE=1`) only `rigid` and `copy` run.
@@ -39,7 +42,7 @@ macro_rules! poses_width {
         fn $name(c: &mut Criterion, n: usize) {
             use nalgebra::{Isometry2, Isometry3, Point3, Translation3, UnitQuaternion, Vector2};
             use rigid::batch::$w::{
-                PlanarPoses, PlanarTwists, Points, Poses, Twists, planar, points, poses,
+                PlanarPoses, PlanarTwists, Points, Poses, Quats, Twists, se2, so2, quat, se3, se3,
                 trajectory,
             };
             use rigid::core::$w::{Se2, Se2Tangent, Se3, Twist, UnitQuat};
@@ -65,6 +68,8 @@ macro_rules! poses_width {
             let to_se3 = |(t, q): &(V3, Q)| {
                 Se3::new(*t, UnitQuat::from_wxyz_unchecked(q.w, q.x, q.y, q.z))
             };
+            // The SoA containers take core poses.
+            let se3s = |v: &[(V3, Q)]| -> Vec<Se3> { v.iter().map(to_se3).collect() };
             let id_pose = (V3::ZERO, Q::IDENTITY);
             let id_se3 = to_se3(&id_pose);
             let id_iso = Isometry3::<R>::identity();
@@ -76,10 +81,10 @@ macro_rules! poses_width {
                 let mut g = c.benchmark_group("compose_poses");
                 configure(&mut g, n);
                 {
-                    let (a, b) = (Poses::from_glam(&pa), Poses::from_glam(&pb));
+                    let (a, b) = (Poses::from_glam(&se3s(&pa)), Poses::from_glam(&se3s(&pb)));
                     let mut out = Poses::zeros(n);
                     bench_rigid(&mut g, $dt, n, |par| {
-                        poses::compose(a.as_ref(), b.as_ref(), out.as_mut(), par).unwrap();
+                        se3::compose(a.as_ref(), b.as_ref(), out.as_mut(), par).unwrap();
                         black_box(&mut out);
                     });
                 }
@@ -102,10 +107,10 @@ macro_rules! poses_width {
                 let mut g = c.benchmark_group("invert_poses");
                 configure(&mut g, n);
                 {
-                    let a = Poses::from_glam(&pa);
+                    let a = Poses::from_glam(&se3s(&pa));
                     let mut out = Poses::zeros(n);
                     bench_rigid(&mut g, $dt, n, |par| {
-                        poses::inverse(a.as_ref(), out.as_mut(), par).unwrap();
+                        se3::inverse(a.as_ref(), out.as_mut(), par).unwrap();
                         black_box(&mut out);
                     });
                 }
@@ -144,7 +149,7 @@ macro_rules! poses_width {
                     }
                     let mut out = Poses::zeros(n);
                     bench_rigid(&mut g, $dt, n, |par| {
-                        poses::exp(src.as_ref(), out.as_mut(), par).unwrap();
+                        se3::exp(src.as_ref(), out.as_mut(), par).unwrap();
                         black_box(&mut out);
                     });
                 }
@@ -174,10 +179,10 @@ macro_rules! poses_width {
                 let mut g = c.benchmark_group("se3_log");
                 configure(&mut g, n);
                 {
-                    let a = Poses::from_glam(&pa);
+                    let a = Poses::from_glam(&se3s(&pa));
                     let mut out = Twists::zeros(n);
                     bench_rigid(&mut g, $dt, n, |par| {
-                        poses::log(a.as_ref(), out.as_mut(), par).unwrap();
+                        se3::log(a.as_ref(), out.as_mut(), par).unwrap();
                         black_box(&mut out);
                     });
                 }
@@ -215,11 +220,11 @@ macro_rules! poses_width {
                 let mut g = c.benchmark_group("transform_by_poses");
                 configure(&mut g, n);
                 {
-                    let a = Poses::from_glam(&pa);
+                    let a = Poses::from_glam(&se3s(&pa));
                     let src = Points::from_glam(&pts);
                     let mut out = Points::zeros(n);
                     bench_rigid(&mut g, $dt, n, |par| {
-                        points::transform_by_poses(a.as_ref(), src.as_ref(), out.as_mut(), par)
+                        se3::act(a.as_ref(), src.as_ref(), out.as_mut(), par)
                             .unwrap();
                         black_box(&mut out);
                     });
@@ -244,7 +249,7 @@ macro_rules! poses_width {
                 let mut g = c.benchmark_group("relative_poses");
                 configure(&mut g, n);
                 {
-                    let a = Poses::from_glam(&pa);
+                    let a = Poses::from_glam(&se3s(&pa));
                     let mut out = Poses::zeros(n);
                     bench_rigid(&mut g, $dt, n, |par| {
                         trajectory::relative(a.as_ref(), out.as_mut(), par).unwrap();
@@ -277,7 +282,7 @@ macro_rules! poses_width {
                 let mut g = c.benchmark_group("accumulate_poses");
                 configure(&mut g, n);
                 {
-                    let a = Poses::from_glam(&steps);
+                    let a = Poses::from_glam(&se3s(&steps));
                     let mut out = Poses::zeros(n);
                     bench_rigid(&mut g, $dt, n, |par| {
                         trajectory::accumulate(a.as_ref(), out.as_mut(), par).unwrap();
@@ -322,6 +327,45 @@ macro_rules! poses_width {
             }
             drop(pa);
 
+            // --- integrate angular velocities: 4 reals in (ω, dt), 4 out; a scan ----------
+            {
+                let w: Vec<V3> = common::rotvecs(n)
+                    .iter()
+                    .map(|v| V3::new(v[0] as R, v[1] as R, v[2] as R))
+                    .collect();
+                let dt: Vec<R> = vec![0.005; n];
+                let omega = Points::from_glam(&w);
+                let mut out = Quats::zeros(n);
+                let mut g = c.benchmark_group("integrate_angular_velocity");
+                configure(&mut g, n);
+                bench_rigid(&mut g, $dt, n, |par| {
+                    trajectory::integrate_angular_velocity(
+                        omega.as_ref(),
+                        &dt,
+                        trajectory::Frame::Body,
+                        None,
+                        out.as_mut(),
+                        par,
+                    )
+                    .unwrap();
+                    black_box(&mut out);
+                });
+                if baselines_at(n) {
+                    // The loop a user writes: q ← q ∘ exp(ω dt / 2), re-normalised.
+                    let mut gq = vec![Q::IDENTITY; n];
+                    bench_serial(&mut g, "glam", $dt, n, || {
+                        let mut q = Q::IDENTITY;
+                        for ((o, w), h) in gq.iter_mut().zip(black_box(&w)).zip(&dt) {
+                            q = (q * Q::from_scaled_axis(*w * *h)).normalize();
+                            *o = q;
+                        }
+                        black_box(&mut gq);
+                    });
+                }
+                bench_copy(&mut g, $dt, n, 4 * S);
+                g.finish();
+            }
+
             // --- planar: compose (6 reals in, 3 out) and exp (3 in, 3 out) -----------------
             {
                 let to_xy = |p: &[f64; 3]| (<$V2>::new(p[0] as R, p[1] as R), p[2] as R);
@@ -353,7 +397,7 @@ macro_rules! poses_width {
                     let (sa, sb) = (soa(&a), soa(&b));
                     let mut out = PlanarPoses::zeros(n);
                     bench_rigid(&mut g, $dt, n, |par| {
-                        planar::compose(sa.as_ref(), sb.as_ref(), out.as_mut(), par).unwrap();
+                        se2::compose(sa.as_ref(), sb.as_ref(), out.as_mut(), par).unwrap();
                         black_box(&mut out);
                     });
                 }
@@ -395,7 +439,7 @@ macro_rules! poses_width {
                     }
                     let mut out = PlanarPoses::zeros(n);
                     bench_rigid(&mut g, $dt, n, |par| {
-                        planar::exp(src.as_ref(), out.as_mut(), par).unwrap();
+                        se2::exp(src.as_ref(), out.as_mut(), par).unwrap();
                         black_box(&mut out);
                     });
                 }

@@ -1,11 +1,11 @@
 //! Rotation kernels against their baselines, f32 and f64, one thread and all threads:
-//! - `so3_exp` (rotation vector → quaternion, `rotations::exp_to_quats`) vs glam
+//! - `so3_exp` (rotation vector → quaternion, `quat::exp`) vs glam
 //!   `Quat::from_scaled_axis`, nalgebra `UnitQuaternion::from_scaled_axis`;
-//! - `so3_log` (quaternion → rotation vector, `rotations::log_from_quats`) vs glam
+//! - `so3_log` (quaternion → rotation vector, `quat::log`) vs glam
 //!   `Quat::to_scaled_axis`, nalgebra `UnitQuaternion::scaled_axis`;
-//! - `quat_to_matrix` (`rotations::quats_to_mats`) vs glam `Mat3::from_quat`, nalgebra
+//! - `quat_to_matrix` (`so3::from_quats`) vs glam `Mat3::from_quat`, nalgebra
 //!   `UnitQuaternion::to_rotation_matrix`;
-//! - `matrix_to_quat` (`rotations::mats_to_quats`) vs glam `Quat::from_mat3`, nalgebra
+//! - `matrix_to_quat` (`quat::from_mats`) vs glam `Quat::from_mat3`, nalgebra
 //!   `UnitQuaternion::from_rotation_matrix`;
 //!
 //! each also against `scalar` (the engine's reference, `rigid_core::{f32,f64}::rodrigues`, in a
@@ -75,7 +75,7 @@ macro_rules! rotations_width {
     ($name:ident, $w:ident, $R:ty, $dt:literal, $V3:ty, $Q:ty, $M3:ty) => {
         fn $name(c: &mut Criterion, n: usize) {
             use nalgebra::{Rotation3, UnitQuaternion, Vector3};
-            use rigid::batch::$w::{Mats, Quats, RotVecs, rotations};
+            use rigid::batch::$w::{Mats, Quats, RotVecs, quat, so3};
             use rigid::core::$w::rodrigues;
             type R = $R;
             const S: usize = size_of::<R>();
@@ -100,7 +100,7 @@ macro_rules! rotations_width {
                         let src = RotVecs::from_glam(&v);
                         let mut out = Quats::zeros(n);
                     } |par| {
-                        rotations::exp_to_quats(src.as_ref(), out.as_mut(), par).unwrap();
+                        quat::exp(src.as_ref(), out.as_mut(), par).unwrap();
                         black_box(&mut out);
                     },
                     "glam": &v, <$Q>::IDENTITY, |p| <$Q>::from_scaled_axis(*p);
@@ -124,7 +124,7 @@ macro_rules! rotations_width {
                         let src = Quats::from_glam(&qs);
                         let mut out = RotVecs::zeros(n);
                     } |par| {
-                        rotations::log_from_quats(src.as_ref(), out.as_mut(), par).unwrap();
+                        quat::log(src.as_ref(), out.as_mut(), par).unwrap();
                         black_box(&mut out);
                     },
                     "glam": &qs, <$V3>::ZERO, |q| q.to_scaled_axis();
@@ -142,12 +142,12 @@ macro_rules! rotations_width {
                         let src = Quats::from_glam(&qs);
                         let mut out = Mats::zeros(n);
                     } |par| {
-                        rotations::quats_to_mats(src.as_ref(), out.as_mut(), par).unwrap();
+                        so3::from_quats(src.as_ref(), out.as_mut(), par).unwrap();
                         black_box(&mut out);
                     },
                     "glam": &qs, <$M3>::IDENTITY, |q| <$M3>::from_quat(*q);
                     "nalgebra": qs.iter().map(to_na_q).collect::<Vec<_>>(),
-                        Rotation3::<R>::identity(), |q| q.to_rotation_matrix();
+                        Rotation3::<R>::identity(), |q| q.to_so3();
                     "scalar": &qs, <$M3>::IDENTITY, |q| rodrigues::quat_to_matrix(*q);
                 );
             }
@@ -162,12 +162,12 @@ macro_rules! rotations_width {
                         let src = Mats::from_glam(&ms);
                         let mut out = Quats::zeros(n);
                     } |par| {
-                        rotations::mats_to_quats(src.as_ref(), out.as_mut(), par).unwrap();
+                        quat::from_mats(src.as_ref(), out.as_mut(), par).unwrap();
                         black_box(&mut out);
                     },
                     "glam": &ms, <$Q>::IDENTITY, |m| <$Q>::from_mat3(m);
                     "nalgebra": ms.iter().map(to_na_m).collect::<Vec<_>>(),
-                        UnitQuaternion::<R>::identity(), |m| UnitQuaternion::from_rotation_matrix(m);
+                        UnitQuaternion::<R>::identity(), |m| UnitQuaternion::from_so3(m);
                     "scalar": &ms, <$Q>::IDENTITY, |m| rodrigues::matrix_to_quat(*m);
                 );
             }

@@ -5,7 +5,7 @@
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 use rigid::batch::Par;
-use rigid::batch::f64::{Points, Poses, points, trajectory};
+use rigid::batch::f64::{Points, Poses, se3, trajectory};
 use rigid::core::f64::{Se3, Twist, Vec3};
 
 fn trajectory_of(n: usize, seed: u64) -> Vec<Se3> {
@@ -24,11 +24,7 @@ fn trajectory_of(n: usize, seed: u64) -> Vec<Se3> {
 }
 
 fn to_soa(poses: &[Se3]) -> Poses {
-    let rows: Vec<(Vec3, rigid::core::f64::GlamQuat)> = poses
-        .iter()
-        .map(|p| (p.translation(), p.rotation().as_glam()))
-        .collect();
-    Poses::from_glam(&rows)
+    Poses::from_glam(poses)
 }
 
 #[test]
@@ -40,7 +36,8 @@ fn relative_then_accumulate_returns_the_trajectory() {
         trajectory::relative(x.as_ref(), steps.as_mut(), Par::default()).unwrap();
         // Row k of the steps is x_(k−1)⁻¹ x_k, as the core computes it.
         for k in (1..n).step_by(97) {
-            let (t, q) = steps.get(k).unwrap();
+            let g = steps.get(k).unwrap();
+            let (t, q) = (g.translation(), g.rotation().as_glam());
             let expect = traj[k].ominus(traj[k - 1]);
             assert!((t - expect.translation()).length() < 1e-9, "row {k}");
             let dq = q.dot(expect.rotation().as_glam()).abs();
@@ -53,7 +50,8 @@ fn relative_then_accumulate_returns_the_trajectory() {
         let mut back = Poses::zeros(n);
         trajectory::accumulate(steps.as_ref(), back.as_mut(), Par::default()).unwrap();
         for (k, x_k) in traj.iter().enumerate() {
-            let (t, q) = back.get(k).unwrap();
+            let g = back.get(k).unwrap();
+            let (t, q) = (g.translation(), g.rotation().as_glam());
             let scale = 1.0 + x_k.translation().length();
             let dt = (t - x_k.translation()).length();
             assert!(

@@ -320,6 +320,11 @@ fn gen_poses(n: usize, seed: u64) -> Vec<(Vec3, GlamQuat)> {
         .collect()
 }
 
+/// The core poses of [`gen_poses`] (for the batch containers).
+fn core_poses(v: &[(Vec3, GlamQuat)]) -> Vec<core_w::Se3> {
+    v.iter().map(|&(t, q)| core_w::Se3::new(t, uq(q))).collect()
+}
+
 fn gen_twists(n: usize, seed: u64) -> Vec<(Vec3, Vec3)> {
     gen_vec3(n, seed, 5.0)
         .into_iter()
@@ -717,8 +722,11 @@ fn compose_poses(c: &mut Case<'_, '_>) {
     let (n, par) = (c.n, c.par);
     c.rigid(
         || {
-            let a = batch::Poses::from_glam(&gen_poses(n, SEED));
-            (a, batch::Poses::from_glam(&gen_poses(n, SEED + 1)))
+            let a = batch::Poses::from_glam(&core_poses(&gen_poses(n, SEED)));
+            (
+                a,
+                batch::Poses::from_glam(&core_poses(&gen_poses(n, SEED + 1))),
+            )
         },
         batch::Poses::zeros,
         |(a, b), dst| {
@@ -744,7 +752,7 @@ fn compose_poses(c: &mut Case<'_, '_>) {
 fn invert_poses(c: &mut Case<'_, '_>) {
     let (n, par) = (c.n, c.par);
     c.rigid(
-        || batch::Poses::from_glam(&gen_poses(n, SEED)),
+        || batch::Poses::from_glam(&core_poses(&gen_poses(n, SEED))),
         batch::Poses::zeros,
         |a, dst| batch::se3::inverse(black_box(a.as_ref()), dst.as_mut(), par),
     );
@@ -783,7 +791,7 @@ fn se3_exp(c: &mut Case<'_, '_>) {
 fn se3_log(c: &mut Case<'_, '_>) {
     let (n, par) = (c.n, c.par);
     c.rigid(
-        || batch::Poses::from_glam(&gen_poses(n, SEED)),
+        || batch::Poses::from_glam(&core_poses(&gen_poses(n, SEED))),
         batch::Twists::zeros,
         |src, dst| batch::se3::log(black_box(src.as_ref()), dst.as_mut(), par),
     );
@@ -802,7 +810,7 @@ fn transform_by_poses(c: &mut Case<'_, '_>) {
     let (n, par) = (c.n, c.par);
     c.rigid(
         || {
-            let g = batch::Poses::from_glam(&gen_poses(n, SEED));
+            let g = batch::Poses::from_glam(&core_poses(&gen_poses(n, SEED)));
             (g, batch::Points::from_glam(&gen_vec3(n, SEED + 1, 10.0)))
         },
         batch::Points::zeros,
@@ -826,7 +834,7 @@ fn transform_by_poses(c: &mut Case<'_, '_>) {
 fn relative_poses(c: &mut Case<'_, '_>) {
     let (n, par, parallel) = (c.n, c.par, c.parallel);
     c.rigid(
-        || batch::Poses::from_glam(&gen_poses(n, SEED)),
+        || batch::Poses::from_glam(&core_poses(&gen_poses(n, SEED))),
         batch::Poses::zeros,
         |x, dst| batch::trajectory::relative(black_box(x.as_ref()), dst.as_mut(), par),
     );
@@ -870,7 +878,7 @@ fn relative_poses(c: &mut Case<'_, '_>) {
 fn accumulate_poses(c: &mut Case<'_, '_>) {
     let (n, par) = (c.n, c.par);
     c.rigid(
-        || batch::Poses::from_glam(&gen_steps(n, SEED)),
+        || batch::Poses::from_glam(&core_poses(&gen_steps(n, SEED))),
         batch::Poses::zeros,
         |s, dst| batch::trajectory::accumulate(black_box(s.as_ref()), dst.as_mut(), par),
     );

@@ -153,8 +153,16 @@ mod tests {
                 let b = poses(n, 91 + n as u64);
                 let mut rng = StdRng::seed_from_u64(n as u64);
                 let t: Vec<Real> = (0..n).map(|_| rng.random_range(-0.2..1.2)).collect();
-                let qa = Quats::from_glam(&(0..n).map(|i| a.get(i).unwrap().1).collect::<Vec<_>>());
-                let qb = Quats::from_glam(&(0..n).map(|i| b.get(i).unwrap().1).collect::<Vec<_>>());
+                let qa = Quats::from_glam(
+                    &(0..n)
+                        .map(|i| a.get(i).map(super::super::soa::pose_parts).unwrap().1)
+                        .collect::<Vec<_>>(),
+                );
+                let qb = Quats::from_glam(
+                    &(0..n)
+                        .map(|i| b.get(i).map(super::super::soa::pose_parts).unwrap().1)
+                        .collect::<Vec<_>>(),
+                );
                 let s = seq_par!(Quats, n, |o, par| slerp(
                     qa.as_ref(),
                     qb.as_ref(),

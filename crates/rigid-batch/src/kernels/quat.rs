@@ -11,6 +11,10 @@
 //! (`lanemath`): f64 within 1e-12 rad, f32 within 2e-6 rad.
 
 use super::core_width::UnitQuat;
+pub use super::interleaved::{
+    quat_act_one_interleaved as act_one_interleaved,
+    quat_act_one_interleaved_in_place as act_one_interleaved_in_place,
+};
 pub use super::interpolate::{slerp, slerp_one};
 use super::lanemath::pose::{Affine, affine_lane, qconj, qmul, rotate};
 use super::lanemath::quat::{

@@ -17,6 +17,10 @@
 //! within 1e-12 rad (f64) / 2e-6 rad (f32), translations within a few ulps of their magnitude.
 
 use super::core_width::Se3;
+pub use super::interleaved::{
+    se3_act_one_interleaved as act_one_interleaved,
+    se3_act_one_interleaved_in_place as act_one_interleaved_in_place,
+};
 pub use super::interpolate::{interpolate, interpolate_one};
 use super::lanemath::pose::{
     Affine, Fixed, add3, adjoint_lane, adjoint_mat_lane, affine, affine_lane, compose_lane,

@@ -158,7 +158,7 @@ fn check(n: usize) {
             )
         })
         .collect();
-    let ps = Poses::from_glam(&poses);
+    let ps = Poses::from_glam(&as_se3(&poses));
     for inverse in [false, true] {
         let f = if inverse { inverse_act } else { act };
         let mut s = Points::zeros(n);
@@ -181,7 +181,7 @@ fn check(n: usize) {
     let table: Vec<(Vec3, GlamQuat)> = (0..tn)
         .map(|k| (Vec3::new(k as Real, -2.0, 0.5), rand_quat(&mut rng)))
         .collect();
-    let tb = Poses::from_glam(&table);
+    let tb = Poses::from_glam(&as_se3(&table));
     let index: Vec<u32> = (0..n).map(|_| rng.random_range(0..tn as u32)).collect();
     for inverse in [false, true] {
         let f = if inverse {
@@ -300,4 +300,11 @@ fn unaligned_views_match_aligned_containers() {
             assert_eq!(&oz[off..], expect.z());
         }
     });
+}
+
+/// The core poses of `(translation, quaternion)` pairs (stored as they are).
+fn as_se3(v: &[(Vec3, GlamQuat)]) -> Vec<Se3> {
+    v.iter()
+        .map(|(t, q)| Se3::new(*t, UnitQuat::from_wxyz_unchecked(q.w, q.x, q.y, q.z)))
+        .collect()
 }

@@ -300,6 +300,7 @@ fn deskew_and_sample_match_reference() {
                         )
                         .unwrap()
                         .get(0)
+                        .map(super::super::soa::pose_parts)
                         .unwrap(),
                     );
                     let e2 = (g.act(DVec3::new(
@@ -388,8 +389,8 @@ fn deskew_errors_and_clamp() {
         Par::Seq,
     )
     .unwrap();
-    let last = to64(traj.get(2).unwrap()).act(DVec3::Z);
-    let first = to64(traj.get(0).unwrap()).act(DVec3::X);
+    let last = to64(traj.get(2).map(super::super::soa::pose_parts).unwrap()).act(DVec3::Z);
+    let first = to64(traj.get(0).map(super::super::soa::pose_parts).unwrap()).act(DVec3::X);
     let tol = if F32 { 1e-5 } else { 1e-12 };
     assert!((DVec3::from_array(row64(o.row(2).unwrap())) - last).length() < tol);
     assert!((DVec3::from_array(row64(o.row(3).unwrap())) - first).length() < tol);
