@@ -54,12 +54,22 @@
 //! | `EulerZyx::from_matrix` | `euler::from_mats` |
 //! | `EulerZyx::to_quat` | `euler::to_quats` |
 //! | `EulerZyx::to_matrix` | `euler::to_mats` |
-//! | `EulerSequence::from_quat` (any of the 24 sequences) | `euler::sequence::from_quats` |
-//! | `EulerSequence::from_matrix` | `euler::sequence::from_mats` |
-//! | `EulerSequence::to_quat` | `euler::sequence::to_quats` |
-//! | `EulerSequence::to_matrix` | `euler::sequence::to_mats` |
-//!
-//! (`average`, `registration` and `trajectory` document their own kernels.)
+//! | `euler::from_quat(seq, q)` (any of the 24 sequences) | `euler::sequence::from_quats` |
+//! | `euler::from_matrix(seq, r)` | `euler::sequence::from_mats` |
+//! | `euler::to_quat(seq, angles)` | `euler::sequence::to_quats` |
+//! | `euler::to_matrix(seq, angles)` | `euler::sequence::to_mats` |
+//! | `UnitQuat::slerp` | `quat::slerp` (t per row), `quat::slerp_one` (one t) |
+//! | `Se3::interpolate` | `se3::interpolate` (t per row), `se3::interpolate_one` (one t) |
+//! | `UnitQuat::act` on an interleaved buffer | `quat::act_one_interleaved`, `quat::act_one_interleaved_in_place` |
+//! | `Se3::act` on an interleaved buffer | `se3::act_one_interleaved`, `se3::act_one_interleaved_in_place` |
+//! | `average::average` | `average::average`; per group `average::average_grouped` |
+//! | `angle::angle_mean` | `average::angle_mean`; per group `average::angle_mean_grouped` |
+//! | `registration::register` | `registration::register`; per range `registration::register_many` |
+//! | `registration::moments` | `registration::moments` |
+//! | `a.ominus(b)` of consecutive rows | `trajectory::relative` |
+//! | running `compose` | `trajectory::accumulate`, `accumulate_in_place`, `quat_product_scan_in_place` |
+//! | `UnitQuat::integrate_world` / `integrate_body` over steps | `trajectory::integrate_angular_velocity` |
+//! | `Se3::interpolate` at time stamps (f64) | `trajectory::sample`, `trajectory::deskew`, `deskew_in_place` |
 //!
 //! ## Bad rows
 //! Every kernel that reads quaternions takes a row that is unit to rounding as it is and
@@ -74,7 +84,9 @@
 //! `src/soa.rs`, `src/lanemath/` and `src/kernels/*.rs` with `#[path]`. Width-specific
 //! polynomial coefficients live in `src/lanemath/coeffs_f32.rs` / `coeffs_f64.rs`, included as
 //! `coeffs`. Width-neutral types ([`Validation`], [`Par`], [`SimdLevel`], [`LengthMismatch`],
-//! [`IndexedError`]) live here, compiled once.
+//! [`IndexedError`], [`Frame`], [`OutOfRange`], [`SampleError`], [`GroupKeys`], [`GroupIndex`],
+//! [`BatchAverageError`]) live here, compiled once; the width modules re-export the ones their
+//! calls take, with the core types those calls need (`average::AverageOptions`, …).
 //!
 //! ## How a kernel runs
 //! 1. The public function calls `exec::map(par, body, views, names)`: it checks that every view
