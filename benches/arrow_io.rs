@@ -185,13 +185,14 @@ fn transform_file(input: &str, output: &str) {
         let rows = s.rows();
         let values = match s {
             FloatSlices::F32(c) => {
-                use rigid::batch::f32::{PointsMut, PointsRef, quat, se3};
+                use rigid::batch::f32::{PointsMut, PointsRef, se3};
+                use rigid::core::f32::{Se3, UnitQuat};
                 let (mut x, mut y, mut z) = (vec![0.0; rows], vec![0.0; rows], vec![0.0; rows]);
                 let rot = glam::Quat::from_xyzw(q[1] as f32, q[2] as f32, q[3] as f32, q[0] as f32);
                 let tr = glam::Vec3::new(t[0] as f32, t[1] as f32, t[2] as f32);
+                let pose = Se3::new(tr, UnitQuat::try_from_glam(rot).expect("a rotation"));
                 se3::act_one(
-                    rot,
-                    tr,
+                    pose,
                     PointsRef::new(c[0], c[1], c[2]).expect("equal columns"),
                     PointsMut::new(&mut x, &mut y, &mut z).expect("equal columns"),
                     rigid::batch::Par::Seq,
@@ -200,13 +201,14 @@ fn transform_file(input: &str, output: &str) {
                 FloatVecs::F32(vec![x, y, z])
             }
             FloatSlices::F64(c) => {
-                use rigid::batch::f64::{PointsMut, PointsRef, quat, se3};
+                use rigid::batch::f64::{PointsMut, PointsRef, se3};
+                use rigid::core::f64::{Se3, UnitQuat};
                 let (mut x, mut y, mut z) = (vec![0.0; rows], vec![0.0; rows], vec![0.0; rows]);
                 let rot = glam::DQuat::from_xyzw(q[1], q[2], q[3], q[0]);
                 let tr = glam::DVec3::new(t[0], t[1], t[2]);
+                let pose = Se3::new(tr, UnitQuat::try_from_glam(rot).expect("a rotation"));
                 se3::act_one(
-                    rot,
-                    tr,
+                    pose,
                     PointsRef::new(c[0], c[1], c[2]).expect("equal columns"),
                     PointsMut::new(&mut x, &mut y, &mut z).expect("equal columns"),
                     rigid::batch::Par::Seq,

@@ -91,8 +91,8 @@ fn bench_diff(
 macro_rules! averaging_width {
     ($name:ident, $w:ident, $R:ty, $dt:literal, $V3:ty, $Q:ty) => {
         fn $name(c: &mut Criterion, n: usize) {
-            use rigid::batch::$w::average::{GroupIndex, average, average_grouped};
-            use rigid::batch::$w::{Quats, RotVecs, quat, so3};
+            use rigid::batch::$w::average::{GroupIndex, average as batch_average, average_grouped};
+            use rigid::batch::$w::{Quats, RotVecs, quat};
             use rigid::core::$w::UnitQuat;
             use rigid::core::$w::average::{
                 AverageMethod, AverageOptions, AverageStart, average,
@@ -120,7 +120,7 @@ macro_rules! averaging_width {
                 .map(|q| UnitQuat::from_wxyz_unchecked(q.w, q.x, q.y, q.z))
                 .collect();
             {
-                let r = average(
+                let r = batch_average(
                     soa.as_ref(),
                     None,
                     &AverageOptions::default(),
@@ -161,7 +161,7 @@ macro_rules! averaging_width {
                 let mut g = c.benchmark_group("average_iteration");
                 configure(&mut g, n);
                 bench_diff(&mut g, "rigid", $dt, n, &Threads::modes(n), |k, t| {
-                    let r = average(
+                    let r = batch_average(
                         black_box(soa.as_ref()),
                         None,
                         &forced(k, AverageStart::Chordal),
@@ -205,7 +205,7 @@ macro_rules! averaging_width {
                 let mut g = c.benchmark_group("chordal_average");
                 configure(&mut g, n);
                 bench_rigid(&mut g, $dt, n, |par| {
-                    black_box(average(black_box(soa.as_ref()), None, &chordal, par).unwrap());
+                    black_box(batch_average(black_box(soa.as_ref()), None, &chordal, par).unwrap());
                 });
                 // The moment Σ q qᵀ (10 sums), its top eigenvector by power iteration, then the
                 // residual pass (as the rigid call does).

@@ -22,7 +22,7 @@ use std::hint::black_box;
 macro_rules! transform_width {
     ($name:ident, $w:ident, $R:ty, $dt:literal, $V3:ty, $Q:ty, $M3:ty) => {
         fn $name(c: &mut Criterion, n: usize) {
-            use rigid::batch::$w::{Points, quat, se3};
+            use rigid::batch::$w::{Points, se3};
             use rigid::core::$w::Se3;
             type R = $R;
             type Iso = nalgebra::Isometry3<R>;
@@ -42,7 +42,7 @@ macro_rules! transform_width {
                     rot.w, rot.x, rot.y, rot.z,
                 )),
             );
-            let pose = Se3::from_parts(tr, rot).expect("finite pose");
+            let pose = Se3::try_from_parts(tr, rot).expect("finite pose");
             let na_src: Vec<NaPoint> = v.iter().map(|p| NaPoint::new(p.x, p.y, p.z)).collect();
             // (bytes read + bytes written) / 2 per element: 3 reals in, 3 out.
             let bytes = 3 * size_of::<R>();
@@ -56,7 +56,7 @@ macro_rules! transform_width {
                 for th in Threads::modes(n) {
                     g.bench_function(id("rigid", $dt, n, th), |b| {
                         b.iter(|| {
-                            se3::act_one(rot, tr, src.as_ref(), out.as_mut(), th.par())
+                            se3::act_one(pose, src.as_ref(), out.as_mut(), th.par())
                                 .unwrap();
                             black_box(&mut out);
                         })
@@ -128,7 +128,7 @@ macro_rules! transform_width {
                 for th in Threads::modes(n) {
                     g.bench_function(id("rigid", $dt, n, th), |b| {
                         b.iter(|| {
-                            se3::act_one_in_place(rot, tr, pts.as_mut(), th.par());
+                            se3::act_one_in_place(pose, pts.as_mut(), th.par());
                             black_box(&mut pts);
                         })
                     });

@@ -42,7 +42,7 @@ macro_rules! poses_width {
         fn $name(c: &mut Criterion, n: usize) {
             use nalgebra::{Isometry2, Isometry3, Point3, Translation3, UnitQuaternion, Vector2};
             use rigid::batch::$w::{
-                PlanarPoses, PlanarTwists, Points, Poses, Quats, Twists, se2, so2, quat, se3, se3,
+                PlanarPoses, PlanarTwists, Points, Poses, Quats, Twists, se2, se3,
                 trajectory,
             };
             use rigid::core::$w::{Se2, Se2Tangent, Se3, Twist, UnitQuat};
@@ -96,7 +96,7 @@ macro_rules! poses_width {
                     let na: Vec<_> = ab.iter().map(|(a, b)| (to_iso(a), to_iso(b))).collect();
                     bench_map(&mut g, "nalgebra", $dt, &na, id_iso, |(a, b)| a * b);
                     let sc: Vec<_> = ab.iter().map(|(a, b)| (to_se3(a), to_se3(b))).collect();
-                    bench_map(&mut g, "scalar", $dt, &sc, id_se3, |(a, b)| a.compose(b));
+                    bench_map(&mut g, "scalar", $dt, &sc, id_se3, |(a, b)| a.compose(*b));
                 }
                 bench_copy(&mut g, $dt, n, 21 * S / 2);
                 g.finish();
@@ -266,7 +266,7 @@ macro_rules! poses_width {
                         a.inverse() * b
                     });
                     let sc: Vec<_> = pa.iter().map(to_se3).collect();
-                    bench_neighbours(&mut g, "scalar", $dt, &sc, id_se3, |x| *x, |a, b| b.ominus(a));
+                    bench_neighbours(&mut g, "scalar", $dt, &sc, id_se3, |x| *x, |a, b| b.ominus(*a));
                 }
                 bench_copy(&mut g, $dt, n, 7 * S);
                 g.finish();
@@ -316,7 +316,7 @@ macro_rules! poses_width {
                     bench_serial(&mut g, "scalar", $dt, n, || {
                         let mut acc = id_se3;
                         for (o, r) in out.iter_mut().zip(black_box(&sc)) {
-                            acc = acc.compose(r);
+                            acc = acc.compose(*r);
                             *o = acc;
                         }
                         black_box(&mut out);

@@ -147,7 +147,7 @@ macro_rules! rotations_width {
                     },
                     "glam": &qs, <$M3>::IDENTITY, |q| <$M3>::from_quat(*q);
                     "nalgebra": qs.iter().map(to_na_q).collect::<Vec<_>>(),
-                        Rotation3::<R>::identity(), |q| q.to_so3();
+                        Rotation3::<R>::identity(), |q| q.to_rotation_matrix();
                     "scalar": &qs, <$M3>::IDENTITY, |q| rodrigues::quat_to_matrix(*q);
                 );
             }
@@ -167,7 +167,7 @@ macro_rules! rotations_width {
                     },
                     "glam": &ms, <$Q>::IDENTITY, |m| <$Q>::from_mat3(m);
                     "nalgebra": ms.iter().map(to_na_m).collect::<Vec<_>>(),
-                        UnitQuaternion::<R>::identity(), |m| UnitQuaternion::from_so3(m);
+                        UnitQuaternion::<R>::identity(), |m| UnitQuaternion::from_rotation_matrix(m);
                     "scalar": &ms, <$Q>::IDENTITY, |m| rodrigues::matrix_to_quat(*m);
                 );
             }

@@ -31,7 +31,7 @@ const LARGE: usize = 10_000_000;
 macro_rules! validate_width {
     ($name:ident, $w:ident, $R:ty, $dt:literal, $comp:ident) => {
         fn $name(c: &mut Criterion, n: usize) {
-            use rigid::batch::$w::{Mats, Points, PointsRef, QuatsRef, quat, se3, registration, quat, so3};
+            use rigid::batch::$w::{Mats, Points, PointsRef, QuatsRef, registration, se3, so3};
             type R = $R;
             const S: usize = size_of::<R>();
 
@@ -84,7 +84,11 @@ macro_rules! validate_width {
             let (pq, pt) = common::pose();
             let rot = rigid::batch::$w::GlamQuat::from_xyzw(pq[1] as R, pq[2] as R, pq[3] as R, pq[0] as R);
             let tr = rigid::batch::$w::Vec3::new(pt[0] as R, pt[1] as R, pt[2] as R);
-            se3::act_one(rot, tr, av, b.as_mut(), Par::Rayon(0)).unwrap();
+            let pose = rigid::core::$w::Se3::new(
+                tr,
+                rigid::core::$w::UnitQuat::try_from_glam(rot).expect("a rotation"),
+            );
+            se3::act_one(pose, av, b.as_mut(), Par::Rayon(0)).unwrap();
             let bv = b.as_ref();
             let mut g = c.benchmark_group("register");
             configure(&mut g, n);

@@ -29,7 +29,7 @@ use std::hint::black_box;
 macro_rules! views_width {
     ($name:ident, $w:ident, $R:ty, $dt:literal, $V3:ty, $Q:ty) => {
         fn $name(c: &mut Criterion, n: usize) {
-            use rigid::batch::$w::{Points, interleaved, quat, se3};
+            use rigid::batch::$w::{Points, se3};
             use rigid::core::$w::{Se3, UnitQuat};
             type R = $R;
             type V3 = $V3;
@@ -138,7 +138,7 @@ macro_rules! views_width {
                     g.bench_function(id("soa_roundtrip", $dt, n, th), |b| {
                         b.iter(|| {
                             let mut p = Points::from_interleaved(buf.as_flattened(), 4, 0).unwrap();
-                            se3::act_one_in_place(rot, tr, p.as_mut(), th.par());
+                            se3::act_one_in_place(pose, p.as_mut(), th.par());
                             p.write_interleaved(buf.as_flattened_mut(), 4, 0).unwrap();
                             black_box(&mut buf);
                         })

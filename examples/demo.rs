@@ -9,7 +9,7 @@ use std::time::Instant;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rigid::batch::Par;
-use rigid::batch::f32::{Mats, Points, Quats, RotVecs, points, rotations};
+use rigid::batch::f32::{Mats, Points, Quats, RotVecs, quat, se3, so3};
 use rigid::core::f32::average::{AverageOptions, average};
 use rigid::core::f32::{GlamQuat, Se3, So3Tangent, UnitQuat, Vec3};
 
@@ -60,11 +60,10 @@ fn main() {
         Vec3::new(1.5, -2.0, 0.3),
         Vec3::new(0.1, -0.2, 0.9),
     ));
-    let (q, t) = (pose.rotation().as_glam(), pose.translation());
 
     println!("points:");
     timed("transform by one pose (out of place)", n, || {
-        points::transform(q, t, src.as_ref(), dst.as_mut(), Par::default())
+        se3::act_one(pose, src.as_ref(), dst.as_mut(), Par::default())
     })
     .expect("equal lengths");
     let worst = (0..n)
@@ -74,7 +73,7 @@ fn main() {
     println!("    max deviation from the scalar core on a sample: {worst:.2e} m");
     let mut body = Points::zeros(n);
     timed("inverse transform (back to the body frame)", n, || {
-        points::inverse_transform(q, t, dst.as_ref(), body.as_mut(), Par::default())
+        se3::inverse_act_one(pose, dst.as_ref(), body.as_mut(), Par::default())
     })
     .expect("equal lengths");
     let back = (0..n)
@@ -101,15 +100,15 @@ fn main() {
     let mut w2 = RotVecs::zeros(n);
     println!("rotations:");
     timed("so3 exp: rotation vectors -> quaternions", n, || {
-        rotations::exp_to_quats(w.as_ref(), quats.as_mut(), Par::default())
+        quat::exp(w.as_ref(), quats.as_mut(), Par::default())
     })
     .expect("equal lengths");
     timed("quaternions -> matrices", n, || {
-        rotations::quats_to_mats(quats.as_ref(), mats.as_mut(), Par::default())
+        so3::from_quats(quats.as_ref(), mats.as_mut(), Par::default())
     })
     .expect("equal lengths");
     timed("so3 log: matrices -> rotation vectors", n, || {
-        rotations::log_from_mats(mats.as_ref(), w2.as_mut(), Par::default())
+        so3::log(mats.as_ref(), w2.as_mut(), Par::default())
     })
     .expect("equal lengths");
     let roundtrip = (0..n)
@@ -132,7 +131,7 @@ fn main() {
                 rng.random_range(-0.2..0.2),
                 rng.random_range(-0.2..0.2),
             );
-            UnitQuat::from_glam(center.as_glam() * GlamQuat::from_scaled_axis(e))
+            UnitQuat::try_from_glam(center.as_glam() * GlamQuat::from_scaled_axis(e)).unwrap()
         })
         .collect();
     println!("averaging:");

@@ -131,10 +131,9 @@ fn gather_s<const S: usize, const K: usize>(
     cols: &mut [&mut [MaybeUninit<Real>]; K],
     full: usize,
 ) {
-    // Never taken (record_count requires stride ≥ K); keeps r[k] provably in bounds.
-    if S < K {
-        return;
-    }
+    // Never taken (record_count requires stride ≥ K); keeps r[k] provably in bounds. A panic,
+    // not a return: the callers take every element as written afterwards.
+    assert!(S >= K, "stride {S} below the record size {K}");
     let (recs, _) = b[..full * S].as_chunks::<S>();
     let recs = &recs[..full];
     let c = cols.each_mut().map(|c| &mut c[..full]);
