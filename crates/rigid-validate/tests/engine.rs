@@ -332,7 +332,8 @@ macro_rules! width_suite {
                 bt::se3::exp(tws.as_ref(), poses.as_mut(), Par::Seq).unwrap();
                 let reference: Vec<[[f64; 4]; 4]> = tw.iter().map(|(v, w)| refr::expm4(&refr::twist_hat(*v, *w))).collect();
                 let (e_exp, i1) = worst(n, |i| {
-                    let (t, q) = poses.get(i).unwrap();
+                    let poses_i = poses.get(i).unwrap();
+                    let (t, q) = (poses_i.translation(), poses_i.quaternion());
                     refr::max_abs_diff(&pose_matrix(t, q), &reference[i])
                 });
                 let (e_core, i2) = worst(n, |i| {
@@ -346,7 +347,8 @@ macro_rules! width_suite {
                 let (e_log, i3) = worst(n, |i| {
                     let r = logs.row(i).unwrap().map(|x| x as f64);
                     assert!(norm3([r[3], r[4], r[5]]) <= PI + 1e-6);
-                    let (t, q) = poses.get(i).unwrap();
+                    let poses_i = poses.get(i).unwrap();
+                    let (t, q) = (poses_i.translation(), poses_i.quaternion());
                     let g = pose_matrix(t, q);
                     let tn = 1.0 + norm3([t[0] as f64, t[1] as f64, t[2] as f64]);
                     refr::max_abs_diff(&refr::expm4(&refr::twist_hat([r[0], r[1], r[2]], [r[3], r[4], r[5]])), &g) / tn
@@ -362,9 +364,12 @@ macro_rules! width_suite {
                 let mut c = bt::Poses::zeros(n);
                 bt::se3::compose(poses.as_ref(), b.as_ref(), c.as_mut(), Par::Seq).unwrap();
                 let (e_comp, i4) = worst(n, |i| {
-                    let (ta, qa) = poses.get(i).unwrap();
-                    let (tb, qb) = b.get(i).unwrap();
-                    let (tc, qc) = c.get(i).unwrap();
+                    let poses_i = poses.get(i).unwrap();
+                    let (ta, qa) = (poses_i.translation(), poses_i.quaternion());
+                    let b_i = b.get(i).unwrap();
+                    let (tb, qb) = (b_i.translation(), b_i.quaternion());
+                    let c_i = c.get(i).unwrap();
+                    let (tc, qc) = (c_i.translation(), c_i.quaternion());
                     let (ma, mb) = (pose_matrix(ta, qa), pose_matrix(tb, qb));
                     let prod: [[f64; 4]; 4] = core::array::from_fn(|i| core::array::from_fn(|j| (0..4).map(|k| ma[i][k] * mb[k][j]).sum()));
                     refr::max_abs_diff(&pose_matrix(tc, qc), &prod) / (1.0 + norm3(tc.to_array().map(|x| x as f64)))
