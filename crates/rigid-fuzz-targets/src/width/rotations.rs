@@ -205,7 +205,9 @@ fn normalize_quats_of(src: &[[Real; 4]], par: Par) {
 }
 
 fn canonicalize_quats(v: &[Real], par: Par) {
-    // Every value as it comes (NaN, ±0, ±∞ included): the result is bit for bit the scalar's.
+    // Every value as it comes (NaN, ±0, ±∞ included). A row that is a rotation gives the
+    // canonical sign of the normalised row (a unit row, to rounding, bit for bit the scalar's);
+    // a zero or non-finite row gives NaN (CONVENTIONS.md, "One policy for bad rotations").
     let src = elements::<4>(v, |e| e);
     let input = soa!(Quats, src, [0, 1, 2, 3]);
     let mut out = batch::Quats::zeros(src.len());
@@ -214,10 +216,33 @@ fn canonicalize_quats(v: &[Real], par: Par) {
     batch::quat::canonical_in_place(inplace.as_mut(), par);
     for i in 0..src.len() {
         let q = src[i];
-        let s = core::rodrigues::canonical_quat(GlamQuat::from_xyzw(q[1], q[2], q[3], q[0]));
-        let want = quat_arr(s).map(Real::to_bits);
-        let got = out.row(i).expect("row").map(Real::to_bits);
-        assert_eq!(got, want, "canonicalize_quats({q:?})");
-        assert_eq!(inplace.row(i).expect("row").map(Real::to_bits), want, "in place ({q:?})");
+        let got = out.row(i).expect("row");
+        assert_eq!(
+            inplace.row(i).expect("row").map(Real::to_bits),
+            got.map(Real::to_bits),
+            "in place ({q:?})"
+        );
+        let Some(u) = core::UnitQuat::try_from_wxyz(q[0], q[1], q[2], q[3]) else {
+            assert!(got.iter().all(|c| c.is_nan()), "canonicalize_quats({q:?}) = {got:?}, want NaN");
+            continue;
+        };
+        let n2 = q64(q).length_squared();
+        if (n2 - 1.0).abs() <= 8.0 * EPS {
+            let s = core::rodrigues::canonical_quat(GlamQuat::from_xyzw(q[1], q[2], q[3], q[0]));
+            assert_eq!(got.map(Real::to_bits), quat_arr(s).map(Real::to_bits), "canonicalize_quats({q:?})");
+            continue;
+        }
+        // The normalised row's rounding decides the sign only where w rounds to 0 (a w of
+        // 1e-324 in one and 0 in the other): the output must be canonical itself and the same
+        // rotation as the core's.
+        let want = u.canonical().to_wxyz();
+        let g = GlamQuat::from_xyzw(got[1], got[2], got[3], got[0]);
+        assert_eq!(
+            quat_arr(core::rodrigues::canonical_quat(g)).map(Real::to_bits),
+            got.map(Real::to_bits),
+            "canonicalize_quats({q:?}) = {got:?} is not canonical"
+        );
+        let e = (q64(got) - q64(want)).length().min((q64(got) + q64(want)).length());
+        assert!(close(e, 8.0 * EPS), "canonicalize_quats({q:?}) = {got:?}, want {want:?}: {e:e}");
     }
 }
