@@ -12,8 +12,21 @@
 //! `from_vecs`, adopted without a copy (`into_vecs` gives it back, again without a copy). The
 //! kernels give the same results on both. `from_glam` and `from_interleaved(buf, stride,
 //! offset)` copy array-of-structures data in one pass over it, at the speed of memory, and
-//! `to_interleaved` / `write_interleaved` copy back; see [`super::interleaved`] for the layout
-//! rules and for transforms of interleaved buffers that need no copy at all.
+//! `to_interleaved` / `write_interleaved` copy back. Transforms of interleaved buffers that need
+//! no copy at all are `se3::act_one_interleaved` and `quat::act_one_interleaved` (and their
+//! `_in_place` forms).
+//!
+//! ## Interleaved buffers
+//! A buffer `buf: &[Real]` holds records of `stride` values; the `K` values used of record `i`
+//! are `buf[offset + i·stride ..][..K]`, in the component order of `CONVENTIONS.md` (points
+//! `x, y, z`). So `x y z intensity` records are `stride = 4, offset = 0`, and a packed `[x, y, z]`
+//! array is `stride = 3`. The buffer holds `len.div_ceil(stride)` records; the last one may stop
+//! right after its last used value (a view that ends at the last `z`), but not inside the used
+//! values. Every other layout is refused with a `LengthMismatch`, never a panic:
+//! `slice: "stride"` when a record cannot hold the values used (`stride < offset + K`, a zero
+//! stride included; `expected` is `offset + K`); `slice: "buf"` when the last record is cut
+//! inside its used values, or, where the element count is given (writing a container out, an
+//! out-of-place transform), when the buffer holds a different number of records.
 
 use super::core_width::{Se3, UnitQuat};
 use super::interleaved::{check_records, gather, record_count, scatter};
@@ -119,7 +132,7 @@ macro_rules! soa {
             }
 
             /// The elements as interleaved records: `stride` values per element, the components
-            /// at `offset ..` of each record, the other values zero (see [`super::interleaved`]).
+            /// at `offset ..` of each record, the other values zero (see [the layout rules](super::soa#interleaved-buffers)).
             ///
             /// # Errors
             /// [`LengthMismatch`] (`stride`) if a record cannot hold the components at `offset`,
@@ -144,7 +157,7 @@ macro_rules! soa {
             /// # Errors
             /// [`LengthMismatch`] (`stride` or `buf`) if the layout does not fit `buf` or `buf`
             /// holds a different number of records than `self` has elements (see
-            /// [`super::interleaved`]); nothing is written then.
+            /// [the layout rules](super::soa#interleaved-buffers)); nothing is written then.
             #[inline]
             pub fn write_interleaved(&self, buf: &mut [Real], stride: usize, offset: usize) -> Result<(), LengthMismatch> {
                 const K: usize = [stringify!($first) $(, stringify!($f))*].len();
@@ -302,7 +315,7 @@ macro_rules! soa {
             /// `buf[offset + i·stride ..]`, one value per component in order (`x y z intensity`
             /// records of points: `stride = 4, offset = 0`). `buf` holds `len.div_ceil(stride)`
             /// records, the last of which may stop after its last component (see
-            /// [`super::interleaved`]).
+            /// [the layout rules](super::soa#interleaved-buffers)).
             ///
             /// # Errors
             /// [`LengthMismatch`] (`stride` or `buf`) if a record cannot hold the components at

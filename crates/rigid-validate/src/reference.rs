@@ -10,7 +10,7 @@
 //! | [`nearest_rotation`] | faer SVD, `U diag(1, 1, det(UVᵀ)) Vᵀ` | matrix→quaternion, re-orthonormalisation |
 //! | [`singular_values3`], [`orthogonality_error`], [`determinant_error`] | faer SVD | matrix validity |
 //! | [`chordal_average`] | top eigenvector of `Σ αᵢ qᵢqᵢᵀ`, faer self-adjoint eigen | quaternion averages |
-//! | [`expm`] | Padé 13 with scaling and squaring (Higham 2005) over faer matrices | SO(3)/SE(3) exp, and log via `expm(hat(log g)) = g` |
+//! | [`expm_faer`] ([`expm3`], [`expm4`]) | Padé 13 with scaling and squaring (Higham 2005) over faer matrices | SO(3)/SE(3) exp, and log via `expm(hat(log g)) = g` |
 //! | [`rotation_log_eig`] | faer eigen decomposition of R: eigenvalue 1 → axis, `e^{±iθ}` → angle | SO(3) log |
 //! | [`kabsch`] | faer SVD of the centred cross-covariance | point-set registration |
 

@@ -8,7 +8,7 @@
 //! 2. the cross-covariance of the CENTRED points `H = Σ α_i (a_i − ā)(b_i − b̄)ᵀ / W` and the
 //!    variances `σ_a² = Σ α_i ‖a_i − ā‖² / W`, `σ_b²` alike (a second pass: one pass over raw
 //!    coordinates loses the accuracy of f32 points far from the origin);
-//! 3. `H = U Σ Vᵀ` by the core's [`svd3`](super::linalg::svd3) (one-sided Jacobi), `D =
+//! 3. `H = U Σ Vᵀ` by the core's [`super::linalg::svd3`] (one-sided Jacobi), `D =
 //!    diag(1, 1, sign det(V Uᵀ))` (the reflection fix), `R = V D Uᵀ`;
 //! 4. `s = tr(Σ D) / σ_a²` with scale (Umeyama 1991), else `s = 1`; `t = b̄ − s R ā`.
 //!

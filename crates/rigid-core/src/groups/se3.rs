@@ -255,7 +255,7 @@ impl Se3 {
     }
 
     /// The pose of a homogeneous matrix `[R p; 0 1]` that is a rigid transform within the
-    /// contract's tolerance ([`So3::try_from_matrix`] on the block, a finite translation, the
+    /// contract's tolerance ([`So3::try_from_matrix`](super::so3::So3::try_from_matrix) on the block, a finite translation, the
     /// bottom row `[0, 0, 0, 1]` within `64 ε`), with the canonical quaternion of `R`; `None`
     /// otherwise.
     #[inline]
@@ -264,7 +264,7 @@ impl Se3 {
         Se3Mat::try_from_matrix(m).map(Self::from)
     }
 
-    /// The pose nearest to a homogeneous matrix (it projects, [`So3::project_matrix`] on the
+    /// The pose nearest to a homogeneous matrix (it projects, [`So3::project_matrix`](super::so3::So3::project_matrix) on the
     /// block; the bottom row is ignored); `None` when the block is not finite or has `det ≤ 0`,
     /// or the translation is not finite.
     #[inline]

@@ -63,7 +63,7 @@ fn unit_rows(
     let n = c[0].len();
     // The batch check counts the rows that are not rotations (zero or not finite) and finds the
     // first; under `--invalid error` that row is the error, before any copy is made.
-    let view = rb::QuatsRef::new(c[0], c[1], c[2], c[3]).map_err(|e| bad(0, &e.to_string()))?;
+    let view = rb::QuatsRef::new(c[0], c[1], c[2], c[3]).map_err(|e| bad(0, e.to_string()))?;
     let check = rb::quat::validate(view);
     if let (Invalid::Error, Some(i)) = (invalid, check.first_bad) {
         let what = if c.iter().all(|s| s[i].is_finite()) {
