@@ -5,10 +5,11 @@
 //! poses world-from-body `(p, q)`.
 
 use super::Real;
+use super::lanemath::pose::unit_pose;
 use super::lanemath::pose::{
     Pose, Q, Slice, compose_lane, exp_lane, log_lane, ominus_lane, qconj, qmul,
 };
-use super::lanemath::quat::{exp_quat_lane, log_quat_lane, normalize_lane};
+use super::lanemath::quat::{exp_quat_lane, log_quat_lane, normalize_lane, read_unit_lane};
 use super::soa::{PosesMut, PosesRef, QuatsMut, QuatsRef};
 use crate::Par;
 use crate::error::{LengthMismatch, check_len};
@@ -24,6 +25,8 @@ fn normalize_q<M: Madd>(q: Q) -> Q {
 /// `a exp(t log(a⁻¹ b))`, normalised (`UnitQuat::slerp`).
 #[inline(always)]
 fn slerp_lane<M: Madd>(a: Q, b: Q, t: Real) -> Q {
+    let a = read_unit_lane::<M>(a[0], a[1], a[2], a[3]);
+    let b = read_unit_lane::<M>(b[0], b[1], b[2], b[3]);
     let d = qmul::<M>(qconj(a), b);
     let w = log_quat_lane::<M>(d[0], d[1], d[2], d[3]);
     let e = exp_quat_lane::<M>(t * w[0], t * w[1], t * w[2]);
@@ -33,6 +36,7 @@ fn slerp_lane<M: Madd>(a: Q, b: Q, t: Real) -> Q {
 /// `a Exp(t Log(a⁻¹ b))` (`Se3::interpolate`).
 #[inline(always)]
 fn interpolate_lane<M: Madd>(a: Pose, b: Pose, t: Real) -> Pose {
+    let (a, b) = (unit_pose::<M>(a), unit_pose::<M>(b));
     let z = log_lane::<M>(ominus_lane::<M>(b, a));
     compose_lane::<M>(a, exp_lane::<M>(z.map(|c| c * t)))
 }

@@ -25,13 +25,15 @@
 //! crate's BENCHMARKS/report): `|‖q‖ − 1|` stays at rounding level; the pose error grows like
 //! any chain of roundings, not from the norm.
 
+use super::Real;
+use super::core_width::UnitQuat;
+use super::lanemath::pose::unit_pose;
 use super::lanemath::pose::{
     Pose, Q, Slice, add3, axpy, compose_lane, join_pose, ominus_lane, qconj, qmul, rotate,
     split_pose,
 };
-use super::lanemath::quat::{exp_quat_lane, log_quat_lane, normalize_lane};
+use super::lanemath::quat::{exp_quat_lane, log_quat_lane, normalize_lane, read_unit_lane};
 use super::soa::{PointsMut, PointsRef, PosesMut, PosesRef, QuatsMut};
-use super::{GlamQuat, Real};
 use crate::error::{LengthMismatch, check_len};
 use crate::exec::{Body, Par, Split, execute_aligned, run_at, task_count};
 use crate::exec::{RowsMut, RowsRef};
@@ -59,7 +61,7 @@ pub const RENORM_EVERY: usize = 16;
 // Relative poses
 // ---------------------------------------------------------------------------------------------
 
-body!(Ominus: (b: PosesRef, a: PosesRef) => o: PosesMut, <M> |s| ominus_lane::<M>(b, a));
+body!(Ominus: (b: PosesRef, a: PosesRef) => o: PosesMut, <M> |s| ominus_lane::<M>(unit_pose::<M>(b), unit_pose::<M>(a)));
 
 /// Relative poses of a trajectory: `out[0] = x_0`, `out[k] = x_k ⊖ x_(k−1) = x_(k−1)⁻¹ x_k` (the
 /// motion from k−1 to k in the frame of k−1; `Se3::ominus`). Every row is independent
@@ -74,7 +76,7 @@ pub fn relative(x: PosesRef<'_>, mut out: PosesMut<'_>, par: Par) -> Result<(), 
     if n == 0 {
         return Ok(());
     }
-    out.set_row(0, RowsRef::get(&x, 0));
+    out.set_row(0, unit_pose::<Plain>(RowsRef::get(&x, 0)));
     let (_, tail) = Split::split_at(out, 1);
     let out_ptr = tail.tx.as_ptr();
     execute_aligned(
@@ -101,6 +103,9 @@ trait Monoid: Copy + Send + Sync + 'static {
     fn renorm<M: Madd>(r: Self::Row) -> Self::Row;
     /// Exact renormalisation of the quaternion part.
     fn normalize<M: Madd>(r: Self::Row) -> Self::Row;
+    /// An input row as the kernels read it (CONVENTIONS.md, "One policy for bad rotations"):
+    /// a unit quaternion as it is, any other normalised, a row that is no rotation NaN.
+    fn read<M: Madd>(r: Self::Row) -> Self::Row;
 }
 
 #[inline(always)]
@@ -140,6 +145,10 @@ impl Monoid for PoseCompose {
         let (t, q) = split_pose(r);
         join_pose(t, normalize_q::<M>(q))
     }
+    #[inline(always)]
+    fn read<M: Madd>(r: Pose) -> Pose {
+        unit_pose::<M>(r)
+    }
 }
 
 /// Quaternions under the Hamilton product, in order (`a • b = a b`, body frame) or reversed
@@ -168,6 +177,10 @@ impl Monoid for QuatCompose {
     fn normalize<M: Madd>(r: Q) -> Q {
         normalize_q::<M>(r)
     }
+    #[inline(always)]
+    fn read<M: Madd>(r: Q) -> Q {
+        read_unit_lane::<M>(r[0], r[1], r[2], r[3])
+    }
 }
 
 /// Phase 1: the local inclusive prefix of one block, in place; writes the block total.
@@ -183,9 +196,10 @@ impl<'b, O: Monoid, V: RowsMut<Row = O::Row>> Body<(V, &'b mut O::Row)> for Loca
             *total = O::ID;
             return;
         }
-        let mut acc = v.get(0);
+        let mut acc = O::read::<M>(v.get(0));
+        v.set(0, acc);
         for j in 1..n {
-            acc = self.0.op::<M>(acc, v.get(j));
+            acc = self.0.op::<M>(acc, O::read::<M>(v.get(j)));
             // Index-scheduled (not data-dependent) lazy renormalisation.
             if j % RENORM_EVERY == 0 {
                 acc = O::renorm::<M>(acc);
@@ -345,10 +359,10 @@ fn copy_poses(src: PosesRef<'_>, dst: &mut PosesMut<'_>) {
 pub fn quat_product_scan_in_place(
     q: QuatsMut<'_>,
     reversed: bool,
-    init: Option<GlamQuat>,
+    init: Option<UnitQuat>,
     par: Par,
 ) {
-    let init = init.map_or(QuatCompose::ID, |g| [g.w, g.x, g.y, g.z]);
+    let init = init.map_or(QuatCompose::ID, UnitQuat::to_wxyz);
     scan_in_place(QuatCompose { reversed }, init, q, par);
 }
 
@@ -371,7 +385,7 @@ pub fn integrate_angular_velocity(
     omega: PointsRef<'_>,
     dt: &[Real],
     frame: Frame,
-    q0: Option<GlamQuat>,
+    q0: Option<UnitQuat>,
     mut out: QuatsMut<'_>,
     par: Par,
 ) -> Result<(), LengthMismatch> {

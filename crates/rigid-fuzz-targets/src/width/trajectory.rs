@@ -95,14 +95,16 @@ fn integrate(v: &[Real], par: Par) {
         batch::trajectory::Frame::World
     };
     let mut out = batch::Quats::zeros(n);
-    batch::trajectory::integrate_angular_velocity(os.as_ref(), &dt, frame, q0, out.as_mut(), par)
+    // A broadcast rotation is a core value (`unit` normalised it).
+    let q0u = q0.map(core::UnitQuat::from_glam_unchecked);
+    batch::trajectory::integrate_angular_velocity(os.as_ref(), &dt, frame, q0u, out.as_mut(), par)
         .expect("lengths");
     if n > 0 {
         let short = batch::trajectory::integrate_angular_velocity(
             os.as_ref(),
             &dt[1..],
             frame,
-            q0,
+            q0u,
             out.as_mut(),
             par,
         );

@@ -43,8 +43,9 @@ fn segments(times: &[f64], traj: PosesRef<'_>) -> Result<Segments, SampleError> 
     let mut segs = Vec::with_capacity(nseg);
     let mut lens = Vec::with_capacity(nseg);
     for s in 0..nseg {
-        let a = RowsRef::get(&traj, s);
-        let b = RowsRef::get(&traj, (s + 1).min(m - 1));
+        // Rows as the kernels read them: a quaternion that is no rotation makes its segment NaN.
+        let a = unit_pose::<Plain>(RowsRef::get(&traj, s));
+        let b = unit_pose::<Plain>(RowsRef::get(&traj, (s + 1).min(m - 1)));
         let (pa, qa) = split_pose(a);
         let (pb, qb) = split_pose(b);
         let d = qmul::<Plain>(qconj(qa), qb);

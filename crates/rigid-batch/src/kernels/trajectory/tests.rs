@@ -175,8 +175,9 @@ fn angular_velocity_integration() {
             let dt: Vec<Real> = (0..n).map(|_| rng.random_range(0.0..0.01)).collect();
             let omega = Points::from_glam(&w);
             let q0 = GlamQuat::from_xyzw(0.1, 0.2, -0.3, 0.9).normalize();
+            let q0u = super::super::core_width::UnitQuat::from_glam_unchecked(q0);
             for frame in [Frame::World, Frame::Body] {
-                for init in [None, Some(q0)] {
+                for (init, q0) in [(None, None), (Some(q0u), Some(q0))] {
                     let out = seq_par!(Quats, n, |o, par| integrate_angular_velocity(
                         omega.as_ref(),
                         &dt,
@@ -186,7 +187,7 @@ fn angular_velocity_integration() {
                         par
                     )
                     .unwrap());
-                    let mut q = init.map_or(UnitQuat::IDENTITY, |g| {
+                    let mut q = q0.map_or(UnitQuat::IDENTITY, |g: GlamQuat| {
                         UnitQuat::try_from_wxyz(g.w as f64, g.x as f64, g.y as f64, g.z as f64)
                             .unwrap()
                     });
@@ -536,4 +537,90 @@ fn unix_time_stamps_at_millisecond_spacing() {
             end: tt[m - 1],
         }
     );
+}
+
+/// The bad-row policy in the sequence kernels: a pose whose quaternion is scaled by 2 gives what
+/// its unit quaternion gives (its translation is not scaled by |q|², as an unnormalised
+/// conjugate would), and a zero quaternion gives NaN rows, never an identity.
+#[test]
+fn sequence_kernels_read_rows_by_the_bad_row_policy() {
+    each_level(|_| {
+        for &n in &[3usize, 37, 1023] {
+            let unit = poses(n, 500 + n as u64);
+            let mut scaled = Poses::from_view(unit.as_ref());
+            for i in 0..n {
+                let mut r = scaled.row(i).unwrap();
+                for c in &mut r[3..] {
+                    *c *= 2.0;
+                }
+                scaled.as_mut().set_row(i, r);
+            }
+            let mut zero = Poses::from_view(unit.as_ref());
+            let bad = n / 2;
+            zero.as_mut()
+                .set_row(bad, [1.0, 2.0, 3.0, 0.0, 0.0, 0.0, 0.0]);
+            let close = |a: &Poses, b: &Poses, what: &str| {
+                for i in 0..n {
+                    let e = pose_err(a.row(i).unwrap(), &pose_at(b, i));
+                    assert!(
+                        e.0 <= 4.0 * TOL && e.1 <= 64.0 * TTOL,
+                        "{what} n {n} row {i}: {e:?}"
+                    );
+                }
+            };
+            let run = |f: &dyn Fn(PosesRef<'_>, PosesMut<'_>)| {
+                [&unit, &scaled, &zero].map(|x| {
+                    let mut o = Poses::zeros(n);
+                    f(x.as_ref(), o.as_mut());
+                    o
+                })
+            };
+            let [u, s, z] = run(&|x, o| relative(x, o, Par::Seq).unwrap());
+            close(&s, &u, "relative");
+            for i in [bad, bad + 1] {
+                assert!(
+                    z.row(i).unwrap().iter().all(|c| c.is_nan()),
+                    "relative row {i}"
+                );
+            }
+            let [u, s, z] = run(&|x, o| accumulate(x, o, Par::Seq).unwrap());
+            close(&s, &u, "accumulate");
+            assert!(
+                z.row(n - 1).unwrap().iter().all(|c| c.is_nan()),
+                "accumulate past {bad}"
+            );
+            let t: Vec<f64> = (0..n).map(|i| i as f64).collect();
+            let at: Vec<f64> = (0..n).map(|i| i as f64 * 0.999).collect();
+            let [u, s, _] = run(&|x, o| {
+                sample(&t, x, &at, o, OutOfRange::Error, Par::Seq).unwrap();
+            });
+            close(&s, &u, "sample");
+            let [u, s, z] = run(&|x, o| {
+                super::super::se3::interpolate_one(x, unit.as_ref(), 0.3, o, Par::Seq).unwrap();
+            });
+            close(&s, &u, "interpolate");
+            assert!(
+                z.row(bad).unwrap().iter().all(|c| c.is_nan()),
+                "interpolate row {bad}"
+            );
+            // slerp on the quaternions alone
+            let q = |p: &Poses| Quats::from_slices(p.qw(), p.qx(), p.qy(), p.qz()).unwrap();
+            let (qu, qs, qz) = (q(&unit), q(&scaled), q(&zero));
+            let sl = |a: &Quats| {
+                let mut o = Quats::zeros(n);
+                super::super::quat::slerp_one(a.as_ref(), qu.as_ref(), 0.3, o.as_mut(), Par::Seq)
+                    .unwrap();
+                o
+            };
+            let (su, ss, sz) = (sl(&qu), sl(&qs), sl(&qz));
+            for i in 0..n {
+                let e = qangle(quat64(ss.row(i).unwrap()), quat64(su.row(i).unwrap()));
+                assert!(e <= 4.0 * TOL, "slerp n {n} row {i}: {e:e}");
+            }
+            assert!(
+                sz.row(bad).unwrap().iter().all(|c| c.is_nan()),
+                "slerp row {bad}"
+            );
+        }
+    });
 }
