@@ -409,3 +409,66 @@ fn map_names_the_slice_that_is_off() {
     let e = act(b.as_ref(), p.as_ref(), po.as_mut(), Par::Seq).unwrap_err();
     assert_eq!(e.to_string(), "slice `points` has 3 elements, expected 4");
 }
+
+/// `quat::log` runs unit rows on a fast lane and recomputes the rows it flags (zero,
+/// non-finite, tiny, huge): a quaternion scaled by any finite power of ten has the log of its
+/// unit form, bad rows are NaN, and the good rows' results are bit for bit those of a batch
+/// without the flagged rows, wherever the flagged rows sit (first, middle, last, at every
+/// length around the chunk size).
+#[test]
+fn log_of_scaled_and_bad_rows_matches_the_unit_rows() {
+    let unit = raw_quats(37, 5)
+        .into_iter()
+        .map(|g| {
+            let g = g.normalize();
+            [g.w, g.x, g.y, g.z]
+        })
+        .collect::<Vec<_>>();
+    let exps: &[i32] = if Real::EPSILON > 1e-10 {
+        &[-35, -20, -12, 0, 12, 20, 35]
+    } else {
+        &[-300, -160, -40, 0, 40, 160, 300]
+    };
+    each_level(|level| {
+        let clean = quats_of(&unit);
+        let mut want = RotVecs::zeros(unit.len());
+        log(clean.as_ref(), want.as_mut(), Par::Seq).unwrap();
+        for &e in exps {
+            let s = (10.0 as Real).powi(e);
+            let scaled: Vec<[Real; 4]> = unit.iter().map(|q| q.map(|c| c * s)).collect();
+            let mut got = RotVecs::zeros(unit.len());
+            log(quats_of(&scaled).as_ref(), got.as_mut(), Par::Seq).unwrap();
+            for i in 0..unit.len() {
+                let (g, w) = (got.row(i).unwrap(), want.row(i).unwrap());
+                for k in 0..3 {
+                    assert!(
+                        (g[k] - w[k]).abs() <= 8.0 * Real::EPSILON,
+                        "{level:?} scale 1e{e} row {i}: {g:?} vs {w:?}"
+                    );
+                }
+            }
+        }
+        for &n in &[1usize, 7, 64, CHUNK - 1, CHUNK + 3] {
+            let rows: Vec<[Real; 4]> = (0..n).map(|i| unit[i % unit.len()]).collect();
+            let mut base = RotVecs::zeros(n);
+            log(quats_of(&rows).as_ref(), base.as_mut(), Par::Seq).unwrap();
+            for at in [0, n / 2, n - 1] {
+                let mut bad = rows.clone();
+                bad[at] = [0.0; 4];
+                let mut got = RotVecs::zeros(n);
+                log(quats_of(&bad).as_ref(), got.as_mut(), Par::Rayon(0)).unwrap();
+                for i in 0..n {
+                    if i == at {
+                        assert!(all_nan(got.row(i).unwrap()), "{level:?} n {n} bad row {at}");
+                    } else {
+                        assert_eq!(
+                            got.row(i).unwrap().map(Real::to_bits),
+                            base.row(i).unwrap().map(Real::to_bits),
+                            "{level:?} n {n} row {i} (bad row at {at})"
+                        );
+                    }
+                }
+            }
+        }
+    });
+}

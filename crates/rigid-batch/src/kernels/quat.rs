@@ -18,14 +18,14 @@ pub use super::interleaved::{
 pub use super::interpolate::{slerp, slerp_one};
 use super::lanemath::pose::{Affine, affine_lane, qconj, qmul, rotate};
 use super::lanemath::quat::{
-    exp_quat_lane, log_quat_any_lane, matrix_to_quat_checked_lane, neg_if, poison4, read_unit_lane,
-    unit_canonical_lane, unit_lane,
+    exp_quat_lane, log_quat_any_lane, log_quat_fast_lane, matrix_to_quat_checked_lane, neg_if,
+    poison4, read_unit_lane, unit_canonical_lane, unit_lane,
 };
 use super::soa::{MatsRef, PointsMut, PointsRef, QuatsMut, QuatsRef, RotVecsMut, RotVecsRef};
 use super::{Real, Vec3};
 use crate::Validation;
 use crate::error::LengthMismatch;
-use crate::exec::{Body, CHUNK, Par, map, run_at, task_count};
+use crate::exec::{Body, CHUNK, Par, RowsMut, RowsRef, map, run_at, task_count};
 use crate::macros::body;
 use crate::simd::{Madd, SimdLevel};
 
@@ -34,7 +34,35 @@ use crate::simd::{Madd, SimdLevel};
 // ---------------------------------------------------------------------------------------------
 
 body!(Exp: (v: RotVecsRef) => o: QuatsMut, <M> |s| exp_quat_lane::<M>(v[0], v[1], v[2]));
-body!(Log: (q: QuatsRef) => o: RotVecsMut, <M> |s| log_quat_any_lane::<M>(q[0], q[1], q[2], q[3]));
+/// so3 log: every row on the fast lane, then the rare rows it flags (zero, non-finite, tiny or
+/// huge quaternions) again with the rescaling, poisoning lane: the same result as
+/// [`log_quat_any_lane`] on every row, for a fraction of its cost on unit rows.
+#[derive(Clone, Copy)]
+struct Log;
+impl<'a> Body<(QuatsRef<'a>, RotVecsMut<'a>)> for Log {
+    const OUT: usize = 1;
+    #[inline(always)]
+    fn run<M: Madd>(self, (q, o): (QuatsRef<'a>, RotVecsMut<'a>)) {
+        let n = RowsMut::n(&o);
+        let q = RowsRef::cut(q, n);
+        let mut out = RowsMut::cut(o, n);
+        let mut any_slow = false;
+        for i in 0..n {
+            let r = RowsRef::get(&q, i);
+            let (v, slow) = log_quat_fast_lane::<M>(r[0], r[1], r[2], r[3]);
+            any_slow |= slow;
+            RowsMut::set(&mut out, i, v);
+        }
+        if any_slow {
+            for i in 0..n {
+                let r = RowsRef::get(&q, i);
+                if log_quat_fast_lane::<M>(r[0], r[1], r[2], r[3]).1 {
+                    RowsMut::set(&mut out, i, log_quat_any_lane::<M>(r[0], r[1], r[2], r[3]));
+                }
+            }
+        }
+    }
+}
 body!(FromMats: (m: MatsRef) => o: QuatsMut, <M> |s| matrix_to_quat_checked_lane::<M>(m));
 body!(Normalize: (q: QuatsRef) => o: QuatsMut, <M> |s| unit_lane::<M>(q[0], q[1], q[2], q[3]));
 body!(NormalizeInPlace: () => inplace q: QuatsMut, <M> |s| unit_lane::<M>(q[0], q[1], q[2], q[3]));

@@ -4,9 +4,10 @@
 //!
 //! Bad rows (`CONVENTIONS.md`, "One policy for bad rotations"): the `*_any` / `unit_*` lanes
 //! take a quaternion of any finite non-zero size; a zero or non-finite quaternion, and a matrix
-//! that is not finite or has det ≤ 0, give NaN in every output component. [`poison4`] and
-//! [`poison9`] are the branch-free test: 0 for finite inputs, NaN otherwise, added to every
-//! output.
+//! that is not finite or has det ≤ 0, give NaN in every output component: a branch-free
+//! term, 0 for a good row and NaN for a bad one, added to every output ([`poison4`] on the
+//! inputs; cheaper, where a lane already has it, a test of a squared norm or determinant that
+//! is finite exactly for finite rows, as [`matrix_poison`] and [`log_quat_any_lane`] do).
 
 use super::super::{Real, consts};
 use super::{atan2_m, sin_cos_m, sinc_small_m};
@@ -283,14 +284,23 @@ pub(crate) fn poison9(r: [Real; 9]) -> Real {
 }
 
 /// 0 for a finite matrix with det > 0, NaN otherwise (a matrix with det ≤ 0 is no rotation).
+///
+/// The determinant alone decides: any ±∞ or NaN entry makes the cofactor expansion ±∞ or NaN
+/// (an infinite entry meets either a non-zero minor, giving ±∞, or a zero one, giving NaN, and
+/// neither cancels to a finite sum), and a finite matrix whose determinant overflows is no
+/// rotation either; so `0 < det < ∞` is the whole test, without a finiteness pass over the
+/// nine entries.
 #[inline(always)]
 pub(crate) fn matrix_poison<M: Madd>(r: [Real; 9]) -> Real {
     let c0 = M::madd(r[4], r[8], -(r[5] * r[7]));
     let c1 = M::madd(r[5], r[6], -(r[3] * r[8]));
     let c2 = M::madd(r[3], r[7], -(r[4] * r[6]));
     let det = M::madd(r[0], c0, M::madd(r[1], c1, r[2] * c2));
-    let p = poison9(r);
-    if det + p > 0.0 { p } else { Real::NAN }
+    if det > 0.0 && det < Real::INFINITY {
+        0.0
+    } else {
+        Real::NAN
+    }
 }
 
 /// The power-of-two factor [`normalize_any_lane`] scales a quaternion by (1 near unit size).
@@ -372,14 +382,44 @@ pub(crate) fn read_unit_lane<M: Madd>(w: Real, x: Real, y: Real, z: Real) -> [Re
     }
 }
 
-/// so3 log of any quaternion row: [`log_quat_lane`] (which is scale-invariant), NaN in all three
-/// components for a zero or non-finite quaternion.
+/// so3 log of any quaternion row: [`log_quat_lane`] (which is scale-invariant) on the row scaled
+/// by [`rescaled`], NaN in all three components for a zero or non-finite quaternion.
+///
+/// The test is the scaled row's squared norm: a finite row scaled so never overflows, so
+/// `0 < |q|² < ∞` holds exactly for the finite non-zero rows (one multiply-add and two
+/// comparisons on top of the log).
 #[inline(always)]
 pub(crate) fn log_quat_any_lane<M: Madd>(w: Real, x: Real, y: Real, z: Real) -> [Real; 3] {
-    let p = poison4(w, x, y, z);
-    let k = rescale_factor(w, x, y, z);
-    let [a, b, c] = log_quat_lane::<M>(w * k, x * k, y * k, z * k);
+    let [w, x, y, z] = rescaled(w, x, y, z);
+    let n2 = M::madd(w, w, M::madd(x, x, M::madd(y, y, z * z)));
+    let p = if n2 > 0.0 && n2 < Real::INFINITY {
+        0.0
+    } else {
+        Real::NAN
+    };
+    let [a, b, c] = log_quat_lane::<M>(w, x, y, z);
     [a + p, b + p, c + p]
+}
+
+/// Squared norms a quaternion row may have for [`log_quat_fast_lane`] to equal
+/// [`log_quat_any_lane`] bit for bit: inside this range the row's largest component lies where
+/// [`rescaled`] leaves it as it is (factor 1), so no rescale and no poison are needed.
+pub(crate) const LOG_FAST_NORM2: (Real, Real) = if Real::EPSILON > 1e-10 {
+    (pow2(-116), pow2(120))
+} else {
+    (pow2(-990), pow2(1000))
+};
+
+/// so3 log of a quaternion row on the fast path: [`log_quat_lane`] as it is, and whether the
+/// row needs [`log_quat_any_lane`] instead (its squared norm outside [`LOG_FAST_NORM2`]: a
+/// zero, non-finite, tiny or huge row). Where the flag is false the result equals
+/// [`log_quat_any_lane`] exactly; a kernel recomputes the flagged rows (rare in real data) with
+/// it, so the common row pays one multiply-add and two comparisons for the bad-row policy.
+#[inline(always)]
+pub(crate) fn log_quat_fast_lane<M: Madd>(w: Real, x: Real, y: Real, z: Real) -> ([Real; 3], bool) {
+    let n2 = M::madd(w, w, M::madd(x, x, M::madd(y, y, z * z)));
+    let ok = n2 >= LOG_FAST_NORM2.0 && n2 <= LOG_FAST_NORM2.1;
+    (log_quat_lane::<M>(w, x, y, z), !ok)
 }
 
 /// Matrix → normalised canonical quaternion, NaN in all four components for a matrix that is not
