@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The project's test command: every crate's unit, integration and doc tests, plus the checks
-# of rigid's output by real Arrow clients (pyarrow, and polars when it installs) and the
-# differential check of `rigid` against scipy (scripts/scipy_check.py).
+# of rigid's files by real clients (pyarrow, polars and DuckDB for Arrow and Parquet, laspy with
+# its lazrs backend for LAS/LAZ) and the differential check of `rigid` against scipy
+# (scripts/scipy_check.py).
 #
 # The Python clients live in a virtual environment at .venv/ (git-ignored), created on the first
 # run and reused afterwards; its python is handed to the tests as RIGID_TEST_PYTHON. Without
@@ -31,6 +32,10 @@ if [[ -z "${RIGID_TEST_PYTHON:-}" ]]; then
     if [[ -x "$venv/bin/python" ]] && ! "$venv/bin/python" -c 'import scipy' 2>/dev/null; then
         "$venv/bin/python" -m pip install --quiet --disable-pip-version-check scipy \
             || echo "== scipy did not install; the scipy reference checks are skipped"
+    fi
+    if [[ -x "$venv/bin/python" ]] && ! "$venv/bin/python" -c 'import duckdb, laspy, lazrs' 2>/dev/null; then
+        "$venv/bin/python" -m pip install --quiet --disable-pip-version-check duckdb laspy lazrs \
+            || echo "== duckdb/laspy/lazrs did not install; their client checks are skipped"
     fi
     if [[ -x "$venv/bin/python" ]]; then
         RIGID_TEST_PYTHON="$(pwd)/$venv/bin/python"

@@ -169,6 +169,15 @@ pub enum Error {
         /// The underlying error (taken out of arrow-ipc's `ArrowError::IoError`).
         source: std::io::Error,
     },
+    /// The data cannot be written in OUT's format as asked: a LAS coordinate outside the i32
+    /// grid at the file's scale, a column a trajectory line has no place for, a value a format
+    /// cannot hold. A data error; nothing is left behind.
+    Unrepresentable {
+        /// The output as given.
+        file: String,
+        /// What cannot be written and why.
+        reason: String,
+    },
     /// An I/O operation on a path failed.
     Io {
         /// The path (`-` for stdin/stdout).
@@ -301,6 +310,7 @@ impl fmt::Display for Error {
                 input.display()
             ),
             Error::Output { file, reason } => write!(f, "{file}: {reason}"),
+            Error::Unrepresentable { file, reason } => write!(f, "{file}: {reason}"),
             Error::Write { file, source } if file == "-" => {
                 write!(f, "cannot write - (stdout): {source}")
             }

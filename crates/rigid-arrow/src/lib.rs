@@ -32,8 +32,9 @@ pub use access::{FloatBufs, FloatSlices, FloatVecs, NullPolicy};
 pub use build::{append_columns, bool_column, float_columns, replace_role};
 pub use error::Error;
 pub use io::{
-    Compression, InputBatch, InputFormat, IpcReader, IpcWriter, OutputExtension, OutputFormat,
-    detect_format, write_file_atomically,
+    BatchSink, BatchSource, Compression, DatasetWriter, InputBatch, InputFormat, IpcReader,
+    IpcWriter, OutputFile, OutputFormat, Reader, WriteOptions, Writer, abandon_all_and_exit,
+    dataset_files, detect_format, is_directory, same_format, write_file_atomically,
 };
 pub use role::{FloatType, MatrixOrder, QuatOrder, Role};
 pub use schema::{

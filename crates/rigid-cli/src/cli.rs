@@ -145,13 +145,14 @@ pub struct PoseOpArgs {
 #[derive(Args, Debug, Clone)]
 #[command(next_help_heading = "Output options")]
 pub struct OutputArgs {
-    /// Compression of the output record batches.
-    #[arg(long, value_enum, default_value_t = CompressionArg::None)]
-    pub compression: CompressionArg,
-    /// OUT's format: `file` (IPC file) or `stream` (IPC stream). Default: from OUT's
-    /// extension (.arrow, .feather, .ipc: file; .arrows: stream; `-`: stream); needed for
-    /// any other extension. `-` takes `file` only when stdout is redirected into a
-    /// regular file (`> out.arrow`), not a pipe.
+    /// Compression of the output: IPC record batches none|lz4|zstd (default none); Parquet
+    /// column chunks none|snappy|gzip|lz4|zstd (default zstd); LAS, LAZ and text take none.
+    #[arg(long, value_enum)]
+    pub compression: Option<CompressionArg>,
+    /// OUT's format. Default: from OUT's extension (.arrow, .feather, .ipc: file; .arrows:
+    /// stream; .parquet; .las; .laz; .tum; .kitti; `-`: stream); needed for any other
+    /// extension. `-` takes `file` only when stdout is redirected into a regular file
+    /// (`> out.arrow`), not a pipe; LAS and LAZ cannot go to stdout.
     #[arg(long, value_enum, value_name = "FORMAT")]
     pub format: Option<OutFormatArg>,
 }
@@ -165,6 +166,10 @@ pub enum CompressionArg {
     Lz4,
     /// Zstandard.
     Zstd,
+    /// Snappy (Parquet).
+    Snappy,
+    /// Gzip (Parquet).
+    Gzip,
 }
 
 /// `--invalid`.
@@ -211,6 +216,16 @@ pub enum OutFormatArg {
     File,
     /// The IPC stream format, what a pipe carries (`pyarrow.ipc.open_stream`).
     Stream,
+    /// Apache Parquet (zstd unless --compression says otherwise).
+    Parquet,
+    /// ASPRS LAS point cloud.
+    Las,
+    /// LAZ (LASzip-compressed LAS).
+    Laz,
+    /// TUM trajectory text: t tx ty tz qx qy qz qw per line.
+    Tum,
+    /// KITTI trajectory text: the 12 numbers of [R | p] row-major per line.
+    Kitti,
 }
 
 /// A representation for `convert`.
@@ -686,6 +701,22 @@ impl Command {
             | Command::Validate { .. }
             | Command::Bench { .. }
             | Command::Demo { .. } => None,
+        }
+    }
+
+    /// The input whose rows a row-wise command maps to its output (a directory input makes a
+    /// directory output), for the commands that write one row per input row.
+    #[must_use]
+    pub fn row_input(&self) -> Option<&str> {
+        match self {
+            Command::Compose { a: input, .. }
+            | Command::Invert { input, .. }
+            | Command::Relative { input, .. }
+            | Command::Accumulate { input, .. }
+            | Command::Convert { input, .. }
+            | Command::Transform { input, .. }
+            | Command::Integrate { input, .. } => Some(input),
+            _ => None,
         }
     }
 }

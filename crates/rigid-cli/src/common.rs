@@ -10,8 +10,8 @@ use arrow_array::RecordBatch;
 use arrow_schema::Schema;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
 use rigid_arrow::{
-    Compression, FloatBufs, FloatSlices, FloatVecs, InputBatch, IpcReader, IpcWriter, NullPolicy,
-    OutputFormat, RecognizeOptions, RoleColumns,
+    Compression, DatasetWriter, FloatBufs, FloatSlices, FloatVecs, InputBatch, NullPolicy,
+    OutputFormat, Reader, RecognizeOptions, RoleColumns, WriteOptions, Writer,
 };
 use rigid_cli::parse::UsageError;
 
@@ -22,8 +22,8 @@ pub use crate::ops::{Invalid, RowErr};
 pub struct Ctx {
     /// `--quiet`: no messages, no progress.
     pub quiet: bool,
-    /// `--compression`.
-    pub compression: Compression,
+    /// `--compression` (`None`: the output format's default).
+    pub compression: Option<Compression>,
     /// `--invalid`.
     pub invalid: Invalid,
     /// `--points`, `--quat`, `--quat-order`, `--matrix`, `--matrix-order`.
@@ -122,13 +122,15 @@ pub fn print_line(line: impl AsRef<str>) -> Res {
 
 /// Create the writer of `output` for `schema`, in the command's `--format` (or as OUT's
 /// extension says), refusing any of `inputs` as OUT.
-pub fn create_output(ctx: &Ctx, output: &str, schema: &Schema, inputs: &[&str]) -> Res<IpcWriter> {
-    Ok(IpcWriter::create_as(
+pub fn create_output(ctx: &Ctx, output: &str, schema: &Schema, inputs: &[&str]) -> Res<Writer> {
+    Ok(Writer::create(
         output,
-        ctx.format,
         schema,
-        ctx.compression,
-        inputs,
+        &WriteOptions {
+            format: ctx.format,
+            compression: ctx.compression,
+            inputs,
+        },
     )?)
 }
 
@@ -150,9 +152,9 @@ pub fn role_label(rc: &RoleColumns, schema: &Schema) -> String {
     }
 }
 
-/// Open an input, `-` for stdin.
-pub fn open(path: &str) -> Res<IpcReader> {
-    Ok(IpcReader::open(path)?)
+/// Open an input in any format rigid reads (`-` for stdin, a directory for a dataset).
+pub fn open(path: &str) -> Res<Reader> {
+    Ok(Reader::open(path)?)
 }
 
 /// The component slices of a role in a batch, with the null policy of the context.
@@ -316,8 +318,8 @@ pub struct Progress {
 
 impl Progress {
     /// Progress of `what` over the rows of `reader`: a bar when it knows its total
-    /// ([`IpcReader::total_rows`]), else a spinner.
-    pub fn for_reader(ctx: &Ctx, what: &'static str, reader: &IpcReader) -> Self {
+    /// ([`Reader::total_rows`]), else a spinner.
+    pub fn for_reader(ctx: &Ctx, what: &'static str, reader: &Reader) -> Self {
         Self::with_total(ctx, what, reader.total_rows())
     }
 
@@ -397,7 +399,7 @@ impl Drop for Progress {
 /// of zero rows. `others` are further inputs OUT must not overwrite. Returns rows processed.
 pub fn stream(
     ctx: &Ctx,
-    reader: IpcReader,
+    reader: Reader,
     output: &str,
     others: &[&str],
     what: &'static str,
@@ -409,7 +411,7 @@ pub fn stream(
 /// [`stream`] with a last check before the output is finished (and renamed into place).
 pub fn stream_checked(
     ctx: &Ctx,
-    mut reader: IpcReader,
+    mut reader: Reader,
     output: &str,
     others: &[&str],
     what: &'static str,
@@ -421,23 +423,53 @@ pub fn stream_checked(
         batch: RecordBatch::new_empty(reader.schema()),
         first_row: 0,
         index: 0,
+        part: 0,
     };
     let schema = f(&empty)?.schema();
     let mut inputs = vec![input.as_str()];
     inputs.extend_from_slice(others);
-    let mut writer = create_output(ctx, output, &schema, &inputs)?;
+    let mut writer = if reader.is_dataset() {
+        // One output file per input file, in a directory OUT.
+        let options = WriteOptions {
+            format: ctx.format,
+            compression: ctx.compression,
+            inputs: &inputs,
+        };
+        let parts = reader.parts();
+        Out::Dataset(DatasetWriter::create(
+            output,
+            &schema,
+            &options,
+            reader.format(),
+            &parts,
+        )?)
+    } else {
+        Out::File(create_output(ctx, output, &schema, &inputs)?)
+    };
     let mut progress = Progress::for_reader(ctx, what, &reader);
     let mut rows = 0u64;
     while let Some(b) = reader.next_batch()? {
         let out = f(&b)?;
-        writer.write(&out)?;
+        match &mut writer {
+            Out::File(w) => w.write(&out)?,
+            Out::Dataset(w) => w.write(b.part, &out)?,
+        }
         rows += b.batch.num_rows() as u64;
         progress.add(b.batch.num_rows() as u64);
     }
     check()?;
     progress.phase(format!("finishing {output}"));
-    writer.finish()?;
+    match writer {
+        Out::File(w) => w.finish()?,
+        Out::Dataset(w) => w.finish()?,
+    }
     Ok(rows)
+}
+
+/// Where a row-wise command writes: one OUT, or a directory OUT for a dataset input.
+enum Out {
+    File(Writer),
+    Dataset(DatasetWriter),
 }
 
 /// Print a message on stderr unless `--quiet`.

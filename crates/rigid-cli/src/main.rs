@@ -133,11 +133,13 @@ impl Apply for cli::PoseOpArgs {
 
 impl Apply for cli::OutputArgs {
     fn apply(&self, ctx: &mut Ctx) -> Result<(), UsageError> {
-        ctx.compression = match self.compression {
+        ctx.compression = self.compression.map(|c| match c {
             CompressionArg::None => Compression::None,
             CompressionArg::Lz4 => Compression::Lz4,
             CompressionArg::Zstd => Compression::Zstd,
-        };
+            CompressionArg::Snappy => Compression::Snappy,
+            CompressionArg::Gzip => Compression::Gzip,
+        });
         Ok(())
     }
 }
@@ -211,9 +213,18 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
         let explicit = format.map(|f| match f {
             OutFormatArg::File => OutputFormat::File,
             OutFormatArg::Stream => OutputFormat::Stream,
+            OutFormatArg::Parquet => OutputFormat::Parquet,
+            OutFormatArg::Las => OutputFormat::Las,
+            OutFormatArg::Laz => OutputFormat::Laz,
+            OutFormatArg::Tum => OutputFormat::Tum,
+            OutFormatArg::Kitti => OutputFormat::Kitti,
         });
-        rigid_arrow::IpcWriter::check_output(output, explicit)?;
         ctx.format = explicit;
+        // A dataset OUT (a directory input's) is checked once its input's format is known.
+        if !command.row_input().is_some_and(rigid_arrow::is_directory) {
+            let ctx = with(&ctx, &option_groups(&command))?;
+            rigid_arrow::Writer::check_output(output, explicit, ctx.compression)?;
+        }
     }
     let ctx = &ctx;
     let start = Instant::now();
@@ -453,7 +464,7 @@ fn install_signal_handler() {
             if let Some(sig) = signals.forever().next() {
                 let name = if sig == SIGINT { "SIGINT" } else { "SIGTERM" };
                 eprintln!("error: interrupted by {name}; unfinished output removed");
-                rigid_arrow::IpcWriter::abandon_all_and_exit(128 + sig);
+                rigid_arrow::abandon_all_and_exit(128 + sig);
             }
         });
     if let Err(e) = spawned {

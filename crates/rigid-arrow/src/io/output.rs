@@ -16,20 +16,26 @@ use crate::error::Error;
 
 use super::io_err;
 
-/// Compression of output record batches.
+/// Compression of an output: of the record batches of an IPC output, of the column chunks of
+/// a Parquet one. Each format takes its own set ([`OutputFormat::check_compression`]) and has
+/// its own default ([`OutputFormat::default_compression`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Compression {
-    /// Uncompressed (the default).
+    /// Uncompressed (the IPC default).
     #[default]
     None,
-    /// LZ4 frame.
+    /// LZ4: the LZ4 frame in IPC, `LZ4_RAW` in Parquet.
     Lz4,
-    /// Zstandard.
+    /// Zstandard (the Parquet default).
     Zstd,
+    /// Snappy (Parquet only; what pyarrow, Spark and PDAL write by default).
+    Snappy,
+    /// Gzip (Parquet only).
+    Gzip,
 }
 
 impl Compression {
-    /// Parse `none`, `lz4` or `zstd`.
+    /// Parse `none`, `lz4`, `zstd`, `snappy` or `gzip`.
     #[inline]
     #[must_use]
     pub fn parse(s: &str) -> Option<Self> {
@@ -37,7 +43,22 @@ impl Compression {
             "none" => Some(Compression::None),
             "lz4" => Some(Compression::Lz4),
             "zstd" => Some(Compression::Zstd),
+            "snappy" => Some(Compression::Snappy),
+            "gzip" => Some(Compression::Gzip),
             _ => None,
+        }
+    }
+
+    /// The name as `--compression` takes it.
+    #[inline]
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Compression::None => "none",
+            Compression::Lz4 => "lz4",
+            Compression::Zstd => "zstd",
+            Compression::Snappy => "snappy",
+            Compression::Gzip => "gzip",
         }
     }
 
@@ -46,6 +67,12 @@ impl Compression {
             Compression::None => None,
             Compression::Lz4 => Some(CompressionType::LZ4_FRAME),
             Compression::Zstd => Some(CompressionType::ZSTD),
+            Compression::Snappy | Compression::Gzip => {
+                return Err(ArrowError::InvalidArgumentError(format!(
+                    "Arrow IPC has no {} compression (it takes lz4 or zstd)",
+                    self.name()
+                )));
+            }
         };
         IpcWriteOptions::default().try_with_compression(kind)
     }
@@ -53,60 +80,179 @@ impl Compression {
 
 /// The format an output is written in.
 ///
-/// Chosen by [`OutputFormat::resolve`] from an explicit choice or OUT's extension (the table
-/// [`OutputFormat::EXTENSIONS`]); a format to come is a new variant here and a row there.
+/// Chosen by [`OutputFormat::resolve`] from an explicit choice (`--format`) or OUT's extension
+/// (the table [`OutputFormat::EXTENSIONS`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum OutputFormat {
     /// The IPC file format (Feather v2): what `pyarrow.ipc.open_file`, `polars.read_ipc` and
     /// arrow-ipc's `FileReader` read.
     File,
-    /// The IPC stream format: what `pyarrow.ipc.open_stream` reads; the only format a pipe can
-    /// carry.
+    /// The IPC stream format: what `pyarrow.ipc.open_stream` reads; the only IPC format a pipe
+    /// can carry.
     Stream,
-}
-
-/// What an OUT extension stands for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum OutputExtension {
-    /// A format [`IpcWriter`](super::IpcWriter) writes.
-    Written(OutputFormat),
-    /// A format that will be written later (its name, for the message).
-    NotYet(&'static str),
+    /// Apache Parquet (zstd by default), with the Arrow schema embedded.
+    Parquet,
+    /// ASPRS LAS point cloud.
+    Las,
+    /// LAZ (LASzip-compressed LAS).
+    Laz,
+    /// TUM trajectory text: `t tx ty tz qx qy qz qw` per line.
+    Tum,
+    /// KITTI trajectory text: the 12 numbers of `[R | p]` row-major per line.
+    Kitti,
 }
 
 impl OutputFormat {
-    /// The known OUT extensions (without the dot, matched ignoring ASCII case) and what they
-    /// stand for.
-    pub const EXTENSIONS: &'static [(&'static str, OutputExtension)] = &[
-        ("arrow", OutputExtension::Written(OutputFormat::File)),
-        ("feather", OutputExtension::Written(OutputFormat::File)),
-        ("ipc", OutputExtension::Written(OutputFormat::File)),
-        ("arrows", OutputExtension::Written(OutputFormat::Stream)),
-        ("parquet", OutputExtension::NotYet("Parquet")),
-        ("las", OutputExtension::NotYet("LAS")),
-        ("laz", OutputExtension::NotYet("LAZ")),
-        ("tum", OutputExtension::NotYet("TUM trajectory")),
-        ("kitti", OutputExtension::NotYet("KITTI trajectory")),
+    /// The known OUT extensions (without the dot, matched ignoring ASCII case) and the format
+    /// each stands for.
+    pub const EXTENSIONS: &'static [(&'static str, OutputFormat)] = &[
+        ("arrow", OutputFormat::File),
+        ("feather", OutputFormat::File),
+        ("ipc", OutputFormat::File),
+        ("arrows", OutputFormat::Stream),
+        ("parquet", OutputFormat::Parquet),
+        ("pq", OutputFormat::Parquet),
+        ("las", OutputFormat::Las),
+        ("laz", OutputFormat::Laz),
+        ("tum", OutputFormat::Tum),
+        ("kitti", OutputFormat::Kitti),
     ];
 
-    /// The name of the format as `--format` takes it (`file`, `stream`).
+    /// Every format, in the order `--format` lists them.
+    pub const ALL: [OutputFormat; 7] = [
+        OutputFormat::File,
+        OutputFormat::Stream,
+        OutputFormat::Parquet,
+        OutputFormat::Las,
+        OutputFormat::Laz,
+        OutputFormat::Tum,
+        OutputFormat::Kitti,
+    ];
+
+    /// The name of the format as `--format` takes it (`file`, `stream`, `parquet`, `las`,
+    /// `laz`, `tum`, `kitti`).
     #[inline]
     #[must_use]
     pub fn name(self) -> &'static str {
         match self {
             OutputFormat::File => "file",
             OutputFormat::Stream => "stream",
+            OutputFormat::Parquet => "parquet",
+            OutputFormat::Las => "las",
+            OutputFormat::Laz => "laz",
+            OutputFormat::Tum => "tum",
+            OutputFormat::Kitti => "kitti",
         }
     }
 
-    /// The format of the output `out`: `explicit` when given (`--format`), else the stream
+    /// The format by its `--format` name.
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|f| f.name() == name)
+    }
+
+    /// The format's name in messages (`Arrow IPC file`, `Parquet`, …).
+    #[must_use]
+    pub fn title(self) -> &'static str {
+        match self {
+            OutputFormat::File => "Arrow IPC file",
+            OutputFormat::Stream => "Arrow IPC stream",
+            OutputFormat::Parquet => "Parquet",
+            OutputFormat::Las => "LAS",
+            OutputFormat::Laz => "LAZ",
+            OutputFormat::Tum => "TUM trajectory",
+            OutputFormat::Kitti => "KITTI trajectory",
+        }
+    }
+
+    /// The extension rigid gives a file of this format (in a dataset directory OUT).
+    #[must_use]
+    pub fn extension(self) -> &'static str {
+        match self {
+            OutputFormat::File => "arrow",
+            OutputFormat::Stream => "arrows",
+            OutputFormat::Parquet => "parquet",
+            OutputFormat::Las => "las",
+            OutputFormat::Laz => "laz",
+            OutputFormat::Tum => "tum",
+            OutputFormat::Kitti => "kitti",
+        }
+    }
+
+    /// Whether the format can be written to a pipe (no seeking back): IPC streams, Parquet
+    /// (written front to back, footer last) and the text formats; not LAS/LAZ (their header
+    /// is updated at the end) nor the IPC file format on a pipe (checked by the IPC writer).
+    #[must_use]
+    pub fn streams(self) -> bool {
+        !matches!(self, OutputFormat::Las | OutputFormat::Laz)
+    }
+
+    /// Whether the format is binary (refused on a terminal).
+    #[must_use]
+    pub fn binary(self) -> bool {
+        !matches!(self, OutputFormat::Tum | OutputFormat::Kitti)
+    }
+
+    /// The compressions the format takes: IPC none, lz4, zstd; Parquet none, snappy, gzip,
+    /// lz4, zstd; LAS, LAZ and the text formats none (LAZ is its own compression).
+    #[must_use]
+    pub fn compressions(self) -> &'static [Compression] {
+        match self {
+            OutputFormat::File | OutputFormat::Stream => {
+                &[Compression::None, Compression::Lz4, Compression::Zstd]
+            }
+            OutputFormat::Parquet => &[
+                Compression::None,
+                Compression::Snappy,
+                Compression::Gzip,
+                Compression::Lz4,
+                Compression::Zstd,
+            ],
+            _ => &[Compression::None],
+        }
+    }
+
+    /// The compression used when none is asked for: zstd for Parquet, none otherwise
+    /// (`CONVENTIONS.md`, "Files").
+    #[must_use]
+    pub fn default_compression(self) -> Compression {
+        match self {
+            OutputFormat::Parquet => Compression::Zstd,
+            _ => Compression::None,
+        }
+    }
+
+    /// Check that the format takes `compression` (`None`: its default).
+    ///
+    /// # Errors
+    /// [`Error::Output`] (a usage error) naming OUT, the format and what it takes.
+    pub fn check_compression(self, out: &str, compression: Option<Compression>) -> Result<()> {
+        let Some(c) = compression else {
+            return Ok(());
+        };
+        if self.compressions().contains(&c) {
+            return Ok(());
+        }
+        let takes: Vec<&str> = self.compressions().iter().map(|c| c.name()).collect();
+        Err(Error::Output {
+            file: out.to_owned(),
+            reason: format!(
+                "{} output takes --compression {}, not {}",
+                self.title(),
+                takes.join("|"),
+                c.name()
+            ),
+        })
+    }
+
+    /// The format of the output `out`: `explicit` when given (`--format`), else the IPC stream
     /// format for `-` (stdout), else the format of OUT's extension in
     /// [`OutputFormat::EXTENSIONS`]. Touches nothing (no file is read or created).
     ///
     /// # Errors
     /// [`Error::Output`] (a usage error) when there is no explicit format and OUT has no
-    /// extension, an unknown one, or one of a format not written yet; the message names OUT,
-    /// the known extensions and `--format`.
+    /// extension or an unknown one; the message names OUT, the known extensions and
+    /// `--format`.
     pub fn resolve(out: &str, explicit: Option<OutputFormat>) -> Result<Self> {
         if let Some(f) = explicit {
             return Ok(f);
@@ -115,48 +261,34 @@ impl OutputFormat {
             return Ok(OutputFormat::Stream);
         }
         let ext = Path::new(out).extension().map(OsStr::to_string_lossy);
-        let found = ext.as_deref().and_then(|e| {
-            Self::EXTENSIONS
-                .iter()
-                .find(|(k, _)| k.eq_ignore_ascii_case(e))
-                .map(|(_, v)| *v)
-        });
-        let what = match (found, ext.as_deref()) {
-            (Some(OutputExtension::Written(f)), _) => return Ok(f),
-            (Some(OutputExtension::NotYet(name)), _) => {
-                format!("{name} output is not supported yet")
-            }
-            (None, Some(e)) => format!("unknown output extension '.{e}'"),
-            (None, None) => "no extension to tell the output format from".to_owned(),
+        if let Some(f) = ext.as_deref().and_then(Self::from_extension) {
+            return Ok(f);
+        }
+        let what = match ext.as_deref() {
+            Some(e) => format!("unknown output extension '.{e}'"),
+            None => "no extension to tell the output format from".to_owned(),
         };
         Err(Error::Output {
             file: out.to_owned(),
             reason: format!(
-                "{what}; use the extension {}, or --format file|stream",
-                Self::written_extensions()
+                "{what}; use one of the extensions {}, or --format {}",
+                Self::EXTENSIONS
+                    .iter()
+                    .map(|(k, _)| format!(".{k}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                Self::ALL.map(OutputFormat::name).join("|")
             ),
         })
     }
 
-    /// `.arrow, .feather or .ipc (IPC file) or .arrows (IPC stream)`, from the table.
-    fn written_extensions() -> String {
-        let list = |format: OutputFormat| {
-            let exts: Vec<String> = Self::EXTENSIONS
-                .iter()
-                .filter(|(_, v)| *v == OutputExtension::Written(format))
-                .map(|(k, _)| format!(".{k}"))
-                .collect();
-            match exts.split_last() {
-                Some((last, [])) => last.clone(),
-                Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
-                None => String::new(),
-            }
-        };
-        format!(
-            "{} (IPC file) or {} (IPC stream)",
-            list(OutputFormat::File),
-            list(OutputFormat::Stream)
-        )
+    /// The format an extension (without the dot, any ASCII case) stands for.
+    #[must_use]
+    pub fn from_extension(ext: &str) -> Option<Self> {
+        Self::EXTENSIONS
+            .iter()
+            .find(|(k, _)| k.eq_ignore_ascii_case(ext))
+            .map(|(_, v)| *v)
     }
 }
 

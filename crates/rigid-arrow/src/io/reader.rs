@@ -24,7 +24,7 @@ const FILE_HEAD: u64 = 8;
 /// Trailing footer length plus magic.
 const FILE_TAIL: u64 = 10;
 
-/// Which IPC format an input holds.
+/// Which format an input holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum InputFormat {
     /// The IPC file format (Feather v2, `.arrow`): starts with `ARROW1`.
@@ -32,6 +32,32 @@ pub enum InputFormat {
     /// The IPC stream format (`.arrows`): starts with the continuation marker `0xFFFFFFFF` or,
     /// in the legacy form, with a positive little-endian metadata length (up to 16 MiB).
     Stream,
+    /// Apache Parquet: starts (and ends) with `PAR1`.
+    Parquet,
+    /// ASPRS LAS: starts with `LASF`, points uncompressed.
+    Las,
+    /// LAZ: a LAS file (`LASF`) whose points are LASzip-compressed.
+    Laz,
+    /// TUM trajectory text (`t tx ty tz qx qy qz qw` per line).
+    Tum,
+    /// KITTI trajectory text (the 12 numbers of `[R | p]` per line).
+    Kitti,
+}
+
+impl InputFormat {
+    /// The format's name in messages and in `rigid inspect` (`Arrow IPC file`, `Parquet`, …).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            InputFormat::File => "Arrow IPC file",
+            InputFormat::Stream => "Arrow IPC stream",
+            InputFormat::Parquet => "Parquet",
+            InputFormat::Las => "LAS",
+            InputFormat::Laz => "LAZ",
+            InputFormat::Tum => "TUM trajectory",
+            InputFormat::Kitti => "KITTI trajectory",
+        }
+    }
 }
 
 /// Tell the IPC format from an input's first (up to 8) bytes; `None` when they are neither.
@@ -60,6 +86,9 @@ pub struct InputBatch {
     pub first_row: u64,
     /// 0-based index of the batch in the input.
     pub index: usize,
+    /// 0-based index of the file the batch comes from in a dataset's
+    /// [`parts`](super::BatchSource::parts) (0 for a single file).
+    pub part: usize,
 }
 
 /// A sequential input: its first bytes put back before the rest.
@@ -168,7 +197,7 @@ fn malformed(file: &str, reason: impl Into<String>) -> Error {
 }
 
 /// Read up to `buf.len()` bytes, stopping early only at end of input.
-fn read_prefix(r: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
+pub(super) fn read_prefix(r: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
     let mut n = 0;
     while n < buf.len() {
         match r.read(&mut buf[n..]) {
@@ -270,7 +299,7 @@ impl IpcReader {
                     break chunk.to_vec();
                 }
             }
-            InputFormat::Stream => head[..n].to_vec(),
+            _ => head[..n].to_vec(),
         };
         let source = Sequential {
             inner: BufReader::with_capacity(1 << 16, Cursor::new(prefix).chain(reader)),
@@ -384,6 +413,7 @@ impl IpcReader {
                 let item = InputBatch {
                     first_row: self.next_row,
                     index: self.next_index,
+                    part: 0,
                     batch,
                 };
                 self.next_row += item.batch.num_rows() as u64;
@@ -436,6 +466,7 @@ impl IpcReader {
                 ),
             )),
             (InputFormat::File, true) => check_sequential_footer(src, name, at),
+            _ => Ok(()),
         }
     }
 }
@@ -492,6 +523,27 @@ fn check_sequential_footer(src: &mut Sequential, name: &str, at: u64) -> Result<
                 ),
             ));
         }
+    }
+}
+
+impl super::BatchSource for IpcReader {
+    fn schema(&self) -> SchemaRef {
+        IpcReader::schema(self)
+    }
+    fn file_name(&self) -> &str {
+        IpcReader::file_name(self)
+    }
+    fn format(&self) -> InputFormat {
+        IpcReader::format(self)
+    }
+    fn total_rows(&self) -> Option<u64> {
+        IpcReader::total_rows(self)
+    }
+    fn rows_read(&self) -> u64 {
+        IpcReader::rows_read(self)
+    }
+    fn next_batch(&mut self) -> Result<Option<InputBatch>> {
+        IpcReader::next_batch(self)
     }
 }
 

@@ -1,24 +1,19 @@
-//! Atomic IPC output: [`IpcWriter`], the registry of live temporary files and
-//! [`write_file_atomically`].
+//! Atomic IPC output: [`IpcWriter`], over an [`OutputFile`].
 
-use std::ffi::OsStr;
 use std::fs::File;
 use std::io::{BufWriter, IsTerminal, Write};
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Mutex, MutexGuard, PoisonError};
+use std::path::Path;
 
 use arrow_array::RecordBatch;
 use arrow_ipc::writer::{FileWriter, StreamWriter};
 use arrow_schema::Schema;
 
 use crate::Result;
-use crate::error::Error;
 
-use super::io_err;
+use super::atomic::OutputFile;
 use super::output::{
-    Compression, OutTarget, OutputFormat, check_not_same, dir_and_name, directory_out, output_err,
-    resolve_out, stdout_for_file_format, write_err, write_io_err,
+    Compression, OutputFormat, directory_out, output_err, stdout_for_file_format, write_err,
+    write_io_err,
 };
 
 type Sink = BufWriter<Box<dyn Write + Send>>;
@@ -49,107 +44,16 @@ enum WInner {
 pub struct IpcWriter {
     inner: WInner,
     name: String,
-    target: Option<PathBuf>,
-    temp: Option<PathBuf>,
+    out: Option<OutputFile>,
 }
 
 impl std::fmt::Debug for IpcWriter {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("IpcWriter")
             .field("name", &self.name)
-            .field("temp", &self.temp)
+            .field("out", &self.out)
             .finish_non_exhaustive()
     }
-}
-
-static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
-
-/// The temporary files of every live file writer of the process. A writer's file is created
-/// and registered, renamed over OUT and unregistered, removed and unregistered, each under this
-/// lock, so [`IpcWriter::abandon_all_and_exit`] (which takes it and never gives it back) sees
-/// every temporary file that exists and no writer can rename one into place after it.
-static LIVE_TEMPS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
-
-/// The registry, also after a panic in another thread while it held the lock (the list itself
-/// is always consistent: every change is a single push or remove).
-fn live_temps() -> MutexGuard<'static, Vec<PathBuf>> {
-    LIVE_TEMPS.lock().unwrap_or_else(PoisonError::into_inner)
-}
-
-fn unregister(live: &mut Vec<PathBuf>, temp: &Path) {
-    if let Some(i) = live.iter().position(|p| p == temp) {
-        live.swap_remove(i);
-    }
-}
-
-/// Creates a new temporary file beside the output `target` (in `dir`, named after `file_name`)
-/// and registers it, both under the registry's lock, so an interrupt cannot fall between the
-/// two.
-fn create_temp(dir: &Path, file_name: &OsStr, target: &Path) -> Result<(File, PathBuf)> {
-    let mut live = live_temps();
-    loop {
-        let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
-        let temp = dir.join(format!(
-            ".{}.tmp-{}-{n}",
-            file_name.to_string_lossy(),
-            std::process::id()
-        ));
-        match std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&temp)
-        {
-            Ok(f) => {
-                live.push(temp.clone());
-                return Ok((f, temp));
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
-            Err(source) => {
-                return Err(Error::Io {
-                    path: target.to_owned(),
-                    op: "create",
-                    source,
-                });
-            }
-        }
-    }
-}
-
-/// Writes `bytes` to the file `path` atomically, for outputs that are not Arrow (a JSON
-/// report, an SVG): a registered temporary file beside it (removed by
-/// [`IpcWriter::abandon_all_and_exit`] on an interrupt), fsync, then a rename over `path`; on any
-/// failure the temporary file is removed and a previous `path` stays as it was. `path` is
-/// resolved as an [`IpcWriter`] OUT is: through its symlinks (the link's target is replaced),
-/// and a FIFO or device is written directly (not atomically).
-///
-/// # Errors
-/// [`Error::Output`] for a directory; [`Error::Io`] naming `path` (create, open, write,
-/// rename).
-pub fn write_file_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    let target = match resolve_out(path)? {
-        OutTarget::Replace(target) => target,
-        OutTarget::Direct(mut f) => {
-            return f
-                .write_all(bytes)
-                .and_then(|()| f.flush())
-                .map_err(io_err(path, "write"));
-        }
-    };
-    let (dir, file_name) = dir_and_name(&target)?;
-    let (mut file, temp) = create_temp(&dir, file_name, path)?;
-    let written = file
-        .write_all(bytes)
-        .and_then(|()| file.sync_all())
-        .map_err(io_err(path, "write"));
-    drop(file);
-    let mut live = live_temps();
-    let result =
-        written.and_then(|()| std::fs::rename(&temp, &target).map_err(io_err(path, "rename")));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&temp);
-    }
-    unregister(&mut live, &temp);
-    result
 }
 
 impl IpcWriter {
@@ -177,6 +81,15 @@ impl IpcWriter {
     /// [`Error::Output`] (a usage error).
     pub fn check_output(out: &str, explicit: Option<OutputFormat>) -> Result<OutputFormat> {
         let format = OutputFormat::resolve(out, explicit)?;
+        if !matches!(format, OutputFormat::File | OutputFormat::Stream) {
+            return Err(output_err(
+                out,
+                format!(
+                    "{} is not Arrow IPC: write it with rigid_arrow::Writer",
+                    format.title()
+                ),
+            ));
+        }
         if out != "-" && std::fs::metadata(out).is_ok_and(|m| m.is_dir()) {
             return Err(directory_out(Path::new(out)));
         }
@@ -227,45 +140,22 @@ impl IpcWriter {
                         .map_err(write_err(out))?,
                 ),
                 name: out.to_owned(),
-                target: None,
-                temp: None,
+                out: None,
             });
         }
-        let out_path = PathBuf::from(out);
-        for input in inputs.iter().filter(|i| **i != "-") {
-            check_not_same(Path::new(input), &out_path)?;
-        }
+        let (file, handle) = OutputFile::create(out, inputs)?;
         let mut w = Self {
             inner: WInner::Done,
             name: out.to_owned(),
-            target: None,
-            temp: None,
-        };
-        let file = match resolve_out(&out_path)? {
-            OutTarget::Direct(f) => {
-                if f.is_terminal() {
-                    return Err(output_err(
-                        out,
-                        "refusing to write binary Arrow data to a terminal; name an output \
-                            file or redirect",
-                    ));
-                }
-                f
-            }
-            OutTarget::Replace(target) => {
-                let (dir, file_name) = dir_and_name(&target)?;
-                let (file, temp) = create_temp(&dir, file_name, &out_path)?;
-                w.target = Some(target);
-                w.temp = Some(temp);
-                file
-            }
+            out: Some(handle),
         };
         let buf = BufWriter::with_capacity(1 << 16, file);
         w.inner = match format {
             OutputFormat::File => WInner::File(
                 FileWriter::try_new_with_options(buf, schema, options).map_err(write_err(out))?,
             ),
-            OutputFormat::Stream => WInner::StreamFile(
+            // check_output let only the two IPC formats through.
+            _ => WInner::StreamFile(
                 StreamWriter::try_new_with_options(buf, schema, options).map_err(write_err(out))?,
             ),
         };
@@ -289,8 +179,7 @@ impl IpcWriter {
         Ok(Self {
             inner: WInner::Stream(writer),
             name: name.to_owned(),
-            target: None,
-            temp: None,
+            out: None,
         })
     }
 
@@ -302,13 +191,7 @@ impl IpcWriter {
     /// meanwhile. Nothing else is cleaned up (destructors of other threads do not run); a
     /// stream on stdout is left without its end-of-stream marker.
     pub fn abandon_all_and_exit(code: i32) -> ! {
-        let live = live_temps();
-        for temp in live.iter() {
-            let _ = std::fs::remove_file(temp);
-        }
-        // The guard lives until the process is gone.
-        std::mem::forget(live);
-        std::process::exit(code)
+        super::atomic::abandon_all_and_exit(code)
     }
 
     /// Write one batch (its schema must be the writer's).
@@ -351,15 +234,10 @@ impl IpcWriter {
         let f = buf
             .into_inner()
             .map_err(|e| write_io_err(&name)(e.into_error()))?;
-        if let (Some(temp), Some(target)) = (self.temp.as_ref(), self.target.as_ref()) {
-            f.sync_all().map_err(write_io_err(&name))?;
-            drop(f);
-            let mut live = live_temps();
-            std::fs::rename(temp, target).map_err(io_err(target, "rename"))?;
-            unregister(&mut live, temp);
-            self.temp = None;
+        match self.out.take() {
+            Some(handle) => handle.commit(f),
+            None => Ok(()),
         }
-        Ok(())
     }
 }
 
@@ -367,11 +245,7 @@ impl Drop for IpcWriter {
     fn drop(&mut self) {
         // Drop the writer first so its file handle is closed before the file goes.
         self.inner = WInner::Done;
-        if let Some(temp) = self.temp.take() {
-            let mut live = live_temps();
-            let _ = std::fs::remove_file(&temp);
-            unregister(&mut live, &temp);
-        }
+        self.out = None;
     }
 }
 

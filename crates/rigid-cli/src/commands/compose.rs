@@ -13,7 +13,7 @@ use crate::ops::{Input, OpError, RowErr};
 
 /// Rows of B, buffered so they can be handed out in A's batch sizes.
 struct Rows {
-    reader: rigid_arrow::IpcReader,
+    reader: rigid_arrow::Reader,
     rc: RoleColumns,
     label: String,
     buf: Vec<Vec<f64>>,

@@ -57,6 +57,11 @@ pub fn inspect(ctx: &Ctx, input: &str, json: bool) -> Res<()> {
     let format = match reader.format() {
         InputFormat::File => "file",
         InputFormat::Stream => "stream",
+        InputFormat::Parquet => "parquet",
+        InputFormat::Las => "las",
+        InputFormat::Laz => "laz",
+        InputFormat::Tum => "tum",
+        InputFormat::Kitti => "kitti",
     };
     let (mut rows, mut batches, mut empty) = (0u64, 0u64, 0u64);
     let mut progress = Progress::for_reader(ctx, "reading", &reader);

@@ -1,7 +1,10 @@
 use super::*;
+use crate::error::Error;
+use crate::io::atomic::{live_temps, write_file_atomically};
 use crate::io::{InputFormat, IpcReader, detect_format};
 use arrow_schema::{DataType, Field};
 use std::io::Cursor;
+use std::path::PathBuf;
 use std::sync::Arc;
 
 fn registered(p: &Path) -> bool {
@@ -22,7 +25,7 @@ fn temp_files_are_registered_while_the_writer_lives() {
     for finish in [true, false] {
         let out = d.join(format!("out-{finish}.arrow"));
         let w = IpcWriter::create(out.to_str().unwrap(), &schema, Compression::None, &[]).unwrap();
-        let temp = w.temp.clone().unwrap();
+        let temp = w.out.as_ref().and_then(OutputFile::temp_path).unwrap();
         assert!(temp.exists() && registered(&temp));
         if finish {
             w.finish().unwrap();
@@ -38,7 +41,7 @@ fn temp_files_are_registered_while_the_writer_lives() {
     let out = d.join("taken.arrow");
     let w = IpcWriter::create(out.to_str().unwrap(), &schema, Compression::None, &[]).unwrap();
     std::fs::create_dir_all(out.join("inside")).unwrap();
-    let temp = w.temp.clone().unwrap();
+    let temp = w.out.as_ref().and_then(OutputFile::temp_path).unwrap();
     assert!(w.finish().is_err());
     assert!(!temp.exists() && !registered(&temp));
     let _ = std::fs::remove_dir_all(&d);
