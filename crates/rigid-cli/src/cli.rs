@@ -289,10 +289,11 @@ pub enum FloatArg {
 /// The subcommands.
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Convert rotations or poses to another representation.
+    /// Convert rotations or poses to another representation, or a file to another format.
     #[command(
         after_help = "Example:\n  rigid convert rotations.arrow matrices.arrow --to matrix\n  \
                             rigid convert poses.arrow twists.arrow --to twist\n  \
+                            rigid convert scan.laz cloud.parquet\n  \
                             cat q.arrows | rigid convert - - --from quat --to euler-zyx > e.arrows\n\n\
                             --from is inferred when the input holds one representation (a pose's \
                             tx..tz with qw..qz is a pose). The new columns stand where the old \
@@ -303,11 +304,12 @@ pub enum Command {
         input: String,
         /// Output file (`-`: stdout; `.arrows`: stream format).
         output: String,
-        /// The representation to write.
+        /// The representation to write (without it, only the file format changes: every
+        /// column is written as it is, in OUT's format).
         #[arg(long, value_enum)]
-        to: Rep,
+        to: Option<Rep>,
         /// The representation to read (inferred when only one is present).
-        #[arg(long, value_enum)]
+        #[arg(long, value_enum, requires = "to")]
         from: Option<Rep>,
         /// Quaternion columns.
         #[command(flatten)]

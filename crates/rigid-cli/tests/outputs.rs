@@ -85,8 +85,6 @@ fn unknown_extensions_are_usage_errors_before_anything_happens() {
     let t = Tmp::new();
     let (input, before) = cloud(&t, "in.arrow", 1000);
     for (name, says) in [
-        ("out.parquet", "Parquet output is not supported yet"),
-        ("out.las", "LAS output is not supported yet"),
         ("out.csv", "unknown output extension '.csv'"),
         ("out", "no extension"),
     ] {
@@ -98,14 +96,39 @@ fn unknown_extensions_are_usage_errors_before_anything_happens() {
             &[
                 &out,
                 says,
-                ".arrow, .feather or .ipc",
-                ".arrows",
-                "--format",
+                ".arrow, .feather, .ipc, .arrows, .parquet",
+                ".las, .laz, .tum, .kitti",
+                "--format file|stream|parquet|las|laz|tum|kitti",
             ],
         );
         assert_eq!(t.files(), ["in.arrow"], "{name}: something was created");
         assert_eq!(std::fs::read(&input).unwrap(), before, "the input changed");
     }
+    // A compression the output format does not take is a usage error too, and so is LAS on
+    // stdout (it needs seeking).
+    for (out, extra, says) in [
+        (
+            "out.arrow",
+            "snappy",
+            "takes --compression none|lz4|zstd, not snappy",
+        ),
+        ("out.laz", "zstd", "takes --compression none, not zstd"),
+    ] {
+        let out = t.path(out);
+        let o = rigid(&[
+            "transform",
+            &input,
+            &out,
+            "--pose",
+            POSE,
+            "--compression",
+            extra,
+        ]);
+        fails(&o, 2, &[&out, says]);
+        assert_eq!(t.files(), ["in.arrow"], "{out}: something was created");
+    }
+    let o = rigid(&["transform", &input, "-", "--pose", POSE, "--format", "las"]);
+    fails(&o, 2, &["LAS output needs seeking"]);
     // Checked before any input is read: inputs that do not exist are not even opened, for
     // every command that writes an output.
     let out = t.path("out.csv");

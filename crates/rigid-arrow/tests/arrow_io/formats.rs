@@ -77,5 +77,6 @@ fn compressed_input_is_read() {
     let size = |n: &str| std::fs::metadata(d.join(n)).unwrap().len();
     assert!(size("lz4.arrow") < size("none.arrow"));
     assert_eq!(Compression::parse("zstd"), Some(Compression::Zstd));
-    assert_eq!(Compression::parse("gzip"), None);
+    assert_eq!(Compression::parse("gzip"), Some(Compression::Gzip));
+    assert_eq!(Compression::parse("brotli"), None);
 }

@@ -1,4 +1,5 @@
-//! `rigid convert`: between the SO(3) representations, and between poses and twists.
+//! `rigid convert`: between the SO(3) representations, between poses and twists, and between
+//! file formats.
 
 use arrow_schema::Schema;
 use rigid_arrow::{
@@ -118,9 +119,21 @@ fn rot_of(r: Rep) -> Rot {
     }
 }
 
-/// `rigid convert`.
-pub fn convert(ctx: &Ctx, input: &str, output: &str, to: Rep, from: Option<Rep>) -> Res<u64> {
+/// `rigid convert`: to the representation `to`, or (`None`) only to OUT's format, every column
+/// as it is.
+pub fn convert(
+    ctx: &Ctx,
+    input: &str,
+    output: &str,
+    to: Option<Rep>,
+    from: Option<Rep>,
+) -> Res<u64> {
     let reader = open(input)?;
+    let Some(to) = to else {
+        return stream(ctx, reader, output, &[], "converting", |b| {
+            Ok(b.batch.clone())
+        });
+    };
     let schema = reader.schema();
     let file = reader.file_name().to_owned();
     let src = match from {

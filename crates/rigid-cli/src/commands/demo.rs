@@ -165,19 +165,19 @@ fn run(ctx: &Ctx, dir: &Path, np: u64, nr: u64, nposes: u64) -> Res<()> {
     })?;
     let mats = st.path("matrices.arrow");
     st.run("convert rotations quat -> matrix", &[&rots], nr, || {
-        convert::convert(ctx, &rots, &mats, Rep::Matrix, None)
+        convert::convert(ctx, &rots, &mats, Some(Rep::Matrix), None)
     })?;
     let rv = st.path("rotvecs.arrow");
     st.run("convert matrix -> rotvec", &[&mats], nr, || {
-        convert::convert(ctx, &mats, &rv, Rep::Rotvec, None)
+        convert::convert(ctx, &mats, &rv, Some(Rep::Rotvec), None)
     })?;
     let eul = st.path("euler.arrow");
     st.run("convert rotvec -> euler-zyx", &[&rv], nr, || {
-        convert::convert(ctx, &rv, &eul, Rep::EulerZyx, None)
+        convert::convert(ctx, &rv, &eul, Some(Rep::EulerZyx), None)
     })?;
     let twists = st.path("twists.arrow");
     st.run("convert poses -> twist", &[&traj], nposes, || {
-        convert::convert(ctx, &traj, &twists, Rep::Twist, None)
+        convert::convert(ctx, &traj, &twists, Some(Rep::Twist), None)
     })?;
     let steps = st.path("steps.arrow");
     st.run("relative (trajectory steps)", &[&traj], nposes, || {

@@ -78,6 +78,7 @@ mod tests {
             batch: RecordBatch::new_empty(Arc::new(Schema::empty())),
             first_row,
             index: 0,
+            part: 0,
         }
     }
 

@@ -239,12 +239,18 @@ fn output_format_follows_the_extension_or_the_choice() {
             assert_eq!(OutputFormat::resolve(out, Some(f)).unwrap(), f, "{out}");
         }
     }
+    use OutputFormat::{Kitti, Las, Laz, Parquet, Tum};
+    for (out, want) in [
+        ("a.parquet", Parquet),
+        ("a.PQ", Parquet),
+        ("a.las", Las),
+        ("a.laz", Laz),
+        ("a.tum", Tum),
+        ("a.kitti", Kitti),
+    ] {
+        assert_eq!(OutputFormat::resolve(out, None).unwrap(), want, "{out}");
+    }
     for (out, says) in [
-        ("a.parquet", "Parquet output is not supported yet"),
-        ("a.las", "LAS output is not supported yet"),
-        ("a.laz", "LAZ output is not supported yet"),
-        ("a.tum", "TUM trajectory output is not supported yet"),
-        ("a.kitti", "KITTI trajectory output is not supported yet"),
         ("a.csv", "unknown output extension '.csv'"),
         ("a", "no extension"),
         ("dir.arrow/a", "no extension"),
@@ -254,11 +260,42 @@ fn output_format_follows_the_extension_or_the_choice() {
         let m = e.to_string();
         assert!(m.starts_with(&format!("{out}: {says}")), "{m}");
         assert!(
-            m.contains(".arrow, .feather or .ipc (IPC file) or .arrows (IPC stream)")
-                && m.contains("--format file|stream"),
+            m.contains(".arrow, .feather, .ipc, .arrows, .parquet")
+                && m.contains("--format file|stream|parquet|las|laz|tum|kitti"),
             "{m}"
         );
     }
+    // Each format takes its own compressions; a mismatch is a usage error naming both.
+    assert!(
+        Parquet
+            .check_compression("a.parquet", Some(Compression::Snappy))
+            .is_ok()
+    );
+    assert!(
+        F.check_compression("a.arrow", Some(Compression::Lz4))
+            .is_ok()
+    );
+    let e = F
+        .check_compression("a.arrow", Some(Compression::Snappy))
+        .unwrap_err();
+    assert!(
+        e.is_usage()
+            && e.to_string()
+                .contains("takes --compression none|lz4|zstd, not snappy"),
+        "{e}"
+    );
+    let e = Laz
+        .check_compression("a.laz", Some(Compression::Zstd))
+        .unwrap_err();
+    assert!(e.is_usage(), "{e}");
+    assert_eq!(Parquet.default_compression(), Compression::Zstd);
+    assert_eq!(F.default_compression(), Compression::None);
+    // The IPC writer writes IPC only.
+    let e = IpcWriter::check_output("a.parquet", None).unwrap_err();
+    assert!(
+        e.is_usage() && e.to_string().contains("is not Arrow IPC"),
+        "{e}"
+    );
 }
 
 #[test]
