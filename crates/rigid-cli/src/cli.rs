@@ -14,16 +14,18 @@ const VERSION: &str = concat!(
 #[command(
     name = "rigid",
     version = VERSION,
-    about = "Rigid-body motion on Arrow IPC files: convert rotations, transform point clouds, \
-             compose, invert and integrate poses, average rotations, validate, align point sets, benchmark",
+    about = "Rigid-body motion on Arrow IPC, Parquet, LAS/LAZ and TUM/KITTI files: convert rotations, \
+             transform and de-skew point clouds, compose, invert and integrate poses, average \
+             rotations, validate, align point sets, benchmark",
     after_help = "Example:\n  rigid generate points cloud.arrow --n 1000000\n  \
                   rigid transform cloud.arrow moved.arrow --pose 1,0,0,0.7071068,0,0,0.7071068\n  \
                   rigid inspect moved.arrow\n  \
                   rigid validate moved.arrow\n\n\
-                  Files are Arrow IPC. OUT's extension picks its format (`.arrow`, \
-                  `.feather`, `.ipc`: file format; `.arrows`: stream format; `-`: stdout, a \
-                  stream), `--format file|stream` overrides, any other extension needs \
-                  --format; inputs are recognised by their first bytes (`-` is stdin). Columns are found by name (CONVENTIONS.md in the rigid repository): \
+                  Inputs are recognised by their content: Arrow IPC (file or stream), Parquet, \
+                  LAS/LAZ, TUM and KITTI trajectories; a directory is a dataset of such files \
+                  (`-` is stdin: IPC and text only). OUT's extension picks its format (`.arrow`, \
+                  `.feather`, `.ipc`: IPC file; `.arrows`: IPC stream; `.parquet`; `.las`; `.laz`; \
+                  `.tum`; `.kitti`; `-`: stdout, an IPC stream), `--format` overrides. Columns are found by name (CONVENTIONS.md in the rigid repository): \
                   x,y,z; qw,qx,qy,qz; rx,ry,rz; r00..r22; roll,pitch,yaw; tx,ty,tz+qw..qz; \
                   vx..vz,wx..wz; other layouts and names with --points, --quat and \
                   --quat-order, --translation, --matrix. Column, value and output options belong \

@@ -74,6 +74,14 @@ fn read_all(
             Columns::F64(vec![Vec::new(); k])
         }
     };
+    // Only these columns are read (a Parquet input skips the others).
+    let keep: Vec<usize> = prc
+        .columns
+        .iter()
+        .chain(wrc.iter().flat_map(|w| w.columns.iter()))
+        .copied()
+        .collect();
+    reader.project(&keep)?;
     let mut points = empty(prc.float == rigid_arrow::FloatType::F32, 3);
     let mut weights = wrc
         .as_ref()

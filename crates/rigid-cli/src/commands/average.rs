@@ -342,6 +342,15 @@ pub fn average(ctx: &Ctx, input: &str, output: &str, o: &Options) -> Res<(u64, u
     let out_schema = Arc::new(Schema::new(fields));
     let mut writer = crate::common::create_output(ctx, output, &out_schema, &[input])?;
 
+    // Only the averaged, weight and group columns are read (a Parquet input skips the others).
+    let keep: Vec<usize> = rc
+        .columns
+        .iter()
+        .chain(wrc.iter().flat_map(|w| w.columns.iter()))
+        .copied()
+        .chain(group.iter().map(|g| g.0))
+        .collect();
+    reader.project(&keep)?;
     let weighted = wrc.is_some();
     let mut rows_held: Rows = match float {
         rigid_arrow::FloatType::F32 => Widened::F32(crate::ops::f32::AverageRows::new(weighted)),

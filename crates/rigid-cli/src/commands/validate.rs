@@ -108,6 +108,12 @@ pub fn validate(ctx: &Ctx, input: &str, tolerance: Option<f64>) -> Res<Report> {
     for rc in &roles {
         register(&mut v, rc)?;
     }
+    // Only the checked columns are read (a Parquet input skips the others).
+    let keep: Vec<usize> = roles
+        .iter()
+        .flat_map(|r| r.columns.iter().copied())
+        .collect();
+    reader.project(&keep)?;
     let mut scratch = FloatBufs::new();
     let mut progress = Progress::for_reader(ctx, "validating", &reader);
     let mut rows = 0u64;
