@@ -448,15 +448,83 @@ pub fn stream_checked(
     };
     let mut progress = Progress::for_reader(ctx, what, &reader);
     let mut rows = 0u64;
-    while let Some(b) = reader.next_batch()? {
-        let out = f(&b)?;
-        match &mut writer {
-            Out::File(w) => w.write(&out)?,
-            Out::Dataset(w) => w.write(b.part, &out)?,
+    // Three stages at once: a thread reads (and decodes) batch k+1 while this one computes
+    // batch k and another writes (and encodes) batch k−1. Bounded queues keep the memory to a
+    // few batches; order, rows and errors are as in a serial loop (the first error in input
+    // order wins; a failed write stops the reading).
+    //
+    // The reading thread is not joined after a failure: it may be blocked on a slow input
+    // (stdin), and the command must end now; it is joined at the end of a complete input, so a
+    // panic there is never taken for the end of the input.
+    let (in_tx, in_rx) = mpsc::sync_channel::<rigid_arrow::Result<InputBatch>>(PIPELINE_DEPTH);
+    let reading = std::thread::Builder::new()
+        .name("read".to_owned())
+        .spawn(move || {
+            loop {
+                let item = reader.next_batch().transpose();
+                let last = !matches!(item, Some(Ok(_)));
+                if let Some(item) = item
+                    && in_tx.send(item).is_err()
+                {
+                    break;
+                }
+                if last {
+                    break;
+                }
+            }
+        })
+        .map_err(|e| CliError::data(format!("cannot start the reading thread: {e}")))?;
+    let writer = std::thread::scope(|scope| -> Res<Out> {
+        let (out_tx, out_rx) = mpsc::sync_channel::<(usize, RecordBatch)>(PIPELINE_DEPTH);
+        let written = scope.spawn(move || -> Res<Out> {
+            for (part, out) in out_rx {
+                match &mut writer {
+                    Out::File(w) => w.write(&out)?,
+                    Out::Dataset(w) => w.write(part, &out)?,
+                }
+            }
+            Ok(writer)
+        });
+        let mut failed = None;
+        let mut complete = true;
+        for item in in_rx {
+            let b = match item {
+                Ok(b) => b,
+                Err(e) => {
+                    failed = Some(e.into());
+                    break;
+                }
+            };
+            let out = match f(&b) {
+                Ok(out) => out,
+                Err(e) => {
+                    failed = Some(e);
+                    break;
+                }
+            };
+            rows += b.batch.num_rows() as u64;
+            progress.add(b.batch.num_rows() as u64);
+            if out_tx.send((b.part, out)).is_err() {
+                // The writer stopped: its error is the one to report.
+                complete = false;
+                break;
+            }
         }
-        rows += b.batch.num_rows() as u64;
-        progress.add(b.batch.num_rows() as u64);
-    }
+        drop(out_tx);
+        if failed.is_none() && complete {
+            // The input was read to its end (or the reading thread died: never an end).
+            reading
+                .join()
+                .unwrap_or_else(|p| std::panic::resume_unwind(p));
+        }
+        let writer = written
+            .join()
+            .unwrap_or_else(|p| std::panic::resume_unwind(p));
+        match (failed, writer) {
+            (Some(e), _) => Err(e),
+            (None, w) => w,
+        }
+    })?;
     check()?;
     progress.phase(format!("finishing {output}"));
     match writer {
@@ -465,6 +533,9 @@ pub fn stream_checked(
     }
     Ok(rows)
 }
+
+/// Batches queued between the reading, computing and writing stages of [`stream_checked`].
+const PIPELINE_DEPTH: usize = 2;
 
 /// Where a row-wise command writes: one OUT, or a directory OUT for a dataset input.
 enum Out {

@@ -388,7 +388,10 @@ fn help_says_what_format_does() {
     let h = String::from_utf8_lossy(&o.stdout);
     assert!(h.contains("--format <FORMAT>"), "{h}");
     assert!(h.contains("regular file"), "{h}");
+    for f in ["parquet", "las", "laz", "tum", "kitti"] {
+        assert!(h.contains(f), "{f}: {h}");
+    }
     let o = rigid(&["--help"]);
     let h = String::from_utf8_lossy(&o.stdout);
-    assert!(h.contains("--format file|stream"), "{h}");
+    assert!(h.contains("`--format` overrides") && h.contains("Parquet"), "{h}");
 }
