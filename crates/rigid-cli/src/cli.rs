@@ -622,6 +622,58 @@ pub enum Command {
         #[command(flatten)]
         out: OutputArgs,
     },
+    /// Move every point of a scan by the pose of a trajectory at the point's own time stamp
+    /// (de-skewing a lidar sweep): p' = T(t_i) p_i.
+    #[command(
+        after_help = "Example:\n  rigid deskew sweep.arrow traj.tum world.arrow --time t\n  \
+                            rigid deskew scan.las traj.arrow out.las --time gps_time --time-offset 1e9 --clamp\n\n\
+                            SCAN's points (x, y, z, X, Y, Z, a list or a struct; --points) at the \
+                            times of its column --time (seconds, Float32 or Float64, plus \
+                            --time-offset) are moved by TRAJ's pose (tx..tz, qw..qz) interpolated \
+                            at that time: slerp of the rotation, linear translation. TRAJ's time \
+                            column (--traj-time, default t, seconds) must be finite and strictly \
+                            ascending; TRAJ is read whole (at most 4 Mi poses), SCAN is streamed. \
+                            A point time outside TRAJ's range is an error naming the row, unless \
+                            --clamp (the first or last pose). Every other column passes through."
+    )]
+    Deskew {
+        /// The points (`-`: stdin).
+        scan: String,
+        /// The trajectory: poses with time stamps.
+        traj: String,
+        /// Output file (`-`: stdout).
+        output: String,
+        /// SCAN's time-stamp column (seconds, Float32 or Float64).
+        #[arg(long, value_name = "COL")]
+        time: String,
+        /// TRAJ's time-stamp column (seconds, strictly ascending).
+        #[arg(long, value_name = "COL", default_value = "t")]
+        traj_time: String,
+        /// Seconds added to every point time before interpolating (e.g. 1e9: LAS 1.4 adjusted
+        /// GPS time to GPS seconds).
+        #[arg(
+            long,
+            value_name = "S",
+            default_value_t = 0.0,
+            allow_hyphen_values = true
+        )]
+        time_offset: f64,
+        /// Points outside TRAJ's time range take its first or last pose (default: an error).
+        #[arg(long)]
+        clamp: bool,
+        /// Point columns.
+        #[command(flatten)]
+        points_args: PointArgs,
+        /// Quaternion columns (of TRAJ).
+        #[command(flatten)]
+        quat: QuatArgs,
+        /// Pose columns (of TRAJ).
+        #[command(flatten)]
+        pose_args: PoseArgs,
+        /// The output.
+        #[command(flatten)]
+        out: OutputArgs,
+    },
     /// Benchmark every batch kernel against glam, the scalar core and a memory copy; print a
     /// table, write dashboard JSON and an SVG roofline.
     #[command(after_help = "Example:\n  rigid bench --quick\n  \
@@ -696,7 +748,8 @@ impl Command {
             | Command::Integrate { output, out, .. }
             | Command::Average { output, out, .. }
             | Command::Generate { output, out, .. }
-            | Command::Align { output, out, .. } => Some((output, out.format)),
+            | Command::Align { output, out, .. }
+            | Command::Deskew { output, out, .. } => Some((output, out.format)),
             Command::Inspect { .. }
             | Command::Validate { .. }
             | Command::Bench { .. }
@@ -715,7 +768,8 @@ impl Command {
             | Command::Accumulate { input, .. }
             | Command::Convert { input, .. }
             | Command::Transform { input, .. }
-            | Command::Integrate { input, .. } => Some(input),
+            | Command::Integrate { input, .. }
+            | Command::Deskew { scan: input, .. } => Some(input),
             _ => None,
         }
     }

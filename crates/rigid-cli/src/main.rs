@@ -200,6 +200,13 @@ fn option_groups(c: &Command) -> Vec<&dyn Apply> {
         Command::Align {
             points_args, out, ..
         } => vec![points_args, out],
+        Command::Deskew {
+            points_args,
+            quat,
+            pose_args,
+            out,
+            ..
+        } => vec![points_args, quat, pose_args, out],
         Command::Bench { .. } | Command::Demo { .. } => Vec::new(),
     }
 }
@@ -412,6 +419,28 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             align::align(ctx, &a, &b, &output, weight.as_deref(), scale)?,
             &output,
         ),
+        Command::Deskew {
+            scan,
+            traj,
+            output,
+            time,
+            traj_time,
+            time_offset,
+            clamp,
+            ..
+        } => {
+            let o = commands::deskew::Options {
+                time: &time,
+                traj_time: &traj_time,
+                offset: time_offset,
+                clamp,
+            };
+            done(
+                "deskew",
+                commands::deskew::deskew(ctx, &scan, &traj, &output, &o)?,
+                &output,
+            )
+        }
         Command::Bench {
             sizes,
             filter,

@@ -8,6 +8,7 @@ pub mod bench;
 pub mod compose;
 pub mod convert;
 pub mod demo;
+pub mod deskew;
 pub mod generate;
 pub mod inspect;
 pub mod integrate;
