@@ -356,3 +356,39 @@ fn a_tum_trajectory_serves_as_traj() {
     );
     assert_points(&b, &expected(&TIMES), 1e-12);
 }
+
+#[test]
+fn deskew_takes_only_its_own_options() {
+    let o = rigid(&["deskew", "--help"]);
+    ok(&o);
+    let h = String::from_utf8_lossy(&o.stdout);
+    for f in [
+        "--time ",
+        "--traj-time ",
+        "--time-offset ",
+        "--clamp",
+        "--points ",
+        "--quat ",
+        "--translation ",
+        "--format ",
+    ] {
+        assert!(h.contains(f), "deskew --help lacks {f}: {h}");
+    }
+    for f in ["--invalid ", "--nulls ", "--matrix "] {
+        assert!(!h.contains(f), "deskew --help lists {f}: {h}");
+    }
+    let t = Tmp::new();
+    write_traj(&t, "traj.arrow", "t", &TT);
+    t.write1("scan.arrow", &scan(f64s(&TIMES)));
+    let files = ["scan.arrow", "traj.arrow", "out.arrow"];
+    for flags in [
+        &["--time", "stamp", "--invalid", "nan"][..],
+        &["--time", "stamp", "--time-offset", "nan"][..],
+    ] {
+        let o = t.run("deskew", &files, flags);
+        assert_eq!(o.status.code(), Some(2), "{flags:?}: {}", stderr(&o));
+        assert!(!t.has("out.arrow"));
+    }
+    let o = rigid(&["deskew", "-", "-", &t.path("out.arrow"), "--time", "stamp"]);
+    fails(&o, 2, &["SCAN and TRAJ cannot both be stdin"]);
+}
