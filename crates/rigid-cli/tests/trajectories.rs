@@ -308,3 +308,69 @@ fn bad_lines_fail_the_command_naming_file_and_line_and_leave_no_output() {
         &["zero.tum: line 6", "quaternion", "zero"],
     );
 }
+
+/// numpy reads rigid's TUM and KITTI as the numbers rigid wrote, and scipy agrees that each
+/// KITTI rotation is the TUM quaternion's (skipped without `RIGID_TEST_PYTHON`).
+#[test]
+fn numpy_and_scipy_read_the_trajectories_rigid_writes() {
+    let Some(py) = std::env::var_os("RIGID_TEST_PYTHON") else {
+        eprintln!("SKIPPED trajectory client check: RIGID_TEST_PYTHON is not set");
+        return;
+    };
+    let t = Tmp::new();
+    ok(&rigid(&[
+        "generate",
+        "poses",
+        &t.path("p.arrow"),
+        "--n",
+        "50",
+        "--quiet",
+    ]));
+    ok(&t.run("invert", &["p.arrow", "p.tum"], &["--quiet"]));
+    ok(&t.run("invert", &["p.arrow", "p.kitti"], &["--quiet"]));
+    let (_, b) = t.run_read("invert", &["p.arrow", "p2.arrow"], &["--quiet"]);
+    let want = arrow_rows(&b);
+    let script = r#"
+import sys, numpy as np
+from scipy.spatial.transform import Rotation
+tum = np.loadtxt(sys.argv[1], ndmin=2)
+kitti = np.loadtxt(sys.argv[2], ndmin=2)
+want = np.loadtxt(sys.argv[3], ndmin=2)
+assert tum.shape == (50, 8) and kitti.shape == (50, 12), (tum.shape, kitti.shape)
+# Every TUM number is the f64 rigid computed, bit for bit.
+assert (tum == want).all(), np.abs(tum - want).max()
+R = kitti.reshape(50, 3, 4)
+q = Rotation.from_quat(tum[:, 4:8])  # scipy takes x, y, z, w: TUM's order
+err = np.abs(R[:, :, :3] - q.as_matrix()).max()
+assert err < 1e-12, err
+assert np.abs(R[:, :, 3] - tum[:, 1:4]).max() == 0.0
+print("trajectory clients agree")
+"#;
+    // The expected rows in TUM's order (t tx ty tz qx qy qz qw), printed with Rust's repr.
+    let mut text = String::new();
+    for r in &want {
+        let line = [r[0], r[1], r[2], r[3], r[5], r[6], r[7], r[4]]
+            .map(|v| format!("{v:e}"))
+            .join(" ");
+        text.push_str(&line);
+        text.push('\n');
+    }
+    std::fs::write(t.path("want.txt"), text).unwrap();
+    let out = std::process::Command::new(&py)
+        .args([
+            "-c",
+            script,
+            &t.path("p.tum"),
+            &t.path("p.kitti"),
+            &t.path("want.txt"),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("trajectory clients agree"));
+}
