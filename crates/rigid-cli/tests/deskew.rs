@@ -392,3 +392,84 @@ fn deskew_takes_only_its_own_options() {
     let o = rigid(&["deskew", "-", "-", &t.path("out.arrow"), "--time", "stamp"]);
     fails(&o, 2, &["SCAN and TRAJ cannot both be stdin"]);
 }
+
+/// The batch kernel over the whole trajectory gives the same bits as the command, which hands
+/// the kernel only the poses around each batch's times.
+#[test]
+fn the_command_gives_the_bits_of_the_kernel_over_the_whole_trajectory() {
+    use rigid_batch::f64::{PointsMut, PointsRef, PosesRef, trajectory};
+    let t = Tmp::new();
+    let m = 40;
+    let tt: Vec<f64> = (0..m).map(|k| 1.7e9 + 0.1 * k as f64).collect();
+    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); 7];
+    for k in 0..m {
+        let a = 0.05 * k as f64;
+        let q = UnitQuat::try_from_wxyz(a.cos(), 0.1 * a.sin(), 0.2, a.sin())
+            .unwrap()
+            .to_wxyz();
+        for (c, v) in cols.iter_mut().zip([a, a * a, -a, q[0], q[1], q[2], q[3]]) {
+            c.push(v);
+        }
+    }
+    let named = ["tx", "ty", "tz", "qw", "qx", "qy", "qz"];
+    let mut tcols: Vec<(&str, ArrayRef)> = vec![("t", f64s(&tt))];
+    tcols.extend(named.iter().zip(&cols).map(|(n, c)| (*n, f64s(c))));
+    t.write1("traj.arrow", &batch(tcols));
+    // Two batches: times sorted within each (as a sweep), hitting pose times exactly too.
+    let n = 100;
+    let times: Vec<f64> = (0..2 * n)
+        .map(|i| {
+            tt[0] + 3.9 * ((i % n) as f64 / (n - 1) as f64).powf(if i < n { 1.0 } else { 2.0 })
+        })
+        .collect();
+    let px: Vec<f64> = (0..2 * n).map(|i| (i as f64).sin()).collect();
+    let py: Vec<f64> = (0..2 * n).map(|i| (i as f64).cos()).collect();
+    let pz: Vec<f64> = (0..2 * n).map(|i| 0.01 * i as f64).collect();
+    let part = |r: std::ops::Range<usize>| {
+        batch(vec![
+            ("x", f64s(&px[r.clone()])),
+            ("y", f64s(&py[r.clone()])),
+            ("z", f64s(&pz[r.clone()])),
+            ("stamp", f64s(&times[r])),
+        ])
+    };
+    t.write("scan.arrow", &[part(0..n), part(n..2 * n)]);
+    let (_, b) = t.run_read(
+        "deskew",
+        &["scan.arrow", "traj.arrow", "out.arrow"],
+        &["--time", "stamp", "--quiet"],
+    );
+    // The command checks and normalises the trajectory's rows (as every command reads
+    // poses) before the kernel reads them.
+    let normed: Vec<[f64; 4]> = (0..m)
+        .map(|k| {
+            UnitQuat::try_from_wxyz(cols[3][k], cols[4][k], cols[5][k], cols[6][k])
+                .unwrap()
+                .to_wxyz()
+        })
+        .collect();
+    for (c, comp) in cols[3..].iter_mut().enumerate() {
+        for (v, q) in comp.iter_mut().zip(&normed) {
+            *v = q[c];
+        }
+    }
+    let traj = PosesRef::new(
+        &cols[0], &cols[1], &cols[2], &cols[3], &cols[4], &cols[5], &cols[6],
+    )
+    .unwrap();
+    let (mut x, mut y, mut z) = (vec![0.0; 2 * n], vec![0.0; 2 * n], vec![0.0; 2 * n]);
+    trajectory::deskew(
+        &tt,
+        traj,
+        PointsRef::new(&px, &py, &pz).unwrap(),
+        &times,
+        PointsMut::new(&mut x, &mut y, &mut z).unwrap(),
+        rigid_batch::OutOfRange::Error,
+        rigid_batch::Par::default(),
+    )
+    .unwrap();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&col(&b, "x")), bits(&x));
+    assert_eq!(bits(&col(&b, "y")), bits(&y));
+    assert_eq!(bits(&col(&b, "z")), bits(&z));
+}
