@@ -473,3 +473,46 @@ fn the_command_gives_the_bits_of_the_kernel_over_the_whole_trajectory() {
     assert_eq!(bits(&col(&b, "y")), bits(&y));
     assert_eq!(bits(&col(&b, "z")), bits(&z));
 }
+
+#[test]
+fn a_trajectory_pose_that_is_no_rotation_or_no_pose_at_all_is_an_error() {
+    let t = Tmp::new();
+    t.write1("scan.arrow", &scan(f64s(&TIMES)));
+    let p = traj_poses();
+    let c = |k: usize| f64s(&p.iter().map(|r| r[k]).collect::<Vec<_>>());
+    t.write1(
+        "zero.arrow",
+        &batch(vec![
+            ("t", f64s(&TT)),
+            ("tx", c(0)),
+            ("ty", c(1)),
+            ("tz", c(2)),
+            ("qw", f64s(&[1.0, 0.0, 1.0])),
+            ("qx", f64s(&[0.0, 0.0, 0.0])),
+            ("qy", f64s(&[0.0, 0.0, 0.0])),
+            ("qz", f64s(&[0.0, 0.0, 0.0])),
+        ]),
+    );
+    t.run_fails_no_output(
+        "deskew",
+        &["scan.arrow", "zero.arrow", "out.arrow"],
+        &["--time", "stamp"],
+        &["zero.arrow", "row 1", "zero norm"],
+    );
+    write_traj(&t, "traj.arrow", "t", &TT);
+    let (_, b) = t.read("traj.arrow");
+    t.write1("empty.arrow", &b[0].slice(0, 0));
+    t.run_fails_no_output(
+        "deskew",
+        &["scan.arrow", "empty.arrow", "out.arrow"],
+        &["--time", "stamp"],
+        &["empty.arrow", "no pose"],
+    );
+    // A scan without points.
+    t.run_fails_no_output(
+        "deskew",
+        &["traj.arrow", "traj.arrow", "out.arrow"],
+        &["--time", "t"],
+        &["traj.arrow", "no points columns"],
+    );
+}

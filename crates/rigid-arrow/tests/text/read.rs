@@ -165,6 +165,10 @@ fn the_content_tells_tum_from_kitti_without_the_extension() {
             "{name}: {e}"
         );
     }
+    // The last line needs no newline.
+    let p = d.file("open.tum", "0 1 2 3 0 0 0 1\n1 4 5 6 0 0 0 1");
+    let (_, b) = read(&p).unwrap();
+    assert_eq!(col(&b, "tz"), [3.0, 6.0]);
     // Detected by the first line, then held to it: a later line of another count is an error.
     let p = d.file("mixed.txt", &format!("{tum}{kitti}"));
     let e = read_err(&p);
