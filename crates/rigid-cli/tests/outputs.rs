@@ -393,5 +393,8 @@ fn help_says_what_format_does() {
     }
     let o = rigid(&["--help"]);
     let h = String::from_utf8_lossy(&o.stdout);
-    assert!(h.contains("`--format` overrides") && h.contains("Parquet"), "{h}");
+    assert!(
+        h.contains("`--format` overrides") && h.contains("Parquet"),
+        "{h}"
+    );
 }

@@ -54,6 +54,7 @@ pub fn inspect(ctx: &Ctx, input: &str, json: bool) -> Res<()> {
     let mut reader = open(input)?;
     let schema = reader.schema();
     let file = reader.file_name().to_owned();
+    let title = reader.format().name();
     let format = match reader.format() {
         InputFormat::File => "file",
         InputFormat::Stream => "stream",
@@ -125,7 +126,7 @@ pub fn inspect(ctx: &Ctx, input: &str, json: bool) -> Res<()> {
         out.push('\n');
     } else {
         out.push_str(&format!(
-            "{file}: Arrow IPC {format} format, {rows} rows in {batches} batches"
+            "{file}: {title} format, {rows} rows in {batches} batches"
         ));
         if empty > 0 {
             out.push_str(&format!(" ({empty} empty)"));
