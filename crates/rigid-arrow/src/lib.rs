@@ -24,6 +24,7 @@
 mod access;
 mod build;
 mod error;
+mod geo;
 mod io;
 mod role;
 mod schema;
@@ -31,6 +32,7 @@ mod schema;
 pub use access::{FloatBufs, FloatSlices, FloatVecs, NullPolicy};
 pub use build::{append_columns, bool_column, float_columns, replace_role};
 pub use error::Error;
+pub use geo::{GEO_KEY, GeoPlan, refresh_geo};
 pub use io::{
     BatchSink, BatchSource, Compression, DatasetWriter, InputBatch, InputFormat, IpcReader,
     IpcWriter, OutputFile, OutputFormat, Reader, WriteOptions, Writer, abandon_all_and_exit,

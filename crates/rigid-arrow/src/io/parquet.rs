@@ -1,29 +1,23 @@
-//! parquet input and output (being built).
+//! Apache Parquet input and output (`CONVENTIONS.md`, "Files"), on arrow-rs `parquet`.
+//!
+//! - `read`: [`open`] streams a Parquet file row group by row group as record batches of up to
+//!   64 Ki rows, with the Arrow schema the writer embedded (`ARROW:schema`) and the file's
+//!   key-value metadata (`geo`, …) as the schema's metadata; a projection reads only the kept
+//!   top-level columns.
+//! - `write`: [`create`] writes through `ArrowWriter` (zstd by default, float columns
+//!   `BYTE_STREAM_SPLIT` without dictionary, row groups of 1 Mi rows, the Arrow schema
+//!   embedded) into an [`OutputFile`](super::OutputFile) or stdout, and recomputes the GeoParquet
+//!   bounding boxes of the `geo` metadata from the values written.
 
-use arrow_schema::Schema;
+mod read;
+mod write;
 
-use crate::Result;
-use crate::error::Error;
+pub(crate) use read::open;
+pub(crate) use write::create;
 
-use super::{BatchSink, BatchSource};
+use ::parquet::errors::ParquetError;
 
-/// Open the parquet file `path`.
-pub(crate) fn open(path: &str) -> Result<Box<dyn BatchSource>> {
-    Err(Error::Malformed {
-        file: path.to_owned(),
-        reason: "parquet input is not read yet".to_owned(),
-    })
-}
-
-/// Create the Parquet OUT `out`.
-pub(crate) fn create(
-    out: &str,
-    _schema: &Schema,
-    _compression: Option<super::Compression>,
-    _inputs: &[&str],
-) -> Result<Box<dyn BatchSink>> {
-    Err(Error::Output {
-        file: out.to_owned(),
-        reason: "Parquet output is not written yet".to_owned(),
-    })
+/// One line of a Parquet error (arrow-rs messages can span lines).
+fn one_line(e: &ParquetError) -> String {
+    e.to_string().replace('\n', " ")
 }
