@@ -362,6 +362,8 @@ pub struct GeoPlan {
     schema: SchemaRef,
     /// Positions (in the schema given to [`refresh_geo`]) of the columns kept, in order.
     keep: Vec<usize>,
+    /// The schema given to [`refresh_geo`].
+    input: SchemaRef,
     /// Positions (in [`GeoPlan::schema`]) of the WKB point columns to rewrite.
     rewrite: Vec<usize>,
     /// The points (positions in [`GeoPlan::schema`]).
@@ -385,9 +387,11 @@ impl GeoPlan {
     /// Whether [`GeoPlan::apply`] returns batches unchanged.
     #[must_use]
     pub fn is_identity(&self) -> bool {
-        self.rewrite.is_empty() && self.keep.len() == self.schema.fields().len() && {
-            self.keep.iter().enumerate().all(|(i, &k)| i == k)
-        }
+        self.same_columns() && self.schema == self.input
+    }
+
+    fn same_columns(&self) -> bool {
+        self.rewrite.is_empty() && self.keep.len() == self.input.fields().len()
     }
 
     /// One output batch (of the schema given to [`refresh_geo`], its points already moved)
@@ -400,6 +404,17 @@ impl GeoPlan {
     pub fn apply(&self, batch: &RecordBatch, file: &str, first_row: u64) -> Result<RecordBatch> {
         if self.is_identity() {
             return Ok(batch.clone());
+        }
+        if self.same_columns() {
+            // Only the metadata changed.
+            return RecordBatch::try_new_with_options(
+                self.schema.clone(),
+                batch.columns().to_vec(),
+                &RecordBatchOptions::new().with_row_count(Some(batch.num_rows())),
+            )
+            .map_err(|e| Error::Shape {
+                reason: format!("{file}: {e}"),
+            });
         }
         let mut columns: Vec<ArrayRef> = Vec::with_capacity(self.keep.len());
         for &k in &self.keep {
@@ -546,6 +561,7 @@ pub fn refresh_geo(schema: &Schema, points: &[usize]) -> GeoPlan {
     let identity = || GeoPlan {
         schema: Arc::new(schema.clone()),
         keep: (0..schema.fields().len()).collect(),
+        input: Arc::new(schema.clone()),
         rewrite: Vec::new(),
         points: None,
         warning: None,
@@ -668,6 +684,7 @@ pub fn refresh_geo(schema: &Schema, points: &[usize]) -> GeoPlan {
     GeoPlan {
         schema: out,
         keep,
+        input: Arc::new(schema.clone()),
         rewrite,
         points: point_cols,
         warning,
