@@ -2,16 +2,21 @@
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
-use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, PoisonError};
 
 use ::parquet::arrow::ArrowSchemaConverter;
-use ::parquet::arrow::arrow_writer::{ArrowWriter, ArrowWriterOptions};
+use ::parquet::arrow::arrow_writer::{
+    ArrowColumnChunk, ArrowColumnWriter, ArrowLeafColumn, ArrowRowGroupWriterFactory, ArrowWriter,
+    ArrowWriterOptions, compute_leaves,
+};
 use ::parquet::basic::{
     Compression as Codec, Encoding, GzipLevel, Type as PhysicalType, ZstdLevel,
 };
 use ::parquet::errors::ParquetError;
 use ::parquet::file::metadata::KeyValue;
 use ::parquet::file::properties::WriterProperties;
+use ::parquet::file::writer::SerializedFileWriter;
 use arrow_array::RecordBatch;
 use arrow_schema::{Schema, SchemaRef};
 
@@ -30,12 +35,26 @@ pub(crate) const ZSTD_LEVEL: i32 = 1;
 /// Key of the Arrow schema arrow-rs embeds (never copied as plain metadata).
 const ARROW_SCHEMA_KEY: &str = "ARROW:schema";
 
-/// A Parquet OUT being written.
+/// The file writer under a [`ParquetSink`].
+type FileWriter = SerializedFileWriter<Box<dyn Write + Send>>;
+
+/// A Parquet OUT being written: the batches of a row group are gathered, then its column
+/// chunks encoded in parallel (one column per thread at a time, `ArrowColumnWriter`s of
+/// arrow-rs) and appended in order.
 struct ParquetSink {
     out: String,
     /// The batches' schema (fields only are compared).
     schema: SchemaRef,
-    writer: Option<ArrowWriter<Box<dyn Write + Send>>>,
+    /// The schema the file is written with (the fields, no metadata).
+    plain: SchemaRef,
+    /// `None` after an error: the sink is not used again (and leaves no file).
+    writer: Option<FileWriter>,
+    factory: ArrowRowGroupWriterFactory,
+    /// The batches of the row group being gathered, and their rows.
+    pending: Vec<RecordBatch>,
+    pending_rows: usize,
+    /// Row groups written.
+    groups: usize,
     /// The file OUT (a handle to the file written, for the fsync) and its commit; `None` for
     /// stdout.
     file: Option<(File, OutputFile)>,
@@ -139,19 +158,141 @@ pub(crate) fn create(
             Some((dup, handle)),
         )
     };
-    let writer = ArrowWriter::try_new_with_options(
+    // ArrowWriter sets the file up (the Arrow schema embedded in the properties); its file
+    // writer and row-group factory then write the row groups column-parallel.
+    let (writer, factory) = ArrowWriter::try_new_with_options(
         sink,
-        plain,
+        plain.clone(),
         ArrowWriterOptions::new().with_properties(props),
     )
+    .and_then(ArrowWriter::into_serialized_writer)
     .map_err(write_err(out))?;
     Ok(Box::new(ParquetSink {
         out: out.to_owned(),
         schema: Arc::new(schema.clone()),
+        plain,
         writer: Some(writer),
+        factory,
+        pending: Vec::new(),
+        pending_rows: 0,
+        groups: 0,
         file,
         geo,
     }))
+}
+
+/// Encode each leaf column's pieces with its writer, on up to as many threads as the machine
+/// has cores, a column at a time per thread; the chunks in column order.
+fn encode_columns(
+    writers: Vec<ArrowColumnWriter>,
+    leaves: Vec<Vec<ArrowLeafColumn>>,
+) -> std::result::Result<Vec<ArrowColumnChunk>, ParquetError> {
+    fn one(
+        mut w: ArrowColumnWriter,
+        pieces: Vec<ArrowLeafColumn>,
+    ) -> std::result::Result<ArrowColumnChunk, ParquetError> {
+        for p in &pieces {
+            w.write(p)?;
+        }
+        w.close()
+    }
+    let n = writers.len();
+    let threads = std::thread::available_parallelism()
+        .map_or(1, std::num::NonZero::get)
+        .min(n);
+    if threads <= 1 {
+        return writers
+            .into_iter()
+            .zip(leaves)
+            .map(|(w, l)| one(w, l))
+            .collect();
+    }
+    type Job = Mutex<Option<(ArrowColumnWriter, Vec<ArrowLeafColumn>)>>;
+    type Done = Mutex<Option<std::result::Result<ArrowColumnChunk, ParquetError>>>;
+    let jobs: Vec<Job> = writers
+        .into_iter()
+        .zip(leaves)
+        .map(|j| Mutex::new(Some(j)))
+        .collect();
+    let done: Vec<Done> = (0..n).map(|_| Mutex::new(None)).collect();
+    let next = AtomicUsize::new(0);
+    std::thread::scope(|s| {
+        for _ in 0..threads {
+            s.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    if i >= n {
+                        break;
+                    }
+                    let job = jobs[i]
+                        .lock()
+                        .unwrap_or_else(PoisonError::into_inner)
+                        .take();
+                    if let Some((w, l)) = job {
+                        let r = one(w, l);
+                        *done[i].lock().unwrap_or_else(PoisonError::into_inner) = Some(r);
+                    }
+                }
+            });
+        }
+    });
+    done.into_iter()
+        .map(|m| {
+            m.into_inner()
+                .unwrap_or_else(PoisonError::into_inner)
+                .unwrap_or_else(|| Err(ParquetError::General("a column was not encoded".into())))
+        })
+        .collect()
+}
+
+impl ParquetSink {
+    /// Encode and write the gathered batches as one row group.
+    fn flush_group(&mut self) -> std::result::Result<(), ParquetError> {
+        if self.pending_rows == 0 {
+            return Ok(());
+        }
+        let batches = std::mem::take(&mut self.pending);
+        self.pending_rows = 0;
+        let writers = self.factory.create_column_writers(self.groups)?;
+        let mut leaves: Vec<Vec<ArrowLeafColumn>> = (0..writers.len())
+            .map(|_| Vec::with_capacity(batches.len()))
+            .collect();
+        for b in &batches {
+            let mut k = 0;
+            for (field, col) in self.plain.fields().iter().zip(b.columns()) {
+                for leaf in compute_leaves(field, col)? {
+                    leaves
+                        .get_mut(k)
+                        .ok_or_else(|| {
+                            ParquetError::General("more leaf columns than the schema's".into())
+                        })?
+                        .push(leaf);
+                    k += 1;
+                }
+            }
+        }
+        drop(batches);
+        let chunks = encode_columns(writers, leaves)?;
+        let w = self
+            .writer
+            .as_mut()
+            .ok_or_else(|| ParquetError::General("written after an error".into()))?;
+        let mut rg = w.next_row_group()?;
+        for c in chunks {
+            c.append_to_row_group(&mut rg)?;
+        }
+        rg.close()?;
+        self.groups += 1;
+        Ok(())
+    }
+
+    /// [`ParquetSink::flush_group`], the sink ended on an error.
+    fn flush_or_fail(&mut self) -> Result<()> {
+        self.flush_group().map_err(|e| {
+            self.writer = None;
+            write_err(&self.out)(e)
+        })
+    }
 }
 
 impl BatchSink for ParquetSink {
@@ -161,21 +302,30 @@ impl BatchSink for ParquetSink {
                 reason: format!("{}: a batch whose columns are not the output's", self.out),
             });
         }
-        let Some(w) = self.writer.as_mut() else {
+        if self.writer.is_none() {
             return Err(cannot_hold(&self.out, "written after an error"));
-        };
+        }
         if let Some(g) = self.geo.as_mut() {
             g.update(batch);
         }
-        if let Err(e) = w.write(batch) {
-            // A failed writer is not used again: dropping it (and the OutputFile) leaves no file.
-            self.writer = None;
-            return Err(write_err(&self.out)(e));
+        let mut rest = batch.clone();
+        while rest.num_rows() > 0 {
+            let take = (ROW_GROUP_ROWS - self.pending_rows).min(rest.num_rows());
+            self.pending.push(rest.slice(0, take));
+            self.pending_rows += take;
+            rest = rest.slice(take, rest.num_rows() - take);
+            if self.pending_rows == ROW_GROUP_ROWS {
+                self.flush_or_fail()?;
+            }
         }
         Ok(())
     }
 
     fn finish(mut self: Box<Self>) -> Result<()> {
+        if self.writer.is_none() {
+            return Err(cannot_hold(&self.out, "finished after an error"));
+        }
+        self.flush_or_fail()?;
         let Some(mut w) = self.writer.take() else {
             return Err(cannot_hold(&self.out, "finished after an error"));
         };
