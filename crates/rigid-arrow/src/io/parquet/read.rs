@@ -79,6 +79,20 @@ fn supported(c: Codec) -> bool {
     )
 }
 
+/// A codec's name in messages.
+fn codec_name(c: Codec) -> &'static str {
+    match c {
+        Codec::UNCOMPRESSED => "none",
+        Codec::SNAPPY => "snappy",
+        Codec::GZIP(_) => "gzip",
+        Codec::LZO => "lzo",
+        Codec::BROTLI(_) => "brotli",
+        Codec::LZ4 => "lz4 (Hadoop)",
+        Codec::ZSTD(_) => "zstd",
+        Codec::LZ4_RAW => "lz4",
+    }
+}
+
 /// Refuse, before any data is read, a column chunk compressed with a codec the reader lacks
 /// (brotli, LZO).
 fn check_codecs(file: &str, meta: &ParquetMetaData) -> Result<()> {
@@ -91,8 +105,8 @@ fn check_codecs(file: &str, meta: &ParquetMetaData) -> Result<()> {
                         "row group {g}, column '{}': compression {} is not read (rigid reads \
                          Parquet uncompressed, snappy, gzip, lz4 and zstd; CONVENTIONS.md, \
                          \"Files\")",
-                        c.column_path(),
-                        c.compression()
+                        c.column_path().string(),
+                        codec_name(c.compression())
                     ),
                 ));
             }
