@@ -4,10 +4,11 @@
 //!   64 Ki rows, with the Arrow schema the writer embedded (`ARROW:schema`) and the file's
 //!   key-value metadata (`geo`, …) as the schema's metadata; a projection reads only the kept
 //!   top-level columns.
-//! - `write`: [`create`] writes through `ArrowWriter` (zstd by default, float columns
-//!   `BYTE_STREAM_SPLIT` without dictionary, row groups of 1 Mi rows, the Arrow schema
-//!   embedded) into an [`OutputFile`](super::OutputFile) or stdout, and recomputes the GeoParquet
-//!   bounding boxes of the `geo` metadata from the values written.
+//! - `write`: [`create`] sets the file up with arrow-rs `ArrowWriter` (zstd level 1 by default,
+//!   float columns `BYTE_STREAM_SPLIT` without dictionary, the Arrow schema embedded) and
+//!   writes row groups of 1 Mi rows whose column chunks are encoded in parallel, into an
+//!   [`OutputFile`](super::OutputFile) or stdout; the GeoParquet bounding boxes of the `geo`
+//!   metadata are recomputed from the values written.
 
 mod read;
 mod write;
