@@ -543,6 +543,30 @@ enum Out {
     Dataset(DatasetWriter),
 }
 
+/// The GeoParquet plan of a command that moves the points `rc` of `schema`
+/// ([`rigid_arrow::refresh_geo`]): the points' column positions in x, y, z order (three flat
+/// columns, or the one list or struct column), its warning printed (a geometry column that
+/// could not be kept true is dropped).
+pub fn geo_plan(ctx: &Ctx, schema: &Schema, rc: &RoleColumns) -> rigid_arrow::GeoPlan {
+    let positions: Vec<usize> = if rc.columns.len() == 1 {
+        rc.columns.clone()
+    } else {
+        rc.components
+            .iter()
+            .map(|c| match c {
+                rigid_arrow::Component::Column { index }
+                | rigid_arrow::Component::StructChild { index, .. }
+                | rigid_arrow::Component::ListSlot { index, .. } => *index,
+            })
+            .collect()
+    };
+    let plan = rigid_arrow::refresh_geo(schema, &positions);
+    if let Some(w) = plan.warning() {
+        note(ctx, format!("warning: {w}"));
+    }
+    plan
+}
+
 /// Print a message on stderr unless `--quiet`.
 pub fn note(ctx: &Ctx, msg: impl AsRef<str>) {
     if !ctx.quiet {

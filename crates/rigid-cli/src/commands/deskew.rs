@@ -14,7 +14,7 @@ use rigid_batch::{OutOfRange, Par};
 
 use super::at;
 use crate::common::{
-    CliError, Ctx, Invalid, Res, narrow, open, read_role, role_label, row_error, stream,
+    CliError, Ctx, Invalid, Res, geo_plan, narrow, open, read_role, role_label, row_error, stream,
 };
 use crate::ops::OpError;
 
@@ -198,6 +198,8 @@ pub fn deskew(ctx: &Ctx, scan: &str, traj: &str, output: &str, o: &Options<'_>) 
     let (start, end) = (tr.times[0], tr.times[tr.times.len() - 1]);
     let p32 = (rc.float == FloatType::F32).then(|| narrow(&tr.poses));
     let mut scratch = FloatBufs::new();
+    // Moved points make GeoParquet geometry and bounding boxes stale: rewritten or dropped.
+    let geo = geo_plan(ctx, &schema, &rc);
     stream(ctx, reader, output, &[traj], "de-skewing", |b| {
         let s = read_role(ctx, &rc, b, &mut scratch)?;
         let t = times_of(&file, o.time, b.batch.column(t_idx), b.first_row, o.offset)?;
@@ -285,6 +287,7 @@ pub fn deskew(ctx: &Ctx, scan: &str, traj: &str, output: &str, o: &Options<'_>) 
                 )));
             }
         };
-        Ok(replace_role(&b.batch, &rc, Role::Points, values)?)
+        let moved = replace_role(&b.batch, &rc, Role::Points, values)?;
+        Ok(geo.apply(&moved, &file, b.first_row)?)
     })
 }

@@ -11,7 +11,8 @@ use rigid_arrow::{
 use super::at;
 use crate::by_width;
 use crate::common::{
-    CliError, Ctx, Res, Widened, float_vecs, narrow, open, read_role, role_label, row_error, stream,
+    CliError, Ctx, Res, Widened, float_vecs, geo_plan, narrow, open, read_role, role_label,
+    row_error, stream,
 };
 use crate::ops::OpError;
 use rigid_cli::parse::parse_pose;
@@ -162,6 +163,8 @@ pub fn transform(
         .map(|t| narrow(&t.0))
         .filter(|_| rc.float == FloatType::F32);
     let mut scratch = FloatBufs::new();
+    // Moved points make GeoParquet geometry and bounding boxes stale: rewritten or dropped.
+    let geo = geo_plan(ctx, &schema, &rc);
     stream(ctx, reader, output, &others, "transforming", |b| {
         let s = read_role(ctx, &rc, b, &mut scratch)?;
         let values = match (&one, &table) {
@@ -206,6 +209,7 @@ pub fn transform(
             }
             (None, None) => return Err(CliError::usage("transform needs --pose or --poses")),
         };
-        Ok(replace_role(&b.batch, &rc, Role::Points, values)?)
+        let moved = replace_role(&b.batch, &rc, Role::Points, values)?;
+        Ok(geo.apply(&moved, &file, b.first_row)?)
     })
 }

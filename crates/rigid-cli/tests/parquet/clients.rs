@@ -266,3 +266,57 @@ assert t.column("geometry").combine_chunks().field("x").to_pylist() == [10.0, 11
         ),
     );
 }
+
+/// PDAL's `geoparquet=true` layout: X, Y, Z beside a WKB point column. After `transform` the
+/// WKB points are the moved points (read back by pyarrow and decoded with `struct`), the bbox
+/// is theirs, and a polygon column that cannot follow is dropped with a warning.
+#[test]
+fn wkb_point_geometry_follows_the_moved_points_and_other_geometry_is_dropped() {
+    let Some(py) =
+        python("wkb_point_geometry_follows_the_moved_points_and_other_geometry_is_dropped")
+    else {
+        return;
+    };
+    let t = Tmp::new();
+    let (src, out) = (t.path("pdal.parquet"), t.path("pdal.moved.parquet"));
+    run_py(
+        &py,
+        &format!(
+            r#"
+import json, struct, pyarrow as pa, pyarrow.parquet as pq
+X, Y, Z = [0.0, 1.0, 2.0], [0.0, -1.0, 5.0], [1.0, 1.0, 1.0]
+wkb = [struct.pack("<BIddd", 1, 1001, x, y, z) for x, y, z in zip(X, Y, Z)]
+square = struct.pack("<BIII" + "dd" * 5, 1, 3, 1, 5, 0, 0, 1, 0, 1, 1, 0, 1, 0, 0)
+geo = {{"version": "1.1.0", "primary_column": "geometry",
+       "columns": {{"geometry": {{"encoding": "WKB", "geometry_types": ["Point Z"],
+                                "bbox": [0, -1, 1, 2, 5, 1]}},
+                   "footprint": {{"encoding": "WKB", "geometry_types": ["Polygon"]}}}}}}
+tab = pa.table({{"X": X, "Y": Y, "Z": Z, "geometry": pa.array(wkb, pa.binary()),
+                "footprint": pa.array([square] * 3, pa.binary())}})
+pq.write_table(tab.replace_schema_metadata({{"geo": json.dumps(geo)}}), {src:?})
+"#
+        ),
+    );
+    let o = rigid(&["transform", &src, &out, "--pose", "10,20,30,0,0,0,1"]);
+    ok(&o);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("footprint") && e.contains("warning"), "{e}");
+    run_py(
+        &py,
+        &format!(
+            r#"
+import json, struct, pyarrow.parquet as pq
+t = pq.read_table({out:?})
+assert "footprint" not in t.column_names, t.column_names
+X, Y, Z = (t.column(c).to_pylist() for c in "XYZ")
+# (0,0,0,1) is 180° about z: (x, y, z) -> (-x, -y, z), then + (10, 20, 30).
+assert X == [10.0, 9.0, 8.0] and Y == [20.0, 21.0, 15.0] and Z == [31.0] * 3, (X, Y, Z)
+for b, x, y, z in zip(t.column("geometry").to_pylist(), X, Y, Z):
+    assert struct.unpack("<BIddd", b) == (1, 1001, x, y, z), struct.unpack("<BIddd", b)
+g = json.loads(pq.ParquetFile({out:?}).metadata.metadata[b"geo"])
+assert set(g["columns"]) == {{"geometry"}}, g
+assert g["columns"]["geometry"]["bbox"] == [8.0, 15.0, 31.0, 10.0, 21.0, 31.0], g
+"#
+        ),
+    );
+}
