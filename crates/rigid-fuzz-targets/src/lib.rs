@@ -21,6 +21,7 @@
 mod arrow;
 mod cli;
 mod kernels;
+pub mod las_reader;
 
 pub use arrow::{arrow_file, arrow_stream};
 pub use cli::cli_parse;
