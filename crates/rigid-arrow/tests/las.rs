@@ -343,3 +343,28 @@ fn malformed_files_are_errors_naming_the_file() {
     fmt[104] = 11;
     check("fmt.las", &fmt, "point data record format 11");
 }
+
+#[test]
+fn a_laz_of_several_slabs_reads_back_in_batches_of_64_ki_points() {
+    // More than the 8·64 Ki points decompressed at a time, and than the 400 000 points handed
+    // to the compressor at a time.
+    let t = Tmp::new();
+    let out = t.path("big.laz");
+    let n = 8 * 65536 + 70_000;
+    let b = [cloud(n, 0.0)];
+    write(&out, &b).unwrap();
+    let mut r = Reader::open(&out).unwrap();
+    assert_eq!(r.total_rows(), Some(n as u64));
+    let mut batches = Vec::new();
+    let mut next = 0u64;
+    while let Some(ib) = r.next_batch().unwrap() {
+        assert_eq!(ib.first_row, next);
+        assert!(ib.batch.num_rows() == 65536 || next + ib.batch.num_rows() as u64 == n as u64);
+        next += ib.batch.num_rows() as u64;
+        batches.push(ib.batch);
+    }
+    assert_eq!(next, n as u64);
+    assert_eq!(f64s(&batches, "GpsTime"), f64s(&b, "GpsTime"));
+    assert_eq!(u16s(&batches, "Intensity"), u16s(&b, "Intensity"));
+    assert_eq!(f64s(&batches, "height"), f64s(&b, "height"));
+}

@@ -23,6 +23,10 @@ use crate::io::{BatchSource, InputBatch, InputFormat, io_err};
 /// Points per record batch.
 pub(super) const BATCH_POINTS: u64 = 64 * 1024;
 
+/// Points decompressed at a time from a LAZ file (then handed out 64 Ki at a time): enough
+/// whole LAZ chunks (50 000 points by default) for `laz` to decompress them in parallel.
+const LAZ_SLAB_POINTS: u64 = 8 * BATCH_POINTS;
+
 /// Largest fixed LAZ chunk accepted (points): a chunk is decompressed whole.
 const MAX_LAZ_CHUNK: u64 = 1 << 24;
 
@@ -46,7 +50,11 @@ pub(super) struct LasSource {
     total: u64,
     read: u64,
     index: usize,
+    /// The points read and not yet handed out: `data` holds `slab` records, of which the first
+    /// `slab_used` are handed out.
     data: PointData,
+    slab: u64,
+    slab_used: u64,
     done: bool,
 }
 
@@ -348,6 +356,8 @@ pub(super) fn open(path: &str) -> Result<Box<dyn BatchSource>> {
         read: 0,
         index: 0,
         data,
+        slab: 0,
+        slab_used: 0,
         done: false,
     }))
 }
@@ -428,28 +438,15 @@ pub(super) fn decode(
 // no thread-bound handle), and a `LasSource` is only ever used from one thread at a time.
 unsafe impl Send for LasSource {}
 
-impl BatchSource for LasSource {
-    fn schema(&self) -> SchemaRef {
-        self.schema.clone()
-    }
-    fn file_name(&self) -> &str {
-        &self.name
-    }
-    fn format(&self) -> InputFormat {
-        self.format
-    }
-    fn total_rows(&self) -> Option<u64> {
-        Some(self.total)
-    }
-    fn rows_read(&self) -> u64 {
-        self.read
-    }
-    fn next_batch(&mut self) -> Result<Option<InputBatch>> {
-        if self.done || self.read >= self.total {
-            self.done = true;
-            return Ok(None);
-        }
-        let n = BATCH_POINTS.min(self.total - self.read);
+impl LasSource {
+    /// Reads the next slab of points (64 Ki from LAS, [`LAZ_SLAB_POINTS`] from LAZ).
+    fn fill_slab(&mut self) -> Result<()> {
+        let cap = if self.format == InputFormat::Laz {
+            LAZ_SLAB_POINTS
+        } else {
+            BATCH_POINTS
+        };
+        let n = cap.min(self.total - self.read);
         let first = self.read;
         let got = match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             self.reader.fill_points(n, &mut self.data)
@@ -473,24 +470,59 @@ impl BatchSource for LasSource {
                 ),
             )
         })?;
-        let bytes = self.data.raw_bytes();
-        if got != n || bytes.len() != n as usize * self.record_len {
+        if got != n || self.data.raw_bytes().len() != n as usize * self.record_len {
             self.done = true;
             return Err(malformed(
                 &self.name,
                 format!("the point data ends after point {}", first + got),
             ));
         }
+        self.slab = n;
+        self.slab_used = 0;
+        Ok(())
+    }
+}
+
+impl BatchSource for LasSource {
+    fn schema(&self) -> SchemaRef {
+        self.schema.clone()
+    }
+    fn file_name(&self) -> &str {
+        &self.name
+    }
+    fn format(&self) -> InputFormat {
+        self.format
+    }
+    fn total_rows(&self) -> Option<u64> {
+        Some(self.total)
+    }
+    fn rows_read(&self) -> u64 {
+        self.read
+    }
+    fn next_batch(&mut self) -> Result<Option<InputBatch>> {
+        if self.done || self.read >= self.total {
+            self.done = true;
+            return Ok(None);
+        }
+        if self.slab_used == self.slab {
+            self.fill_slab()?;
+        }
+        let first = self.read;
+        let n = BATCH_POINTS.min(self.slab - self.slab_used);
+        let len = self.record_len;
+        let at = self.slab_used as usize * len;
+        let bytes = &self.data.raw_bytes()[at..at + n as usize * len];
         let arrays: Vec<ArrayRef> = self
             .cols
             .iter()
-            .map(|c| decode(c, bytes, self.record_len, &self.scale, &self.offset))
+            .map(|c| decode(c, bytes, len, &self.scale, &self.offset))
             .collect();
         let batch = RecordBatch::try_new(self.schema.clone(), arrays).map_err(|e| {
             self.done = true;
             malformed(&self.name, e.to_string())
         })?;
         self.read += n;
+        self.slab_used += n;
         let index = self.index;
         self.index += 1;
         Ok(Some(InputBatch {

@@ -366,7 +366,10 @@ pub(super) struct LasSink {
     /// output is abandoned (its temporary file removed by the [`OutputFile`]).
     writer: Option<ManuallyDrop<Inner>>,
     rows: u64,
+    /// The records of the batch being encoded.
     records: Vec<u8>,
+    /// Encoded records not yet handed to the writer.
+    pending: Vec<u8>,
     /// Scale and offset of X, Y, Z in the header written.
     writer_transforms: [(f64, f64); 3],
     /// Least and greatest i32 grid value of X, Y, Z written.
@@ -384,7 +387,25 @@ fn las_err(out: &str, e: ::las::Error) -> Error {
     }
 }
 
+/// Points handed to the LAZ compressor at a time (8 chunks of the default 50 000 points).
+const LAZ_FLUSH_POINTS: usize = 400_000;
+
 impl LasSink {
+    /// Writes the pending records (none is fine).
+    fn flush(&mut self) -> Result<()> {
+        if self.pending.is_empty() {
+            return Ok(());
+        }
+        let writer = self.writer.as_mut().expect("started");
+        let data = PointDataBuilder::new()
+            .for_header(writer.header())
+            .build_from_bytes(std::mem::take(&mut self.pending))
+            .map_err(|e| las_err(&self.out, e))?;
+        writer
+            .write_points(&data)
+            .map_err(|e| las_err(&self.out, e))
+    }
+
     fn start(&mut self, offset: [f64; 3]) -> Result<()> {
         let header = self
             .plan
@@ -535,13 +556,16 @@ impl BatchSink for LasSink {
             )
             .map_err(|r| cannot_hold(&self.out, r))?;
         }
-        let data = PointDataBuilder::new()
-            .for_header(writer.header())
-            .build_from_bytes(std::mem::take(&mut self.records))
-            .map_err(|e| las_err(&self.out, e))?;
-        writer
-            .write_points(&data)
-            .map_err(|e| las_err(&self.out, e))?;
+        if self.laz {
+            // Whole LAZ chunks are compressed in parallel: hand several at once.
+            self.pending.extend_from_slice(&self.records);
+            if self.pending.len() >= LAZ_FLUSH_POINTS * len {
+                self.flush()?;
+            }
+        } else {
+            std::mem::swap(&mut self.pending, &mut self.records);
+            self.flush()?;
+        }
         self.rows += n as u64;
         Ok(())
     }
@@ -551,6 +575,7 @@ impl BatchSink for LasSink {
             let o = self.plan.offset.unwrap_or([0.0; 3]);
             self.start(o)?;
         }
+        self.flush()?;
         let mut w = self.writer.take().expect("started");
         if let Err(e) = w.close() {
             // Abandoned, never dropped (see `LasSink::writer`).
@@ -590,6 +615,7 @@ pub(super) fn create(
         writer: None,
         rows: 0,
         records: Vec::new(),
+        pending: Vec::new(),
         writer_transforms: [(1.0, 0.0); 3],
         grid_min: [i32::MAX; 3],
         grid_max: [i32::MIN; 3],
