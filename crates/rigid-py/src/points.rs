@@ -1,0 +1,203 @@
+//! `rigid.points`: points `(N, 3)` moved by poses or rotated by rotations (the `act` kernels
+//! of `rigid_batch::{f32,f64}::{se3, quat, so3}` under the user's names).
+
+use crate::array::{
+    Arr, Elem, Kind, array, map, output, run, same_dtype, vmut, vref, widths, write,
+};
+use crate::quat::one;
+use crate::se3::{one_pose, pose, take};
+use numpy::PyUntypedArrayMethods;
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use rigid_batch::Par;
+
+/// The module docstring.
+pub(crate) const DOC: &str = "Points (N, 3) (x, y, z) moved by poses (world-from-body: \
+s_W = R s_B + p) or rotated (s_W = R s_B) (CONVENTIONS.md). One pose or rotation is broadcast \
+over every point; a batch of N is applied row by row. float32 stays float32, float64 stays \
+float64. NaN points stay NaN.";
+
+/// One transform of every point, through the interleaved kernel when `points` and the output
+/// are C-ordered (no copy at all), else through the SoA kernel.
+fn broadcast<'py, T: Elem>(
+    py: Python<'py>,
+    pts: &Arr<'py>,
+    out: Option<&Bound<'py, PyAny>>,
+    threads: Option<usize>,
+    inter: impl FnOnce(&[T], &mut [T], Par) -> Result<(), String> + Send,
+    soa: impl FnOnce(&[&[T]], Vec<&mut [T]>, Par) -> Result<(), String> + Send,
+) -> PyResult<Bound<'py, PyAny>> {
+    let o = output::<T>(py, out, Kind::V(3), pts.n, pts.single, pts.fortran)?;
+    if !pts.fortran && o.is_c_contiguous() {
+        let r = pts.read::<T>()?;
+        let src = r.src()?;
+        let mut w = write(&o, Kind::V(3), pts.n)?;
+        let dst = w.raw()?;
+        run(py, threads, move |par| inter(src.data(), dst, par))?;
+        return Ok(o.into_any());
+    }
+    map::<T>(
+        py,
+        &[pts],
+        Some(o.as_any()),
+        Kind::V(3),
+        threads,
+        move |c, d, par| soa(&take(c, 0, 1), d, par),
+    )
+}
+
+/// Moves points by poses: `s_W = R(q) s_B + p` (`Se3::act`).
+///
+/// pose: one pose ((7,) or a ((3,), (4,)) tuple), applied to every point (`se3::act_one`; a
+/// pose that is not finite or whose quaternion is zero is a ValueError), or (N, 7) / a
+/// ((N, 3), (N, 4)) tuple, pose i applied to point i (`se3::act`; a bad pose row gives a NaN
+/// row). points: (N, 3) or (3,), the dtype of the pose. Returns (N, 3) in the memory order of
+/// `points`, or into `out`. Copies: a C-ordered `points` with a C-ordered output under one pose
+/// goes through `se3::act_one_interleaved` (no copy); an F-ordered one is three contiguous
+/// columns (no copy); a C-ordered one with per-point poses, or with an F-ordered `out`, is
+/// de-interleaved (one pass) first.
+#[pyfunction]
+#[pyo3(signature = (pose, points, *, out=None, threads=None))]
+pub fn transform<'py>(
+    py: Python<'py>,
+    pose: &Bound<'py, PyAny>,
+    points: &Bound<'py, PyAny>,
+    out: Option<&Bound<'py, PyAny>>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let p = self::pose(pose, "pose")?;
+    let pts = array(points, "points", Kind::V(3), true)?;
+    let dt = same_dtype(&[p.head(), &pts])?;
+    widths!(dt, T, rb, rc, {
+        if p.single {
+            let g = one_pose!(p, T, rc)?;
+            return broadcast::<T>(
+                py,
+                &pts,
+                out,
+                threads,
+                move |s, d, par| {
+                    rb::se3::act_one_interleaved(g, s, 3, 0, d, 3, 0, par)
+                        .map_err(|e| e.to_string())
+                },
+                move |c, d, par| {
+                    let s = vref!(rb::PointsRef<'_>, c, [x, y, z])?;
+                    let d = vmut!(rb::PointsMut<'_>, d, [x, y, z])?;
+                    rb::se3::act_one(g, s, d, par).map_err(|e| e.to_string())
+                },
+            );
+        }
+        let mut ins: Vec<&Arr<'_>> = p.arrs.iter().collect();
+        let np = ins.len();
+        ins.push(&pts);
+        map::<T>(py, &ins, out, Kind::V(3), threads, move |c, o, par| {
+            let g = vref!(
+                rb::PosesRef<'_>,
+                take(c, 0, np),
+                [a0, a1, a2, a3, a4, a5, a6]
+            )?;
+            let s = vref!(rb::PointsRef<'_>, take(c, np, 1), [x, y, z])?;
+            let d = vmut!(rb::PointsMut<'_>, o, [x, y, z])?;
+            rb::se3::act(g, s, d, par).map_err(|e| e.to_string())
+        })
+    })
+}
+
+/// Rotates points: `s_W = R s_B` (`UnitQuat::act`, `So3::act`).
+///
+/// rotation: one unit quaternion (4,) (w, x, y, z; normalised; zero or not finite is a
+/// ValueError) or one rotation matrix (3, 3) (row-major; it must be a rotation within 64 ε,
+/// else ValueError), applied to every point (`quat::act_one`, `so3::act_one`); or (N, 4)
+/// quaternions, quaternion i applied to point i (`quat::act`; a bad row gives a NaN row).
+/// points: (N, 3) or (3,), the dtype of the rotation. Returns (N, 3) in the memory order of
+/// `points`, or into `out`. Copies: one quaternion over C-ordered points and output goes
+/// through `quat::act_one_interleaved` (no copy); F-ordered points are three contiguous
+/// columns (no copy); otherwise C-ordered points are de-interleaved first (one pass).
+#[pyfunction]
+#[pyo3(signature = (rotation, points, *, out=None, threads=None))]
+pub fn rotate<'py>(
+    py: Python<'py>,
+    rotation: &Bound<'py, PyAny>,
+    points: &Bound<'py, PyAny>,
+    out: Option<&Bound<'py, PyAny>>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let pts = array(points, "points", Kind::V(3), true)?;
+    let ndim = rotation
+        .getattr("ndim")
+        .ok()
+        .and_then(|d| d.extract::<usize>().ok());
+    let shape: Option<Vec<usize>> = rotation
+        .getattr("shape")
+        .ok()
+        .and_then(|s| s.extract().ok());
+    if ndim == Some(2) && shape.as_deref().is_some_and(|s| s == [3, 3]) {
+        let r = array(rotation, "rotation", Kind::M, true)?;
+        let dt = same_dtype(&[&r, &pts])?;
+        return widths!(dt, T, rb, rc, {
+            let v = crate::array::element::<T>(&r)?;
+            let rows = [[v[0], v[1], v[2]], [v[3], v[4], v[5]], [v[6], v[7], v[8]]];
+            let g = rc::so3::So3::try_from_rows(rows).ok_or_else(|| {
+                PyValueError::new_err(
+                    "rotation is not a rotation matrix: it must be finite, orthogonal within \
+                     64 ε and have det > 0 (CONVENTIONS.md)",
+                )
+            })?;
+            map::<T>(py, &[&pts], out, Kind::V(3), threads, move |c, o, par| {
+                let s = vref!(rb::PointsRef<'_>, c[0], [x, y, z])?;
+                let d = vmut!(rb::PointsMut<'_>, o, [x, y, z])?;
+                rb::so3::act_one(g, s, d, par).map_err(|e| e.to_string())
+            })
+        });
+    }
+    if ndim == Some(3) {
+        return Err(PyTypeError::new_err(
+            "rotation: per-point matrices (N, 3, 3) are not taken; convert them with \
+             rigid.quat.from_mats first",
+        ));
+    }
+    let q = array(rotation, "rotation", Kind::V(4), true)?;
+    let dt = same_dtype(&[&q, &pts])?;
+    widths!(dt, T, rb, rc, {
+        if q.single {
+            let g = one(&crate::array::element::<T>(&q)?, "rotation", |v| {
+                rc::quat::UnitQuat::try_from_wxyz(v[0] as T, v[1] as T, v[2] as T, v[3] as T)
+            })?;
+            return broadcast::<T>(
+                py,
+                &pts,
+                out,
+                threads,
+                move |s, d, par| {
+                    rb::quat::act_one_interleaved(g, s, 3, 0, d, 3, 0, par)
+                        .map_err(|e| e.to_string())
+                },
+                move |c, d, par| {
+                    let s = vref!(rb::PointsRef<'_>, c, [x, y, z])?;
+                    let d = vmut!(rb::PointsMut<'_>, d, [x, y, z])?;
+                    rb::quat::act_one(g, s, d, par).map_err(|e| e.to_string())
+                },
+            );
+        }
+        map::<T>(
+            py,
+            &[&q, &pts],
+            out,
+            Kind::V(3),
+            threads,
+            move |c, o, par| {
+                let g = vref!(rb::QuatsRef<'_>, c[0], [w, x, y, z])?;
+                let s = vref!(rb::PointsRef<'_>, c[1], [x, y, z])?;
+                let d = vmut!(rb::PointsMut<'_>, o, [x, y, z])?;
+                rb::quat::act(g, s, d, par).map_err(|e| e.to_string())
+            },
+        )
+    })
+}
+
+/// Registers the functions of `rigid.points`.
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(transform, m)?)?;
+    m.add_function(wrap_pyfunction!(rotate, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,163 @@
+//! `rigid.average` and `rigid.registration`: reductions over a whole set
+//! (`rigid_batch::{f32,f64}::{average, registration}`).
+
+use crate::array::{Arr, Kind, array, run, same_dtype, same_rows, vref, widths};
+use numpy::PyArray1;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// The docstring of `rigid.average`.
+pub(crate) const AVERAGE_DOC: &str = "Averages of rotations (rigid_batch::{f32,f64}::average; \
+CONVENTIONS.md \"Averages\"): the geodesic (Karcher) mean of the lecture's Algorithm 1 from the \
+chordal start, or the chordal (Markley) average. Sums run in f64 for both widths.";
+
+/// The docstring of `rigid.registration`.
+pub(crate) const REGISTRATION_DOC: &str = "Point-set registration \
+(rigid_batch::{f32,f64}::registration; CONVENTIONS.md \"SE(3)\"): the pose B-from-A (and with \
+scale the similarity) minimising sum w_i |b_i - (s R a_i + t)|^2, by Kabsch with the reflection \
+fix and Umeyama's scale; sums and solve in f64.";
+
+/// The optional weights `(N,)` of `rows` rows, of the dtype of the data.
+fn weights<'py>(w: Option<&Bound<'py, PyAny>>, data: &Arr<'py>) -> PyResult<Option<Arr<'py>>> {
+    let Some(w) = w else { return Ok(None) };
+    let a = array(w, "weights", Kind::S, false)?;
+    same_dtype(&[data, &a])?;
+    same_rows(&[data, &a])?;
+    Ok(Some(a))
+}
+
+/// The average rotation of a set of quaternions (`average::average`).
+///
+/// quats: (N, 4) (w, x, y, z; any non-zero norm, either sign), float32 or float64. weights:
+/// optional (N,) of the same dtype, each finite and ≥ 0, not all zero (normalised to sum 1).
+/// method: "geodesic" (default; from the chordal average) or "chordal". tolerance: stop when
+/// ‖e‖ < tolerance (radians; default 1e-12 f64, 1e-6 f32); max_iterations: default 100.
+///
+/// Returns a dict: `average` (4,) canonical sign, `start` (4,), `iterations`, `residual` (‖e‖ at
+/// the average), `converged`, `unique`. Raises ValueError for an empty set, a bad weight (naming
+/// its row), all-zero weights, or a zero or non-finite quaternion (naming its row).
+#[pyfunction]
+#[pyo3(signature = (quats, weights=None, *, method="geodesic", tolerance=None, max_iterations=None, threads=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn average<'py>(
+    py: Python<'py>,
+    quats: &Bound<'py, PyAny>,
+    weights: Option<&Bound<'py, PyAny>>,
+    method: &str,
+    tolerance: Option<f64>,
+    max_iterations: Option<usize>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let q = array(quats, "quats", Kind::V(4), false)?;
+    let w = self::weights(weights, &q)?;
+    let method = match method {
+        "geodesic" => rigid_core::AverageMethod::Geodesic,
+        "chordal" => rigid_core::AverageMethod::Chordal,
+        m => {
+            return Err(PyValueError::new_err(format!(
+                "method {m:?}: expected \"geodesic\" or \"chordal\""
+            )));
+        }
+    };
+    if let Some(t) = tolerance
+        && !(t.is_finite() && t > 0.0)
+    {
+        return Err(PyValueError::new_err(format!(
+            "tolerance {t}: expected a finite positive number (radians)"
+        )));
+    }
+    widths!(q.dtype, T, rb, rc, {
+        let mut opts = rb::average::AverageOptions {
+            method,
+            ..Default::default()
+        };
+        if let Some(t) = tolerance {
+            opts.tolerance = t as T;
+        }
+        if let Some(m) = max_iterations {
+            opts.max_iterations = m;
+        }
+        let rq = q.read::<T>()?;
+        let sq = rq.src()?;
+        let rw = w.as_ref().map(|w| w.read::<T>()).transpose()?;
+        let sw = rw.as_ref().map(|r| r.src()).transpose()?;
+        let r = run(py, threads, move |par| {
+            let c = sq.columns();
+            let qs = vref!(rb::QuatsRef<'_>, c, [w, x, y, z])?;
+            let wc = sw.map(|s| s.columns());
+            let ws = wc.as_ref().and_then(|c| c.first()).map(|c| &**c);
+            rb::average::average(qs, ws, &opts, par).map_err(|e| e.to_string())
+        })?;
+        let d = PyDict::new(py);
+        d.set_item("average", PyArray1::from_slice(py, &r.average.to_wxyz()))?;
+        d.set_item("start", PyArray1::from_slice(py, &r.start.to_wxyz()))?;
+        d.set_item("iterations", r.iterations)?;
+        d.set_item("residual", f64::from(r.residual))?;
+        d.set_item("converged", r.converged)?;
+        d.set_item("unique", r.unique)?;
+        Ok(d)
+    })
+}
+
+/// The transform B-from-A that best maps points `a` onto points `b`: `b_i ≈ s R a_i + t`
+/// (`registration::register`; Kabsch with the reflection fix, Umeyama's scale with
+/// `scale=True`).
+///
+/// a, b: (N, 3), same dtype and N; weights: optional (N,) of that dtype, each finite and ≥ 0.
+/// Returns a dict: `pose` (7,) (tx, ty, tz, qw, qx, qy, qz; qw ≥ 0) B-from-A, `scale` (1.0
+/// without scale), `rmsd`, `singular_values` (3,) float64. Raises ValueError for lengths,
+/// non-finite values or negative weights (naming the row), fewer than 3 points of positive
+/// weight, a zero total weight, collinear or coincident points.
+#[pyfunction]
+#[pyo3(signature = (a, b, weights=None, *, scale=false, threads=None))]
+pub fn register<'py>(
+    py: Python<'py>,
+    a: &Bound<'py, PyAny>,
+    b: &Bound<'py, PyAny>,
+    weights: Option<&Bound<'py, PyAny>>,
+    scale: bool,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let a = array(a, "a", Kind::V(3), false)?;
+    let b = array(b, "b", Kind::V(3), false)?;
+    let dt = same_dtype(&[&a, &b])?;
+    same_rows(&[&a, &b])?;
+    let w = self::weights(weights, &a)?;
+    widths!(dt, T, rb, rc, {
+        let (ra, rb_) = (a.read::<T>()?, b.read::<T>()?);
+        let (sa, sb) = (ra.src()?, rb_.src()?);
+        let rw = w.as_ref().map(|w| w.read::<T>()).transpose()?;
+        let sw = rw.as_ref().map(|r| r.src()).transpose()?;
+        let r = run(py, threads, move |par| {
+            let (ca, cb) = (sa.columns(), sb.columns());
+            let pa = vref!(rb::PointsRef<'_>, ca, [x, y, z])?;
+            let pb = vref!(rb::PointsRef<'_>, cb, [x, y, z])?;
+            let wc = sw.map(|s| s.columns());
+            let ws = wc.as_ref().and_then(|c| c.first()).map(|c| &**c);
+            rb::registration::register(pa, pb, ws, scale, par).map_err(|e| e.to_string())
+        })?;
+        let t = r.pose.translation();
+        let q = r.pose.rotation().to_wxyz();
+        let pose: [T; 7] = [t.x, t.y, t.z, q[0], q[1], q[2], q[3]];
+        let d = PyDict::new(py);
+        d.set_item("pose", PyArray1::from_slice(py, &pose))?;
+        d.set_item("scale", f64::from(r.scale))?;
+        d.set_item("rmsd", f64::from(r.rmsd))?;
+        d.set_item(
+            "singular_values",
+            PyArray1::from_slice(py, &r.singular_values),
+        )?;
+        Ok(d)
+    })
+}
+
+/// Registers the functions of `rigid.average`.
+pub(crate) fn register_average(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(average, m)?)
+}
+
+/// Registers the functions of `rigid.registration`.
+pub(crate) fn register_registration(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(register, m)?)
+}
