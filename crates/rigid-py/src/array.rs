@@ -112,17 +112,15 @@ fn dtype_of(a: &Bound<'_, PyUntypedArray>, name: &str) -> PyResult<Dtype> {
 }
 
 fn as_ndarray<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, PyUntypedArray>> {
-    obj.cast::<PyUntypedArray>()
-        .map(|a| a.clone())
-        .map_err(|_| {
-            let t = obj
-                .get_type()
-                .name()
-                .map_or_else(|_| "?".to_string(), |n| n.to_string());
-            PyTypeError::new_err(format!(
-                "{name} must be a numpy.ndarray of float32 or float64, got {t}"
-            ))
-        })
+    obj.cast::<PyUntypedArray>().cloned().map_err(|_| {
+        let t = obj
+            .get_type()
+            .name()
+            .map_or_else(|_| "?".to_string(), |n| n.to_string());
+        PyTypeError::new_err(format!(
+            "{name} must be a numpy.ndarray of float32 or float64, got {t}"
+        ))
+    })
 }
 
 /// Checks `obj` as an array of `kind` elements: `(N, …)`, or one element when `single_ok`.
@@ -327,7 +325,7 @@ pub(crate) fn output<'py, T: Elem>(
         ));
     }
     a.cast::<PyArrayDyn<T>>()
-        .map(|t| t.clone())
+        .cloned()
         .map_err(|_| PyTypeError::new_err("out: unexpected dtype"))
 }
 

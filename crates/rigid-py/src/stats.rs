@@ -93,7 +93,7 @@ pub fn average<'py>(
         d.set_item("average", PyArray1::from_slice(py, &r.average.to_wxyz()))?;
         d.set_item("start", PyArray1::from_slice(py, &r.start.to_wxyz()))?;
         d.set_item("iterations", r.iterations)?;
-        d.set_item("residual", f64::from(r.residual))?;
+        d.set_item("residual", wide(r.residual))?;
         d.set_item("converged", r.converged)?;
         d.set_item("unique", r.unique)?;
         Ok(d)
@@ -142,8 +142,8 @@ pub fn register<'py>(
         let pose: [T; 7] = [t.x, t.y, t.z, q[0], q[1], q[2], q[3]];
         let d = PyDict::new(py);
         d.set_item("pose", PyArray1::from_slice(py, &pose))?;
-        d.set_item("scale", f64::from(r.scale))?;
-        d.set_item("rmsd", f64::from(r.rmsd))?;
+        d.set_item("scale", wide(r.scale))?;
+        d.set_item("rmsd", wide(r.rmsd))?;
         d.set_item(
             "singular_values",
             PyArray1::from_slice(py, &r.singular_values),
@@ -160,4 +160,9 @@ pub(crate) fn register_average(m: &Bound<'_, PyModule>) -> PyResult<()> {
 /// Registers the functions of `rigid.registration`.
 pub(crate) fn register_registration(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(register, m)?)
+}
+
+/// A result number of either width as a Python float.
+fn wide(x: impl Into<f64>) -> f64 {
+    x.into()
 }

@@ -1,0 +1,59 @@
+"""Every call releases the GIL while its kernel runs; the package imports without threads."""
+
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+
+import rigid
+
+
+def test_gil_released_during_a_long_call():
+    rv = np.random.default_rng(30).normal(size=(4_000_000, 3))
+    count = 0
+    stop = threading.Event()
+
+    def spin():
+        nonlocal count
+        while not stop.is_set():
+            count += 1
+
+    rigid.quat.exp(rv[:10], threads=1)  # warm up
+    t = threading.Thread(target=spin)
+    t.start()
+    time.sleep(0.05)
+    before = count
+    start = time.perf_counter()
+    for _ in range(3):
+        rigid.so3.exp(rv, threads=1)
+    elapsed = time.perf_counter() - start
+    during = count - before
+    stop.set()
+    t.join()
+    # The counter thread must have run while the kernels held no GIL: with the GIL held it would
+    # be starved for the whole call (a switch interval is 5 ms; the calls take far longer).
+    assert elapsed > 0.05
+    assert during > 1000, (during, elapsed)
+
+
+def test_import_starts_no_threads():
+    code = "import threading, os, rigid; print(len(os.listdir('/proc/self/task')))"
+    n = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert int(n.stdout) == 1, n.stdout
+
+
+def test_nothing_panics_on_hostile_inputs():
+    # Wrong-dtype poses in tuples, zero-size matrices, huge values: exceptions or numbers only.
+    huge = np.full((3, 4), 1e308)
+    assert np.isfinite(rigid.quat.normalize(huge)).all()
+    tiny = np.full((3, 4), 1e-320)
+    assert np.isfinite(rigid.quat.normalize(tiny)).all()
+    for bad in [(np.zeros((2, 3), np.float32), np.zeros((2, 4))), (np.zeros(3), np.zeros((2, 4)))]:
+        try:
+            rigid.se3.inverse(bad)
+        except (TypeError, ValueError):
+            pass
+    assert rigid.se3.exp(np.zeros((0, 6))).shape == (0, 7)
+    assert rigid.euler.from_quats(np.zeros((0, 4)))[1].shape == (0,)
