@@ -98,3 +98,20 @@ def test_average_and_register_errors_name_the_row():
     nan[4, 1] = np.nan
     with pytest.raises(ValueError, match="4"):
         rigid.registration.register(nan, a)
+
+
+def test_every_function_has_a_stub_and_a_docstring():
+    import ast
+    import pathlib
+
+    root = pathlib.Path(rigid.__file__).parent
+    for name in ("quat", "so3", "se3", "euler", "points", "average", "registration"):
+        mod = getattr(rigid, name)
+        public = {f for f in dir(mod) if not f.startswith("_")}
+        stub = ast.parse((root / f"{name}.pyi").read_text())
+        stubbed = {d.name for d in stub.body if isinstance(d, ast.FunctionDef)}
+        assert public == stubbed, (name, public ^ stubbed)
+        for f in public:
+            doc = getattr(mod, f).__doc__
+            assert doc and len(doc) > 80, (name, f)
+        assert mod.__doc__

@@ -12,30 +12,30 @@ import rigid
 
 def test_gil_released_during_a_long_call():
     rv = np.random.default_rng(30).normal(size=(4_000_000, 3))
-    count = 0
+    stamps = []
     stop = threading.Event()
 
     def spin():
-        nonlocal count
+        k = 0
         while not stop.is_set():
-            count += 1
+            k += 1
+            if k % 100 == 0:
+                stamps.append(time.perf_counter())
 
     rigid.quat.exp(rv[:10], threads=1)  # warm up
     t = threading.Thread(target=spin)
     t.start()
     time.sleep(0.05)
-    before = count
     start = time.perf_counter()
-    for _ in range(3):
-        rigid.so3.exp(rv, threads=1)
-    elapsed = time.perf_counter() - start
-    during = count - before
+    rigid.so3.exp(rv, threads=1)
+    end = time.perf_counter()
     stop.set()
     t.join()
-    # The counter thread must have run while the kernels held no GIL: with the GIL held it would
-    # be starved for the whole call (a switch interval is 5 ms; the calls take far longer).
-    assert elapsed > 0.05
-    assert during > 1000, (during, elapsed)
+    # With the GIL held, the counter thread can run at most one switch interval (5 ms) after
+    # `start` is read and none until the call returns: count its progress well inside the call.
+    inside = [s for s in stamps if start + 0.015 < s < end - 0.005]
+    assert end - start > 0.03, end - start
+    assert len(inside) > 10, (len(inside), end - start)
 
 
 def test_import_starts_no_threads():
