@@ -215,7 +215,7 @@ impl<'py> Arr<'py> {
 }
 
 impl<T: Elem> Read<'_, T> {
-    /// The data and its layout, to be split into columns by [`columns`] (no GIL needed).
+    /// The data and its layout, to be split into columns by [`Src::columns`] (no GIL needed).
     pub(crate) fn src(&self) -> PyResult<Src<'_, T>> {
         let data = self
             .ro

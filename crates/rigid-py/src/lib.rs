@@ -8,7 +8,7 @@
 //! row-major `(N, 3, 3)`.
 //!
 //! Every call checks dtypes (float32 or float64, kept as given; anything else is a `TypeError`)
-//! and shapes (`TypeError`), reads C- or F-ordered arrays (see [`array`] for which copies),
+//! and shapes (`TypeError`), reads C- or F-ordered arrays (see the `array` module for which copies),
 //! releases the GIL while the kernel runs and runs on `threads` threads (`None`: every core;
 //! pools are created on first use, never at import). Errors the batch crate reports with a row
 //! (averages, registration) are `ValueError`s naming the row; bad rotation rows give NaN rows,
