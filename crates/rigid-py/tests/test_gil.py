@@ -35,7 +35,9 @@ def test_gil_released_during_a_long_call():
     # `start` is read and none until the call returns: count its progress well inside the call.
     inside = [s for s in stamps if start + 0.015 < s < end - 0.005]
     assert end - start > 0.03, end - start
-    assert len(inside) > 10, (len(inside), end - start)
+    # Measured: ~50 000 stamps inside a 1 s call with the GIL released, ~50 with it held (a
+    # build whose calls skipped `py.detach`).
+    assert len(inside) > 1000, (len(inside), end - start)
 
 
 def test_import_starts_no_threads():
