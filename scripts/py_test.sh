@@ -2,9 +2,11 @@
 # Builds the Python package `rigid` (crates/rigid-py, distribution rigid-motion) with maturin,
 # installs it into the repository's .venv and runs its pytest suite (crates/rigid-py/tests).
 #
-# The extension is built with the `py-test` profile of the root Cargo.toml (release without LTO,
-# 16 codegen units: fast enough to build on CI's 2 cores) into the workspace's target/, so
-# repeated runs rebuild only what changed. Prints how long the build and the tests took.
+# The extension is built with Cargo's `dev` profile (the workspace's: its third-party crates at
+# opt-level 2, shared with the `cargo test` build in target/debug, so CI's 2 cores compile
+# little more than the binding), or the profile in RIGID_PY_PROFILE (`py-test`: release without
+# LTO; `release` for timing), into the workspace's target/, so repeated runs rebuild only what
+# changed. Prints how long the build and the tests took.
 # Usage: scripts/py_test.sh [extra pytest args]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,10 +23,12 @@ pip=("$py" -m pip install --quiet --disable-pip-version-check)
 "$py" -c 'import maturin' 2>/dev/null || "${pip[@]}" 'maturin>=1.9.4,<2'
 
 start=$(date +%s)
-rm -rf target/wheels/py-test
+profile="${RIGID_PY_PROFILE:-dev}"
+wheels="target/wheels/$profile"
+rm -rf "$wheels"
 "$venv/bin/maturin" build --quiet --manifest-path crates/rigid-py/Cargo.toml \
-    --profile py-test --interpreter "$py" --out target/wheels/py-test
-"${pip[@]}" --force-reinstall --no-deps target/wheels/py-test/*.whl
+    --profile "$profile" --interpreter "$py" --out "$wheels"
+"${pip[@]}" --force-reinstall --no-deps "$wheels"/*.whl
 built=$(date +%s)
 echo "== rigid-py built and installed in $((built - start)) s"
 

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The project's test command: every crate's unit, integration and doc tests, plus the checks
+# The project's test command: every crate's unit, integration and doc tests, the Python
+# package's pytest suite (scripts/py_test.sh builds and installs it into .venv), plus the checks
 # of rigid's files by real clients (pyarrow, polars and DuckDB for Arrow and Parquet, laspy with
 # its lazrs backend for LAS/LAZ) and the differential check of `rigid` against scipy
 # (scripts/scipy_check.py).
@@ -45,3 +46,9 @@ fi
 
 cargo test --workspace --all-targets "$@"
 cargo test --workspace --doc "$@"
+# The Python package (crates/rigid-py): built with maturin into .venv, then its pytest suite.
+if command -v python3 >/dev/null 2>&1 || [[ -x "$venv/bin/python" ]]; then
+    scripts/py_test.sh
+else
+    echo "== python3 not found; the Python package tests are skipped"
+fi
