@@ -38,10 +38,15 @@ fn unregister(live: &mut Vec<PathBuf>, temp: &Path) {
     }
 }
 
-/// Creates a new temporary file beside the output `target` (in `dir`, named after `file_name`)
-/// and registers it, both under the registry's lock, so an interrupt cannot fall between the
-/// two.
-fn create_temp(dir: &Path, file_name: &OsStr, target: &Path) -> Result<(File, PathBuf)> {
+/// Creates a new temporary entry beside the output `target` (in `dir`, named after
+/// `file_name`) with `make` (a file or a directory) and registers it, both under the registry's
+/// lock, so an interrupt cannot fall between the two.
+fn create_registered<T>(
+    dir: &Path,
+    file_name: &OsStr,
+    target: &Path,
+    make: impl Fn(&Path) -> std::io::Result<T>,
+) -> Result<(T, PathBuf)> {
     let mut live = live_temps();
     loop {
         let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
@@ -50,14 +55,10 @@ fn create_temp(dir: &Path, file_name: &OsStr, target: &Path) -> Result<(File, Pa
             file_name.to_string_lossy(),
             std::process::id()
         ));
-        match std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&temp)
-        {
-            Ok(f) => {
+        match make(&temp) {
+            Ok(made) => {
                 live.push(temp.clone());
-                return Ok((f, temp));
+                return Ok((made, temp));
             }
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
             Err(source) => {
@@ -71,11 +72,21 @@ fn create_temp(dir: &Path, file_name: &OsStr, target: &Path) -> Result<(File, Pa
     }
 }
 
+/// A new registered temporary file beside the output `target` ([`create_registered`]).
+fn create_temp(dir: &Path, file_name: &OsStr, target: &Path) -> Result<(File, PathBuf)> {
+    create_registered(dir, file_name, target, |temp| {
+        std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(temp)
+    })
+}
+
 /// Writes `bytes` to the file `path` atomically, for outputs that are not Arrow (a JSON
 /// report, an SVG): a registered temporary file beside it (removed by
 /// [`abandon_all_and_exit`] on an interrupt), fsync, then a rename over `path`; on any
 /// failure the temporary file is removed and a previous `path` stays as it was. `path` is
-/// resolved as an [`IpcWriter`] OUT is: through its symlinks (the link's target is replaced),
+/// resolved as an [`IpcWriter`](super::IpcWriter) OUT is: through its symlinks (the link's target is replaced),
 /// and a FIFO or device is written directly (not atomically).
 ///
 /// # Errors
@@ -133,29 +144,7 @@ pub fn abandon_all_and_exit(code: i32) -> ! {
 /// [`abandon_all_and_exit`] on a signal.
 pub(super) fn create_temp_dir(out: &Path) -> Result<PathBuf> {
     let (dir, file_name) = dir_and_name(out)?;
-    let mut live = live_temps();
-    loop {
-        let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
-        let temp = dir.join(format!(
-            ".{}.tmp-{}-{n}",
-            file_name.to_string_lossy(),
-            std::process::id()
-        ));
-        match std::fs::create_dir(&temp) {
-            Ok(()) => {
-                live.push(temp.clone());
-                return Ok(temp);
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
-            Err(source) => {
-                return Err(Error::Io {
-                    path: out.to_owned(),
-                    op: "create",
-                    source,
-                });
-            }
-        }
-    }
+    Ok(create_registered(&dir, file_name, out, |temp| std::fs::create_dir(temp))?.1)
 }
 
 /// Unregisters a temporary directory of [`create_temp_dir`], removing it (and what it holds)

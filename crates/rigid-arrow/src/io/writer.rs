@@ -29,7 +29,7 @@ enum WInner {
 /// only by [`IpcWriter::finish`]; dropped without `finish`, the temporary file is removed. On
 /// stdout (or any sink), dropping without `finish` leaves the stream without its end-of-stream
 /// marker (the file format without its footer), so readers see it was cut short. Every write
-/// failure is an [`Error::Write`] naming OUT.
+/// failure is an [`Error::Write`](crate::Error::Write) naming OUT.
 ///
 /// A file OUT is first resolved through its symlinks: the temporary file is written beside the
 /// link's final target and renamed over that target, so the link stays a link and its target
@@ -39,7 +39,7 @@ enum WInner {
 /// and written directly, in the format its extension or the explicit choice gives: no
 /// temporary file, no rename, so such an output is NOT atomic (an error or interrupt leaves
 /// what was written, and the reader sees a stream without its end). A terminal is refused. A
-/// directory OUT is an [`Error::Output`] from [`IpcWriter::check_output`], before anything is
+/// directory OUT is an [`Error::Output`](crate::Error::Output) from [`IpcWriter::check_output`], before anything is
 /// read or created.
 pub struct IpcWriter {
     inner: WInner,
@@ -78,7 +78,7 @@ impl IpcWriter {
     /// regular file. Returns the format.
     ///
     /// # Errors
-    /// [`Error::Output`] (a usage error).
+    /// [`Error::Output`](crate::Error::Output) (a usage error).
     pub fn check_output(out: &str, explicit: Option<OutputFormat>) -> Result<OutputFormat> {
         let format = OutputFormat::resolve(out, explicit)?;
         if !matches!(format, OutputFormat::File | OutputFormat::Stream) {
@@ -116,10 +116,10 @@ impl IpcWriter {
     /// [`IpcWriter::check_output`]).
     ///
     /// # Errors
-    /// [`Error::Output`] as [`IpcWriter::check_output`] (nothing is created then), and for a
-    /// directory or a terminal OUT; [`Error::SameFile`] (also through a symlink);
-    /// [`Error::Io`] when the temporary file cannot be created or a special OUT cannot be
-    /// opened; [`Error::Write`] when the schema cannot be written.
+    /// [`Error::Output`](crate::Error::Output) as [`IpcWriter::check_output`] (nothing is created then), and for a
+    /// directory or a terminal OUT; [`Error::SameFile`](crate::Error::SameFile) (also through a symlink);
+    /// [`Error::Io`](crate::Error::Io) when the temporary file cannot be created or a special OUT cannot be
+    /// opened; [`Error::Write`](crate::Error::Write) when the schema cannot be written.
     pub fn create_as(
         out: &str,
         explicit: Option<OutputFormat>,
@@ -165,7 +165,7 @@ impl IpcWriter {
     /// Write the stream format to any sink (e.g. stdout), naming it `name` in messages.
     ///
     /// # Errors
-    /// [`Error::Write`] when the schema cannot be written.
+    /// [`Error::Write`](crate::Error::Write) when the schema cannot be written.
     pub fn to_writer(
         name: &str,
         sink: Box<dyn Write + Send>,
@@ -197,7 +197,7 @@ impl IpcWriter {
     /// Write one batch (its schema must be the writer's).
     ///
     /// # Errors
-    /// [`Error::Write`] naming OUT (a full disk, a file-size limit, a closed pipe, a batch of
+    /// [`Error::Write`](crate::Error::Write) naming OUT (a full disk, a file-size limit, a closed pipe, a batch of
     /// another schema).
     pub fn write(&mut self, batch: &RecordBatch) -> Result<()> {
         let r = match &mut self.inner {
@@ -217,7 +217,7 @@ impl IpcWriter {
     /// and rename the temporary file over OUT.
     ///
     /// # Errors
-    /// [`Error::Write`] naming OUT when writing, flushing or syncing fails; [`Error::Io`] when
+    /// [`Error::Write`](crate::Error::Write) naming OUT when writing, flushing or syncing fails; [`Error::Io`](crate::Error::Io) when
     /// the rename fails. The temporary file is removed on failure.
     pub fn finish(mut self) -> Result<()> {
         let name = self.name.clone();
