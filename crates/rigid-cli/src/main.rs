@@ -501,8 +501,15 @@ fn install_signal_handler() {
     }
 }
 
+/// The message of the last panic, kept by the panic hook for [`main`]'s report.
+static LAST_PANIC: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
+
 fn main() -> ExitCode {
-    // A last resort: a bug must still end in one line and exit code 1, not a backtrace.
+    // A last resort: a bug must still end in one line and exit code 1, not a backtrace, with
+    // the temporary outputs removed. The hook only keeps the message: a panic that code inside
+    // rigid catches on purpose (a dependency's assertion on corrupt input, turned into a data
+    // error) must stay silent; one that reaches `main` unwinds (destructors remove temporary
+    // files) and is reported there.
     std::panic::set_hook(Box::new(|info| {
         let msg = info
             .payload()
@@ -514,12 +521,26 @@ fn main() -> ExitCode {
             .location()
             .map(|l| format!(" at {}:{}", l.file(), l.line()))
             .unwrap_or_default();
-        eprintln!(
-            "error: internal error (please report): {}{at}",
-            msg.replace('\n', " ")
-        );
-        std::process::exit(1);
+        let text = format!("{}{at}", msg.replace('\n', " "));
+        *LAST_PANIC
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner) = Some(text);
     }));
+    match std::panic::catch_unwind(real_main) {
+        Ok(code) => code,
+        Err(_) => {
+            let msg = LAST_PANIC
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                .take()
+                .unwrap_or_else(|| "unknown".to_owned());
+            eprintln!("error: internal error (please report): {msg}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn real_main() -> ExitCode {
     install_signal_handler();
     let cli = match Cli::try_parse() {
         Ok(c) => c,

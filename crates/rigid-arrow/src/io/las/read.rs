@@ -276,11 +276,21 @@ pub(super) fn open(path: &str) -> Result<Box<dyn BatchSource>> {
     let size = f.metadata().map_err(io_err(path, "read"))?.len();
     let checked = check_header(&mut f, path, size)?;
     f.seek(SeekFrom::Start(0)).map_err(io_err(path, "read"))?;
-    let reader = LasReader::with_options(
-        BufReader::with_capacity(1 << 20, f),
-        ReaderOptions::default(),
-    )
-    .map_err(|e| {
+    // The las crate's header arithmetic can overflow on a header that lies (a panic where
+    // overflow checks are on): a malformed file, never a panic.
+    let opened = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        LasReader::with_options(
+            BufReader::with_capacity(1 << 20, f),
+            ReaderOptions::default(),
+        )
+    }))
+    .map_err(|_| {
+        malformed(
+            path,
+            "the LAS header's sizes overflow: not a LAS file as written",
+        )
+    })?;
+    let reader = opened.map_err(|e| {
         let what = if checked.compressed {
             "the LAS header or the LAZ chunk table"
         } else {
