@@ -18,6 +18,11 @@ pub const PARALLEL_THRESHOLD: usize = 32 * 1024;
 /// aligned buffer stay aligned).
 pub const CHUNK: usize = 16 * 1024;
 
+/// The rows a checked kernel body tests together before it runs them on its fast lane (the
+/// rows that need normalising are rare; one in a block sends the block down the full lane).
+/// 1 Ki rows: the block's inputs stay in L1/L2 between the test and the run.
+pub const AS_IS_BLOCK: usize = 1024;
+
 /// Parallelism of a kernel call, as in faer. Batches below [`PARALLEL_THRESHOLD`] elements run
 /// serially whatever is asked.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

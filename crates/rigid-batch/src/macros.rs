@@ -72,7 +72,88 @@ pub(crate) use rows;
 /// `a`, `b` are the rows of element `i`, `s` is the struct, `M` the multiply-add.
 /// `body!(Name … : (b: BRef) => inplace o: OMut, <M> |s| expr);` is the in-place form: the body
 /// takes `(o, inputs…)` (the in-out view first) and `o` is also the row of element `i`.
+///
+/// `… <M> |s| as_is(check) => fast, else full);` is the checked form of either: the rows go in
+/// blocks of [`crate::exec::AS_IS_BLOCK`]; a block whose every row passes `check` (a `bool` of
+/// the rows, e.g. "every quaternion is unit to rounding") is written by `fast`, any other block
+/// by `full` (out of place: `fast` and `check` in one pass, the block written again by `full`
+/// when a row fails; in place, where the inputs are overwritten: `check` first).
+/// `fast` must give the same bits as `full` on the rows `check` passes (it skips work that
+/// leaves such rows unchanged), so the result never depends on how rows fall into blocks.
 macro_rules! body {
+    ($Body:ident $({ $($p:ident : $pt:ty),* $(,)? })? : ($($v:ident : $V:ident),*) => $o:ident : $O:ident, <$m:ident> |$s:ident| as_is($c:expr) => $e:expr, else $full:expr) => {
+        #[derive(Clone, Copy)]
+        struct $Body { $($($p: $pt),*)? }
+        impl<'a> $crate::exec::Body<($($V<'a>,)* $O<'a>,)> for $Body {
+            const OUT: usize = [$(stringify!($v)),*].len();
+            #[inline(always)]
+            #[allow(unused_variables)]
+            fn run<$m: $crate::simd::Madd>(self, ($($v,)* $o,): ($($V<'a>,)* $O<'a>,)) {
+                let $s = self;
+                let n = $crate::exec::RowsMut::n(&$o);
+                $(let $v = $crate::exec::RowsRef::cut($v, n);)*
+                let mut out = $crate::exec::RowsMut::cut($o, n);
+                let mut start = 0;
+                while start < n {
+                    let end = (start + $crate::exec::AS_IS_BLOCK).min(n);
+                    // The fast lane and the test in one pass over the block (the inputs are
+                    // loaded once); a block with a row that fails the test is written again.
+                    let mut as_is = true;
+                    for i in start..end {
+                        $(let $v = $crate::exec::RowsRef::get(&$v, i);)*
+                        as_is &= $c;
+                        $crate::exec::RowsMut::set(&mut out, i, $e);
+                    }
+                    if !as_is {
+                        for i in start..end {
+                            $(let $v = $crate::exec::RowsRef::get(&$v, i);)*
+                            $crate::exec::RowsMut::set(&mut out, i, $full);
+                        }
+                    }
+                    start = end;
+                }
+            }
+        }
+    };
+    ($Body:ident $({ $($p:ident : $pt:ty),* $(,)? })? : ($($v:ident : $V:ident),*) => inplace $o:ident : $O:ident, <$m:ident> |$s:ident| as_is($c:expr) => $e:expr, else $full:expr) => {
+        #[derive(Clone, Copy)]
+        struct $Body { $($($p: $pt),*)? }
+        impl<'a> $crate::exec::Body<($O<'a>, $($V<'a>,)*)> for $Body {
+            const OUT: usize = 0;
+            #[inline(always)]
+            #[allow(unused_variables)]
+            fn run<$m: $crate::simd::Madd>(self, ($o, $($v,)*): ($O<'a>, $($V<'a>,)*)) {
+                let $s = self;
+                let n = $crate::exec::RowsMut::n(&$o);
+                $(let $v = $crate::exec::RowsRef::cut($v, n);)*
+                let mut out = $crate::exec::RowsMut::cut($o, n);
+                let mut start = 0;
+                while start < n {
+                    let end = (start + $crate::exec::AS_IS_BLOCK).min(n);
+                    let mut as_is = true;
+                    for i in start..end {
+                        $(let $v = $crate::exec::RowsRef::get(&$v, i);)*
+                        let $o = $crate::exec::RowsMut::get(&out, i);
+                        as_is &= $c;
+                    }
+                    if as_is {
+                        for i in start..end {
+                            $(let $v = $crate::exec::RowsRef::get(&$v, i);)*
+                            let $o = $crate::exec::RowsMut::get(&out, i);
+                            $crate::exec::RowsMut::set(&mut out, i, $e);
+                        }
+                    } else {
+                        for i in start..end {
+                            $(let $v = $crate::exec::RowsRef::get(&$v, i);)*
+                            let $o = $crate::exec::RowsMut::get(&out, i);
+                            $crate::exec::RowsMut::set(&mut out, i, $full);
+                        }
+                    }
+                    start = end;
+                }
+            }
+        }
+    };
     ($Body:ident $({ $($p:ident : $pt:ty),* $(,)? })? : ($($v:ident : $V:ident),*) => $o:ident : $O:ident, <$m:ident> |$s:ident| $e:expr) => {
         #[derive(Clone, Copy)]
         struct $Body { $($($p: $pt),*)? }

@@ -5,11 +5,13 @@
 //! poses world-from-body `(p, q)`.
 
 use super::Real;
-use super::lanemath::pose::unit_pose;
 use super::lanemath::pose::{
     Pose, Q, Slice, compose_lane, exp_lane, log_lane, ominus_lane, qconj, qmul,
 };
-use super::lanemath::quat::{exp_quat_lane, log_quat_lane, normalize_lane, read_unit_lane};
+use super::lanemath::pose::{pose_reads_as_is, unit_pose};
+use super::lanemath::quat::{
+    exp_quat_lane, log_quat_lane, normalize_lane, quat_reads_as_is, read_unit_lane,
+};
 use super::soa::{PosesMut, PosesRef, QuatsMut, QuatsRef};
 use crate::Par;
 use crate::error::{LengthMismatch, check_len};
@@ -22,29 +24,50 @@ fn normalize_q<M: Madd>(q: Q) -> Q {
     normalize_lane::<M>(q[0], q[1], q[2], q[3])
 }
 
-/// `a exp(t log(a⁻¹ b))`, normalised (`UnitQuat::slerp`).
+/// A quaternion row as read ([`read_unit_lane`]).
+#[inline(always)]
+fn read_q<M: Madd>(q: Q) -> Q {
+    read_unit_lane::<M>(q[0], q[1], q[2], q[3])
+}
+
+/// Whether both quaternion rows are read as they are ([`quat_reads_as_is`]).
+#[inline(always)]
+fn as_is_q<M: Madd>(a: Q, b: Q) -> bool {
+    quat_reads_as_is::<M>(a[0], a[1], a[2], a[3]) & quat_reads_as_is::<M>(b[0], b[1], b[2], b[3])
+}
+
+/// Whether both pose rows are read as they are ([`pose_reads_as_is`]).
+#[inline(always)]
+fn as_is_pose<M: Madd>(a: Pose, b: Pose) -> bool {
+    pose_reads_as_is::<M>(a) & pose_reads_as_is::<M>(b)
+}
+
+/// `a exp(t log(a⁻¹ b))`, normalised (`UnitQuat::slerp`), of two rows as read.
 #[inline(always)]
 fn slerp_lane<M: Madd>(a: Q, b: Q, t: Real) -> Q {
-    let a = read_unit_lane::<M>(a[0], a[1], a[2], a[3]);
-    let b = read_unit_lane::<M>(b[0], b[1], b[2], b[3]);
     let d = qmul::<M>(qconj(a), b);
     let w = log_quat_lane::<M>(d[0], d[1], d[2], d[3]);
     let e = exp_quat_lane::<M>(t * w[0], t * w[1], t * w[2]);
     normalize_q::<M>(qmul::<M>(a, e))
 }
 
-/// `a Exp(t Log(a⁻¹ b))` (`Se3::interpolate`).
+/// `a Exp(t Log(a⁻¹ b))` (`Se3::interpolate`) of two rows as read.
 #[inline(always)]
 fn interpolate_lane<M: Madd>(a: Pose, b: Pose, t: Real) -> Pose {
-    let (a, b) = (unit_pose::<M>(a), unit_pose::<M>(b));
     let z = log_lane::<M>(ominus_lane::<M>(b, a));
     compose_lane::<M>(a, exp_lane::<M>(z.map(|c| c * t)))
 }
 
-body!(Slerp: (a: QuatsRef, b: QuatsRef, t: Slice) => o: QuatsMut, <M> |s| slerp_lane::<M>(a, b, t));
-body!(SlerpOne { t: Real }: (a: QuatsRef, b: QuatsRef) => o: QuatsMut, <M> |s| slerp_lane::<M>(a, b, s.t));
-body!(Interp: (a: PosesRef, b: PosesRef, t: Slice) => o: PosesMut, <M> |s| interpolate_lane::<M>(a, b, t));
-body!(InterpOne { t: Real }: (a: PosesRef, b: PosesRef) => o: PosesMut, <M> |s| interpolate_lane::<M>(a, b, s.t));
+body!(Slerp: (a: QuatsRef, b: QuatsRef, t: Slice) => o: QuatsMut, <M> |s| as_is(as_is_q::<M>(a, b))
+    => slerp_lane::<M>(a, b, t), else slerp_lane::<M>(read_q::<M>(a), read_q::<M>(b), t));
+body!(SlerpOne { t: Real }: (a: QuatsRef, b: QuatsRef) => o: QuatsMut, <M> |s| as_is(as_is_q::<M>(a, b))
+    => slerp_lane::<M>(a, b, s.t), else slerp_lane::<M>(read_q::<M>(a), read_q::<M>(b), s.t));
+body!(Interp: (a: PosesRef, b: PosesRef, t: Slice) => o: PosesMut, <M> |s| as_is(as_is_pose::<M>(a, b))
+    => interpolate_lane::<M>(a, b, t),
+    else interpolate_lane::<M>(unit_pose::<M>(a), unit_pose::<M>(b), t));
+body!(InterpOne { t: Real }: (a: PosesRef, b: PosesRef) => o: PosesMut, <M> |s| as_is(as_is_pose::<M>(a, b))
+    => interpolate_lane::<M>(a, b, s.t),
+    else interpolate_lane::<M>(unit_pose::<M>(a), unit_pose::<M>(b), s.t));
 
 /// Batch slerp, element-wise: `out[i] = a_i exp(t_i log(a_i⁻¹ b_i))` along the shorter arc,
 /// normalised (`UnitQuat::slerp`: `a` at t = 0, the rotation of `b` at t = 1; any real t

@@ -19,7 +19,7 @@ pub use super::interpolate::{slerp, slerp_one};
 use super::lanemath::pose::{Affine, affine_lane, qconj, qmul, rotate};
 use super::lanemath::quat::{
     exp_quat_lane, log_quat_any_lane, log_quat_fast_lane, matrix_to_quat_checked_lane, neg_if,
-    poison4, read_unit_lane, unit_canonical_lane, unit_lane,
+    poison4, quat_reads_as_is, read_unit_lane, unit_canonical_lane, unit_lane,
 };
 use super::soa::{MatsRef, PointsMut, PointsRef, QuatsMut, QuatsRef, RotVecsMut, RotVecsRef};
 use super::{Real, Vec3};
@@ -68,20 +68,24 @@ body!(Normalize: (q: QuatsRef) => o: QuatsMut, <M> |s| unit_lane::<M>(q[0], q[1]
 body!(NormalizeInPlace: () => inplace q: QuatsMut, <M> |s| unit_lane::<M>(q[0], q[1], q[2], q[3]));
 body!(Canonical: (q: QuatsRef) => o: QuatsMut, <M> |s| unit_canonical_lane::<M>(q[0], q[1], q[2], q[3]));
 body!(CanonicalInPlace: () => inplace q: QuatsMut, <M> |s| unit_canonical_lane::<M>(q[0], q[1], q[2], q[3]));
-body!(Compose: (a: QuatsRef, b: QuatsRef) => o: QuatsMut, <M> |s| qmul::<M>(unit::<M>(a), unit::<M>(b)));
-body!(ComposeInPlace: (b: QuatsRef) => inplace a: QuatsMut, <M> |s| qmul::<M>(unit::<M>(a), unit::<M>(b)));
-body!(ComposeOneLeft { g: [Real; 4] }: (b: QuatsRef) => o: QuatsMut, <M> |s| qmul::<M>(s.g, unit::<M>(b)));
-body!(ComposeOneLeftInPlace { g: [Real; 4] }: () => inplace b: QuatsMut, <M> |s| qmul::<M>(s.g, unit::<M>(b)));
-body!(ComposeOneRight { g: [Real; 4] }: (a: QuatsRef) => o: QuatsMut, <M> |s| qmul::<M>(unit::<M>(a), s.g));
-body!(ComposeOneRightInPlace { g: [Real; 4] }: () => inplace a: QuatsMut, <M> |s| qmul::<M>(unit::<M>(a), s.g));
-body!(Inverse: (q: QuatsRef) => o: QuatsMut, <M> |s| qconj(unit::<M>(q)));
-body!(InverseInPlace: () => inplace q: QuatsMut, <M> |s| qconj(unit::<M>(q)));
-body!(Act: (q: QuatsRef, p: PointsRef) => o: PointsMut, <M> |s| {
-    let u = unit::<M>(q);
-    let r = rotate::<M>(u, p);
-    let bad = 0.0 * u[0];
-    [r[0] + bad, r[1] + bad, r[2] + bad]
-});
+body!(Compose: (a: QuatsRef, b: QuatsRef) => o: QuatsMut, <M> |s| as_is(as_is::<M>(a) & as_is::<M>(b))
+    => qmul::<M>(a, b), else qmul::<M>(unit::<M>(a), unit::<M>(b)));
+body!(ComposeInPlace: (b: QuatsRef) => inplace a: QuatsMut, <M> |s| as_is(as_is::<M>(a) & as_is::<M>(b))
+    => qmul::<M>(a, b), else qmul::<M>(unit::<M>(a), unit::<M>(b)));
+body!(ComposeOneLeft { g: [Real; 4] }: (b: QuatsRef) => o: QuatsMut, <M> |s| as_is(as_is::<M>(b))
+    => qmul::<M>(s.g, b), else qmul::<M>(s.g, unit::<M>(b)));
+body!(ComposeOneLeftInPlace { g: [Real; 4] }: () => inplace b: QuatsMut, <M> |s| as_is(as_is::<M>(b))
+    => qmul::<M>(s.g, b), else qmul::<M>(s.g, unit::<M>(b)));
+body!(ComposeOneRight { g: [Real; 4] }: (a: QuatsRef) => o: QuatsMut, <M> |s| as_is(as_is::<M>(a))
+    => qmul::<M>(a, s.g), else qmul::<M>(unit::<M>(a), s.g));
+body!(ComposeOneRightInPlace { g: [Real; 4] }: () => inplace a: QuatsMut, <M> |s| as_is(as_is::<M>(a))
+    => qmul::<M>(a, s.g), else qmul::<M>(unit::<M>(a), s.g));
+body!(Inverse: (q: QuatsRef) => o: QuatsMut, <M> |s| as_is(as_is::<M>(q))
+    => qconj(q), else qconj(unit::<M>(q)));
+body!(InverseInPlace: () => inplace q: QuatsMut, <M> |s| as_is(as_is::<M>(q))
+    => qconj(q), else qconj(unit::<M>(q)));
+body!(Act: (q: QuatsRef, p: PointsRef) => o: PointsMut, <M> |s| as_is(as_is::<M>(q))
+    => act_lane::<M>(q, p), else act_lane::<M>(unit::<M>(q), p));
 body!(ActOne { m: Affine }: (p: PointsRef) => o: PointsMut, <M> |s| affine_lane::<M>(s.m, p));
 body!(ActOneInPlace { m: Affine }: () => inplace p: PointsMut, <M> |s| affine_lane::<M>(s.m, p));
 
@@ -90,6 +94,20 @@ body!(ActOneInPlace { m: Affine }: () => inplace p: PointsMut, <M> |s| affine_la
 #[inline(always)]
 fn unit<M: Madd>(q: [Real; 4]) -> [Real; 4] {
     read_unit_lane::<M>(q[0], q[1], q[2], q[3])
+}
+
+/// Whether a quaternion row is read as it is ([`quat_reads_as_is`]).
+#[inline(always)]
+fn as_is<M: Madd>(q: [Real; 4]) -> bool {
+    quat_reads_as_is::<M>(q[0], q[1], q[2], q[3])
+}
+
+/// `R(u) p` for a row as read, NaN in all three components when `u` is NaN (a bad row).
+#[inline(always)]
+fn act_lane<M: Madd>(u: [Real; 4], p: [Real; 3]) -> [Real; 3] {
+    let r = rotate::<M>(u, p);
+    let bad = 0.0 * u[0];
+    [r[0] + bad, r[1] + bad, r[2] + bad]
 }
 
 /// The affine map (no translation) of a broadcast rotation.

@@ -25,9 +25,9 @@ pub use super::interpolate::{interpolate, interpolate_one};
 use super::lanemath::pose::{
     Affine, Fixed, add3, adjoint_lane, adjoint_mat_lane, affine, affine_lane, compose_lane,
     exp_lane, inverse_affine, inverse_lane, join_pose, log_lane, matvec, ominus_lane,
-    pose_act_any_lane, qmul, split_pose, unit_pose,
+    pose_act_any_lane, pose_act_unit_lane, pose_reads_as_is, qmul, split_pose, unit_pose,
 };
-use super::lanemath::quat::poison4;
+use super::lanemath::quat::{poison4, quat_reads_as_is};
 use super::soa::{PointsMut, PointsRef, PosesMut, PosesRef, TwistsMut, TwistsRef};
 use super::{Real, Vec3};
 use crate::Validation;
@@ -40,35 +40,59 @@ use crate::simd::Madd;
 // Bodies
 // ---------------------------------------------------------------------------------------------
 
-/// `g b` for a broadcast `g` (its matrix formed once) and a normalised row `b`.
+/// `g b` for a broadcast `g` (its matrix formed once) and a row `b` as read.
 #[inline(always)]
 fn compose_fixed_left<M: Madd>(g: &Fixed, b: [Real; 7]) -> [Real; 7] {
-    let (tb, qb) = split_pose(unit_pose::<M>(b));
+    let (tb, qb) = split_pose(b);
     join_pose(add3(matvec::<M>(&g.r, tb), g.t), qmul::<M>(g.q, qb))
 }
 
-body!(Compose: (a: PosesRef, b: PosesRef) => o: PosesMut, <M> |s| compose_lane::<M>(unit_pose::<M>(a), unit_pose::<M>(b)));
-body!(ComposeInPlace: (b: PosesRef) => inplace a: PosesMut, <M> |s| compose_lane::<M>(unit_pose::<M>(a), unit_pose::<M>(b)));
-body!(ComposeOneLeft { g: Fixed }: (b: PosesRef) => o: PosesMut, <M> |s| compose_fixed_left::<M>(&s.g, b));
-body!(ComposeOneLeftInPlace { g: Fixed }: () => inplace b: PosesMut, <M> |s| compose_fixed_left::<M>(&s.g, b));
-body!(ComposeOneRight { g: Fixed }: (a: PosesRef) => o: PosesMut, <M> |s| {
-    compose_lane::<M>(unit_pose::<M>(a), join_pose(s.g.t, s.g.q))
-});
-body!(ComposeOneRightInPlace { g: Fixed }: () => inplace a: PosesMut, <M> |s| {
-    compose_lane::<M>(unit_pose::<M>(a), join_pose(s.g.t, s.g.q))
-});
-body!(Inverse: (a: PosesRef) => o: PosesMut, <M> |s| inverse_lane::<M>(unit_pose::<M>(a)));
-body!(InverseInPlace: () => inplace a: PosesMut, <M> |s| inverse_lane::<M>(unit_pose::<M>(a)));
-body!(Ominus: (b: PosesRef, a: PosesRef) => o: PosesMut, <M> |s| ominus_lane::<M>(unit_pose::<M>(b), unit_pose::<M>(a)));
+/// Whether a pose row is read as it is ([`pose_reads_as_is`]).
+#[inline(always)]
+fn as_is<M: Madd>(g: [Real; 7]) -> bool {
+    pose_reads_as_is::<M>(g)
+}
+
+/// Whether the quaternion of a pose row is read as it is (the translation goes through the
+/// point kernels' arithmetic unchanged, so a non-finite one needs no other lane).
+#[inline(always)]
+fn quat_as_is<M: Madd>(g: [Real; 7]) -> bool {
+    quat_reads_as_is::<M>(g[3], g[4], g[5], g[6])
+}
+
+body!(Compose: (a: PosesRef, b: PosesRef) => o: PosesMut, <M> |s| as_is(as_is::<M>(a) & as_is::<M>(b))
+    => compose_lane::<M>(a, b), else compose_lane::<M>(unit_pose::<M>(a), unit_pose::<M>(b)));
+body!(ComposeInPlace: (b: PosesRef) => inplace a: PosesMut, <M> |s| as_is(as_is::<M>(a) & as_is::<M>(b))
+    => compose_lane::<M>(a, b), else compose_lane::<M>(unit_pose::<M>(a), unit_pose::<M>(b)));
+body!(ComposeOneLeft { g: Fixed }: (b: PosesRef) => o: PosesMut, <M> |s| as_is(as_is::<M>(b))
+    => compose_fixed_left::<M>(&s.g, b), else compose_fixed_left::<M>(&s.g, unit_pose::<M>(b)));
+body!(ComposeOneLeftInPlace { g: Fixed }: () => inplace b: PosesMut, <M> |s| as_is(as_is::<M>(b))
+    => compose_fixed_left::<M>(&s.g, b), else compose_fixed_left::<M>(&s.g, unit_pose::<M>(b)));
+body!(ComposeOneRight { g: Fixed }: (a: PosesRef) => o: PosesMut, <M> |s| as_is(as_is::<M>(a))
+    => compose_lane::<M>(a, join_pose(s.g.t, s.g.q)),
+    else compose_lane::<M>(unit_pose::<M>(a), join_pose(s.g.t, s.g.q)));
+body!(ComposeOneRightInPlace { g: Fixed }: () => inplace a: PosesMut, <M> |s| as_is(as_is::<M>(a))
+    => compose_lane::<M>(a, join_pose(s.g.t, s.g.q)),
+    else compose_lane::<M>(unit_pose::<M>(a), join_pose(s.g.t, s.g.q)));
+body!(Inverse: (a: PosesRef) => o: PosesMut, <M> |s| as_is(as_is::<M>(a))
+    => inverse_lane::<M>(a), else inverse_lane::<M>(unit_pose::<M>(a)));
+body!(InverseInPlace: () => inplace a: PosesMut, <M> |s| as_is(as_is::<M>(a))
+    => inverse_lane::<M>(a), else inverse_lane::<M>(unit_pose::<M>(a)));
+body!(Ominus: (b: PosesRef, a: PosesRef) => o: PosesMut, <M> |s| as_is(as_is::<M>(a) & as_is::<M>(b))
+    => ominus_lane::<M>(b, a), else ominus_lane::<M>(unit_pose::<M>(b), unit_pose::<M>(a)));
 body!(Exp: (z: TwistsRef) => o: PosesMut, <M> |s| exp_lane::<M>(z));
-body!(Log: (g: PosesRef) => o: TwistsMut, <M> |s| log_lane::<M>(unit_pose::<M>(g)));
-body!(Adjoint: (g: PosesRef, z: TwistsRef) => o: TwistsMut, <M> |s| adjoint_lane::<M>(unit_pose::<M>(g), z));
+body!(Log: (g: PosesRef) => o: TwistsMut, <M> |s| as_is(as_is::<M>(g))
+    => log_lane::<M>(g), else log_lane::<M>(unit_pose::<M>(g)));
+body!(Adjoint: (g: PosesRef, z: TwistsRef) => o: TwistsMut, <M> |s| as_is(as_is::<M>(g))
+    => adjoint_lane::<M>(g, z), else adjoint_lane::<M>(unit_pose::<M>(g), z));
 body!(AdjointOne { g: Fixed }: (z: TwistsRef) => o: TwistsMut, <M> |s| adjoint_mat_lane::<M>(&s.g.r, s.g.t, z));
 body!(AdjointOneInPlace { g: Fixed }: () => inplace z: TwistsMut, <M> |s| adjoint_mat_lane::<M>(&s.g.r, s.g.t, z));
 body!(ActOne { m: Affine }: (p: PointsRef) => o: PointsMut, <M> |s| affine_lane::<M>(s.m, p));
 body!(ActOneInPlace { m: Affine }: () => inplace p: PointsMut, <M> |s| affine_lane::<M>(s.m, p));
-body!(Act: (g: PosesRef, p: PointsRef) => o: PointsMut, <M> |s| pose_act_any_lane::<M, false>(g, p));
-body!(InverseAct: (g: PosesRef, p: PointsRef) => o: PointsMut, <M> |s| pose_act_any_lane::<M, true>(g, p));
+body!(Act: (g: PosesRef, p: PointsRef) => o: PointsMut, <M> |s| as_is(quat_as_is::<M>(g))
+    => pose_act_unit_lane::<M, false>(g, p), else pose_act_any_lane::<M, false>(g, p));
+body!(InverseAct: (g: PosesRef, p: PointsRef) => o: PointsMut, <M> |s| as_is(quat_as_is::<M>(g))
+    => pose_act_unit_lane::<M, true>(g, p), else pose_act_any_lane::<M, true>(g, p));
 
 // ---------------------------------------------------------------------------------------------
 // Composition, inverse, ⊕/⊖
@@ -503,3 +527,7 @@ pub(crate) mod tests;
 #[cfg(test)]
 #[path = "se3_act_tests.rs"]
 mod act_tests;
+
+#[cfg(test)]
+#[path = "as_is_tests.rs"]
+mod as_is_tests;

@@ -27,12 +27,14 @@
 
 use super::Real;
 use super::core_width::UnitQuat;
-use super::lanemath::pose::unit_pose;
 use super::lanemath::pose::{
     Pose, Q, Slice, add3, axpy, compose_lane, join_pose, ominus_lane, qconj, qmul, rotate,
     split_pose,
 };
-use super::lanemath::quat::{exp_quat_lane, log_quat_lane, normalize_lane, read_unit_lane};
+use super::lanemath::pose::{pose_reads_as_is, unit_pose};
+use super::lanemath::quat::{
+    exp_quat_lane, log_quat_lane, normalize_lane, quat_reads_as_is, read_unit_lane,
+};
 use super::soa::{PointsMut, PointsRef, PosesMut, PosesRef, QuatsMut};
 use crate::error::{LengthMismatch, check_len};
 use crate::exec::{Body, Par, Split, execute_aligned, run_at, task_count};
@@ -61,7 +63,8 @@ pub const RENORM_EVERY: usize = 16;
 // Relative poses
 // ---------------------------------------------------------------------------------------------
 
-body!(Ominus: (b: PosesRef, a: PosesRef) => o: PosesMut, <M> |s| ominus_lane::<M>(unit_pose::<M>(b), unit_pose::<M>(a)));
+body!(Ominus: (b: PosesRef, a: PosesRef) => o: PosesMut, <M> |s| as_is(pose_reads_as_is::<M>(a) & pose_reads_as_is::<M>(b))
+    => ominus_lane::<M>(b, a), else ominus_lane::<M>(unit_pose::<M>(b), unit_pose::<M>(a)));
 
 /// Relative poses of a trajectory: `out[0] = x_0`, `out[k] = x_k ⊖ x_(k−1) = x_(k−1)⁻¹ x_k` (the
 /// motion from k−1 to k in the frame of k−1; `Se3::ominus`). Every row is independent
@@ -106,6 +109,8 @@ trait Monoid: Copy + Send + Sync + 'static {
     /// An input row as the kernels read it (CONVENTIONS.md, "One policy for bad rotations"):
     /// a unit quaternion as it is, any other normalised, a row that is no rotation NaN.
     fn read<M: Madd>(r: Self::Row) -> Self::Row;
+    /// Whether [`Monoid::read`] returns this row unchanged.
+    fn reads_as_is<M: Madd>(r: Self::Row) -> bool;
 }
 
 #[inline(always)]
@@ -149,6 +154,10 @@ impl Monoid for PoseCompose {
     fn read<M: Madd>(r: Pose) -> Pose {
         unit_pose::<M>(r)
     }
+    #[inline(always)]
+    fn reads_as_is<M: Madd>(r: Pose) -> bool {
+        pose_reads_as_is::<M>(r)
+    }
 }
 
 /// Quaternions under the Hamilton product, in order (`a • b = a b`, body frame) or reversed
@@ -181,6 +190,10 @@ impl Monoid for QuatCompose {
     fn read<M: Madd>(r: Q) -> Q {
         read_unit_lane::<M>(r[0], r[1], r[2], r[3])
     }
+    #[inline(always)]
+    fn reads_as_is<M: Madd>(r: Q) -> bool {
+        quat_reads_as_is::<M>(r[0], r[1], r[2], r[3])
+    }
 }
 
 /// Phase 1: the local inclusive prefix of one block, in place; writes the block total.
@@ -196,18 +209,41 @@ impl<'b, O: Monoid, V: RowsMut<Row = O::Row>> Body<(V, &'b mut O::Row)> for Loca
             *total = O::ID;
             return;
         }
-        let mut acc = O::read::<M>(v.get(0));
-        v.set(0, acc);
-        for j in 1..n {
-            acc = self.0.op::<M>(acc, O::read::<M>(v.get(j)));
-            // Index-scheduled (not data-dependent) lazy renormalisation.
-            if j % RENORM_EVERY == 0 {
-                acc = O::renorm::<M>(acc);
-            }
-            v.set(j, acc);
+        // Rows read as they are (the common case, tested first over the block) skip the
+        // normalisation: the same bits either way.
+        let mut as_is = true;
+        for j in 0..n {
+            as_is &= O::reads_as_is::<M>(v.get(j));
         }
+        let acc = if as_is {
+            scan_rows::<M, O, _>(self.0, &mut v, n, |r| r)
+        } else {
+            scan_rows::<M, O, _>(self.0, &mut v, n, O::read::<M>)
+        };
         *total = O::normalize::<M>(acc);
     }
+}
+
+/// The inclusive prefix of the first `n` rows of `v` in place, each row taken through `read`;
+/// returns the last product.
+#[inline(always)]
+fn scan_rows<M: Madd, O: Monoid, V: RowsMut<Row = O::Row>>(
+    op: O,
+    v: &mut V,
+    n: usize,
+    read: impl Fn(O::Row) -> O::Row,
+) -> O::Row {
+    let mut acc = read(v.get(0));
+    v.set(0, acc);
+    for j in 1..n {
+        acc = op.op::<M>(acc, read(v.get(j)));
+        // Index-scheduled (not data-dependent) lazy renormalisation.
+        if j % RENORM_EVERY == 0 {
+            acc = O::renorm::<M>(acc);
+        }
+        v.set(j, acc);
+    }
+    acc
 }
 
 /// Phase 3: `v[j] ← normalize(carry • v[j])` for one block.

@@ -10,7 +10,7 @@
 use super::super::core_width::Se3;
 use super::super::{Real, consts};
 use super::quat::{
-    log_quat_lane, poison4, quat_to_matrix_lane, read_unit_lane, rescaled, two_over_norm2,
+    UNIT_TOL, log_quat_lane, poison4, quat_to_matrix_lane, read_unit_lane, rescaled, two_over_norm2,
 };
 use super::{sin_cos_m, sinc_small_m};
 use crate::macros::rows;
@@ -288,20 +288,35 @@ impl Fixed {
 
 /// A pose row with its quaternion as the kernels read it ([`read_unit_lane`]: unit rows as they
 /// are, others normalised); a zero or non-finite quaternion, or a non-finite translation, gives
-/// NaN in all seven components.
+/// NaN in all seven components. A row [`pose_reads_as_is`] accepts comes back bit for bit
+/// (the poison is applied as a factor `1 + p`, which keeps a `-0.0`).
 #[inline(always)]
 pub(crate) fn unit_pose<M: Madd>(g: Pose) -> Pose {
     let q = read_unit_lane::<M>(g[3], g[4], g[5], g[6]);
-    let p = poison4(q[0], g[0], g[1], g[2]);
+    let m = 1.0 + poison4(q[0], g[0], g[1], g[2]);
     [
-        g[0] + p,
-        g[1] + p,
-        g[2] + p,
-        q[0] + p,
-        q[1] + p,
-        q[2] + p,
-        q[3] + p,
+        g[0] * m,
+        g[1] * m,
+        g[2] * m,
+        q[0] * m,
+        q[1] * m,
+        q[2] * m,
+        q[3] * m,
     ]
+}
+
+/// Whether [`unit_pose`] returns this row unchanged: a quaternion [`quat_reads_as_is`] accepts
+/// and a finite translation (folded into the norm test as `+ 0·(tx + ty + tz)`, NaN for a
+/// non-finite one; a sum that overflows only sends the row to the full lane, which is exact).
+#[inline(always)]
+pub(crate) fn pose_reads_as_is<M: Madd>(g: Pose) -> bool {
+    let n2 = M::madd(
+        g[3],
+        g[3],
+        M::madd(g[4], g[4], M::madd(g[5], g[5], g[6] * g[6])),
+    );
+    let n2 = M::madd(0.0, (g[0] + g[1]) + g[2], n2);
+    (n2 - 1.0).abs() <= UNIT_TOL
 }
 
 /// A rigid map as `[r00, r01, r02, r10, r11, r12, r20, r21, r22, tx, ty, tz]`.
@@ -349,6 +364,20 @@ pub(crate) fn pose_act_any_lane<M: Madd, const INVERSE: bool>(g: Pose, s: V3) ->
     let [tx, ty, tz, qw, qx, qy, qz] = g;
     let [qw, qx, qy, qz] = rescaled(qw, qx, qy, qz);
     let k = two_over_norm2::<M>(qw, qx, qy, qz);
+    pose_act_k::<M, INVERSE>([tx, ty, tz, qw, qx, qy, qz], k, s)
+}
+
+/// [`pose_act_any_lane`] for a row whose quaternion [`quat_reads_as_is`] accepts (`k = 2`, no
+/// rescaling): the same bits on such a row.
+#[inline(always)]
+pub(crate) fn pose_act_unit_lane<M: Madd, const INVERSE: bool>(g: Pose, s: V3) -> V3 {
+    pose_act_k::<M, INVERSE>(g, 2.0, s)
+}
+
+/// `R(q) s + p` (or the inverse map) with `k` standing for `2/|q|²`.
+#[inline(always)]
+fn pose_act_k<M: Madd, const INVERSE: bool>(g: Pose, k: Real, s: V3) -> V3 {
+    let [tx, ty, tz, qw, qx, qy, qz] = g;
     let (x, y, z, ux, uy, uz) = if INVERSE {
         (s[0] - tx, s[1] - ty, s[2] - tz, -qx, -qy, -qz)
     } else {

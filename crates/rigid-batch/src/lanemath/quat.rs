@@ -382,6 +382,16 @@ pub(crate) fn read_unit_lane<M: Madd>(w: Real, x: Real, y: Real, z: Real) -> [Re
     }
 }
 
+/// Whether [`read_unit_lane`] takes this row as it is: its squared norm is within [`UNIT_TOL`]
+/// of 1 (false for a zero or non-finite row). The kernels test a block of rows with it and
+/// run the block without the normalisation when every row passes: the same bits as
+/// normalising, since a row that passes is read unchanged.
+#[inline(always)]
+pub(crate) fn quat_reads_as_is<M: Madd>(w: Real, x: Real, y: Real, z: Real) -> bool {
+    let n2 = M::madd(w, w, M::madd(x, x, M::madd(y, y, z * z)));
+    (n2 - 1.0).abs() <= UNIT_TOL
+}
+
 /// so3 log of any quaternion row: [`log_quat_lane`] (which is scale-invariant) on the row scaled
 /// by [`rescaled`], NaN in all three components for a zero or non-finite quaternion.
 ///
