@@ -41,7 +41,8 @@
 //! scalar core, in parallel over groups.//!
 //! ## Files
 //! `average/reduce.rs` (the chunked f64 reductions and their bodies), `average/one_set.rs`
-//! ([`average`]), `average/angle.rs` ([`angle_mean`]), `average/grouped.rs` ([`average_grouped`],
+//! ([`average`]), `average/angle.rs` ([`angle_mean`]), `average/partial.rs` ([`partial`]: the
+//! two as map-reduce passes over partitions, for distributed engines), `average/grouped.rs` ([`average_grouped`],
 //! [`angle_mean_grouped`]); the group index and the error type are width-neutral
 //! (`src/neutral.rs`, re-exported here).
 
@@ -53,6 +54,11 @@ mod angle;
 mod grouped;
 #[path = "average/one_set.rs"]
 mod one_set;
+#[path = "average/partial.rs"]
+pub mod partial;
+#[cfg(test)]
+#[path = "average/partial_tests.rs"]
+mod partial_tests;
 #[path = "average/reduce.rs"]
 mod reduce;
 #[cfg(test)]

@@ -72,7 +72,13 @@ impl<'a, 'c, const W: bool, const CIRCULAR: bool>
     }
 }
 
-fn angle_partials(par: Par, angles: &[Real], w: &[Real], circular: bool, mean: Real) -> (f64, f64) {
+pub(super) fn angle_partials(
+    par: Par,
+    angles: &[Real],
+    w: &[Real],
+    circular: bool,
+    mean: Real,
+) -> (f64, f64) {
     let parts: Vec<AnglePartial> = match (w.is_empty(), circular) {
         (true, true) => chunk_partials(par, AngleSum::<false, true> { mean }, angles, w),
         (true, false) => chunk_partials(par, AngleSum::<false, false> { mean }, angles, w),
