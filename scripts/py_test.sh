@@ -21,6 +21,13 @@ pip=("$py" -m pip install --quiet --disable-pip-version-check)
 "$py" -c 'import numpy, scipy, pytest' 2>/dev/null || "${pip[@]}" numpy scipy pytest
 # maturin >= 1.9.4 sets PYO3_BUILD_EXTENSION_MODULE (no libpython link in the extension).
 "$py" -c 'import maturin' 2>/dev/null || "${pip[@]}" 'maturin>=1.9.4,<2'
+# The engine tests (test_spark.py, test_ray.py): PySpark 4 (Java 17 on the machine) and Ray Data,
+# with pyarrow; installed once into the .venv, the time printed.
+if ! "$py" -c 'import pyarrow, pyspark, ray.data' 2>/dev/null; then
+    t0=$(date +%s)
+    "${pip[@]}" pyarrow 'pyspark>=4,<5' 'ray[data]>=2.40'
+    echo "== pyarrow, pyspark and ray[data] installed in $(($(date +%s) - t0)) s"
+fi
 
 start=$(date +%s)
 profile="${RIGID_PY_PROFILE:-dev}"
@@ -32,7 +39,13 @@ rm -rf "$wheels"
 built=$(date +%s)
 echo "== rigid-py built and installed in $((built - start)) s"
 
+# The CLI the engine tests compare with (debug build, shared with `cargo test`).
+t0=$(date +%s)
+cargo build --quiet -p rigid-cli
+export RIGID_TEST_CLI="${RIGID_TEST_CLI:-$PWD/target/debug/rigid}"
+echo "== rigid (CLI) built in $(($(date +%s) - t0)) s"
+
 status=0
-"$py" -m pytest -q crates/rigid-py/tests "$@" || status=$?
+"$py" -m pytest -q --durations=15 crates/rigid-py/tests "$@" || status=$?
 echo "== rigid-py tests ran in $(($(date +%s) - built)) s"
 exit "$status"

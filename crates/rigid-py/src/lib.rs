@@ -17,6 +17,7 @@
 //! The Arrow API (`rigid.arrow`) is a separate module beside these, added later.
 
 mod array;
+mod distributed;
 mod euler;
 mod points;
 mod quat;
@@ -56,6 +57,7 @@ fn _rigid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     submodule(m, "euler", euler::DOC, euler::register)?;
     submodule(m, "points", points::DOC, points::register)?;
     submodule(m, "average", stats::AVERAGE_DOC, stats::register_average)?;
+    submodule(m, "distributed", distributed::DOC, distributed::register)?;
     submodule(
         m,
         "registration",

@@ -1,0 +1,324 @@
+"""rigid inside Apache Spark (PySpark 4): the CLI's commands over DataFrames, per Arrow batch.
+
+- ``map_fn(command, **flags)`` / ``transform_fn(**flags)``: a function for
+  ``DataFrame.mapInArrow(fn, schema)`` running ``rigid.arrow.<command>(batch, threads=1,
+  **flags)`` on every ``pyarrow.RecordBatch`` of a partition (the CLI's flags as keyword
+  arguments: ``pose="..."`` for ``--pose``); ``output_schema(schema, command, **flags)`` is the
+  Spark schema it produces (flat columns, CONVENTIONS.md "Arrow columns"); ``transform(df,
+  **flags)`` / ``convert(df, **flags)`` put the two together.
+- ``grouped_average(df, key, ...)``: the report of ``rigid average --group KEY`` (the group
+  column, then ``qw, qx, qy, qz, iterations, residual, converged, unique``) through
+  ``groupBy(key).applyInArrow``: every group is averaged on one worker.
+- ``average(df, ...)``: the one-set average over the whole DataFrame as passes
+  (``rigid.distributed``): one Spark job for the moment, one per iteration, one for the residual,
+  the partials summed on the driver.
+
+Each worker runs rigid on one thread by default (``threads=1``; Spark runs one task per core);
+pass ``threads=`` to override. An error raised in a worker carries rigid's message (as the CLI
+gives it) and where: the Spark partition, the batch and its first row in the partition.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any
+
+from . import distributed
+from .distributed import QUAT_COLUMNS, arrow_quats
+
+__all__ = [
+    "average",
+    "convert",
+    "grouped_average",
+    "map_fn",
+    "output_schema",
+    "transform",
+    "transform_fn",
+]
+
+
+def _arrow_module():
+    try:
+        from . import arrow  # type: ignore[attr-defined]
+    except ImportError as e:
+        raise ImportError(
+            "rigid.spark.map_fn needs rigid.arrow (the CLI's commands over Arrow data), "
+            f"which this build of rigid does not have: {e}"
+        ) from e
+    return arrow
+
+
+def _partition() -> int:
+    from pyspark import TaskContext
+
+    ctx = TaskContext.get()
+    return ctx.partitionId() if ctx is not None else -1
+
+
+def _flat(table: Any) -> Any:
+    """The table with fixed-size list columns as lists (Spark has no fixed-size lists)."""
+    import pyarrow as pa
+
+    fields = []
+    changed = False
+    for f in table.schema:
+        if pa.types.is_fixed_size_list(f.type):
+            fields.append(pa.field(f.name, pa.list_(f.type.value_type), f.nullable, f.metadata))
+            changed = True
+        else:
+            fields.append(f)
+    return table.cast(pa.schema(fields, table.schema.metadata)) if changed else table
+
+
+def map_fn(command: str, *, threads: int | None = 1, **flags: Any) -> Callable:
+    """A function for ``df.mapInArrow(fn, output_schema(df.schema, command, **flags))`` running
+    ``rigid.arrow.<command>`` with the CLI's ``flags`` on every batch, ``threads`` threads per
+    worker (default 1). Errors name the partition and the batch."""
+    arrow = _arrow_module()
+    run = getattr(arrow, command, None)
+    if run is None:
+        raise ValueError(f"rigid.arrow has no command {command!r}")
+
+    def fn(batches: Iterator[Any]) -> Iterator[Any]:
+        first = 0
+        for i, batch in enumerate(batches):
+            try:
+                out = run(batch, threads=threads, **flags)
+            except Exception as e:
+                raise type(e)(
+                    f"Spark partition {_partition()}, batch {i} (first row {first} of the "
+                    f"partition): {e}"
+                ) from e
+            first += batch.num_rows
+            yield from _flat(out).to_batches()
+
+    return fn
+
+
+def transform_fn(**flags: Any) -> Callable:
+    """``map_fn("transform", **flags)``."""
+    return map_fn("transform", **flags)
+
+
+def _to_arrow_schema(schema: Any) -> Any:
+    import pyarrow as pa
+
+    if isinstance(schema, pa.Schema):
+        return schema
+    from pyspark.sql.pandas.types import to_arrow_schema
+
+    return to_arrow_schema(schema)
+
+
+def _to_spark_schema(schema: Any) -> Any:
+    from pyspark.sql.pandas.types import from_arrow_schema
+
+    return from_arrow_schema(schema)
+
+
+def output_schema(schema: Any, command: str, **flags: Any) -> Any:
+    """The Spark schema (``StructType``) of ``map_fn(command, **flags)`` over rows of ``schema``
+    (a Spark ``StructType`` such as ``df.schema``, or a ``pyarrow.Schema``)."""
+    arrow = _arrow_module()
+    flags.pop("threads", None)
+    out = arrow.output_schema(command, _to_arrow_schema(schema), **flags)
+    return _to_spark_schema(_flat(out.empty_table()).schema)
+
+
+def transform(df: Any, **flags: Any) -> Any:
+    """``df.mapInArrow(transform_fn(**flags), output_schema(df.schema, "transform", **flags))``."""
+    return df.mapInArrow(transform_fn(**flags), output_schema(df.schema, "transform", **flags))
+
+
+def convert(df: Any, **flags: Any) -> Any:
+    """``rigid convert`` per batch (see ``map_fn``)."""
+    return df.mapInArrow(map_fn("convert", **flags), output_schema(df.schema, "convert", **flags))
+
+
+# ---------------------------------------------------------------------------------------------
+# Averages
+# ---------------------------------------------------------------------------------------------
+
+
+def _average_report_fields(key_field: Any, float_type: Any) -> Any:
+    from pyspark.sql.types import BooleanType, LongType, StructField, StructType
+
+    return StructType(
+        [key_field]
+        + [StructField(c, float_type, False) for c in QUAT_COLUMNS]
+        + [
+            StructField("iterations", LongType(), False),
+            StructField("residual", float_type, False),
+            StructField("converged", BooleanType(), False),
+            StructField("unique", BooleanType(), False),
+        ]
+    )
+
+
+def grouped_average(
+    df: Any,
+    key: str,
+    *,
+    weight: str | None = None,
+    columns: Sequence[str] = QUAT_COLUMNS,
+    method: str = "geodesic",
+    tolerance: float | None = None,
+    max_iterations: int | None = None,
+    threads: int | None = 1,
+) -> Any:
+    """The report of ``rigid average --group KEY`` (``--weight``, ``--method``, ``--tolerance``,
+    ``--max-iterations``) as a DataFrame: one row per group, the key column under its name and
+    type, then ``qw, qx, qy, qz`` (canonical sign, the input's float type), ``iterations``,
+    ``residual``, ``converged``, ``unique`` (CONVENTIONS.md "Averages"). Each group is averaged by
+    ``rigid.average.average`` on one worker (equal to the CLI's to ≤ 1e-12 in f64). A group
+    with an invalid row raises an error naming the group key and the row within the group."""
+    from pyspark.sql.types import DoubleType, FloatType
+
+    fields = {f.name: f for f in df.schema.fields}
+    for c in [key, *columns, *([weight] if weight else [])]:
+        if c not in fields:
+            raise ValueError(f"no column {c!r} (columns: {', '.join(fields)})")
+    float_type = FloatType() if isinstance(fields[columns[0]].dataType, FloatType) else DoubleType()
+    schema = _average_report_fields(fields[key], float_type)
+    fn = _group_fn(key, weight, list(columns), method, tolerance, max_iterations, threads)
+    cols = [key, *columns, *([weight] if weight else [])]
+    return df.select(*cols).groupBy(key).applyInArrow(fn, schema)
+
+
+def _group_fn(key, weight, columns, method, tolerance, max_iterations, threads) -> Callable:
+    def fn(table: Any) -> Any:
+        import pyarrow as pa
+
+        from . import average as avg
+
+        k = table.column(key)[0].as_py() if table.num_rows else None
+        try:
+            q, w = arrow_quats(table, columns, weight)
+            r = avg.average(
+                q,
+                w,
+                method=method,
+                tolerance=tolerance,
+                max_iterations=max_iterations,
+                threads=threads,
+            )
+        except Exception as e:
+            raise type(e)(f"group {key}={k!r}: {e}") from e
+        ftype = table.column(columns[0]).type
+        cols = {key: pa.array([k], table.schema.field(key).type)}
+        for c, v in zip(QUAT_COLUMNS, r["average"]):
+            cols[c] = pa.array([v], ftype)
+        cols["iterations"] = pa.array([r["iterations"]], pa.int64())
+        cols["residual"] = pa.array([r["residual"]], ftype)
+        cols["converged"] = pa.array([r["converged"]], pa.bool_())
+        cols["unique"] = pa.array([r["unique"]], pa.bool_())
+        return pa.table(cols)
+
+    return fn
+
+
+class SparkPasses:
+    """The passes of a distributed average over a Spark DataFrame (``rigid.distributed``): each
+    pass is one ``mapInArrow`` job returning one partial per partition, collected on the driver.
+    Row keys are ``row_key(partition, row in partition)``; ``locate`` turns them into the row of
+    the DataFrame (partition order) once the moment pass has counted every partition."""
+
+    SCHEMA = "partition int, rows long, partial string"
+
+    def __init__(self, df: Any, columns: Sequence[str], weight: str | None, threads: int | None):
+        self.df = df.select(*columns, *([weight] if weight else []))
+        self.columns = list(columns)
+        self.weight = weight
+        self.threads = threads
+        self.counts: dict[int, int] = {}
+        self.count = 0
+
+    def _run(self, fn: Callable) -> list[dict]:
+        self.count += 1
+        rows = self.df.mapInArrow(fn, self.SCHEMA).collect()
+        return [(r["partition"], r["rows"], json.loads(r["partial"])) for r in rows]
+
+    def moment(self) -> list[dict]:
+        columns, weight, threads = self.columns, self.weight, self.threads
+
+        def fn(batches: Iterator[Any]) -> Iterator[Any]:
+            import pyarrow as pa
+
+            pid = _partition()
+            acc, first = None, 0
+            for i, b in enumerate(batches):
+                try:
+                    q, w = arrow_quats(b, columns, weight)
+                    p = distributed.moment_pass(
+                        q, w, offset=distributed.row_key(pid, first), threads=threads
+                    )
+                except Exception as e:
+                    raise type(e)(
+                        f"Spark partition {pid}, batch {i} (first row {first} of the "
+                        f"partition): {e}"
+                    ) from e
+                acc = p if acc is None else distributed.merge_moment(acc, p)
+                first += b.num_rows
+            if acc is not None:
+                yield pa.RecordBatch.from_pydict(
+                    {"partition": [pid], "rows": [first], "partial": [json.dumps(acc)]},
+                    schema=pa.schema(
+                        [("partition", pa.int32()), ("rows", pa.int64()), ("partial", pa.string())]
+                    ),
+                )
+
+        out = self._run(fn)
+        self.counts = {pid: n for pid, n, _ in out}
+        return [p for _, _, p in out]
+
+    def error(self, params: dict) -> list[dict]:
+        columns, weight, threads = self.columns, self.weight, self.threads
+
+        def fn(batches: Iterator[Any]) -> Iterator[Any]:
+            import pyarrow as pa
+
+            pid = _partition()
+            acc = None
+            for i, b in enumerate(batches):
+                try:
+                    q, w = arrow_quats(b, columns, weight)
+                    p = distributed.error_pass(q, w, params=params, threads=threads)
+                except Exception as e:
+                    raise type(e)(f"Spark partition {pid}, batch {i}: {e}") from e
+                acc = p if acc is None else distributed.merge_error(acc, p)
+            if acc is not None:
+                yield pa.RecordBatch.from_pydict(
+                    {"partition": [pid], "rows": [acc["rows"]], "partial": [json.dumps(acc)]},
+                    schema=pa.schema(
+                        [("partition", pa.int32()), ("rows", pa.int64()), ("partial", pa.string())]
+                    ),
+                )
+
+        return [p for _, _, p in self._run(fn)]
+
+    def locate(self, key: int) -> str:
+        pid, row = distributed.split_key(key)
+        before = sum(n for p, n in self.counts.items() if p < pid)
+        return f"row {before + row} (Spark partition {pid}, row {row} of the partition)"
+
+
+def average(
+    df: Any,
+    *,
+    weight: str | None = None,
+    columns: Sequence[str] = QUAT_COLUMNS,
+    method: str = "geodesic",
+    tolerance: float | None = None,
+    max_iterations: int | None = None,
+    start: Any = None,
+    threads: int | None = 1,
+) -> dict:
+    """The one-set average of ``rigid average`` over the whole DataFrame (quaternion columns
+    ``qw, qx, qy, qz`` of one float type, optional ``weight`` column) as passes: 1 moment job,
+    one job per iteration, 1 residual job (``rigid.distributed.average``; the report includes
+    ``passes``). Cache ``df`` first when reading it again per pass costs more than keeping it."""
+    passes = SparkPasses(df, columns, weight, threads)
+    return distributed.average(
+        passes, method=method, tolerance=tolerance, max_iterations=max_iterations, start=start
+    )
