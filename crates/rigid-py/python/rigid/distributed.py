@@ -28,6 +28,7 @@ local average reports the smallest row.
 from __future__ import annotations
 
 import functools
+import json
 from collections.abc import Iterable, Sequence
 from typing import Any, Protocol
 
@@ -52,7 +53,9 @@ __all__ = [
     "QUAT_COLUMNS",
     "arrow_quats",
     "average",
+    "dumps",
     "error_pass",
+    "loads",
     "merge",
     "moment_pass",
     "row_key",
@@ -83,6 +86,20 @@ def merge(partials: Iterable[dict]) -> dict:
     if f is None:
         raise ValueError(f"partial of unknown kind {kind!r}")
     return functools.reduce(f, parts)
+
+
+def dumps(partial: dict) -> str:
+    """A partial as JSON text (exact: every float is an f64 written with ``repr``)."""
+    return json.dumps(partial)
+
+
+def loads(text: str) -> dict:
+    """A partial from ``dumps`` (the ``first`` entry back to the tuple the merge reads)."""
+    p = json.loads(text)
+    if p.get("first") is not None:
+        row, q = p["first"]
+        p["first"] = (row, q)
+    return p
 
 
 class Passes(Protocol):
