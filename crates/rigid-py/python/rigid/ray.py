@@ -121,7 +121,7 @@ class RayPasses:
     def moment(self) -> list[dict]:
         out = self._run("moment", None)
         self.counts = [p["rows"] for p in out]
-        return [p for p in out if p["rows"] > 0] or out
+        return out
 
     def error(self, params: dict) -> list[dict]:
         return self._run("error", params)
