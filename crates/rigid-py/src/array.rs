@@ -3,11 +3,14 @@
 //!
 //! Layouts. An F-ordered `(N, K)` array is `K` contiguous columns: the SoA layout of the batch
 //! crate, read without a copy. A C-ordered `(N, K)` array (numpy's default) is interleaved: it
-//! is de-interleaved into `K` columns first (one pass, at the speed of memory). Any other
-//! strides (a slice with a step, a transposed view of a 3-D array) are copied to C order first.
-//! A new output has the memory order of the first array argument, so F in gives F out with no
-//! copy at all; `out=` may be C- or F-ordered.
+//! is de-interleaved piece by piece into cache-sized scratch while the kernel runs (see
+//! `chunked`). Any other strides (a slice with a step, a transposed view of a 3-D array) are
+//! copied to C order first. A new output has the memory order of the first batch argument, so
+//! F in gives F out with no copy at all; `out=` may be C- or F-ordered. Arguments of one element
+//! (or one row) are broadcast against the others' rows, as numpy does.
 
+use crate::chunked::{Lay, LayMut, Mode, drive};
+use crate::views::{In, Out};
 use numpy::{
     PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
 };
@@ -15,7 +18,6 @@ use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use rayon::{ThreadPool, ThreadPoolBuilder};
 use rigid_batch::Par;
-use std::borrow::Cow;
 use std::sync::{Arc, Mutex};
 
 /// The float widths the package takes; every other dtype is a `TypeError`.
@@ -73,7 +75,10 @@ impl Kind {
 }
 
 /// The element types the package computes in.
-pub(crate) trait Elem: numpy::Element + Copy + Default + Send + Sync + 'static {}
+pub(crate) trait Elem:
+    numpy::Element + Copy + Default + Send + Sync + Into<f64> + 'static
+{
+}
 impl Elem for f32 {}
 impl Elem for f64 {}
 
@@ -93,6 +98,22 @@ pub(crate) struct Arr<'py> {
     pub single: bool,
     /// F-ordered (the components are contiguous columns); otherwise C-ordered.
     pub fortran: bool,
+    /// What a broadcast element of this array must be.
+    pub check: Check,
+}
+
+/// What one element broadcast against many rows must be (a bad one is a `ValueError`; a bad
+/// row of a batch gives a NaN row instead, as CONVENTIONS.md says).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Check {
+    /// Any numbers.
+    Any,
+    /// A quaternion that is finite and not zero.
+    Quat,
+    /// A pose: finite translation, quaternion finite and not zero.
+    Pose,
+    /// Finite numbers (the translation of a `(t, q)` pose).
+    Finite,
 }
 
 /// The dtype of a numpy array: float32/float64, else a `TypeError` naming `name`.
@@ -160,6 +181,7 @@ pub(crate) fn array<'py>(
         n,
         single,
         fortran,
+        check: Check::Any,
     })
 }
 
@@ -187,56 +209,74 @@ pub(crate) fn same_rows(arrs: &[&Arr<'_>]) -> PyResult<usize> {
     Ok(n)
 }
 
-/// A read borrow of an input's data (kept alive while the kernel runs without the GIL).
-pub(crate) struct Read<'py, T: Elem> {
-    ro: numpy::PyReadonlyArrayDyn<'py, T>,
-    n: usize,
-    kind: Kind,
-    fortran: bool,
-}
-
 impl<'py> Arr<'py> {
+    /// The same array, checked as `check` when it is broadcast.
+    pub(crate) fn checked(mut self, check: Check) -> Self {
+        self.check = check;
+        self
+    }
+
     /// Borrows the data as `T` (the caller has matched `T` to `self.dtype`).
-    pub(crate) fn read<T: Elem>(&self) -> PyResult<Read<'py, T>> {
+    pub(crate) fn read<T: Elem>(&self) -> PyResult<numpy::PyReadonlyArrayDyn<'py, T>> {
         let typed = self
             .obj
             .cast::<PyArrayDyn<T>>()
             .map_err(|_| PyTypeError::new_err(format!("{}: unexpected dtype", self.name)))?;
-        let ro = typed
+        typed
             .try_readonly()
-            .map_err(|e| PyValueError::new_err(format!("{} cannot be read: {e}", self.name)))?;
-        Ok(Read {
-            ro,
-            n: self.n,
-            kind: self.kind,
-            fortran: self.fortran,
-        })
+            .map_err(|e| PyValueError::new_err(format!("{} cannot be read: {e}", self.name)))
+    }
+
+    /// The components of element 0 (a single element or row 0), in component order.
+    pub(crate) fn element<T: Elem>(&self) -> PyResult<Vec<T>> {
+        let r = self.read::<T>()?;
+        let data = contiguous(&r, self.name)?;
+        Ok((0..self.kind.k())
+            .map(|j| {
+                let at = if self.fortran {
+                    f_chunk(self.kind, j) * self.n
+                } else {
+                    j
+                };
+                data.get(at).copied().unwrap_or_default()
+            })
+            .collect())
+    }
+
+    /// The element broadcast over every row: checked as [`Arr::check`] says.
+    fn broadcast<T: Elem>(&self) -> PyResult<Vec<T>> {
+        let v = self.element::<T>()?;
+        let f: Vec<f64> = v.iter().map(|&x| x.into()).collect();
+        let finite = |s: &[f64]| s.iter().all(|x| x.is_finite());
+        let quat = |s: &[f64]| finite(s) && s.iter().any(|&x| x != 0.0);
+        let bad = match self.check {
+            Check::Any => None,
+            Check::Finite => (!finite(&f)).then_some("its components must be finite"),
+            Check::Quat => (!quat(&f))
+                .then_some("it is not a rotation: a quaternion must be finite and not zero"),
+            Check::Pose => (!(finite(&f[..3.min(f.len())]) && quat(&f[3.min(f.len())..])))
+                .then_some(
+                    "it is not a rigid motion: its translation must be finite and its \
+                     quaternion finite and not zero",
+                ),
+        };
+        match bad {
+            None => Ok(v),
+            Some(why) => Err(PyValueError::new_err(format!(
+                "{}: one element broadcast over many rows, but {why} (CONVENTIONS.md)",
+                self.name
+            ))),
+        }
     }
 }
 
-impl<T: Elem> Read<'_, T> {
-    /// The data and its layout, to be split into columns by [`Src::columns`] (no GIL needed).
-    pub(crate) fn src(&self) -> PyResult<Src<'_, T>> {
-        let data = self
-            .ro
-            .as_slice()
-            .map_err(|e| PyValueError::new_err(format!("input is not contiguous: {e}")))?;
-        Ok(Src {
-            data,
-            n: self.n,
-            kind: self.kind,
-            fortran: self.fortran,
-        })
-    }
-}
-
-/// Contiguous input data and its layout.
-#[derive(Clone, Copy)]
-pub(crate) struct Src<'a, T> {
-    data: &'a [T],
-    n: usize,
-    kind: Kind,
-    fortran: bool,
+/// The contiguous data of a read borrow.
+fn contiguous<'a, T: Elem>(
+    r: &'a numpy::PyReadonlyArrayDyn<'_, T>,
+    name: &str,
+) -> PyResult<&'a [T]> {
+    r.as_slice()
+        .map_err(|e| PyValueError::new_err(format!("{name} is not contiguous: {e}")))
 }
 
 /// The memory chunk of component `j` of an F-ordered array: `j` for `(N, K)`; for
@@ -248,51 +288,31 @@ fn f_chunk(kind: Kind, j: usize) -> usize {
     }
 }
 
-impl<'a, T: Elem> Src<'a, T> {
-    /// The components as columns: borrowed from an F-ordered array, de-interleaved (one pass)
-    /// from a C-ordered one.
-    pub(crate) fn columns(self) -> Vec<Cow<'a, [T]>> {
-        let (n, k) = (self.n, self.kind.k());
-        if self.fortran {
-            return (0..k)
-                .map(|j| {
-                    let c = f_chunk(self.kind, j);
-                    Cow::Borrowed(self.data.get(c * n..(c + 1) * n).unwrap_or(&[]))
-                })
-                .collect();
-        }
-        let mut cols = vec![vec![T::default(); n]; k];
-        for (i, rec) in self.data.chunks_exact(k).enumerate() {
-            for (col, &v) in cols.iter_mut().zip(rec) {
-                col[i] = v;
-            }
-        }
-        cols.into_iter().map(Cow::Owned).collect()
-    }
-
-    /// The components of element 0 (a single element or row 0), in component order.
-    pub(crate) fn first(self) -> Vec<T> {
-        let k = self.kind.k();
-        (0..k)
-            .map(|j| {
-                let at = if self.fortran {
-                    f_chunk(self.kind, j) * self.n
-                } else {
-                    j
-                };
-                self.data.get(at).copied().unwrap_or_default()
-            })
-            .collect()
-    }
-
-    /// The raw contiguous data (for the interleaved kernels).
-    pub(crate) fn data(self) -> &'a [T] {
-        self.data
-    }
+/// The components of an F-ordered array of `n` rows as columns, in component order.
+fn f_cols<T>(data: &[T], kind: Kind, n: usize) -> Vec<&[T]> {
+    (0..kind.k())
+        .map(|j| {
+            let c = f_chunk(kind, j);
+            data.get(c * n..(c + 1) * n).unwrap_or(&[])
+        })
+        .collect()
 }
 
-/// The output array of a call: `out` checked (dtype, shape, writeable, contiguous), or a new
-/// zeroed array in the order `fortran`.
+/// The same for a mutable F-ordered array.
+fn f_cols_mut<T>(data: &mut [T], kind: Kind, n: usize) -> Vec<&mut [T]> {
+    let mut chunks: Vec<Option<&mut [T]>> = data.chunks_mut(n.max(1)).map(Some).collect();
+    (0..kind.k())
+        .map(|j| {
+            chunks
+                .get_mut(f_chunk(kind, j))
+                .and_then(Option::take)
+                .unwrap_or_default()
+        })
+        .collect()
+}
+
+/// The output array of a call: `out` checked (dtype, shape, contiguous), or a new zeroed array
+/// in the order `fortran`.
 pub(crate) fn output<'py, T: Elem>(
     py: Python<'py>,
     out: Option<&Bound<'py, PyAny>>,
@@ -329,105 +349,207 @@ pub(crate) fn output<'py, T: Elem>(
         .map_err(|_| PyTypeError::new_err("out: unexpected dtype"))
 }
 
-/// A write borrow of an output array.
-pub(crate) struct Write<'py, T: Elem> {
-    rw: numpy::PyReadwriteArrayDyn<'py, T>,
-    n: usize,
-    kind: Kind,
-}
-
 /// Borrows `o` for writing; an `out=` that is also an input is a `ValueError` (numpy's borrow
 /// tracking sees the overlap), never a panic.
 pub(crate) fn write<'py, T: Elem>(
     o: &Bound<'py, PyArrayDyn<T>>,
-    kind: Kind,
-    n: usize,
-) -> PyResult<Write<'py, T>> {
-    let rw = o.try_readwrite().map_err(|e| {
+) -> PyResult<numpy::PyReadwriteArrayDyn<'py, T>> {
+    o.try_readwrite().map_err(|e| {
         PyValueError::new_err(format!(
             "out cannot be written ({e}): it must be writeable and must not share memory with an input"
         ))
-    })?;
-    Ok(Write { rw, n, kind })
+    })
 }
 
-impl<T: Elem> Write<'_, T> {
-    /// The output's contiguous data as it is laid out (for the interleaved kernels).
-    pub(crate) fn raw(&mut self) -> PyResult<&mut [T]> {
-        self.rw
-            .as_slice_mut()
-            .map_err(|e| PyValueError::new_err(format!("out is not contiguous: {e}")))
+/// The output rows of a call: the rows of its batch inputs (equal, else a `ValueError`), with
+/// one-element and one-row inputs broadcast against them.
+pub(crate) fn broadcast_rows(arrs: &[&Arr<'_>]) -> PyResult<usize> {
+    let batch: Vec<&Arr<'_>> = arrs.iter().copied().filter(|a| a.n != 1).collect();
+    match batch.first() {
+        None => Ok(arrs.iter().map(|a| a.n).max().unwrap_or(0)),
+        Some(_) => same_rows(&batch),
     }
+}
 
-    /// The destination columns (no GIL needed from here on).
-    pub(crate) fn dst(&mut self) -> PyResult<Dst<'_, T>> {
-        let fortran = !self.rw.is_c_contiguous();
-        let (n, kind) = (self.n, self.kind);
-        let data = self
-            .rw
+/// The shape of a call's output.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Shape {
+    /// The element kind of the output.
+    pub kind: Kind,
+    /// Its rows.
+    pub n: usize,
+    /// One element, no leading axis.
+    pub single: bool,
+    /// A new output is F-ordered.
+    pub fortran: bool,
+}
+
+/// The output shape of an element-wise call over `inputs` (see [`broadcast_rows`]): one element
+/// when every input is one, in the order of the first batch input.
+pub(crate) fn shape_of(inputs: &[&Arr<'_>], kind: Kind) -> PyResult<Shape> {
+    let n = broadcast_rows(inputs)?;
+    let first = inputs
+        .iter()
+        .find(|a| a.n == n && !a.single)
+        .or(inputs.first());
+    Ok(Shape {
+        kind,
+        n,
+        single: inputs.iter().all(|a| a.single),
+        fortran: first.is_some_and(|a| a.fortran),
+    })
+}
+
+/// Runs the element-wise kernel `kern` over `inputs` (broadcast as [`shape_of`] says) into `out`
+/// or a new array of `okind` elements.
+pub(crate) fn map<'py, T: Elem>(
+    py: Python<'py>,
+    inputs: &[&Arr<'py>],
+    out: Option<&Bound<'py, PyAny>>,
+    okind: Kind,
+    threads: Option<usize>,
+    kern: impl Fn(&mut In<'_, '_, T>, &mut Out<'_, T>, &mut [u8], Par) -> Result<(), String> + Sync,
+) -> PyResult<Bound<'py, PyAny>> {
+    let shape = shape_of(inputs, okind)?;
+    let job = Job {
+        out,
+        shape,
+        threads,
+        mode: Mode::Rows,
+    };
+    call(py, inputs, job, None, kern)
+}
+
+/// Where and how a call runs: its output (`out=` or a new array of `shape`), threads and mode.
+pub(crate) struct Job<'a, 'py> {
+    /// The caller's `out=`.
+    pub out: Option<&'a Bound<'py, PyAny>>,
+    /// The output's shape.
+    pub shape: Shape,
+    /// The caller's `threads=`.
+    pub threads: Option<usize>,
+    /// Whether the kernel may be cut into pieces.
+    pub mode: Mode,
+}
+
+impl<'a, 'py> Job<'a, 'py> {
+    /// The job of a call over `inputs` into `okind` elements (rows as [`shape_of`] says).
+    pub(crate) fn of(
+        inputs: &[&Arr<'py>],
+        okind: Kind,
+        out: Option<&'a Bound<'py, PyAny>>,
+        threads: Option<usize>,
+        mode: Mode,
+    ) -> PyResult<Self> {
+        Ok(Job {
+            out,
+            shape: shape_of(inputs, okind)?,
+            threads,
+            mode,
+        })
+    }
+}
+
+/// The kernel layouts of `inputs` (read as `reads`) for `n` output rows: one-row inputs are
+/// broadcast when `bcast` says (or when they are one element, no leading axis).
+fn layouts<'a, T: Elem>(
+    inputs: &[&Arr<'_>],
+    reads: &'a [numpy::PyReadonlyArrayDyn<'_, T>],
+    n: usize,
+    bcast: bool,
+) -> PyResult<Vec<Lay<'a, T>>> {
+    let mut lays = Vec::with_capacity(inputs.len());
+    for (a, r) in inputs.iter().zip(reads) {
+        let data = contiguous(r, a.name)?;
+        lays.push(if a.n == 1 && n != 1 && (bcast || a.single) {
+            Lay::Bcast(a.broadcast::<T>()?)
+        } else if a.fortran {
+            Lay::Cols(f_cols(data, a.kind, a.n))
+        } else {
+            Lay::Inter(data, a.kind.k())
+        });
+    }
+    Ok(lays)
+}
+
+/// Reads every input as `T` (borrows kept for the call).
+fn reads<'py, T: Elem>(inputs: &[&Arr<'py>]) -> PyResult<Vec<numpy::PyReadonlyArrayDyn<'py, T>>> {
+    inputs.iter().map(|a| a.read::<T>()).collect()
+}
+
+/// Runs `kern` over `inputs` as `job` says and, when given, into a `u8` side output of one
+/// flag per row.
+pub(crate) fn call<'py, T: Elem>(
+    py: Python<'py>,
+    inputs: &[&Arr<'py>],
+    job: Job<'_, 'py>,
+    aux: Option<&mut [u8]>,
+    kern: impl Fn(&mut In<'_, '_, T>, &mut Out<'_, T>, &mut [u8], Par) -> Result<(), String> + Sync,
+) -> PyResult<Bound<'py, PyAny>> {
+    let Job {
+        out,
+        shape,
+        threads,
+        mode,
+    } = job;
+    let n = shape.n;
+    let reads = reads::<T>(inputs)?;
+    let lays = layouts(inputs, &reads, n, mode == Mode::Rows)?;
+    let o = output::<T>(py, out, shape.kind, n, shape.single, shape.fortran)?;
+    {
+        let mut w = write(&o)?;
+        let fortran = !w.is_c_contiguous();
+        let data = w
             .as_slice_mut()
             .map_err(|e| PyValueError::new_err(format!("out is not contiguous: {e}")))?;
-        Ok(Dst::new(data, n, kind, fortran))
+        let k = shape.kind.k();
+        let dst = if fortran {
+            LayMut::Cols(f_cols_mut(data, shape.kind, n))
+        } else {
+            LayMut::Inter(data, k)
+        };
+        let aux = aux.unwrap_or_default();
+        let (kern, lays) = (&kern, &lays);
+        run(py, threads, n, move |par| {
+            drive(n, lays, dst, aux, mode, par, kern)
+        })?;
     }
+    Ok(o.into_any())
 }
 
-/// Output columns: slices of an F-ordered array (written in place), or scratch columns
-/// interleaved into a C-ordered array by [`Dst::finish`].
-pub(crate) enum Dst<'a, T> {
-    /// The columns of the output itself.
-    Direct(Vec<&'a mut [T]>),
-    /// Scratch columns and the C-ordered output they go to.
-    Scratch {
-        /// One column per component.
-        cols: Vec<Vec<T>>,
-        /// The interleaved destination.
-        dst: &'a mut [T],
-    },
-}
-
-impl<'a, T: Elem> Dst<'a, T> {
-    fn new(data: &'a mut [T], n: usize, kind: Kind, fortran: bool) -> Self {
-        let k = kind.k();
-        if n == 0 {
-            return Dst::Direct((0..k).map(|_| <&mut [T]>::default()).collect());
-        }
-        if fortran && n > 1 {
-            let mut chunks: Vec<Option<&'a mut [T]>> = data.chunks_mut(n).map(Some).collect();
-            let cols = (0..k)
-                .map(|j| {
-                    chunks
-                        .get_mut(f_chunk(kind, j))
-                        .and_then(Option::take)
-                        .unwrap_or_default()
-                })
-                .collect();
-            return Dst::Direct(cols);
-        }
-        Dst::Scratch {
-            cols: vec![vec![T::default(); n]; k],
-            dst: data,
-        }
-    }
-
-    /// The columns the kernel writes.
-    pub(crate) fn cols(&mut self) -> Vec<&mut [T]> {
-        match self {
-            Dst::Direct(v) => v.iter_mut().map(|s| &mut **s).collect(),
-            Dst::Scratch { cols, .. } => cols.iter_mut().map(Vec::as_mut_slice).collect(),
-        }
-    }
-
-    /// Interleaves scratch columns into the output (nothing to do for direct columns).
-    pub(crate) fn finish(self) {
-        if let Dst::Scratch { cols, dst } = self {
-            let k = cols.len();
-            for (i, rec) in dst.chunks_exact_mut(k).enumerate() {
-                for (v, col) in rec.iter_mut().zip(&cols) {
-                    *v = col[i];
-                }
-            }
-        }
-    }
+/// Runs a reduction or check over `inputs` (read whole, as columns) without the GIL.
+pub(crate) fn reduce<'py, T: Elem, R: Send>(
+    py: Python<'py>,
+    inputs: &[&Arr<'py>],
+    threads: Option<usize>,
+    f: impl Fn(&mut In<'_, '_, T>, Par) -> Result<R, String> + Sync + Send,
+) -> PyResult<R> {
+    let n = same_rows(inputs)?;
+    let reads = reads::<T>(inputs)?;
+    let lays = layouts(inputs, &reads, n, false)?;
+    let result = Mutex::new(None);
+    let kern = |i: &mut In<'_, '_, T>, _: &mut Out<'_, T>, _: &mut [u8], par: Par| {
+        let r = f(i, par)?;
+        *result
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner) = Some(r);
+        Ok(())
+    };
+    run(py, threads, n, |par| {
+        drive(
+            n,
+            &lays,
+            LayMut::Cols(Vec::new()),
+            &mut [],
+            Mode::Whole,
+            par,
+            &kern,
+        )
+    })?;
+    result
+        .into_inner()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+        .ok_or_else(|| PyRuntimeError::new_err("internal error: the reduction gave no result"))
 }
 
 /// Cached pools by thread count, created on first use (never at import: a process that forks
@@ -464,14 +586,19 @@ fn pool(threads: Option<usize>) -> PyResult<Option<Arc<ThreadPool>>> {
     Ok(Some(p))
 }
 
-/// Runs `f` without the GIL, on `threads` threads (1: the calling thread, `Par::Seq`); an
-/// `Err` becomes a `ValueError`.
+/// Below this many rows a call runs on the calling thread whatever `threads` says (handing a
+/// call to a pool costs more than the kernel; results are the same either way).
+pub(crate) const SERIAL_BELOW: usize = 16 * 1024;
+
+/// Runs `f` over `n` rows without the GIL, on `threads` threads (1, or fewer than
+/// [`SERIAL_BELOW`] rows: the calling thread, `Par::Seq`); an `Err` becomes a `ValueError`.
 pub(crate) fn run<R: Send>(
     py: Python<'_>,
     threads: Option<usize>,
+    n: usize,
     f: impl FnOnce(Par) -> Result<R, String> + Send,
 ) -> PyResult<R> {
-    let pool = pool(threads)?;
+    let pool = pool(threads)?.filter(|_| n >= SERIAL_BELOW);
     py.detach(move || match pool {
         None => f(Par::Seq),
         Some(p) => p.install(|| f(Par::Rayon(0))),
@@ -479,105 +606,27 @@ pub(crate) fn run<R: Send>(
     .map_err(PyValueError::new_err)
 }
 
-/// A borrowed SoA view from columns: `vref!(rb::QuatsRef, cols, [w, x, y, z])`.
-macro_rules! vref {
-    ($Ty:ty, $c:expr, [$($n:ident),*]) => {{
-        let c = &$c;
-        let mut it = c.iter().map(|s| &**s);
-        $(let $n = it.next().unwrap_or(&[]);)*
-        <$Ty>::new($($n),*).map_err(|e| e.to_string())
-    }};
-}
-
-/// A mutable SoA view from output columns: `vmut!(rb::QuatsMut, cols, [w, x, y, z])`.
-macro_rules! vmut {
-    ($Ty:ty, $c:expr, [$($n:ident),*]) => {{
-        let mut it = $c.into_iter();
-        $(let $n = it.next().unwrap_or_default();)*
-        <$Ty>::new($($n),*).map_err(|e| e.to_string())
-    }};
-}
-
 /// Runs `$body` once per width: `$T` is the element type, `$rb` the batch width module and
 /// `$rc` the core width module.
 macro_rules! widths {
     ($dt:expr, $T:ident, $rb:ident, $rc:ident, $body:block) => {
         match $dt {
-            $crate::array::Dtype::F64 => {
-                #[allow(unused_imports)]
-                use rigid_batch::f64 as $rb;
-                #[allow(unused_imports)]
-                use rigid_core::f64 as $rc;
-                type $T = f64;
-                $body
-            }
-            $crate::array::Dtype::F32 => {
-                #[allow(unused_imports)]
-                use rigid_batch::f32 as $rb;
-                #[allow(unused_imports)]
-                use rigid_core::f32 as $rc;
-                type $T = f32;
-                $body
-            }
+            $crate::array::Dtype::F64 => $crate::array::width!(f64, $T, $rb, $rc, $body),
+            $crate::array::Dtype::F32 => $crate::array::width!(f32, $T, $rb, $rc, $body),
         }
     };
 }
 
-/// An element-wise kernel of one input, out of place: `unary!(py, a, out, threads, Kind::V(4),
-/// RotVecsRef [x, y, z] => QuatsMut [w, x, y, z], quat::exp)`.
-macro_rules! unary {
-    ($py:expr, $a:expr, $out:expr, $threads:expr, $okind:expr,
-     $In:ident [$($i:ident),*] => $Out:ident [$($o:ident),*], $m:ident :: $f:ident) => {
-        $crate::array::widths!($a.dtype, T, rb, rc, {
-            $crate::array::map::<T>($py, &[&$a], $out, $okind, $threads, |c, o, par| {
-                let src = $crate::array::vref!(rb::$In<'_>, c[0], [$($i),*])?;
-                let dst = $crate::array::vmut!(rb::$Out<'_>, o, [$($o),*])?;
-                rb::$m::$f(src, dst, par).map_err(|e| e.to_string())
-            })
-        })
-    };
+/// `$body` in the width `$w` (`f32` or `f64`).
+macro_rules! width {
+    ($w:ident, $T:ident, $rb:ident, $rc:ident, $body:block) => {{
+        #[allow(unused_imports)]
+        use rigid_batch::$w as $rb;
+        #[allow(unused_imports)]
+        use rigid_core::$w as $rc;
+        #[allow(dead_code)]
+        type $T = $w;
+        $body
+    }};
 }
-
-pub(crate) use {unary, vmut, vref, widths};
-
-/// The input columns of a kernel: one `Vec` of columns per input array, in argument order.
-pub(crate) type Cols<'a, T> = [Vec<Cow<'a, [T]>>];
-
-/// Runs an element-wise kernel over `inputs` (arrays of equal row counts, broadcasting already
-/// resolved by the caller) into an output of `okind` elements: `out` or a new array in the
-/// order of `inputs[0]`, with one element (no leading axis) when every input is one element.
-pub(crate) fn map<'py, T: Elem>(
-    py: Python<'py>,
-    inputs: &[&Arr<'py>],
-    out: Option<&Bound<'py, PyAny>>,
-    okind: Kind,
-    threads: Option<usize>,
-    k: impl FnOnce(&Cols<'_, T>, Vec<&mut [T]>, Par) -> Result<(), String> + Send,
-) -> PyResult<Bound<'py, PyAny>> {
-    let n = same_rows(inputs)?;
-    let single = inputs.iter().all(|a| a.single);
-    let reads = inputs
-        .iter()
-        .map(|a| a.read::<T>())
-        .collect::<PyResult<Vec<_>>>()?;
-    let srcs = reads.iter().map(Read::src).collect::<PyResult<Vec<_>>>()?;
-    let o = output::<T>(py, out, okind, n, single, inputs[0].fortran)?;
-    {
-        let mut w = write(&o, okind, n)?;
-        let dst = w.dst()?;
-        run(py, threads, move |par| {
-            let cols: Vec<_> = srcs.into_iter().map(Src::columns).collect();
-            let mut dst = dst;
-            k(&cols, dst.cols(), par)?;
-            dst.finish();
-            Ok(())
-        })?;
-    }
-    Ok(o.into_any())
-}
-
-/// The components of one element of `a` (a single element, or row 0 of a one-row batch).
-pub(crate) fn element<T: Elem>(a: &Arr<'_>) -> PyResult<Vec<T>> {
-    let r = a.read::<T>()?;
-    Ok(r.src()?.first())
-}
+pub(crate) use {width, widths};

@@ -17,12 +17,20 @@
 //! The Arrow API (`rigid.arrow`) is a separate module beside these, added later.
 
 mod array;
+mod bench;
+mod chunked;
 mod euler;
+mod func;
 mod points;
 mod quat;
+mod se2;
 mod se3;
+mod so2;
 mod so3;
 mod stats;
+mod trajectory;
+mod validate;
+mod views;
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -50,10 +58,14 @@ fn submodule(
 #[pymodule]
 fn _rigid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(bench::_time_kernel, m)?)?;
     submodule(m, "quat", quat::DOC, quat::register)?;
     submodule(m, "so3", so3::DOC, so3::register)?;
     submodule(m, "se3", se3::DOC, se3::register)?;
+    submodule(m, "so2", so2::DOC, so2::register)?;
+    submodule(m, "se2", se2::DOC, se2::register)?;
     submodule(m, "euler", euler::DOC, euler::register)?;
+    submodule(m, "trajectory", trajectory::DOC, trajectory::register)?;
     submodule(m, "points", points::DOC, points::register)?;
     submodule(m, "average", stats::AVERAGE_DOC, stats::register_average)?;
     submodule(

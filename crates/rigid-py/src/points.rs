@@ -1,11 +1,8 @@
 //! `rigid.points`: points `(N, 3)` moved by poses or rotated by rotations (the `act` kernels
 //! of `rigid_batch::{f32,f64}::{se3, quat, so3}` under the user's names).
 
-use crate::array::{
-    Arr, Elem, Kind, array, map, output, run, same_dtype, vmut, vref, widths, write,
-};
-use crate::quat::one;
-use crate::se3::{one_pose, pose, take};
+use crate::array::{Arr, Elem, Kind, array, map, output, run, same_dtype, widths, write};
+use crate::se3::pose;
 use numpy::PyUntypedArrayMethods;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -15,25 +12,42 @@ use rigid_batch::Par;
 pub(crate) const DOC: &str = "Points (N, 3) (x, y, z) moved by poses (world-from-body: \
 s_W = R s_B + p) or rotated (s_W = R s_B) (CONVENTIONS.md). One pose or rotation is broadcast \
 over every point; a batch of N is applied row by row. float32 stays float32, float64 stays \
-float64. NaN points stay NaN.";
+float64. NaN points stay NaN. One pose or rotation over C-ordered points goes through the \
+interleaved kernels (no copy at all).";
+
+/// The error of a broadcast operand that is not a rotation or pose.
+fn not_a(what: &str) -> PyErr {
+    PyValueError::new_err(format!(
+        "{what} (CONVENTIONS.md \"One policy for bad rotations\")"
+    ))
+}
 
 /// One transform of every point, through the interleaved kernel when `points` and the output
-/// are C-ordered (no copy at all), else through the SoA kernel.
+/// are C-ordered (no copy at all), else through the SoA kernel `soa` over columns.
 fn broadcast<'py, T: Elem>(
     py: Python<'py>,
     pts: &Arr<'py>,
     out: Option<&Bound<'py, PyAny>>,
     threads: Option<usize>,
     inter: impl FnOnce(&[T], &mut [T], Par) -> Result<(), String> + Send,
-    soa: impl FnOnce(&[&[T]], Vec<&mut [T]>, Par) -> Result<(), String> + Send,
+    soa: impl Fn(
+        &mut crate::views::In<'_, '_, T>,
+        &mut crate::views::Out<'_, T>,
+        Par,
+    ) -> Result<(), String>
+    + Sync,
 ) -> PyResult<Bound<'py, PyAny>> {
     let o = output::<T>(py, out, Kind::V(3), pts.n, pts.single, pts.fortran)?;
     if !pts.fortran && o.is_c_contiguous() {
         let r = pts.read::<T>()?;
-        let src = r.src()?;
-        let mut w = write(&o, Kind::V(3), pts.n)?;
-        let dst = w.raw()?;
-        run(py, threads, move |par| inter(src.data(), dst, par))?;
+        let src = r
+            .as_slice()
+            .map_err(|e| PyValueError::new_err(format!("points: {e}")))?;
+        let mut w = write(&o)?;
+        let dst = w
+            .as_slice_mut()
+            .map_err(|e| PyValueError::new_err(format!("out: {e}")))?;
+        run(py, threads, pts.n, move |par| inter(src, dst, par))?;
         return Ok(o.into_any());
     }
     map::<T>(
@@ -42,8 +56,26 @@ fn broadcast<'py, T: Elem>(
         Some(o.as_any()),
         Kind::V(3),
         threads,
-        move |c, d, par| soa(&take(c, 0, 1), d, par),
+        |i, o, _, par| soa(i, o, par),
     )
+}
+
+/// One core value `g` acting on every point: `$m::act_one_interleaved` over C-ordered points
+/// and output, else `$m::act_one` over columns.
+macro_rules! one_act {
+    ($py:expr, $pts:expr, $out:expr, $threads:expr, $g:expr, $($m:ident)::+) => {{
+        let g = $g;
+        broadcast::<T>(
+            $py,
+            &$pts,
+            $out,
+            $threads,
+            move |s, d, par| {
+                $($m)::+::act_one_interleaved(g, s, 3, 0, d, 3, 0, par).map_err(|e| e.to_string())
+            },
+            move |i, o, par| $($m)::+::act_one(g, i.next()?, o.next()?, par).map_err(|e| e.to_string()),
+        )
+    }};
 }
 
 /// Moves points by poses: `s_W = R(q) s_B + p` (`Se3::act`).
@@ -53,9 +85,8 @@ fn broadcast<'py, T: Elem>(
 /// ((N, 3), (N, 4)) tuple, pose i applied to point i (`se3::act`; a bad pose row gives a NaN
 /// row). points: (N, 3) or (3,), the dtype of the pose. Returns (N, 3) in the memory order of
 /// `points`, or into `out`. Copies: a C-ordered `points` with a C-ordered output under one pose
-/// goes through `se3::act_one_interleaved` (no copy); an F-ordered one is three contiguous
-/// columns (no copy); a C-ordered one with per-point poses, or with an F-ordered `out`, is
-/// de-interleaved (one pass) first.
+/// goes through `se3::act_one_interleaved` (no copy); F-ordered points are three contiguous
+/// columns (no copy); otherwise C-ordered arrays are de-interleaved piece by piece.
 #[pyfunction]
 #[pyo3(signature = (pose, points, *, out=None, threads=None))]
 pub fn transform<'py>(
@@ -70,35 +101,26 @@ pub fn transform<'py>(
     let dt = same_dtype(&[p.head(), &pts])?;
     widths!(dt, T, rb, rc, {
         if p.single {
-            let g = one_pose!(p, T, rc)?;
-            return broadcast::<T>(
-                py,
-                &pts,
-                out,
-                threads,
-                move |s, d, par| {
-                    rb::se3::act_one_interleaved(g, s, 3, 0, d, 3, 0, par)
-                        .map_err(|e| e.to_string())
-                },
-                move |c, d, par| {
-                    let s = vref!(rb::PointsRef<'_>, c, [x, y, z])?;
-                    let d = vmut!(rb::PointsMut<'_>, d, [x, y, z])?;
-                    rb::se3::act_one(g, s, d, par).map_err(|e| e.to_string())
-                },
-            );
+            let mut v: Vec<T> = Vec::new();
+            for a in &p.arrs {
+                v.extend(a.element::<T>()?);
+            }
+            let q = rc::quat::UnitQuat::try_from_wxyz(v[3], v[4], v[5], v[6])
+                .filter(|_| v[..3].iter().all(|x| x.is_finite()))
+                .ok_or_else(|| {
+                    not_a(
+                        "the pose is not a rigid motion: its translation must be finite and \
+                         its quaternion finite and not zero",
+                    )
+                })?;
+            let g = rc::se3::Se3::new(rc::Vec3::new(v[0], v[1], v[2]), q);
+            return one_act!(py, pts, out, threads, g, rb::se3);
         }
         let mut ins: Vec<&Arr<'_>> = p.arrs.iter().collect();
-        let np = ins.len();
         ins.push(&pts);
-        map::<T>(py, &ins, out, Kind::V(3), threads, move |c, o, par| {
-            let g = vref!(
-                rb::PosesRef<'_>,
-                take(c, 0, np),
-                [a0, a1, a2, a3, a4, a5, a6]
-            )?;
-            let s = vref!(rb::PointsRef<'_>, take(c, np, 1), [x, y, z])?;
-            let d = vmut!(rb::PointsMut<'_>, o, [x, y, z])?;
-            rb::se3::act(g, s, d, par).map_err(|e| e.to_string())
+        crate::array::same_rows(&ins)?;
+        map::<T>(py, &ins, out, Kind::V(3), threads, |i, o, _, par| {
+            rb::se3::act(i.next()?, i.next()?, o.next()?, par).map_err(|e| e.to_string())
         })
     })
 }
@@ -112,7 +134,7 @@ pub fn transform<'py>(
 /// points: (N, 3) or (3,), the dtype of the rotation. Returns (N, 3) in the memory order of
 /// `points`, or into `out`. Copies: one quaternion over C-ordered points and output goes
 /// through `quat::act_one_interleaved` (no copy); F-ordered points are three contiguous
-/// columns (no copy); otherwise C-ordered points are de-interleaved first (one pass).
+/// columns (no copy); otherwise C-ordered arrays are de-interleaved piece by piece.
 #[pyfunction]
 #[pyo3(signature = (rotation, points, *, out=None, threads=None))]
 pub fn rotate<'py>(
@@ -135,18 +157,16 @@ pub fn rotate<'py>(
         let r = array(rotation, "rotation", Kind::M, true)?;
         let dt = same_dtype(&[&r, &pts])?;
         return widths!(dt, T, rb, rc, {
-            let v = crate::array::element::<T>(&r)?;
+            let v = r.element::<T>()?;
             let rows = [[v[0], v[1], v[2]], [v[3], v[4], v[5]], [v[6], v[7], v[8]]];
             let g = rc::so3::So3::try_from_rows(rows).ok_or_else(|| {
-                PyValueError::new_err(
+                not_a(
                     "rotation is not a rotation matrix: it must be finite, orthogonal within \
-                     64 ε and have det > 0 (CONVENTIONS.md)",
+                     64 ε and have det > 0",
                 )
             })?;
-            map::<T>(py, &[&pts], out, Kind::V(3), threads, move |c, o, par| {
-                let s = vref!(rb::PointsRef<'_>, c[0], [x, y, z])?;
-                let d = vmut!(rb::PointsMut<'_>, o, [x, y, z])?;
-                rb::so3::act_one(g, s, d, par).map_err(|e| e.to_string())
+            map::<T>(py, &[&pts], out, Kind::V(3), threads, |i, o, _, par| {
+                rb::so3::act_one(g, i.next()?, o.next()?, par).map_err(|e| e.to_string())
             })
         });
     }
@@ -160,44 +180,20 @@ pub fn rotate<'py>(
     let dt = same_dtype(&[&q, &pts])?;
     widths!(dt, T, rb, rc, {
         if q.single {
-            let g = one(&crate::array::element::<T>(&q)?, "rotation", |v| {
-                rc::quat::UnitQuat::try_from_wxyz(v[0] as T, v[1] as T, v[2] as T, v[3] as T)
+            let v = q.element::<T>()?;
+            let g = rc::quat::UnitQuat::try_from_wxyz(v[0], v[1], v[2], v[3]).ok_or_else(|| {
+                not_a("rotation is not a rotation: a quaternion must be finite and not zero")
             })?;
-            return broadcast::<T>(
-                py,
-                &pts,
-                out,
-                threads,
-                move |s, d, par| {
-                    rb::quat::act_one_interleaved(g, s, 3, 0, d, 3, 0, par)
-                        .map_err(|e| e.to_string())
-                },
-                move |c, d, par| {
-                    let s = vref!(rb::PointsRef<'_>, c, [x, y, z])?;
-                    let d = vmut!(rb::PointsMut<'_>, d, [x, y, z])?;
-                    rb::quat::act_one(g, s, d, par).map_err(|e| e.to_string())
-                },
-            );
+            return one_act!(py, pts, out, threads, g, rb::quat);
         }
-        map::<T>(
-            py,
-            &[&q, &pts],
-            out,
-            Kind::V(3),
-            threads,
-            move |c, o, par| {
-                let g = vref!(rb::QuatsRef<'_>, c[0], [w, x, y, z])?;
-                let s = vref!(rb::PointsRef<'_>, c[1], [x, y, z])?;
-                let d = vmut!(rb::PointsMut<'_>, o, [x, y, z])?;
-                rb::quat::act(g, s, d, par).map_err(|e| e.to_string())
-            },
-        )
+        crate::array::same_rows(&[&q, &pts])?;
+        map::<T>(py, &[&q, &pts], out, Kind::V(3), threads, |i, o, _, par| {
+            rb::quat::act(i.next()?, i.next()?, o.next()?, par).map_err(|e| e.to_string())
+        })
     })
 }
 
 /// Registers the functions of `rigid.points`.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(transform, m)?)?;
-    m.add_function(wrap_pyfunction!(rotate, m)?)?;
-    Ok(())
+    crate::func::register!(m, [transform, rotate])
 }

@@ -1,7 +1,7 @@
 //! `rigid.average` and `rigid.registration`: reductions over a whole set
 //! (`rigid_batch::{f32,f64}::{average, registration}`).
 
-use crate::array::{Arr, Kind, array, run, same_dtype, same_rows, vref, widths};
+use crate::array::{Arr, Kind, array, reduce, same_dtype, same_rows, widths};
 use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -78,15 +78,11 @@ pub fn average<'py>(
         if let Some(m) = max_iterations {
             opts.max_iterations = m;
         }
-        let rq = q.read::<T>()?;
-        let sq = rq.src()?;
-        let rw = w.as_ref().map(|w| w.read::<T>()).transpose()?;
-        let sw = rw.as_ref().map(|r| r.src()).transpose()?;
-        let r = run(py, threads, move |par| {
-            let c = sq.columns();
-            let qs = vref!(rb::QuatsRef<'_>, c, [w, x, y, z])?;
-            let wc = sw.map(|s| s.columns());
-            let ws = wc.as_ref().and_then(|c| c.first()).map(|c| &**c);
+        let ins: Vec<&Arr<'_>> = std::iter::once(&q).chain(w.as_ref()).collect();
+        let has_w = w.is_some();
+        let r = reduce::<T, _>(py, &ins, threads, |i, par| {
+            let qs = i.next()?;
+            let ws = if has_w { Some(i.next()?) } else { None };
             rb::average::average(qs, ws, &opts, par).map_err(|e| e.to_string())
         })?;
         let d = PyDict::new(py);
@@ -125,16 +121,11 @@ pub fn register<'py>(
     same_rows(&[&a, &b])?;
     let w = self::weights(weights, &a)?;
     widths!(dt, T, rb, rc, {
-        let (ra, rb_) = (a.read::<T>()?, b.read::<T>()?);
-        let (sa, sb) = (ra.src()?, rb_.src()?);
-        let rw = w.as_ref().map(|w| w.read::<T>()).transpose()?;
-        let sw = rw.as_ref().map(|r| r.src()).transpose()?;
-        let r = run(py, threads, move |par| {
-            let (ca, cb) = (sa.columns(), sb.columns());
-            let pa = vref!(rb::PointsRef<'_>, ca, [x, y, z])?;
-            let pb = vref!(rb::PointsRef<'_>, cb, [x, y, z])?;
-            let wc = sw.map(|s| s.columns());
-            let ws = wc.as_ref().and_then(|c| c.first()).map(|c| &**c);
+        let ins: Vec<&Arr<'_>> = [&a, &b].into_iter().chain(w.as_ref()).collect();
+        let has_w = w.is_some();
+        let r = reduce::<T, _>(py, &ins, threads, |i, par| {
+            let (pa, pb) = (i.next()?, i.next()?);
+            let ws = if has_w { Some(i.next()?) } else { None };
             rb::registration::register(pa, pb, ws, scale, par).map_err(|e| e.to_string())
         })?;
         let t = r.pose.translation();
@@ -154,12 +145,12 @@ pub fn register<'py>(
 
 /// Registers the functions of `rigid.average`.
 pub(crate) fn register_average(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(average, m)?)
+    crate::func::register!(m, [average])
 }
 
 /// Registers the functions of `rigid.registration`.
 pub(crate) fn register_registration(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(register, m)?)
+    crate::func::register!(m, [register])
 }
 
 /// A result number of either width as a Python float.

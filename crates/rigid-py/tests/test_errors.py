@@ -105,7 +105,8 @@ def test_every_function_has_a_stub_and_a_docstring():
     import pathlib
 
     root = pathlib.Path(rigid.__file__).parent
-    for name in ("quat", "so3", "se3", "euler", "points", "average", "registration"):
+    for name in ("quat", "so3", "se3", "so2", "se2", "euler", "points", "trajectory", "average",
+                 "registration"):
         mod = getattr(rigid, name)
         public = {f for f in dir(mod) if not f.startswith("_")}
         stub = ast.parse((root / f"{name}.pyi").read_text())

@@ -11,20 +11,25 @@ TypeError), C- or F-ordered, releases the GIL while it runs and takes ``threads=
 core; 1: the calling thread only). Thread pools are created on the first call that needs them,
 never at import.
 
-Modules: ``rigid.quat``, ``rigid.so3``, ``rigid.se3``, ``rigid.euler``, ``rigid.points``,
+Modules: ``rigid.quat``, ``rigid.so3``, ``rigid.se3``, ``rigid.so2``, ``rigid.se2``,
+``rigid.euler`` (Z-Y-X and the 24 scipy sequences), ``rigid.points``, ``rigid.trajectory``,
 ``rigid.average``, ``rigid.registration``.
 """
 
 import sys as _sys
 
 from . import _rigid
-from ._rigid import average, euler, points, quat, registration, se3, so3
+from ._rigid import average, euler, points, quat, registration, se2, se3, so2, so3, trajectory
 
 __version__: str = _rigid.__version__
 
+_MODULES = (
+    "quat", "so3", "se3", "so2", "se2", "euler", "points", "trajectory", "average", "registration",
+)
+
 # `import rigid.quat` and `from rigid.quat import exp` find the extension's submodules.
-for _name in ("quat", "so3", "se3", "euler", "points", "average", "registration"):
+for _name in _MODULES:
     _sys.modules[f"{__name__}.{_name}"] = getattr(_rigid, _name)
 del _name
 
-__all__ = ["quat", "so3", "se3", "euler", "points", "average", "registration", "__version__"]
+__all__ = [*_MODULES, "__version__"]

@@ -4,7 +4,7 @@
 dtypes, memory order, ``out``, ``threads`` and bad rows as in :mod:`rigid.quat`.
 """
 
-from ._common import Array, F, Pose
+from ._common import Array, F, Pose, Validation
 
 def compose(a: Pose[F], b: Pose[F], *, out: Array[F] | None = None, threads: int | None = None) -> Array[F]:
     """a ∘ b row by row: (p_a + R_a p_b, q_a q_b); one pose is broadcast against the other."""
@@ -17,3 +17,18 @@ def exp(twists: Array[F], *, out: Array[F] | None = None, threads: int | None = 
 
 def log(poses: Pose[F], *, out: Array[F] | None = None, threads: int | None = None) -> Array[F]:
     """Poses to twists (N, 6): ω = log R (θ ∈ [0, π]), v = J(ω)⁻¹ p."""
+
+def ominus(b: Pose[F], a: Pose[F], *, out: Array[F] | None = None, threads: int | None = None) -> Array[F]:
+    """b ⊖ a = a⁻¹ b = (R_aᵀ(p_b − p_a), q_a⁻¹ q_b), the pose of b seen from a (minuend first)."""
+
+def interpolate(
+    a: Pose[F], b: Pose[F], t: Array[F] | float, *, out: Array[F] | None = None,
+    threads: int | None = None,
+) -> Array[F]:
+    """a Exp(t Log(a⁻¹ b)) (screw motion); t (N,) or one number; one pose is broadcast."""
+
+def adjoint_act(poses: Pose[F], twists: Array[F], *, out: Array[F] | None = None, threads: int | None = None) -> Array[F]:
+    """Ad_g ζ = (R v + p × R ω, R ω): body-frame twists (N, 6) in the world frame."""
+
+def validate(poses: Pose[F], *, threads: int | None = None) -> Validation:
+    """{rows, bad, first_bad, ok}: poses whose translation is not finite or quaternion is bad."""

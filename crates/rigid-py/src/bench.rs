@@ -1,0 +1,87 @@
+//! `rigid._rigid._time_kernel`: the time of one batch kernel called from Rust on one thread,
+//! the reference `bench/compare.py` holds the bindings' calls against (the call overhead of the
+//! package is the binding's time over this one, on the same data and layout).
+
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use rigid_batch::Par;
+use rigid_batch::f64 as rb;
+use std::time::Instant;
+
+/// `n` values of a fixed pseudo-random sequence in [−1, 1) (the same for every call).
+fn values(n: usize, seed: u64) -> Vec<f64> {
+    let mut s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    (0..n)
+        .map(|_| {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        })
+        .collect()
+}
+
+/// The median of `reps` timings of `f` (after one warm-up), in seconds.
+fn median(reps: usize, mut f: impl FnMut() -> Result<(), String>) -> Result<f64, String> {
+    f()?;
+    let mut ts = Vec::with_capacity(reps);
+    for _ in 0..reps.max(1) {
+        let t = Instant::now();
+        f()?;
+        ts.push(t.elapsed().as_secs_f64());
+    }
+    ts.sort_by(f64::total_cmp);
+    Ok(ts[ts.len() / 2])
+}
+
+/// The median time in seconds of the f64 kernel `op` over `n` SoA rows on one thread
+/// (`Par::Seq`), outputs preallocated: "quat.log", "quat.exp", "quat.from_mats", "so3.exp",
+/// "quat.act_one" (SoA points) or "quat.act_one_interleaved" (an (n, 3) C-ordered buffer).
+#[pyfunction]
+#[pyo3(signature = (op, n, reps=7))]
+pub fn _time_kernel(py: Python<'_>, op: &str, n: usize, reps: usize) -> PyResult<f64> {
+    let op = op.to_string();
+    py.detach(move || {
+        let c: Vec<Vec<f64>> = (0..9).map(|j| values(n, j + 1)).collect();
+        let mut o: Vec<Vec<f64>> = (0..9).map(|_| vec![0.0; n]).collect();
+        let e = |e: rigid_batch::LengthMismatch| e.to_string();
+        let g = rigid_core::f64::quat::UnitQuat::try_from_wxyz(0.9, 0.1, -0.3, 0.2)
+            .ok_or("no rotation")?;
+        let [o0, o1, o2, o3, ..] = o.as_mut_slice() else {
+            return Err("scratch".to_string());
+        };
+        match op.as_str() {
+            "quat.log" => median(reps, || {
+                let q = rb::QuatsRef::new(&c[0], &c[1], &c[2], &c[3]).map_err(e)?;
+                let r = rb::RotVecsMut::new(o0, o1, o2).map_err(e)?;
+                rb::quat::log(q, r, Par::Seq).map_err(e)
+            }),
+            "quat.exp" => median(reps, || {
+                let r = rb::RotVecsRef::new(&c[0], &c[1], &c[2]).map_err(e)?;
+                let q = rb::QuatsMut::new(o0, o1, o2, o3).map_err(e)?;
+                rb::quat::exp(r, q, Par::Seq).map_err(e)
+            }),
+            "quat.from_mats" => median(reps, || {
+                let [a, b, cc, d, ee, f, gg, h, i] = [0, 1, 2, 3, 4, 5, 6, 7, 8].map(|j| &c[j][..]);
+                let m = rb::MatsRef::new(a, b, cc, d, ee, f, gg, h, i).map_err(e)?;
+                let q = rb::QuatsMut::new(o0, o1, o2, o3).map_err(e)?;
+                rb::quat::from_mats(m, q, Par::Seq).map_err(e)
+            }),
+            "quat.act_one" => median(reps, || {
+                let p = rb::PointsRef::new(&c[0], &c[1], &c[2]).map_err(e)?;
+                let d = rb::PointsMut::new(o0, o1, o2).map_err(e)?;
+                rb::quat::act_one(g, p, d, Par::Seq).map_err(e)
+            }),
+            "quat.act_one_interleaved" => {
+                let src = values(3 * n, 11);
+                let mut dst = vec![0.0; 3 * n];
+                median(reps, || {
+                    rb::quat::act_one_interleaved(g, &src, 3, 0, &mut dst, 3, 0, Par::Seq)
+                        .map_err(e)
+                })
+            }
+            other => Err(format!("unknown op {other:?}")),
+        }
+    })
+    .map_err(PyValueError::new_err)
+}
