@@ -486,16 +486,11 @@ pub(crate) fn call<'py, T: Elem>(
     aux: Option<&mut [u8]>,
     kern: impl Fn(&mut In<'_, '_, T>, &mut Out<'_, T>, &mut [u8], Par) -> Result<(), String> + Sync,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let Job {
-        out,
-        shape,
-        threads,
-        mode,
-    } = job;
+    let (shape, mode) = (job.shape, job.mode);
     let n = shape.n;
     let reads = reads::<T>(inputs)?;
     let lays = layouts(inputs, &reads, n, mode == Mode::Rows)?;
-    let o = output::<T>(py, out, shape.kind, n, shape.single, shape.fortran)?;
+    let o = output::<T>(py, job.out, shape.kind, n, shape.single, shape.fortran)?;
     {
         let mut w = write(&o)?;
         let fortran = !w.is_c_contiguous();
@@ -510,7 +505,7 @@ pub(crate) fn call<'py, T: Elem>(
         };
         let aux = aux.unwrap_or_default();
         let (kern, lays) = (&kern, &lays);
-        run(py, threads, n, move |par| {
+        run(py, job.threads, n, move |par| {
             drive(n, lays, dst, aux, mode, par, kern)
         })?;
     }

@@ -275,13 +275,18 @@ pub(crate) fn drive<T: Elem>(
     par: Par,
     kern: &impl Kernel<T>,
 ) -> Result<(), String> {
-    let kout = match &out {
-        LayMut::Cols(c) => c.len(),
-        LayMut::Inter(_, k) => *k,
-    };
     if mode == Mode::Whole {
+        let kout = match &out {
+            LayMut::Cols(c) => c.len(),
+            LayMut::Inter(_, k) => *k,
+        };
         return whole(n, ins, out, kout, aux, par, kern);
     }
+    // Output scratch only for an interleaved output (F-ordered outputs are written in place).
+    let kout = match &out {
+        LayMut::Cols(_) => 0,
+        LayMut::Inter(_, k) => *k,
+    };
     let direct = ins.iter().all(|l| matches!(l, Lay::Cols(_))) && matches!(out, LayMut::Cols(_));
     if direct || n <= PIECE {
         // One piece: the kernel's own parallelism (chunks of rigid_batch::CHUNK) applies.

@@ -2,7 +2,7 @@
 //! 24 sequences named as scipy names them (`rigid_batch::{f32,f64}::euler`,
 //! `euler::sequence`).
 
-use crate::array::{Job, Kind, array, call, widths};
+use crate::array::{Arr, Job, Kind, array, call, widths};
 use crate::chunked::Mode;
 use crate::func::register;
 use numpy::PyArray1;
@@ -37,24 +37,36 @@ fn sequence(seq: Option<&str>) -> PyResult<Option<EulerSequence>> {
     .transpose()
 }
 
+/// The options of one `rigid.euler` call: matrices (else quaternions), the sequence, `out`
+/// and `threads`.
+struct Opts<'a, 'py> {
+    mats: bool,
+    seq: Option<&'a str>,
+    out: Option<&'a Bound<'py, PyAny>>,
+    threads: Option<usize>,
+}
+
+impl<'a, 'py> Opts<'a, 'py> {
+    /// The parsed sequence and the element-wise job of `a` into `okind` elements.
+    fn job(&self, a: &Arr<'py>, okind: Kind) -> PyResult<(Option<EulerSequence>, Job<'a, 'py>)> {
+        let job = Job::of(&[a], okind, self.out, self.threads, Mode::Rows)?;
+        Ok((sequence(self.seq)?, job))
+    }
+}
+
 /// Angles and lock flags of quaternions (`mats = false`) or matrices.
 fn extract<'py>(
     py: Python<'py>,
     src: &Bound<'py, PyAny>,
-    mats: bool,
-    seq: Option<&str>,
-    out: Option<&Bound<'py, PyAny>>,
-    threads: Option<usize>,
+    o: Opts<'_, 'py>,
 ) -> PyResult<Bound<'py, PyTuple>> {
-    let a = if mats {
+    let a = if o.mats {
         array(src, "mats", Kind::M, true)?
     } else {
         array(src, "quats", Kind::V(4), true)?
     };
-    let (seq, job) = (
-        sequence(seq)?,
-        Job::of(&[&a], Kind::V(3), out, threads, Mode::Rows)?,
-    );
+    let (seq, job) = o.job(&a, Kind::V(3))?;
+    let mats = o.mats;
     let mut lock = vec![0u8; a.n];
     let angles = widths!(a.dtype, T, rb, rc, {
         call::<T>(py, &[&a], job, Some(&mut lock), |i, o, lock, par| {
@@ -88,17 +100,11 @@ fn extract<'py>(
 fn build<'py>(
     py: Python<'py>,
     angles: &Bound<'py, PyAny>,
-    mats: bool,
-    seq: Option<&str>,
-    out: Option<&Bound<'py, PyAny>>,
-    threads: Option<usize>,
+    o: Opts<'_, 'py>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let a = array(angles, "angles", Kind::V(3), true)?;
-    let okind = if mats { Kind::M } else { Kind::V(4) };
-    let (seq, job) = (
-        sequence(seq)?,
-        Job::of(&[&a], okind, out, threads, Mode::Rows)?,
-    );
+    let mats = o.mats;
+    let (seq, job) = o.job(&a, if mats { Kind::M } else { Kind::V(4) })?;
     widths!(a.dtype, T, rb, rc, {
         call::<T>(py, &[&a], job, None, |i, o, _, par| {
             let [a0, a1, a2]: [&[T]; 3] = [i.next()?, i.next()?, i.next()?];
@@ -127,7 +133,13 @@ macro_rules! euler_fn {
             out: Option<&Bound<'py, PyAny>>,
             threads: Option<usize>,
         ) -> PyResult<$R> {
-            $how(py, $arg, $mats, seq, out, threads)
+            let o = Opts {
+                mats: $mats,
+                seq,
+                out,
+                threads,
+            };
+            $how(py, $arg, o)
         }
     };
 }

@@ -149,6 +149,27 @@ macro_rules! mode {
     };
 }
 
+/// Writes the `#[pyfunction]` frame of a binding whose body is written by hand:
+/// `fn NAME[py, out, threads](ARG, …; KW: TYPE = DEFAULT, …) -> R { body }` takes the array
+/// arguments as `&Bound<PyAny>`, the keyword-only `KW`s, then `out=None` and `threads=None`
+/// (the names in brackets are the body's names for the interpreter, `out` and `threads`).
+macro_rules! binding {
+    ($(#[$doc:meta])* fn $name:ident[$py:ident, $out:ident, $threads:ident]
+     ($($arg:ident),+ $(; $($kw:ident: $kt:ty = $kd:tt),+)?) -> $R:ty $body:block) => {
+        $(#[$doc])*
+        #[pyfunction]
+        #[pyo3(signature = ($($arg),+, * $($(, $kw = $kd)+)?, out = None, threads = None))]
+        #[allow(clippy::too_many_arguments)]
+        pub fn $name<'py>(
+            $py: Python<'py>,
+            $($arg: &Bound<'py, PyAny>,)+
+            $($($kw: $kt,)+)?
+            $out: Option<&Bound<'py, PyAny>>,
+            $threads: Option<usize>,
+        ) -> PyResult<$R> $body
+    };
+}
+
 /// Adds the functions to a module: `register!(m, [exp, log])`.
 macro_rules! register {
     ($m:expr, [$($f:path),* $(,)?]) => {{
@@ -157,4 +178,4 @@ macro_rules! register {
     }};
 }
 
-pub(crate) use {kernels, mode, register};
+pub(crate) use {binding, kernels, mode, register};

@@ -2,6 +2,7 @@
 //! of `rigid_batch::{f32,f64}::{se3, quat, so3}` under the user's names).
 
 use crate::array::{Arr, Elem, Kind, array, map, output, run, same_dtype, widths, write};
+use crate::func::binding;
 use crate::se3::pose;
 use numpy::PyUntypedArrayMethods;
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -78,119 +79,107 @@ macro_rules! one_act {
     }};
 }
 
-/// Moves points by poses: `s_W = R(q) s_B + p` (`Se3::act`).
-///
-/// pose: one pose ((7,) or a ((3,), (4,)) tuple), applied to every point (`se3::act_one`; a
-/// pose that is not finite or whose quaternion is zero is a ValueError), or (N, 7) / a
-/// ((N, 3), (N, 4)) tuple, pose i applied to point i (`se3::act`; a bad pose row gives a NaN
-/// row). points: (N, 3) or (3,), the dtype of the pose. Returns (N, 3) in the memory order of
-/// `points`, or into `out`. Copies: a C-ordered `points` with a C-ordered output under one pose
-/// goes through `se3::act_one_interleaved` (no copy); F-ordered points are three contiguous
-/// columns (no copy); otherwise C-ordered arrays are de-interleaved piece by piece.
-#[pyfunction]
-#[pyo3(signature = (pose, points, *, out=None, threads=None))]
-pub fn transform<'py>(
-    py: Python<'py>,
-    pose: &Bound<'py, PyAny>,
-    points: &Bound<'py, PyAny>,
-    out: Option<&Bound<'py, PyAny>>,
-    threads: Option<usize>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let p = self::pose(pose, "pose")?;
-    let pts = array(points, "points", Kind::V(3), true)?;
-    let dt = same_dtype(&[p.head(), &pts])?;
-    widths!(dt, T, rb, rc, {
-        if p.single {
-            let mut v: Vec<T> = Vec::new();
-            for a in &p.arrs {
-                v.extend(a.element::<T>()?);
+binding! {
+    /// Moves points by poses: `s_W = R(q) s_B + p` (`Se3::act`).
+    ///
+    /// pose: one pose ((7,) or a ((3,), (4,)) tuple), applied to every point (`se3::act_one`; a
+    /// pose that is not finite or whose quaternion is zero is a ValueError), or (N, 7) / a
+    /// ((N, 3), (N, 4)) tuple, pose i applied to point i (`se3::act`; a bad pose row gives a NaN
+    /// row). points: (N, 3) or (3,), the dtype of the pose. Returns (N, 3) in the memory order of
+    /// `points`, or into `out`. Copies: a C-ordered `points` with a C-ordered output under one pose
+    /// goes through `se3::act_one_interleaved` (no copy); F-ordered points are three contiguous
+    /// columns (no copy); otherwise C-ordered arrays are de-interleaved piece by piece.
+    fn transform[py, out, threads](pose, points) -> Bound<'py, PyAny> {
+        let p = self::pose(pose, "pose")?;
+        let pts = array(points, "points", Kind::V(3), true)?;
+        let dt = same_dtype(&[p.head(), &pts])?;
+        widths!(dt, T, rb, rc, {
+            if p.single {
+                let mut v: Vec<T> = Vec::new();
+                for a in &p.arrs {
+                    v.extend(a.element::<T>()?);
+                }
+                let q = rc::quat::UnitQuat::try_from_wxyz(v[3], v[4], v[5], v[6])
+                    .filter(|_| v[..3].iter().all(|x| x.is_finite()))
+                    .ok_or_else(|| {
+                        not_a(
+                            "the pose is not a rigid motion: its translation must be finite and \
+                             its quaternion finite and not zero",
+                        )
+                    })?;
+                let g = rc::se3::Se3::new(rc::Vec3::new(v[0], v[1], v[2]), q);
+                return one_act!(py, pts, out, threads, g, rb::se3);
             }
-            let q = rc::quat::UnitQuat::try_from_wxyz(v[3], v[4], v[5], v[6])
-                .filter(|_| v[..3].iter().all(|x| x.is_finite()))
-                .ok_or_else(|| {
-                    not_a(
-                        "the pose is not a rigid motion: its translation must be finite and \
-                         its quaternion finite and not zero",
-                    )
-                })?;
-            let g = rc::se3::Se3::new(rc::Vec3::new(v[0], v[1], v[2]), q);
-            return one_act!(py, pts, out, threads, g, rb::se3);
-        }
-        let mut ins: Vec<&Arr<'_>> = p.arrs.iter().collect();
-        ins.push(&pts);
-        crate::array::same_rows(&ins)?;
-        map::<T>(py, &ins, out, Kind::V(3), threads, |i, o, _, par| {
-            rb::se3::act(i.next()?, i.next()?, o.next()?, par).map_err(|e| e.to_string())
+            let mut ins: Vec<&Arr<'_>> = p.arrs.iter().collect();
+            ins.push(&pts);
+            crate::array::same_rows(&ins)?;
+            map::<T>(py, &ins, out, Kind::V(3), threads, |i, o, _, par| {
+                rb::se3::act(i.next()?, i.next()?, o.next()?, par).map_err(|e| e.to_string())
+            })
         })
-    })
+    }
 }
 
-/// Rotates points: `s_W = R s_B` (`UnitQuat::act`, `So3::act`).
-///
-/// rotation: one unit quaternion (4,) (w, x, y, z; normalised; zero or not finite is a
-/// ValueError) or one rotation matrix (3, 3) (row-major; it must be a rotation within 64 ε,
-/// else ValueError), applied to every point (`quat::act_one`, `so3::act_one`); or (N, 4)
-/// quaternions, quaternion i applied to point i (`quat::act`; a bad row gives a NaN row).
-/// points: (N, 3) or (3,), the dtype of the rotation. Returns (N, 3) in the memory order of
-/// `points`, or into `out`. Copies: one quaternion over C-ordered points and output goes
-/// through `quat::act_one_interleaved` (no copy); F-ordered points are three contiguous
-/// columns (no copy); otherwise C-ordered arrays are de-interleaved piece by piece.
-#[pyfunction]
-#[pyo3(signature = (rotation, points, *, out=None, threads=None))]
-pub fn rotate<'py>(
-    py: Python<'py>,
-    rotation: &Bound<'py, PyAny>,
-    points: &Bound<'py, PyAny>,
-    out: Option<&Bound<'py, PyAny>>,
-    threads: Option<usize>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let pts = array(points, "points", Kind::V(3), true)?;
-    let ndim = rotation
-        .getattr("ndim")
-        .ok()
-        .and_then(|d| d.extract::<usize>().ok());
-    let shape: Option<Vec<usize>> = rotation
-        .getattr("shape")
-        .ok()
-        .and_then(|s| s.extract().ok());
-    if ndim == Some(2) && shape.as_deref().is_some_and(|s| s == [3, 3]) {
-        let r = array(rotation, "rotation", Kind::M, true)?;
-        let dt = same_dtype(&[&r, &pts])?;
-        return widths!(dt, T, rb, rc, {
-            let v = r.element::<T>()?;
-            let rows = [[v[0], v[1], v[2]], [v[3], v[4], v[5]], [v[6], v[7], v[8]]];
-            let g = rc::so3::So3::try_from_rows(rows).ok_or_else(|| {
-                not_a(
-                    "rotation is not a rotation matrix: it must be finite, orthogonal within \
-                     64 ε and have det > 0",
-                )
-            })?;
-            map::<T>(py, &[&pts], out, Kind::V(3), threads, |i, o, _, par| {
-                rb::so3::act_one(g, i.next()?, o.next()?, par).map_err(|e| e.to_string())
-            })
-        });
-    }
-    if ndim == Some(3) {
-        return Err(PyTypeError::new_err(
-            "rotation: per-point matrices (N, 3, 3) are not taken; convert them with \
-             rigid.quat.from_mats first",
-        ));
-    }
-    let q = array(rotation, "rotation", Kind::V(4), true)?;
-    let dt = same_dtype(&[&q, &pts])?;
-    widths!(dt, T, rb, rc, {
-        if q.single {
-            let v = q.element::<T>()?;
-            let g = rc::quat::UnitQuat::try_from_wxyz(v[0], v[1], v[2], v[3]).ok_or_else(|| {
-                not_a("rotation is not a rotation: a quaternion must be finite and not zero")
-            })?;
-            return one_act!(py, pts, out, threads, g, rb::quat);
+binding! {
+    /// Rotates points: `s_W = R s_B` (`UnitQuat::act`, `So3::act`).
+    ///
+    /// rotation: one unit quaternion (4,) (w, x, y, z; normalised; zero or not finite is a
+    /// ValueError) or one rotation matrix (3, 3) (row-major; it must be a rotation within 64 ε,
+    /// else ValueError), applied to every point (`quat::act_one`, `so3::act_one`); or (N, 4)
+    /// quaternions, quaternion i applied to point i (`quat::act`; a bad row gives a NaN row).
+    /// points: (N, 3) or (3,), the dtype of the rotation. Returns (N, 3) in the memory order of
+    /// `points`, or into `out`. Copies: one quaternion over C-ordered points and output goes
+    /// through `quat::act_one_interleaved` (no copy); F-ordered points are three contiguous
+    /// columns (no copy); otherwise C-ordered arrays are de-interleaved piece by piece.
+    fn rotate[py, out, threads](rotation, points) -> Bound<'py, PyAny> {
+        let pts = array(points, "points", Kind::V(3), true)?;
+        let ndim = rotation
+            .getattr("ndim")
+            .ok()
+            .and_then(|d| d.extract::<usize>().ok());
+        let shape: Option<Vec<usize>> = rotation
+            .getattr("shape")
+            .ok()
+            .and_then(|s| s.extract().ok());
+        if ndim == Some(2) && shape.as_deref().is_some_and(|s| s == [3, 3]) {
+            let r = array(rotation, "rotation", Kind::M, true)?;
+            let dt = same_dtype(&[&r, &pts])?;
+            return widths!(dt, T, rb, rc, {
+                let v = r.element::<T>()?;
+                let rows = [[v[0], v[1], v[2]], [v[3], v[4], v[5]], [v[6], v[7], v[8]]];
+                let g = rc::so3::So3::try_from_rows(rows).ok_or_else(|| {
+                    not_a(
+                        "rotation is not a rotation matrix: it must be finite, orthogonal within \
+                         64 ε and have det > 0",
+                    )
+                })?;
+                map::<T>(py, &[&pts], out, Kind::V(3), threads, |i, o, _, par| {
+                    rb::so3::act_one(g, i.next()?, o.next()?, par).map_err(|e| e.to_string())
+                })
+            });
         }
-        crate::array::same_rows(&[&q, &pts])?;
-        map::<T>(py, &[&q, &pts], out, Kind::V(3), threads, |i, o, _, par| {
-            rb::quat::act(i.next()?, i.next()?, o.next()?, par).map_err(|e| e.to_string())
+        if ndim == Some(3) {
+            return Err(PyTypeError::new_err(
+                "rotation: per-point matrices (N, 3, 3) are not taken; convert them with \
+                 rigid.quat.from_mats first",
+            ));
+        }
+        let q = array(rotation, "rotation", Kind::V(4), true)?;
+        let dt = same_dtype(&[&q, &pts])?;
+        widths!(dt, T, rb, rc, {
+            if q.single {
+                let v = q.element::<T>()?;
+                let g = rc::quat::UnitQuat::try_from_wxyz(v[0], v[1], v[2], v[3]).ok_or_else(|| {
+                    not_a("rotation is not a rotation: a quaternion must be finite and not zero")
+                })?;
+                return one_act!(py, pts, out, threads, g, rb::quat);
+            }
+            crate::array::same_rows(&[&q, &pts])?;
+            map::<T>(py, &[&q, &pts], out, Kind::V(3), threads, |i, o, _, par| {
+                rb::quat::act(i.next()?, i.next()?, o.next()?, par).map_err(|e| e.to_string())
+            })
         })
-    })
+    }
 }
 
 /// Registers the functions of `rigid.points`.

@@ -5,7 +5,7 @@
 
 use crate::array::{Arr, Dtype, Elem, Job, Kind, Shape, array, call, same_dtype, widths};
 use crate::chunked::Mode;
-use crate::func::{Spec, choice, kernels, operands, register};
+use crate::func::{Spec, binding, choice, kernels, operands, register};
 use crate::se3::pose;
 use crate::views::{In, Out};
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -55,72 +55,56 @@ fn unit<'py, T: crate::array::Elem>(
     }
 }
 
-/// The running products of quaternions: `q_k ← q_0 q_1 ⋯ q_k` (or with `reversed`,
-/// `q_k ⋯ q_1 q_0`), each then times `init` on the left (resp. right; identity when None)
-/// (`trajectory::quat_product_scan_in_place`, run on a copy).
-///
-/// quats: (N, 4) (w, x, y, z). init: None or one (4,) quaternion of the same dtype (zero or not
-/// finite: ValueError). Returns (N, 4), each row unit to rounding.
-#[pyfunction]
-#[pyo3(signature = (quats, *, reversed=false, init=None, out=None, threads=None))]
-pub fn quat_product_scan<'py>(
-    py: Python<'py>,
-    quats: &Bound<'py, PyAny>,
-    reversed: bool,
-    init: Option<&Bound<'py, PyAny>>,
-    out: Option<&Bound<'py, PyAny>>,
-    threads: Option<usize>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let a = array(quats, "quats", Kind::V(4), false)?;
-    let job = Job::of(&[&a], Kind::V(4), out, threads, Mode::Whole)?;
-    widths!(a.dtype, T, rb, rc, {
-        let init = unit::<T>(init, "init", a.dtype)?
-            .and_then(|v| rc::quat::UnitQuat::try_from_wxyz(v[0], v[1], v[2], v[3]));
-        call::<T>(py, &[&a], job, None, |i, o, _, par| {
-            let q = o.next_copy(i.all())?;
-            rb::trajectory::quat_product_scan_in_place(q, reversed, init, par);
-            Ok(())
+binding! {
+    /// The running products of quaternions: `q_k ← q_0 q_1 ⋯ q_k` (or with `reversed`,
+    /// `q_k ⋯ q_1 q_0`), each then times `init` on the left (resp. right; identity when None)
+    /// (`trajectory::quat_product_scan_in_place`, run on a copy).
+    ///
+    /// quats: (N, 4) (w, x, y, z). init: None or one (4,) quaternion of the same dtype (zero or not
+    /// finite: ValueError). Returns (N, 4), each row unit to rounding.
+    fn quat_product_scan[py, out, threads](quats; reversed: bool = false, init: Option<&Bound<'py, PyAny>> = None) -> Bound<'py, PyAny> {
+        let a = array(quats, "quats", Kind::V(4), false)?;
+        let job = Job::of(&[&a], Kind::V(4), out, threads, Mode::Whole)?;
+        widths!(a.dtype, T, rb, rc, {
+            let init = unit::<T>(init, "init", a.dtype)?
+                .and_then(|v| rc::quat::UnitQuat::try_from_wxyz(v[0], v[1], v[2], v[3]));
+            call::<T>(py, &[&a], job, None, |i, o, _, par| {
+                let q = o.next_copy(i.all())?;
+                rb::trajectory::quat_product_scan_in_place(q, reversed, init, par);
+                Ok(())
+            })
         })
-    })
+    }
 }
 
-/// Integrates angular velocities ω_k (rad/s), each constant over its step dt_k, into
-/// orientations: `q_k = exp([0, ω_k dt_k/2]) ∘ q_(k−1)` (frame "world") or
-/// `q_(k−1) ∘ exp([0, ω_k dt_k/2])` ("body", a gyroscope), `q_(−1) = q0`
-/// (`trajectory::integrate_angular_velocity`).
-///
-/// omega: (N, 3); dt: (N,) seconds or one number, of omega's dtype; q0: None (identity) or one
-/// (4,) quaternion. Returns (N, 4).
-#[pyfunction]
-#[pyo3(signature = (omega, dt, *, frame="world", q0=None, out=None, threads=None))]
-#[allow(clippy::too_many_arguments)]
-pub fn integrate_angular_velocity<'py>(
-    py: Python<'py>,
-    omega: &Bound<'py, PyAny>,
-    dt: &Bound<'py, PyAny>,
-    frame: &str,
-    q0: Option<&Bound<'py, PyAny>>,
-    out: Option<&Bound<'py, PyAny>>,
-    threads: Option<usize>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let fr = choice(
-        "frame",
-        frame,
-        &[("world", Frame::World), ("body", Frame::Body)],
-    )?;
-    let arrs = operands(&[(omega, "omega", Spec::Vec3), (dt, "dt", Spec::Scalar)])?;
-    let refs: Vec<&Arr<'py>> = arrs.iter().collect();
-    let dtype = same_dtype(&refs)?;
-    let job = Job::of(&refs, Kind::V(4), out, threads, Mode::Whole)?;
-    widths!(dtype, T, rb, rc, {
-        let q0 = unit::<T>(q0, "q0", dtype)?
-            .and_then(|v| rc::quat::UnitQuat::try_from_wxyz(v[0], v[1], v[2], v[3]));
-        call::<T>(py, &refs, job, None, |i, o, _, par| {
-            let (w, dt) = (i.next()?, i.next()?);
-            rb::trajectory::integrate_angular_velocity(w, dt, fr, q0, o.next()?, par)
-                .map_err(|e| e.to_string())
+binding! {
+    /// Integrates angular velocities ω_k (rad/s), each constant over its step dt_k, into
+    /// orientations: `q_k = exp([0, ω_k dt_k/2]) ∘ q_(k−1)` (frame "world") or
+    /// `q_(k−1) ∘ exp([0, ω_k dt_k/2])` ("body", a gyroscope), `q_(−1) = q0`
+    /// (`trajectory::integrate_angular_velocity`).
+    ///
+    /// omega: (N, 3); dt: (N,) seconds or one number, of omega's dtype; q0: None (identity) or one
+    /// (4,) quaternion. Returns (N, 4).
+    fn integrate_angular_velocity[py, out, threads](omega, dt; frame: &str = "world", q0: Option<&Bound<'py, PyAny>> = None) -> Bound<'py, PyAny> {
+        let fr = choice(
+            "frame",
+            frame,
+            &[("world", Frame::World), ("body", Frame::Body)],
+        )?;
+        let arrs = operands(&[(omega, "omega", Spec::Vec3), (dt, "dt", Spec::Scalar)])?;
+        let refs: Vec<&Arr<'py>> = arrs.iter().collect();
+        let dtype = same_dtype(&refs)?;
+        let job = Job::of(&refs, Kind::V(4), out, threads, Mode::Whole)?;
+        widths!(dtype, T, rb, rc, {
+            let q0 = unit::<T>(q0, "q0", dtype)?
+                .and_then(|v| rc::quat::UnitQuat::try_from_wxyz(v[0], v[1], v[2], v[3]));
+            call::<T>(py, &refs, job, None, |i, o, _, par| {
+                let (w, dt) = (i.next()?, i.next()?);
+                rb::trajectory::integrate_angular_velocity(w, dt, fr, q0, o.next()?, par)
+                    .map_err(|e| e.to_string())
+            })
         })
-    })
+    }
 }
 
 /// A time-stamp column: (N,) float64, contiguous.
@@ -226,69 +210,50 @@ fn slice<'a>(r: &'a numpy::PyReadonlyArrayDyn<'_, f64>, name: &str) -> PyResult<
         .map_err(|e| PyValueError::new_err(format!("{name} is not contiguous: {e}")))
 }
 
-/// Samples a timed trajectory at `times`: the pose at each time, interpolated between the
-/// bracketing trajectory poses k, k+1 with u = (t − t_k)/(t_(k+1) − t_k) computed in f64:
-/// rotation by slerp (shorter arc), translation linear (`trajectory::sample`; not along the
-/// screw, the usual LiDAR/IMU convention).
-///
-/// traj_times: (M,) float64, finite and strictly ascending; traj: (M, 7) or (t, q); times: (N,)
-/// float64. out_of_range: "error" (a time outside [t_first, t_last] or NaN is a ValueError
-/// naming its row) or "clamp" (the end pose). Returns (N, 7) of the dtype of traj.
-#[pyfunction]
-#[pyo3(signature = (traj_times, traj, times, *, out_of_range="error", out=None, threads=None))]
-#[allow(clippy::too_many_arguments)]
-pub fn sample<'py>(
-    py: Python<'py>,
-    traj_times: &Bound<'py, PyAny>,
-    traj: &Bound<'py, PyAny>,
-    times: &Bound<'py, PyAny>,
-    out_of_range: &str,
-    out: Option<&Bound<'py, PyAny>>,
-    threads: Option<usize>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let t = timed(traj_times, traj, times, out_of_range)?;
-    widths!(t.traj.head().dtype, T, rb, rc, {
-        t.run::<T>(py, None, out, threads, |tt, tm, oor, i, o, par| {
-            rb::trajectory::sample(tt, i.next()?, tm, o.next()?, oor, par)
-                .map_err(|e| e.to_string())
+binding! {
+    /// Samples a timed trajectory at `times`: the pose at each time, interpolated between the
+    /// bracketing trajectory poses k, k+1 with u = (t − t_k)/(t_(k+1) − t_k) computed in f64:
+    /// rotation by slerp (shorter arc), translation linear (`trajectory::sample`; not along the
+    /// screw, the usual LiDAR/IMU convention).
+    ///
+    /// traj_times: (M,) float64, finite and strictly ascending; traj: (M, 7) or (t, q); times: (N,)
+    /// float64. out_of_range: "error" (a time outside [t_first, t_last] or NaN is a ValueError
+    /// naming its row) or "clamp" (the end pose). Returns (N, 7) of the dtype of traj.
+    fn sample[py, out, threads](traj_times, traj, times; out_of_range: &str = "error") -> Bound<'py, PyAny> {
+        let t = timed(traj_times, traj, times, out_of_range)?;
+        widths!(t.traj.head().dtype, T, rb, rc, {
+            t.run::<T>(py, None, out, threads, |tt, tm, oor, i, o, par| {
+                rb::trajectory::sample(tt, i.next()?, tm, o.next()?, oor, par)
+                    .map_err(|e| e.to_string())
+            })
         })
-    })
+    }
 }
 
-/// De-skews a point cloud: each body-frame point s_i, taken at `times[i]`, mapped to the world
-/// frame by the trajectory pose at its own time, `R(t_i) s_i + p(t_i)`, the pose interpolated
-/// as `sample` does (`trajectory::deskew`). NaN points stay NaN.
-///
-/// traj_times: (M,) float64 ascending; traj: (M, 7) or (t, q); points: (N, 3) of traj's dtype;
-/// times: (N,) float64; out_of_range as `sample`. Returns (N, 3) in the order of points.
-#[pyfunction]
-#[pyo3(signature = (traj_times, traj, points, times, *, out_of_range="error", out=None, threads=None))]
-#[allow(clippy::too_many_arguments)]
-pub fn deskew<'py>(
-    py: Python<'py>,
-    traj_times: &Bound<'py, PyAny>,
-    traj: &Bound<'py, PyAny>,
-    points: &Bound<'py, PyAny>,
-    times: &Bound<'py, PyAny>,
-    out_of_range: &str,
-    out: Option<&Bound<'py, PyAny>>,
-    threads: Option<usize>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let t = timed(traj_times, traj, times, out_of_range)?;
-    let pts = array(points, "points", Kind::V(3), false)?;
-    if pts.n != t.times.n {
-        return Err(PyValueError::new_err(format!(
-            "points has {} rows, times has {} (one time per point)",
-            pts.n, t.times.n
-        )));
-    }
-    widths!(pts.dtype, T, rb, rc, {
-        t.run::<T>(py, Some(&pts), out, threads, |tt, tm, oor, i, o, par| {
-            let (traj, pts) = (i.next()?, i.next()?);
-            rb::trajectory::deskew(tt, traj, pts, tm, o.next()?, oor, par)
-                .map_err(|e| e.to_string())
+binding! {
+    /// De-skews a point cloud: each body-frame point s_i, taken at `times[i]`, mapped to the world
+    /// frame by the trajectory pose at its own time, `R(t_i) s_i + p(t_i)`, the pose interpolated
+    /// as `sample` does (`trajectory::deskew`). NaN points stay NaN.
+    ///
+    /// traj_times: (M,) float64 ascending; traj: (M, 7) or (t, q); points: (N, 3) of traj's dtype;
+    /// times: (N,) float64; out_of_range as `sample`. Returns (N, 3) in the order of points.
+    fn deskew[py, out, threads](traj_times, traj, points, times; out_of_range: &str = "error") -> Bound<'py, PyAny> {
+        let t = timed(traj_times, traj, times, out_of_range)?;
+        let pts = array(points, "points", Kind::V(3), false)?;
+        if pts.n != t.times.n {
+            return Err(PyValueError::new_err(format!(
+                "points has {} rows, times has {} (one time per point)",
+                pts.n, t.times.n
+            )));
+        }
+        widths!(pts.dtype, T, rb, rc, {
+            t.run::<T>(py, Some(&pts), out, threads, |tt, tm, oor, i, o, par| {
+                let (traj, pts) = (i.next()?, i.next()?);
+                rb::trajectory::deskew(tt, traj, pts, tm, o.next()?, oor, par)
+                    .map_err(|e| e.to_string())
+            })
         })
-    })
+    }
 }
 
 /// Registers the functions of `rigid.trajectory`.

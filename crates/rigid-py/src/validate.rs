@@ -18,24 +18,37 @@ fn report<'py>(py: Python<'py>, v: Validation) -> PyResult<Bound<'py, PyDict>> {
     Ok(d)
 }
 
-/// How many quaternion rows are not rotations (zero or not finite) and the first of them
-/// (`quat::validate`, `UnitQuat::is_valid`).
-///
-/// quats: (N, 4) (w, x, y, z), float32 or float64, C or F order. Returns a dict: `rows` (N),
-/// `bad` (the number of bad rows), `first_bad` (the 0-based row of the first, or None) and `ok`
-/// (no bad row). The rows counted are those the other functions give as NaN.
-#[pyfunction]
-#[pyo3(name = "validate", signature = (quats, *, threads=None))]
-pub fn quat_validate<'py>(
-    py: Python<'py>,
-    quats: &Bound<'py, PyAny>,
-    threads: Option<usize>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let a = array(quats, "quats", Kind::V(4), false)?;
-    let v = widths!(a.dtype, T, rb, rc, {
-        reduce::<T, _>(py, &[&a], threads, |i, _| Ok(rb::quat::validate(i.next()?)))
-    })?;
-    report(py, v)
+/// `rigid.quat.validate` and `rigid.se3.validate`: the argument `$arg` and how to check it
+/// (`$body`, with `$py` and `$threads` its names for the interpreter and `threads=`).
+macro_rules! validator {
+    ($(#[$doc:meta])* $name:ident($arg:ident) = |$py:ident, $threads:ident| $body:block) => {
+        $(#[$doc])*
+        #[pyfunction]
+        #[pyo3(name = "validate", signature = ($arg, *, threads = None))]
+        pub fn $name<'py>(
+            $py: Python<'py>,
+            $arg: &Bound<'py, PyAny>,
+            $threads: Option<usize>,
+        ) -> PyResult<Bound<'py, PyDict>> {
+            let v: Validation = $body;
+            report($py, v)
+        }
+    };
+}
+
+validator! {
+    /// How many quaternion rows are not rotations (zero or not finite) and the first of them
+    /// (`quat::validate`, `UnitQuat::is_valid`).
+    ///
+    /// quats: (N, 4) (w, x, y, z), float32 or float64, C or F order. Returns a dict: `rows` (N),
+    /// `bad` (the number of bad rows), `first_bad` (the 0-based row of the first, or None) and
+    /// `ok` (no bad row). The rows counted are those the other functions give as NaN.
+    quat_validate(quats) = |py, threads| {
+        let a = array(quats, "quats", Kind::V(4), false)?;
+        widths!(a.dtype, T, rb, rc, {
+            reduce::<T, _>(py, &[&a], threads, |i, _| Ok(rb::quat::validate(i.next()?)))
+        })?
+    }
 }
 
 /// How many rows are not rotation matrices within `tol` and the first of them
@@ -71,26 +84,21 @@ pub fn so3_validate<'py>(
     report(py, v)
 }
 
-/// How many pose rows are not rigid motions (a translation that is not finite, or a
-/// quaternion that is zero or not finite) and the first of them (`se3::validate`).
-///
-/// poses: (N, 7) or a (t (N, 3), q (N, 4)) tuple. Returns a dict as `rigid.quat.validate`.
-#[pyfunction]
-#[pyo3(name = "validate", signature = (poses, *, threads=None))]
-pub fn se3_validate<'py>(
-    py: Python<'py>,
-    poses: &Bound<'py, PyAny>,
-    threads: Option<usize>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let p = pose(poses, "poses")?;
-    if p.single {
-        return Err(pyo3::exceptions::PyTypeError::new_err(
-            "poses must be a batch: (N, 7) or ((N, 3), (N, 4))",
-        ));
+validator! {
+    /// How many pose rows are not rigid motions (a translation that is not finite, or a
+    /// quaternion that is zero or not finite) and the first of them (`se3::validate`).
+    ///
+    /// poses: (N, 7) or a (t (N, 3), q (N, 4)) tuple. Returns a dict as `rigid.quat.validate`.
+    se3_validate(poses) = |py, threads| {
+        let p = pose(poses, "poses")?;
+        if p.single {
+            return Err(pyo3::exceptions::PyTypeError::new_err(
+                "poses must be a batch: (N, 7) or ((N, 3), (N, 4))",
+            ));
+        }
+        let refs: Vec<_> = p.arrs.iter().collect();
+        widths!(p.head().dtype, T, rb, rc, {
+            reduce::<T, _>(py, &refs, threads, |i, _| Ok(rb::se3::validate(i.next()?)))
+        })?
     }
-    let refs: Vec<_> = p.arrs.iter().collect();
-    let v = widths!(p.head().dtype, T, rb, rc, {
-        reduce::<T, _>(py, &refs, threads, |i, _| Ok(rb::se3::validate(i.next()?)))
-    })?;
-    report(py, v)
 }

@@ -120,6 +120,13 @@ impl<'a, T: Elem> Out<'a, T> {
         let mut cols: Vec<&'a mut [T]> = Vec::with_capacity(src.len());
         for s in src {
             let d = self.cols.next().ok_or_else(missing)?;
+            if d.len() != s.len() {
+                return Err(format!(
+                    "internal error: copying {} rows into an output of {}",
+                    s.len(),
+                    d.len()
+                ));
+            }
             d.copy_from_slice(s);
             cols.push(d);
         }

@@ -33,3 +33,33 @@ def mats_180():
     a = np.array([1.0, 1, 0]) / np.sqrt(2)
     out.append(2 * np.outer(a, a) - np.eye(3))
     return np.array(out)
+
+
+def stamps_during(call):
+    """Runs `call()` while another thread counts; returns (stamps inside the call, its length).
+
+    With the GIL released the counter keeps running during the call (~50 000 stamps a second);
+    with it held it runs at most one switch interval (5 ms) after the call starts.
+    """
+    import threading
+    import time
+
+    stamps = []
+    stop = threading.Event()
+
+    def spin():
+        k = 0
+        while not stop.is_set():
+            k += 1
+            if k % 100 == 0:
+                stamps.append(time.perf_counter())
+
+    t = threading.Thread(target=spin)
+    t.start()
+    time.sleep(0.05)
+    start = time.perf_counter()
+    call()
+    end = time.perf_counter()
+    stop.set()
+    t.join()
+    return [s for s in stamps if start + 0.015 < s < end - 0.005], end - start

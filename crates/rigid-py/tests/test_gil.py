@@ -2,42 +2,21 @@
 
 import subprocess
 import sys
-import threading
-import time
 
 import numpy as np
 
 import rigid
+from conftest import stamps_during
 
 
 def test_gil_released_during_a_long_call():
     rv = np.random.default_rng(30).normal(size=(4_000_000, 3))
-    stamps = []
-    stop = threading.Event()
-
-    def spin():
-        k = 0
-        while not stop.is_set():
-            k += 1
-            if k % 100 == 0:
-                stamps.append(time.perf_counter())
-
     rigid.quat.exp(rv[:10], threads=1)  # warm up
-    t = threading.Thread(target=spin)
-    t.start()
-    time.sleep(0.05)
-    start = time.perf_counter()
-    rigid.so3.exp(rv, threads=1)
-    end = time.perf_counter()
-    stop.set()
-    t.join()
-    # With the GIL held, the counter thread can run at most one switch interval (5 ms) after
-    # `start` is read and none until the call returns: count its progress well inside the call.
-    inside = [s for s in stamps if start + 0.015 < s < end - 0.005]
-    assert end - start > 0.03, end - start
+    inside, took = stamps_during(lambda: rigid.so3.exp(rv, threads=1))
+    assert took > 0.03, took
     # Measured: ~50 000 stamps inside a 1 s call with the GIL released, ~50 with it held (a
     # build whose calls skipped `py.detach`).
-    assert len(inside) > 1000, (len(inside), end - start)
+    assert len(inside) > 1000, (len(inside), took)
 
 
 def test_import_starts_no_threads():

@@ -2,14 +2,12 @@
 (read in place), other strides, out= of either order, broadcasting, thread counts, validation
 reports, and the GIL on the piecewise path."""
 
-import threading
-import time
-
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
 import rigid
+from conftest import stamps_during
 
 # Lengths around the piece size (2048 rows) and the serial threshold (16 Ki rows).
 LENGTHS = [1, 7, 2047, 2048, 2049, 5000, 16383, 16385, 70_001]
@@ -142,24 +140,7 @@ def test_validation_reports():
 
 def test_gil_released_on_the_piecewise_path():
     rv = np.random.default_rng(8).normal(size=(4_000_000, 3))  # C order: piece by piece
-    stamps = []
-    stop = threading.Event()
-
-    def spin():
-        k = 0
-        while not stop.is_set():
-            k += 1
-            if k % 100 == 0:
-                stamps.append(time.perf_counter())
-
-    t = threading.Thread(target=spin)
-    t.start()
-    time.sleep(0.05)
-    start = time.perf_counter()
-    rigid.quat.from_mats(rigid.so3.exp(rv, threads=2), threads=2)
-    end = time.perf_counter()
-    stop.set()
-    t.join()
-    inside = [s for s in stamps if start + 0.015 < s < end - 0.005]
-    assert end - start > 0.03, end - start
-    assert len(inside) > 1000, (len(inside), end - start)
+    inside, took = stamps_during(
+        lambda: rigid.quat.from_mats(rigid.so3.exp(rv, threads=2), threads=2))
+    assert took > 0.03, took
+    assert len(inside) > 1000, (len(inside), took)
