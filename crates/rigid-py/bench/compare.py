@@ -85,25 +85,31 @@ def overhead_table(n, repeat):
     q0 /= np.linalg.norm(q0)
     F = np.asfortranarray
     rows = [
-        ("quat.log", "quat.log", lambda x: rigid.quat.log(x, threads=1), q),
-        ("quat.exp", "quat.exp", lambda x: rigid.quat.exp(x, threads=1), rv),
-        ("quat.from_mats", "quat.from_mats", lambda x: rigid.quat.from_mats(x, threads=1), m),
+        ("quat.log", "quat.log", lambda x, o=None: rigid.quat.log(x, out=o, threads=1), q, 3),
+        ("quat.exp", "quat.exp", lambda x, o=None: rigid.quat.exp(x, out=o, threads=1), rv, 4),
+        ("quat.from_mats", "quat.from_mats",
+         lambda x, o=None: rigid.quat.from_mats(x, out=o, threads=1), m, 4),
         ("points.rotate (one quat)", "quat.act_one",
-         lambda x: rigid.points.rotate(q0, x, threads=1), pts),
+         lambda x, o=None: rigid.points.rotate(q0, x, out=o, threads=1), pts, 3),
     ]
     print(f"\nCall overhead at N = {n}: the binding vs the same f64 kernel called from Rust on one "
           f"thread on SoA columns (median of {repeat}, ms; ×: binding / Rust)")
-    print("| kernel | Rust SoA | binding F | × | binding C | × | Rust interleaved |")
-    print("|---|---:|---:|---:|---:|---:|---:|")
-    for name, op, g, x in rows:
+    print("| kernel | Rust SoA | binding F | × | binding F, out= | × | binding C | × | "
+          "binding C, out= | × | Rust interleaved |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for name, op, g, x, k in rows:
         rust = 1e3 * _rigid._time_kernel(op, n, repeat)
         fx = F(x)
+        of, oc = np.empty((n, k), order="F"), np.empty((n, k))
         tf = median_ms(lambda: g(fx), repeat)
+        tfo = median_ms(lambda: g(fx, of), repeat)
         tc = median_ms(lambda: g(x), repeat)
+        tco = median_ms(lambda: g(x, oc), repeat)
         inter = ""
         if op == "quat.act_one":
             inter = f"{1e3 * _rigid._time_kernel('quat.act_one_interleaved', n, repeat):.2f}"
-        print(f"| {name} | {rust:.2f} | {tf:.2f} | {tf / rust:.2f} | {tc:.2f} | {tc / rust:.2f} | {inter} |")
+        cells = " | ".join(f"{t:.2f} | {t / rust:.2f}" for t in (tf, tfo, tc, tco))
+        print(f"| {name} | {rust:.2f} | {cells} | {inter} |")
     print(f"\nFixed cost per call at N = 100 (µs, mean of 2000 calls, median of {repeat} batches)")
     print("| call | rigid C | rigid F | Rust kernel | scipy |")
     print("|---|---:|---:|---:|---:|")

@@ -551,6 +551,9 @@ pub(crate) fn reduce<'py, T: Elem, R: Send>(
 /// its workers, as Spark does, must not have started threads before).
 static POOLS: Mutex<Vec<(usize, Arc<ThreadPool>)>> = Mutex::new(Vec::new());
 
+/// The number of cores a `threads=None` call uses.
+static CORES: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+
 /// The pool for `threads` (`None`: every core); `None` for a serial run.
 fn pool(threads: Option<usize>) -> PyResult<Option<Arc<ThreadPool>>> {
     let t = match threads {
@@ -560,7 +563,9 @@ fn pool(threads: Option<usize>) -> PyResult<Option<Arc<ThreadPool>>> {
             ));
         }
         Some(t) => t,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        // Read once: `available_parallelism` parses the cgroup quota files on Linux (tens of
+        // µs, more than a small call's kernel).
+        None => *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
     };
     if t == 1 {
         return Ok(None);
@@ -593,7 +598,16 @@ pub(crate) fn run<R: Send>(
     n: usize,
     f: impl FnOnce(Par) -> Result<R, String> + Send,
 ) -> PyResult<R> {
-    let pool = pool(threads)?.filter(|_| n >= SERIAL_BELOW);
+    if threads == Some(0) {
+        return Err(PyValueError::new_err(
+            "threads must be at least 1 (or None)",
+        ));
+    }
+    let pool = if n >= SERIAL_BELOW {
+        pool(threads)?
+    } else {
+        None
+    };
     py.detach(move || match pool {
         None => f(Par::Seq),
         Some(p) => p.install(|| f(Par::Rayon(0))),

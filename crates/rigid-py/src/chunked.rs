@@ -80,9 +80,11 @@ struct Scratch<T> {
 
 impl<T: Elem> Scratch<T> {
     fn new(k: usize, rows: usize) -> Self {
-        // A stride of whole cache lines keeps every column aligned like the first.
+        // A stride of whole cache lines keeps every column aligned like the first; two more
+        // lines keep columns of a power-of-two length from mapping to the same L1 sets (and
+        // from 4K-aliasing each other's stores).
         let per_line = (64 / size_of::<T>()).max(1);
-        let stride = rows.div_ceil(per_line).max(1) * per_line;
+        let stride = (rows.div_ceil(per_line) + 2) * per_line;
         let buf = vec![T::default(); k * stride + per_line];
         let at = buf.as_ptr().align_offset(64).min(per_line);
         Self { buf, at, stride, k }
