@@ -139,21 +139,57 @@ impl<T: Elem> Work<T> {
     }
 }
 
-/// De-interleaves `src` (records of `K`) into `cols`, one column per pass (no bounds checks).
+/// The rows of one block of [`deint`] / [`int`]: 8 records are a few cache lines of L1, moved
+/// column by column into whole cache lines of the columns.
+const BLOCK: usize = 8;
+
+/// De-interleaves `src` (records of `K`) into `cols` (`K` columns of at least as many rows),
+/// 8 records at a time so that both sides stay in L1.
 fn deint<T: Copy, const K: usize>(src: &[T], cols: Vec<&mut [T]>) {
+    let mut cols: [&mut [T]; K] = match cols.try_into() {
+        Ok(c) => c,
+        Err(cols) => return deint_any(src, K, cols),
+    };
     let (recs, _) = src.as_chunks::<K>();
-    for (j, col) in cols.into_iter().enumerate().take(K) {
-        for (d, r) in col.iter_mut().zip(recs) {
+    let n = cols.iter().map(|c| c.len()).fold(recs.len(), usize::min);
+    let (blocks, rest) = recs[..n].as_chunks::<BLOCK>();
+    for (b, blk) in blocks.iter().enumerate() {
+        for (j, col) in cols.iter_mut().enumerate() {
+            if let Some(d) = col.get_mut(b * BLOCK..(b + 1) * BLOCK) {
+                for (d, r) in d.iter_mut().zip(blk) {
+                    *d = r[j];
+                }
+            }
+        }
+    }
+    let at = blocks.len() * BLOCK;
+    for (j, col) in cols.iter_mut().enumerate() {
+        for (d, r) in col.iter_mut().skip(at).zip(rest) {
             *d = r[j];
         }
     }
 }
 
-/// Interleaves the columns `cols` into `dst` (records of `K`).
+/// Interleaves the columns `cols` into `dst` (records of `K`), 8 records at a time.
 fn int<T: Copy, const K: usize>(cols: &[&[T]], dst: &mut [T]) {
+    let Ok::<&[&[T]; K], _>(cols) = cols.try_into() else {
+        return int_any(cols, K, dst);
+    };
     let (recs, _) = dst.as_chunks_mut::<K>();
-    for (j, col) in cols.iter().enumerate().take(K) {
-        for (r, s) in recs.iter_mut().zip(col.iter()) {
+    let n = cols.iter().map(|c| c.len()).fold(recs.len(), usize::min);
+    let (blocks, rest) = recs[..n].as_chunks_mut::<BLOCK>();
+    let at = blocks.len() * BLOCK;
+    for (b, blk) in blocks.iter_mut().enumerate() {
+        for (j, col) in cols.iter().enumerate() {
+            if let Some(s) = col.get(b * BLOCK..(b + 1) * BLOCK) {
+                for (r, s) in blk.iter_mut().zip(s) {
+                    r[j] = *s;
+                }
+            }
+        }
+    }
+    for (j, col) in cols.iter().enumerate() {
+        for (r, s) in rest.iter_mut().zip(col.iter().skip(at)) {
             r[j] = *s;
         }
     }
@@ -178,24 +214,34 @@ macro_rules! by_width {
 
 /// [`deint`] for any record width `k`.
 fn deinterleave<T: Copy>(src: &[T], k: usize, cols: Vec<&mut [T]>) {
-    by_width!(k, deint(src, cols), {
-        for (j, col) in cols.into_iter().enumerate() {
-            for (d, r) in col.iter_mut().zip(src.chunks_exact(k)) {
-                *d = r[j];
+    by_width!(k, deint(src, cols), deint_any(src, k, cols))
+}
+
+/// [`deint`] for a record width known only at run time (one pass per column).
+fn deint_any<T: Copy>(src: &[T], k: usize, cols: Vec<&mut [T]>) {
+    for (j, col) in cols.into_iter().enumerate() {
+        for (d, r) in col.iter_mut().zip(src.chunks_exact(k.max(1))) {
+            if let Some(&v) = r.get(j) {
+                *d = v;
             }
         }
-    })
+    }
 }
 
 /// [`int`] for any record width `k`.
 fn interleave<T: Copy>(cols: &[&[T]], k: usize, dst: &mut [T]) {
-    by_width!(k, int(cols, dst), {
-        for (r, rec) in dst.chunks_exact_mut(k).enumerate() {
-            for (v, col) in rec.iter_mut().zip(cols) {
-                *v = col.get(r).copied().unwrap_or(*v);
+    by_width!(k, int(cols, dst), int_any(cols, k, dst))
+}
+
+/// [`int`] for a record width known only at run time.
+fn int_any<T: Copy>(cols: &[&[T]], k: usize, dst: &mut [T]) {
+    for (r, rec) in dst.chunks_exact_mut(k.max(1)).enumerate() {
+        for (v, col) in rec.iter_mut().zip(cols) {
+            if let Some(&s) = col.get(r) {
+                *v = s;
             }
         }
-    })
+    }
 }
 
 /// Runs `kern` on `rows` of `ins` into the output piece `out`.
