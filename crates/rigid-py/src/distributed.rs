@@ -5,7 +5,7 @@
 //! an engine can ship them from its workers to the driver; the pure-Python driver
 //! `rigid.distributed.average` merges them and runs [`AverageDriver`].
 
-use crate::array::{Dtype, Kind, array, run, same_dtype, same_rows, vref, widths};
+use crate::array::{Arr, Dtype, Kind, array, reduce, same_dtype, same_rows, widths};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -97,15 +97,11 @@ pub fn moment_pass<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let (q, w) = quats_and_weights!(quats, weights);
     widths!(q.dtype, T, rb, rc, {
-        let rq = q.read::<T>()?;
-        let sq = rq.src()?;
-        let rw = w.as_ref().map(|w| w.read::<T>()).transpose()?;
-        let sw = rw.as_ref().map(|r| r.src()).transpose()?;
-        let s = run(py, threads, move |par| {
-            let c = sq.columns();
-            let qs = vref!(rb::QuatsRef<'_>, c, [w, x, y, z])?;
-            let wc = sw.map(|s| s.columns());
-            let ws = wc.as_ref().and_then(|c| c.first()).map(|c| &**c);
+        let ins: Vec<&Arr<'_>> = std::iter::once(&q).chain(w.as_ref()).collect();
+        let has_w = w.is_some();
+        let s = reduce::<T, _>(py, &ins, threads, |i, par| {
+            let qs = i.next()?;
+            let ws = if has_w { Some(i.next()?) } else { None };
             rb::average::partial::moment_sums(qs, ws, offset, par).map_err(|e| e.to_string())
         })?;
         moment_dict(py, q.dtype, &s_to_f64(&s))
@@ -307,15 +303,11 @@ pub fn error_pass<'py>(
             scale: p.scale.map(|s| s.map(|v| v as T)),
             normalize: p.normalize,
         };
-        let rq = q.read::<T>()?;
-        let sq = rq.src()?;
-        let rw = w.as_ref().map(|w| w.read::<T>()).transpose()?;
-        let sw = rw.as_ref().map(|r| r.src()).transpose()?;
-        let s = run(py, threads, move |par| {
-            let c = sq.columns();
-            let qs = vref!(rb::QuatsRef<'_>, c, [w, x, y, z])?;
-            let wc = sw.map(|s| s.columns());
-            let ws = wc.as_ref().and_then(|c| c.first()).map(|c| &**c);
+        let ins: Vec<&Arr<'_>> = std::iter::once(&q).chain(w.as_ref()).collect();
+        let has_w = w.is_some();
+        let s = reduce::<T, _>(py, &ins, threads, |i, par| {
+            let qs = i.next()?;
+            let ws = if has_w { Some(i.next()?) } else { None };
             rb::average::partial::error_sums(qs, ws, &pass, par).map_err(|e| e.to_string())
         })?;
         error_dict(py, q.dtype, s.e, s.max2, s.rows)
