@@ -14,6 +14,7 @@
 mod atomic;
 mod dataset;
 mod las;
+pub mod memory;
 mod output;
 mod parquet;
 mod reader;

@@ -33,6 +33,7 @@ pub use access::{FloatBufs, FloatSlices, FloatVecs, NullPolicy};
 pub use build::{append_columns, bool_column, float_columns, replace_role};
 pub use error::Error;
 pub use geo::{GEO_KEY, GeoPlan, refresh_geo};
+pub use io::memory::{MemoryOutput, MemorySink, MemorySource};
 pub use io::{
     BatchSink, BatchSource, Compression, DatasetWriter, InputBatch, InputFormat, IpcReader,
     IpcWriter, OutputFile, OutputFormat, Reader, WriteOptions, Writer, abandon_all_and_exit,

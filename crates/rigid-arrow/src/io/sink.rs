@@ -135,6 +135,17 @@ impl Writer {
         Ok(Self { inner, format })
     }
 
+    /// A writer over any [`BatchSink`] (an in-memory
+    /// [`MemorySink`](super::memory::MemorySink)); its [`Writer::format`] is
+    /// [`OutputFormat::Stream`], a stream of Arrow record batches.
+    #[must_use]
+    pub fn from_sink(inner: Box<dyn BatchSink>) -> Self {
+        Self {
+            inner,
+            format: OutputFormat::Stream,
+        }
+    }
+
     /// The format being written.
     #[inline]
     #[must_use]
