@@ -6,6 +6,8 @@ use std::sync::mpsc::{self, RecvTimeoutError};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
+use crate::memory::Memory;
+use crate::parse::UsageError;
 use arrow_array::RecordBatch;
 use arrow_schema::Schema;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
@@ -13,7 +15,6 @@ use rigid_arrow::{
     Compression, DatasetWriter, FloatBufs, FloatSlices, FloatVecs, InputBatch, NullPolicy,
     OutputFormat, Reader, RecognizeOptions, RoleColumns, WriteOptions, Writer,
 };
-use rigid_cli::parse::UsageError;
 
 pub use crate::ops::{Invalid, RowErr};
 
@@ -34,6 +35,9 @@ pub struct Ctx {
     pub threads: Option<usize>,
     /// The command's `--format` (`None`: OUT's extension decides).
     pub format: Option<OutputFormat>,
+    /// In-memory inputs and outputs standing in for paths, and the notes kept instead of
+    /// printed (empty on the command line: every name is a path).
+    pub memory: Memory,
 }
 
 /// A failure: one line for stderr and the exit code (1: data or I/O, 2: usage, 3: rows failed
@@ -121,15 +125,25 @@ pub fn print_line(line: impl AsRef<str>) -> Res {
 }
 
 /// Create the writer of `output` for `schema`, in the command's `--format` (or as OUT's
-/// extension says), refusing any of `inputs` as OUT.
+/// extension says), refusing any of `inputs` as OUT; an in-memory output of the context
+/// ([`Memory::add_output`]) collects the batches instead.
 pub fn create_output(ctx: &Ctx, output: &str, schema: &Schema, inputs: &[&str]) -> Res<Writer> {
+    if let Some(out) = ctx.memory.output(output) {
+        return Ok(Writer::from_sink(Box::new(out.sink(output, schema))));
+    }
+    // In-memory inputs are no paths OUT could overwrite.
+    let inputs: Vec<&str> = inputs
+        .iter()
+        .copied()
+        .filter(|i| !ctx.memory.has_input(i))
+        .collect();
     Ok(Writer::create(
         output,
         schema,
         &WriteOptions {
             format: ctx.format,
             compression: ctx.compression,
-            inputs,
+            inputs: &inputs,
         },
     )?)
 }
@@ -152,8 +166,12 @@ pub fn role_label(rc: &RoleColumns, schema: &Schema) -> String {
     }
 }
 
-/// Open an input in any format rigid reads (`-` for stdin, a directory for a dataset).
-pub fn open(path: &str) -> Res<Reader> {
+/// Open an input in any format rigid reads (`-` for stdin, a directory for a dataset), or the
+/// in-memory input of the context by that name ([`Memory::add_input`]).
+pub fn open(ctx: &Ctx, path: &str) -> Res<Reader> {
+    if let Some(r) = ctx.memory.take_input(path)? {
+        return Ok(r);
+    }
     Ok(Reader::open(path)?)
 }
 
@@ -169,6 +187,7 @@ pub fn read_role<'a>(
 
 /// Run `$body` with `$c: &[&[Real]]` bound in the width module `$w` (`crate::ops::f32` or
 /// `crate::ops::f64`), for the float type of `$slices`.
+#[doc(hidden)]
 #[macro_export]
 macro_rules! by_width {
     ($slices:expr, |$w:ident, $c:ident| $body:expr) => {
@@ -325,7 +344,7 @@ impl Progress {
 
     /// Progress of `what` over `total` rows (a bar), or an unknown number (`None`: a spinner).
     pub fn with_total(ctx: &Ctx, what: &'static str, total: Option<u64>) -> Self {
-        if ctx.quiet || !std::io::stderr().is_terminal() {
+        if ctx.quiet || ctx.memory.is_active() || !std::io::stderr().is_terminal() {
             return Self {
                 bar: None,
                 reveal: None,
@@ -428,7 +447,7 @@ pub fn stream_checked(
     let schema = f(&empty)?.schema();
     let mut inputs = vec![input.as_str()];
     inputs.extend_from_slice(others);
-    let mut writer = if reader.is_dataset() {
+    let mut writer = if reader.is_dataset() && !ctx.memory.is_active() {
         // One output file per input file, in a directory OUT.
         let options = WriteOptions {
             format: ctx.format,
@@ -567,9 +586,13 @@ pub fn geo_plan(ctx: &Ctx, schema: &Schema, rc: &RoleColumns) -> rigid_arrow::Ge
     plan
 }
 
-/// Print a message on stderr unless `--quiet`.
+/// Print a message on stderr unless `--quiet` (kept in the context's [`Memory`] instead when
+/// it is active: the caller hands it on, as a Python warning).
 pub fn note(ctx: &Ctx, msg: impl AsRef<str>) {
-    if !ctx.quiet {
+    if ctx.quiet {
+        return;
+    }
+    if !ctx.memory.keep_note(msg.as_ref()) {
         eprintln!("{}", msg.as_ref());
     }
 }

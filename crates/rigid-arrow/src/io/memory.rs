@@ -162,6 +162,8 @@ type Collected = (SchemaRef, Vec<RecordBatch>);
 #[derive(Clone, Debug, Default)]
 pub struct MemoryOutput {
     slot: Arc<Mutex<Option<Collected>>>,
+    /// The schema of the last sink created, finished or not.
+    created: Arc<Mutex<Option<SchemaRef>>>,
 }
 
 impl MemoryOutput {
@@ -174,12 +176,24 @@ impl MemoryOutput {
     /// A sink named `name` (in messages) for batches of `schema`, finishing into this output.
     #[must_use]
     pub fn sink(&self, name: impl Into<String>, schema: &Schema) -> MemorySink {
+        let schema = Arc::new(schema.clone());
+        *self.created.lock().unwrap_or_else(PoisonError::into_inner) = Some(schema.clone());
         MemorySink {
             name: name.into(),
-            schema: Arc::new(schema.clone()),
+            schema,
             batches: Vec::new(),
             slot: self.slot.clone(),
         }
+    }
+
+    /// The schema of the last sink created for this output, finished or not (what a command
+    /// would write, known once it created its output).
+    #[must_use]
+    pub fn created_schema(&self) -> Option<SchemaRef> {
+        self.created
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .clone()
     }
 
     /// The schema and batches of the finished sink, taken out (`None` when no sink of this

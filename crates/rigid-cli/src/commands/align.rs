@@ -53,7 +53,7 @@ fn read_all(
     path: &str,
     weight: Option<&str>,
 ) -> Res<(String, Columns, Option<Columns>)> {
-    let mut reader = open(path)?;
+    let mut reader = open(ctx, path)?;
     let schema = reader.schema();
     let file = reader.file_name().to_owned();
     let prc = find_role(&schema, &file, Role::Points, &ctx.recognize)?;

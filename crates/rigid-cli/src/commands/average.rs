@@ -301,7 +301,7 @@ type Rows = Widened<crate::ops::f32::AverageRows, crate::ops::f64::AverageRows>;
 
 /// `rigid average`: returns (rows read, groups written, the most iterations any group took).
 pub fn average(ctx: &Ctx, input: &str, output: &str, o: &Options) -> Res<(u64, usize, u64)> {
-    let mut reader = open(input)?;
+    let mut reader = open(ctx, input)?;
     let schema = reader.schema();
     let file = reader.file_name().to_owned();
     let rc = find_role(&schema, &file, Role::Quaternion, &ctx.recognize)?;

@@ -48,7 +48,7 @@ fn write_atomic(path: &Path, text: &str) -> Res {
 pub fn bench(ctx: &Ctx, o: Options) -> Res {
     let format = Format::parse(&o.format).map_err(bench_error)?;
     let sizes = match o.sizes.as_deref() {
-        Some(s) => rigid_cli::parse::parse_sizes(s)?,
+        Some(s) => crate::parse::parse_sizes(s)?,
         None => Vec::new(),
     };
     let config = BenchConfig {

@@ -59,13 +59,13 @@ pub fn compose(ctx: &Ctx, a: &str, b: &str, output: &str) -> Res<u64> {
     if a == "-" && b == "-" {
         return Err(CliError::usage("A and B cannot both be stdin"));
     }
-    let reader = open(a)?;
+    let reader = open(ctx, a)?;
     let schema = reader.schema();
     let file = reader.file_name().to_owned();
     let rc = pose_or_quat(ctx, &schema, &file)?;
     let is_pose = rc.role == Role::Pose;
     let label = role_label(&rc, &schema);
-    let rb = open(b)?;
+    let rb = open(ctx, b)?;
     let bschema = rb.schema();
     let bfile = rb.file_name().to_owned();
     let brc = pose_or_quat(ctx, &bschema, &bfile)?;

@@ -128,7 +128,7 @@ pub fn convert(
     to: Option<Rep>,
     from: Option<Rep>,
 ) -> Res<u64> {
-    let reader = open(input)?;
+    let reader = open(ctx, input)?;
     let Some(to) = to else {
         return stream(ctx, reader, output, &[], "converting", |b| {
             Ok(b.batch.clone())

@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::cli::{Kind, Rep};
+use crate::commands::generate::{self, Spec};
 use crate::commands::{average, convert, trajectory, transform};
 use crate::common::{CliError, Ctx, Res, print_line};
-use crate::generate::{self, Spec};
 
 struct Step<'a> {
     dir: &'a Path,
@@ -213,8 +213,8 @@ fn run(ctx: &Ctx, dir: &Path, np: u64, nr: u64, nposes: u64) -> Res<()> {
 /// Largest coordinate difference between the x, y, z columns of two point files (NaN = NaN).
 fn max_diff(a: &str, b: &str) -> Res<f64> {
     use rigid_arrow::{FloatBufs, NullPolicy, RecognizeOptions, Role, find_role};
-    let mut ra = crate::common::open(a)?;
-    let mut rb = crate::common::open(b)?;
+    let mut ra = rigid_arrow::Reader::open(a)?;
+    let mut rb = rigid_arrow::Reader::open(b)?;
     let opts = RecognizeOptions::default();
     let ca = find_role(&ra.schema(), a, Role::Points, &opts)?;
     let cb = find_role(&rb.schema(), b, Role::Points, &opts)?;

@@ -99,7 +99,7 @@ fn times_of(file: &str, name: &str, a: &ArrayRef, first_row: u64, offset: f64) -
 /// Read the trajectory `path` whole: its pose role (checked: finite, non-zero quaternions,
 /// normalised) and its time column, finite and strictly ascending over the file.
 fn read_trajectory(ctx: &Ctx, path: &str, time: &str) -> Res<Trajectory> {
-    let mut reader = open(path)?;
+    let mut reader = open(ctx, path)?;
     let schema = reader.schema();
     let file = reader.file_name().to_owned();
     let rc = find_role(&schema, &file, Role::Pose, &ctx.recognize)?;
@@ -188,7 +188,7 @@ pub fn deskew(ctx: &Ctx, scan: &str, traj: &str, output: &str, o: &Options<'_>) 
             o.offset
         )));
     }
-    let reader = open(scan)?;
+    let reader = open(ctx, scan)?;
     let schema = reader.schema();
     let file = reader.file_name().to_owned();
     let rc = find_role(&schema, &file, Role::Points, &ctx.recognize)?;

@@ -49,9 +49,15 @@ fn layout_name(l: Layout) -> &'static str {
     }
 }
 
-/// `rigid inspect`.
+/// `rigid inspect`: the report on stdout, as text or (`json`) as one line of JSON.
 pub fn inspect(ctx: &Ctx, input: &str, json: bool) -> Res<()> {
-    let mut reader = open(input)?;
+    print_out(&report(ctx, input, json)?)
+}
+
+/// The report of `rigid inspect` on `input`: text, or (`json`) the `--json` object and a
+/// newline.
+pub fn report(ctx: &Ctx, input: &str, json: bool) -> Res<String> {
+    let mut reader = open(ctx, input)?;
     let schema = reader.schema();
     let file = reader.file_name().to_owned();
     let title = reader.format().name();
@@ -153,5 +159,5 @@ pub fn inspect(ctx: &Ctx, input: &str, json: bool) -> Res<()> {
             out.push_str(&format!("  problem: {p}\n"));
         }
     }
-    print_out(&out)
+    Ok(out)
 }

@@ -10,7 +10,7 @@ use crate::common::{
     CliError, Ctx, Invalid, Res, Widened, open, read_role, row_error, slices_to_f64, stream,
 };
 use crate::ops::{Input, OpError, RowErr};
-use rigid_cli::parse::parse_initial;
+use crate::parse::parse_initial;
 
 /// Flat float columns by name, as a role-like handle so [`RoleColumns::read`] can borrow them.
 /// `what` says what the columns are for in a missing-column message.
@@ -80,7 +80,7 @@ pub fn integrate(
         Some(s) => parse_initial(s)?,
         None => [1.0, 0.0, 0.0, 0.0],
     };
-    let reader = open(input)?;
+    let reader = open(ctx, input)?;
     let schema = reader.schema();
     let file = reader.file_name().to_owned();
     let w_rc = named_floats(

@@ -9,7 +9,7 @@ use crate::ops::OpError;
 
 /// `rigid invert`.
 pub fn invert(ctx: &Ctx, input: &str, output: &str) -> Res<u64> {
-    let reader = open(input)?;
+    let reader = open(ctx, input)?;
     let schema = reader.schema();
     let file = reader.file_name().to_owned();
     let rc = pose_or_quat(ctx, &schema, &file)?;

@@ -8,7 +8,7 @@ use crate::ops::OpError;
 
 /// `rigid relative` (`accumulate = false`) and `rigid accumulate`.
 pub fn trajectory(ctx: &Ctx, input: &str, output: &str, accumulate: bool) -> Res<u64> {
-    let reader = open(input)?;
+    let reader = open(ctx, input)?;
     let schema = reader.schema();
     let file = reader.file_name().to_owned();
     let rc = pose_or_quat(ctx, &schema, &file)?;

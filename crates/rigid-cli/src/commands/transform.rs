@@ -15,11 +15,11 @@ use crate::common::{
     row_error, stream,
 };
 use crate::ops::OpError;
-use rigid_cli::parse::parse_pose;
+use crate::parse::parse_pose;
 
 /// All poses of a file, checked and normalised, widened to f64.
 fn read_pose_table(ctx: &Ctx, path: &str) -> Res<Vec<Vec<f64>>> {
-    let mut reader = open(path)?;
+    let mut reader = open(ctx, path)?;
     let schema = reader.schema();
     let file = reader.file_name().to_owned();
     let rc = find_role(&schema, &file, Role::Pose, &ctx.recognize)?;
@@ -118,7 +118,7 @@ pub fn transform(
             ));
         }
     }
-    let reader = open(input)?;
+    let reader = open(ctx, input)?;
     let schema = reader.schema();
     let file = reader.file_name().to_owned();
     let rc = find_role(&schema, &file, Role::Points, &ctx.recognize)?;

@@ -99,8 +99,8 @@ fn push(
 /// `rigid validate`: the report of `input` (nulls in a checked column are a data error; a file
 /// with nothing to check is one too, see the module docs).
 pub fn validate(ctx: &Ctx, input: &str, tolerance: Option<f64>) -> Res<Report> {
-    rigid_cli::parse::check_tolerance(tolerance)?;
-    let mut reader = open(input)?;
+    crate::parse::check_tolerance(tolerance)?;
+    let mut reader = open(ctx, input)?;
     let schema = reader.schema();
     let file = reader.file_name().to_owned();
     let roles = roles(ctx, &schema, &file)?;

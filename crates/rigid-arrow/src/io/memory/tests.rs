@@ -132,11 +132,14 @@ fn the_output_is_there_only_once_the_sink_finished() {
 fn a_dropped_sink_leaves_nothing() {
     let s = schema();
     let out = MemoryOutput::new();
+    assert!(out.created_schema().is_none());
     {
         let mut w = Writer::from_sink(Box::new(out.sink("result", &s)));
         w.write(&batch(&s, &[1.0])).unwrap();
     }
     assert!(out.take().is_none());
+    // The schema it was created with is known all the same.
+    assert_eq!(out.created_schema(), Some(s.clone()));
     let mut w = Writer::from_sink(Box::new(out.sink("result", &s)));
     w.write(&batch(&s, &[])).unwrap();
     w.finish().unwrap();
