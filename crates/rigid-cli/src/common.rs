@@ -48,6 +48,8 @@ pub struct CliError {
     pub msg: String,
     /// The exit code.
     pub code: u8,
+    /// A column of the wrong type (a data error on the command line, a `TypeError` in Python).
+    pub wrong_type: bool,
 }
 
 impl CliError {
@@ -56,7 +58,21 @@ impl CliError {
         Self {
             msg: msg.into(),
             code: 1,
+            wrong_type: false,
         }
+    }
+
+    /// A column of the wrong type: a data error (exit 1) that Python raises as `TypeError`.
+    pub fn wrong_type(msg: impl Into<String>) -> Self {
+        Self {
+            wrong_type: true,
+            ..Self::data(msg)
+        }
+    }
+
+    /// Whether this is [`CliError::wrong_type`].
+    pub fn is_type_error(&self) -> bool {
+        self.wrong_type
     }
 
     /// A usage error (exit 2).
@@ -64,6 +80,7 @@ impl CliError {
         Self {
             msg: msg.into(),
             code: 2,
+            wrong_type: false,
         }
     }
 }
@@ -75,6 +92,7 @@ impl CliError {
         Self {
             msg: String::new(),
             code: 0,
+            wrong_type: false,
         }
     }
 
@@ -96,6 +114,13 @@ impl From<rigid_arrow::Error> for CliError {
             Self::closed_stdout()
         } else if e.is_usage() {
             Self::usage(e.to_string())
+        } else if matches!(
+            e,
+            rigid_arrow::Error::WrongType { .. }
+                | rigid_arrow::Error::MixedFloatTypes { .. }
+                | rigid_arrow::Error::BadTensor { .. }
+        ) {
+            Self::wrong_type(e.to_string())
         } else {
             Self::data(e.to_string())
         }

@@ -110,7 +110,7 @@ fn real_main() -> ExitCode {
         }
         // The reader of stdout went away: stop quietly.
         Err(e) if e.is_closed_stdout() => ExitCode::SUCCESS,
-        Err(CliError { msg, code }) => {
+        Err(CliError { msg, code, .. }) => {
             eprintln!("error: {}", msg.replace('\n', " "));
             ExitCode::from(code)
         }

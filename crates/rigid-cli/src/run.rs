@@ -396,6 +396,7 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
                 return Err(CliError {
                     msg: format!("{input}: {failing} failing row-checks"),
                     code: u8::try_from(r.exit_code()).unwrap_or(3),
+                    wrong_type: false,
                 });
             }
             let secs = start.elapsed().as_secs_f64();

@@ -17,6 +17,7 @@
 //! The Arrow API (`rigid.arrow`) is a separate module beside these, added later.
 
 mod array;
+mod arrow;
 mod euler;
 mod points;
 mod quat;
@@ -62,5 +63,6 @@ fn _rigid(m: &Bound<'_, PyModule>) -> PyResult<()> {
         stats::REGISTRATION_DOC,
         stats::register_registration,
     )?;
+    submodule(m, "arrow", arrow::DOC, arrow::register)?;
     Ok(())
 }

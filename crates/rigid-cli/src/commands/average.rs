@@ -60,7 +60,7 @@ fn key_kind(file: &str, name: &str, dt: &DataType) -> Res<(KeyKind, DataType)> {
         }
         DataType::Utf8 | DataType::LargeUtf8 | DataType::Utf8View => KeyKind::Names,
         other => {
-            return Err(CliError::data(format!(
+            return Err(CliError::wrong_type(format!(
                 "{file}: column '{name}' has type {other}, expected an integer, string or \
                  dictionary column"
             )));
@@ -138,7 +138,7 @@ fn dictionary_indices(k: &dyn Array) -> Option<Vec<usize>> {
 
 impl KeyCollector {
     fn bad_type(&self, dt: &DataType) -> CliError {
-        CliError::data(format!(
+        CliError::wrong_type(format!(
             "{}: column '{}' has type {dt}, expected an integer, string or dictionary column",
             self.file, self.name
         ))

@@ -14,7 +14,8 @@ use rigid_batch::{OutOfRange, Par};
 
 use super::at;
 use crate::common::{
-    CliError, Ctx, Invalid, Res, geo_plan, narrow, open, read_role, role_label, row_error, stream,
+    CliError, Ctx, Invalid, Res, geo_plan, narrow, open, read_role, role_label, row_error,
+    slices_to_f64, stream,
 };
 use crate::ops::OpError;
 
@@ -53,7 +54,7 @@ fn time_column(schema: &Schema, file: &str, name: &str, flag: &str) -> Res<usize
     check_unique_name(schema, file, index)?;
     match schema.field(index).data_type() {
         DataType::Float32 | DataType::Float64 => Ok(index),
-        other => Err(CliError::data(format!(
+        other => Err(CliError::wrong_type(format!(
             "{file}: column '{name}' has type {other}, expected time stamps in seconds as \
              Float64 or Float32"
         ))),
@@ -131,19 +132,8 @@ fn read_trajectory(ctx: &Ctx, path: &str, time: &str) -> Res<Trajectory> {
             )));
         }
         let s = read_role(ctx, &rc, &b, &mut scratch)?;
-        let v = match s {
-            FloatSlices::F32(v) => {
-                let wide: Vec<Vec<f64>> = v
-                    .iter()
-                    .map(|c| c.iter().map(|&x| f64::from(x)).collect())
-                    .collect();
-                checked(&wide).map_err(at(&file, &label, &b))?
-            }
-            FloatSlices::F64(v) => {
-                let owned: Vec<Vec<f64>> = v.iter().map(|c| c.to_vec()).collect();
-                checked(&owned).map_err(at(&file, &label, &b))?
-            }
-        };
+        // Checked in f64 (exact for Float32 poses).
+        let v = checked(&slices_to_f64(&s)).map_err(at(&file, &label, &b))?;
         for (d, c) in poses.iter_mut().zip(v) {
             d.extend(c);
         }
@@ -232,55 +222,38 @@ pub fn deskew(ctx: &Ctx, scan: &str, traj: &str, output: &str, o: &Options<'_>) 
         };
         let tt = &tr.times[lo..=hi];
         let kernel = |e: rigid_batch::SampleError| CliError::data(format!("{file}: {e}"));
+        // The kernel in the width `$w` of the points `$v`, over the trajectory's poses `$p`
+        // in that width; `$V` the [`FloatVecs`] variant.
+        macro_rules! deskew_as {
+            ($w:ident, $V:ident, $v:expr, $p:expr) => {{
+                use rigid_batch::$w as rb;
+                let (v, p) = ($v, $p);
+                let q: Vec<&[_]> = p.iter().map(|c| &c[lo..=hi]).collect();
+                let traj = rb::PosesRef::new(q[0], q[1], q[2], q[3], q[4], q[5], q[6])
+                    .map_err(|e| CliError::data(format!("{}: {e}", tr.file)))?;
+                let pts = rb::PointsRef::new(v[0], v[1], v[2])
+                    .map_err(|e| CliError::data(format!("{file}: columns {label}: {e}")))?;
+                let (mut x, mut y, mut z) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+                let dst = rb::PointsMut::new(&mut x, &mut y, &mut z)
+                    .map_err(|e| CliError::data(format!("{file}: {e}")))?;
+                if n > 0 {
+                    rb::trajectory::deskew(
+                        tt,
+                        traj,
+                        pts,
+                        &t,
+                        dst,
+                        OutOfRange::Clamp,
+                        Par::default(),
+                    )
+                    .map_err(kernel)?;
+                }
+                FloatVecs::$V(vec![x, y, z])
+            }};
+        }
         let values = match (s, &p32) {
-            (FloatSlices::F32(v), Some(p)) => {
-                use rigid_batch::f32 as rb;
-                let q: Vec<&[f32]> = p.iter().map(|c| &c[lo..=hi]).collect();
-                let traj = rb::PosesRef::new(q[0], q[1], q[2], q[3], q[4], q[5], q[6])
-                    .map_err(|e| CliError::data(format!("{}: {e}", tr.file)))?;
-                let pts = rb::PointsRef::new(v[0], v[1], v[2])
-                    .map_err(|e| CliError::data(format!("{file}: columns {label}: {e}")))?;
-                let (mut x, mut y, mut z) = (vec![0f32; n], vec![0f32; n], vec![0f32; n]);
-                let dst = rb::PointsMut::new(&mut x, &mut y, &mut z)
-                    .map_err(|e| CliError::data(format!("{file}: {e}")))?;
-                if n > 0 {
-                    rb::trajectory::deskew(
-                        tt,
-                        traj,
-                        pts,
-                        &t,
-                        dst,
-                        OutOfRange::Clamp,
-                        Par::default(),
-                    )
-                    .map_err(kernel)?;
-                }
-                FloatVecs::F32(vec![x, y, z])
-            }
-            (FloatSlices::F64(v), _) => {
-                use rigid_batch::f64 as rb;
-                let q: Vec<&[f64]> = tr.poses.iter().map(|c| &c[lo..=hi]).collect();
-                let traj = rb::PosesRef::new(q[0], q[1], q[2], q[3], q[4], q[5], q[6])
-                    .map_err(|e| CliError::data(format!("{}: {e}", tr.file)))?;
-                let pts = rb::PointsRef::new(v[0], v[1], v[2])
-                    .map_err(|e| CliError::data(format!("{file}: columns {label}: {e}")))?;
-                let (mut x, mut y, mut z) = (vec![0f64; n], vec![0f64; n], vec![0f64; n]);
-                let dst = rb::PointsMut::new(&mut x, &mut y, &mut z)
-                    .map_err(|e| CliError::data(format!("{file}: {e}")))?;
-                if n > 0 {
-                    rb::trajectory::deskew(
-                        tt,
-                        traj,
-                        pts,
-                        &t,
-                        dst,
-                        OutOfRange::Clamp,
-                        Par::default(),
-                    )
-                    .map_err(kernel)?;
-                }
-                FloatVecs::F64(vec![x, y, z])
-            }
+            (FloatSlices::F32(v), Some(p)) => deskew_as!(f32, F32, v, p),
+            (FloatSlices::F64(v), _) => deskew_as!(f64, F64, v, &tr.poses),
             (FloatSlices::F32(_), None) => {
                 return Err(CliError::data(format!(
                     "{file}: the points changed their float type"

@@ -35,13 +35,13 @@ fn named_floats(
             DataType::Float32 => FloatType::F32,
             DataType::Float64 => FloatType::F64,
             other => {
-                return Err(CliError::data(format!(
+                return Err(CliError::wrong_type(format!(
                     "{file}: column '{name}' has type {other}, expected Float32 or Float64"
                 )));
             }
         };
         if float.is_some_and(|f| f != ft) {
-            return Err(CliError::data(format!(
+            return Err(CliError::wrong_type(format!(
                 "{file}: the columns {} mix Float32 and Float64; cast them to one type",
                 names.join(", ")
             )));

@@ -92,7 +92,7 @@ fn index_values(file: &str, name: &str, a: &ArrayRef, first_row: u64) -> Res<Vec
         DataType::UInt32 => unsigned!(types::UInt32Type),
         DataType::UInt64 => unsigned!(types::UInt64Type),
         other => {
-            return Err(CliError::data(format!(
+            return Err(CliError::wrong_type(format!(
                 "{file}: column '{name}' has type {other}, expected an integer column"
             )));
         }
@@ -144,7 +144,7 @@ pub fn transform(
             })?;
             check_unique_name(&schema, &file, idx)?;
             if !schema.field(idx).data_type().is_integer() {
-                return Err(CliError::data(format!(
+                return Err(CliError::wrong_type(format!(
                     "{file}: column '{index}' has type {}, expected an integer column",
                     schema.field(idx).data_type()
                 )));
