@@ -19,9 +19,10 @@ import threading
 import time
 
 import numpy as np
-import pyarrow as pa
-import pyarrow.ipc as ipc
 import pytest
+
+pa = pytest.importorskip("pyarrow", reason="rigid.arrow's tests need pyarrow (pip install pyarrow)")
+ipc = pytest.importorskip("pyarrow.ipc")
 
 import rigid
 import rigid.arrow as ra
@@ -343,19 +344,22 @@ def test_empty_tables_give_the_clis_empty_output(rigid_bin, tmp_path):
 
 def test_a_bad_row_is_a_value_error_naming_the_row():
     t = quat_table(50)
-    q = np.array(t["qw"]).copy()
     cols = {k: np.array(t[k]).copy() for k in ["qw", "qx", "qy", "qz"]}
     for k in cols:
         cols[k][23] = 0.0
     bad = pa.table(cols)
     with pytest.raises(ValueError, match=r"^table: column 'qw\.\.qz', row 23: "):
         ra.convert(bad, to="rotvec")
+    # Over several batches: the row counts over the whole table.
     pts = point_table(40)
-    x = np.array(pts["x"]).copy()
-    x[31] = np.inf
-    with pytest.raises(ValueError, match="row 31"):
-        ra.transform(pts.set_column(0, "x", pa.array(x)), poses=pose_table(5), index="frame")
-    del q
+    frame = np.array(pts["frame"]).copy()
+    frame[31] = 9
+    bad = pts.set_column(4, "frame", pa.array(frame))
+    reader = pa.RecordBatchReader.from_batches(bad.schema, bad.to_batches(max_chunksize=8))
+    with pytest.raises(
+        ValueError, match=r"^table: column 'frame', row 31: index 9 is out of range for poses"
+    ):
+        ra.transform(reader, poses=pose_table(5), index="frame")
 
 
 def test_wrong_types_are_type_errors():
@@ -429,7 +433,7 @@ def test_output_schema_is_the_schema_of_the_result():
     p = point_table(20)
     cases = [
         ("transform", p, p.schema, {"pose": POSE}),
-        ("transform", p, p.schema, {"poses": pose_table(3).schema, "index": "frame"}),
+        ("transform", p, p.schema, {"poses": pose_table(5).schema, "index": "frame"}),
         ("convert", quat_table(5), quat_table(5).schema, {"to": "matrix"}),
         ("convert", quat_table(5), quat_table(5).schema, {"to": "euler-zyx"}),
         ("average", quat_table(5), quat_table(5).schema, {}),
@@ -438,7 +442,7 @@ def test_output_schema_is_the_schema_of_the_result():
     ]
     for command, table, schema, flags in cases:
         got = ra.output_schema(command, schema, **flags)
-        run_flags = {k: (pose_table(3) if k == "poses" else v) for k, v in flags.items()}
+        run_flags = {k: (pose_table(5) if k == "poses" else v) for k, v in flags.items()}
         want = getattr(ra, command)(table, **run_flags).schema
         assert got.equals(want, check_metadata=True), (command, got, want)
     a = pose_table(3)
