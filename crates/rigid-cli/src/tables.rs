@@ -163,11 +163,17 @@ pub fn flag_kind(command: &str, name: &str) -> Option<bool> {
     ))
 }
 
-/// The first line of a clap error, without its `error: ` prefix.
+/// A clap error as one line: its first paragraph (the error and the arguments it names, before
+/// the usage and the tips), without the `error: ` prefix.
 fn clap_message(e: &clap::Error) -> String {
     let text = e.render().to_string();
-    let line = text.lines().next().unwrap_or_default();
-    line.strip_prefix("error: ").unwrap_or(line).to_owned()
+    let head: Vec<&str> = text
+        .lines()
+        .map(str::trim)
+        .take_while(|l| !l.is_empty() && !l.starts_with("Usage:"))
+        .collect();
+    let line = head.join(" ");
+    line.strip_prefix("error: ").unwrap_or(&line).to_owned()
 }
 
 /// Runs the command `name` on the tables `inputs` (one per [`Spec::inputs`], in order) with

@@ -94,7 +94,14 @@ fn conflicting_flags_are_a_usage_error_and_unknown_ones_a_type_error() {
         ],
     )
     .unwrap_err();
-    assert!(matches!(&e, TablesError::Cli(c) if c.code == 2), "{e:?}");
+    // The whole of clap's message on one line: the flag and the one it conflicts with.
+    assert!(
+        matches!(&e, TablesError::Cli(c) if c.code == 2
+            && c.msg.starts_with("the argument '--pose")
+            && c.msg.contains("--poses")
+            && !c.msg.contains('\n')),
+        "{e:?}"
+    );
     let e = run_tables(
         "transform",
         vec![table(&s, vec![b])],
@@ -121,7 +128,7 @@ fn the_output_schema_is_the_one_of_zero_rows() {
             .collect::<Vec<_>>(),
     ));
     // average without --group fails on zero rows, after its output schema is fixed.
-    let out = output_schema("average", &[q.clone()], vec![]).unwrap();
+    let out = output_schema("average", std::slice::from_ref(&q), vec![]).unwrap();
     let names: Vec<&str> = out.fields().iter().map(|f| f.name().as_str()).collect();
     assert_eq!(
         names,
