@@ -605,8 +605,9 @@ pub fn geo_plan(ctx: &Ctx, schema: &Schema, rc: &RoleColumns) -> rigid_arrow::Ge
             .collect()
     };
     let plan = rigid_arrow::refresh_geo(schema, &positions);
+    // The plan's warning starts with `warning: ` already.
     if let Some(w) = plan.warning() {
-        note(ctx, format!("warning: {w}"));
+        note(ctx, w);
     }
     plan
 }

@@ -476,3 +476,30 @@ def test_import_rigid_arrow_starts_no_threads():
     n = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert int(n.stdout) == 1, n.stdout
     assert rigid.arrow is ra
+
+
+def test_the_clis_warnings_are_python_warnings(rigid_bin, tmp_path):
+    # A GeoParquet polygon column cannot be kept true when the points move: the CLI drops it
+    # with a warning on stderr; here the same table comes back and the warning is a Python one.
+    geo = {
+        "version": "1.1.0",
+        "primary_column": "geom",
+        "columns": {"geom": {"encoding": "WKB", "geometry_types": ["Polygon"]}},
+    }
+    t = point_table(10).append_column("geom", pa.array([b"\x00"] * 10, pa.binary()))
+    t = t.replace_schema_metadata({"geo": json.dumps(geo)})
+    want = cli(rigid_bin, tmp_path, "transform", [t], ["--pose", POSE_TEXT])
+    assert "geom" not in want.column_names
+    with pytest.warns(UserWarning, match="^rigid transform: dropped the geometry column 'geom'"):
+        got = ra.transform(t, pose=POSE)
+    assert_same(got, want)
+    # The CLI says it once: `warning: dropped …`.
+    p = tmp_path / "geo.arrow"
+    write_ipc(p, t)
+    r = subprocess.run(
+        [rigid_bin, "transform", str(p), str(tmp_path / "o.arrow"), "--pose", POSE_TEXT],
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.startswith("warning: dropped the geometry column 'geom'"), r.stderr
