@@ -1,4 +1,4 @@
-//! # rigid-py: the `rigid` Python package (numpy API)
+//! # rigid-py: the `rigid` Python package
 //!
 //! Python bindings of the batch kernels of `rigid-batch` over numpy arrays, built by maturin into
 //! the extension module `rigid._rigid` of the package `rigid` (distribution `rigid-motion`).
@@ -14,9 +14,12 @@
 //! (averages, registration) are `ValueError`s naming the row; bad rotation rows give NaN rows,
 //! as CONVENTIONS.md says. Nothing panics on user input.
 //!
-//! The Arrow API (`rigid.arrow`) is a separate module beside these, added later.
+//! `rigid.arrow` runs the `rigid` command's commands over Arrow tables (the `rigid_cli` library,
+//! the same columns, flags and messages); `rigid.distributed` exposes the average's map-reduce
+//! passes that `rigid.spark` and `rigid.ray` drive.
 
 mod array;
+mod arrow;
 mod bench;
 mod chunked;
 mod distributed;
@@ -76,5 +79,6 @@ fn _rigid(m: &Bound<'_, PyModule>) -> PyResult<()> {
         stats::REGISTRATION_DOC,
         stats::register_registration,
     )?;
+    submodule(m, "arrow", arrow::DOC, arrow::register)?;
     Ok(())
 }

@@ -15,11 +15,11 @@ use crate::common::{
     row_error, stream,
 };
 use crate::ops::OpError;
-use rigid_cli::parse::parse_pose;
+use crate::parse::parse_pose;
 
 /// All poses of a file, checked and normalised, widened to f64.
 fn read_pose_table(ctx: &Ctx, path: &str) -> Res<Vec<Vec<f64>>> {
-    let mut reader = open(path)?;
+    let mut reader = open(ctx, path)?;
     let schema = reader.schema();
     let file = reader.file_name().to_owned();
     let rc = find_role(&schema, &file, Role::Pose, &ctx.recognize)?;
@@ -92,7 +92,7 @@ fn index_values(file: &str, name: &str, a: &ArrayRef, first_row: u64) -> Res<Vec
         DataType::UInt32 => unsigned!(types::UInt32Type),
         DataType::UInt64 => unsigned!(types::UInt64Type),
         other => {
-            return Err(CliError::data(format!(
+            return Err(CliError::wrong_type(format!(
                 "{file}: column '{name}' has type {other}, expected an integer column"
             )));
         }
@@ -118,7 +118,7 @@ pub fn transform(
             ));
         }
     }
-    let reader = open(input)?;
+    let reader = open(ctx, input)?;
     let schema = reader.schema();
     let file = reader.file_name().to_owned();
     let rc = find_role(&schema, &file, Role::Points, &ctx.recognize)?;
@@ -144,7 +144,7 @@ pub fn transform(
             })?;
             check_unique_name(&schema, &file, idx)?;
             if !schema.field(idx).data_type().is_integer() {
-                return Err(CliError::data(format!(
+                return Err(CliError::wrong_type(format!(
                     "{file}: column '{index}' has type {}, expected an integer column",
                     schema.field(idx).data_type()
                 )));
