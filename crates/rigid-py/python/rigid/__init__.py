@@ -13,18 +13,33 @@ never at import.
 
 Modules: ``rigid.quat``, ``rigid.so3``, ``rigid.se3``, ``rigid.so2``, ``rigid.se2``,
 ``rigid.euler`` (Z-Y-X and the 24 scipy sequences), ``rigid.points``, ``rigid.trajectory``,
-``rigid.average``, ``rigid.registration``.
+``rigid.average``, ``rigid.registration``; ``rigid.arrow`` (the ``rigid`` command's commands
+over Arrow tables: pyarrow, polars, anything with ``__arrow_c_stream__``); ``rigid.distributed``,
+``rigid.spark`` and ``rigid.ray`` (rigid inside Spark and Ray Data, imported on demand).
 """
 
 import sys as _sys
 
 from . import _rigid
-from ._rigid import average, euler, points, quat, registration, se2, se3, so2, so3, trajectory
+from ._rigid import (
+    arrow,
+    average,
+    euler,
+    points,
+    quat,
+    registration,
+    se2,
+    se3,
+    so2,
+    so3,
+    trajectory,
+)
 
 __version__: str = _rigid.__version__
 
 _MODULES = (
     "quat", "so3", "se3", "so2", "se2", "euler", "points", "trajectory", "average", "registration",
+    "arrow",
 )
 
 # `import rigid.quat` and `from rigid.quat import exp` find the extension's submodules.

@@ -1,3 +1,4 @@
+from . import arrow as arrow
 from . import average as average
 from . import euler as euler
 from . import points as points
