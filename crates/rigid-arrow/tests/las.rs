@@ -1,6 +1,8 @@
 //! LAS/LAZ through the format-neutral `Reader` and `Writer`: columns and header written and read
 //! back, the refusals of values a LAS file cannot hold, and malformed inputs.
 
+#[path = "las/dataset.rs"]
+mod dataset;
 #[path = "las/util.rs"]
 mod util;
 

@@ -2,6 +2,8 @@
 //! that are not roles, the writer's encodings, codecs and row groups, streaming by row group,
 //! projection, malformed files, atomic output, and the GeoParquet metadata.
 
+#[path = "parquet/dataset.rs"]
+mod dataset;
 #[path = "parquet/geo.rs"]
 mod geo;
 #[path = "parquet/malformed.rs"]

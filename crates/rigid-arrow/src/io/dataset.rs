@@ -3,11 +3,15 @@
 
 use std::path::{Path, PathBuf};
 
-use arrow_array::RecordBatch;
+use std::sync::Arc;
+
+use arrow_array::{RecordBatch, RecordBatchOptions};
 use arrow_schema::{Schema, SchemaRef};
 
 use crate::Result;
 use crate::error::Error;
+
+mod meta;
 
 use super::atomic::{create_temp_dir, remove_temp_dir};
 use super::output::output_err;
@@ -221,14 +225,24 @@ pub fn same_format(f: InputFormat) -> OutputFormat {
 /// beside OUT and renamed to OUT when every file is complete (an error or a signal leaves no
 /// OUT). OUT must not exist yet, or be an empty directory. Its format is `--format`, else
 /// OUT's extension (`moved.parquet/`), else the input files' format.
+///
+/// Each file is written with its own input file's schema metadata (its LAS header and CRS,
+/// its GeoParquet `geo`, …): the schema given is the command's output for the first file, and
+/// what the command changed in that file's metadata is carried over to another file only where
+/// it is known to hold there; otherwise that file is refused naming both files.
 pub struct DatasetWriter {
     out: PathBuf,
     temp: Option<PathBuf>,
     names: Vec<PathBuf>,
+    /// The input files.
+    parts: Vec<String>,
+    /// The schema metadata of the first input file (read when a later part is opened).
+    first_meta: Option<arrow_schema::Metadata>,
     schema: SchemaRef,
     format: OutputFormat,
     compression: Option<super::Compression>,
-    current: Option<(usize, Writer)>,
+    /// The part being written, its writer and its schema.
+    current: Option<(usize, Writer, SchemaRef)>,
     next: usize,
 }
 
@@ -312,7 +326,9 @@ impl DatasetWriter {
             out: out_path,
             temp: Some(temp),
             names,
-            schema: std::sync::Arc::new(schema.clone()),
+            parts: parts.to_vec(),
+            first_meta: None,
+            schema: Arc::new(schema.clone()),
             format,
             compression: options.compression,
             current: None,
@@ -320,7 +336,37 @@ impl DatasetWriter {
         })
     }
 
-    fn open_part(&mut self, k: usize) -> Result<Writer> {
+    /// The schema of the output file of part `k`: the command's fields, with part `k`'s own
+    /// metadata ([`meta::part_metadata`]).
+    fn part_schema(&mut self, k: usize) -> Result<SchemaRef> {
+        if k == 0 || self.parts.len() <= k {
+            return Ok(self.schema.clone());
+        }
+        let first = match &self.first_meta {
+            Some(m) => m,
+            None => self
+                .first_meta
+                .insert(Reader::open(&self.parts[0])?.schema().metadata().clone()),
+        };
+        let own = Reader::open(&self.parts[k])?.schema().metadata().clone();
+        let metadata = meta::part_metadata(
+            self.schema.metadata(),
+            first,
+            &own,
+            &self.parts[0],
+            &self.parts[k],
+        )?;
+        if metadata == *self.schema.metadata() {
+            return Ok(self.schema.clone());
+        }
+        Ok(Arc::new(Schema::new_with_metadata(
+            self.schema.fields().clone(),
+            metadata,
+        )))
+    }
+
+    fn open_part(&mut self, k: usize) -> Result<(Writer, SchemaRef)> {
+        let schema = self.part_schema(k)?;
         let Some(temp) = &self.temp else {
             return Err(output_err(
                 &self.out.to_string_lossy(),
@@ -328,15 +374,16 @@ impl DatasetWriter {
             ));
         };
         let path = temp.join(&self.names[k]);
-        Writer::create(
+        let w = Writer::create(
             &path.to_string_lossy(),
-            &self.schema,
+            &schema,
             &WriteOptions {
                 format: Some(self.format),
                 compression: self.compression,
                 inputs: &[],
             },
-        )
+        )?;
+        Ok((w, schema))
     }
 
     /// Finish the current file and every file before part `k` (empty parts get a file with
@@ -344,10 +391,10 @@ impl DatasetWriter {
     fn advance_to(&mut self, k: usize) -> Result<()> {
         while self.next < k {
             let w = match self.current.take() {
-                Some((i, w)) if i == self.next => w,
+                Some((i, w, _)) if i == self.next => w,
                 other => {
                     self.current = other;
-                    self.open_part(self.next)?
+                    self.open_part(self.next)?.0
                 }
             };
             w.finish()?;
@@ -368,11 +415,26 @@ impl DatasetWriter {
         }
         self.advance_to(part)?;
         if self.current.is_none() {
-            let w = self.open_part(part)?;
-            self.current = Some((part, w));
+            let (w, schema) = self.open_part(part)?;
+            self.current = Some((part, w, schema));
         }
-        if let Some((_, w)) = self.current.as_mut() {
-            w.write(batch)?;
+        if let Some((_, w, schema)) = self.current.as_mut() {
+            if Arc::ptr_eq(schema, &batch.schema())
+                || schema.metadata() == batch.schema().metadata()
+            {
+                w.write(batch)?;
+            } else {
+                // The part's own metadata on the command's columns.
+                let b = RecordBatch::try_new_with_options(
+                    schema.clone(),
+                    batch.columns().to_vec(),
+                    &RecordBatchOptions::new().with_row_count(Some(batch.num_rows())),
+                )
+                .map_err(|e| Error::Shape {
+                    reason: format!("{}: {e}", self.out.display()),
+                })?;
+                w.write(&b)?;
+            }
         }
         Ok(())
     }
