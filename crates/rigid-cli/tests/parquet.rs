@@ -45,3 +45,26 @@ fn rigid_parquet(t: &Tmp, name: &str, n: u64) {
         &["--pose", "0,0,0,1,0,0,0", "--quiet"],
     ));
 }
+
+#[test]
+fn parquet_output_is_the_same_bytes_with_one_thread_or_two() {
+    // The column chunks are encoded on the threads of `--threads`: the file cannot depend on
+    // how many there are.
+    let t = Tmp::new();
+    common::cloud(&t, "src.arrow", 300_000);
+    let mut files = Vec::new();
+    for n in ["1", "2"] {
+        let out = format!("t{n}.parquet");
+        ok(&t.run(
+            "transform",
+            &["src.arrow", &out],
+            &["--pose", "1,2,3,1,0,0,0", "--threads", n, "--quiet"],
+        ));
+        files.push(std::fs::read(t.path(&out)).unwrap());
+    }
+    assert!(files[0].len() > 1000);
+    assert!(
+        files[0] == files[1],
+        "--threads 1 and 2 wrote different files"
+    );
+}

@@ -2,8 +2,7 @@
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex, PoisonError};
+use std::sync::Arc;
 
 use ::parquet::arrow::ArrowSchemaConverter;
 use ::parquet::arrow::arrow_writer::{
@@ -19,6 +18,7 @@ use ::parquet::file::properties::WriterProperties;
 use ::parquet::file::writer::SerializedFileWriter;
 use arrow_array::RecordBatch;
 use arrow_schema::{Schema, SchemaRef};
+use rayon::iter::{IndexedParallelIterator, IntoParallelIterator, ParallelIterator};
 
 use super::one_line;
 use crate::Result;
@@ -181,67 +181,30 @@ pub(crate) fn create(
     }))
 }
 
-/// Encode each leaf column's pieces with its writer, on up to as many threads as the machine
-/// has cores, a column at a time per thread; the chunks in column order.
+/// Encode each leaf column's pieces with its writer, a column at a time per thread of the
+/// current rayon pool (the CLI's `--threads`; the global pool otherwise); the chunks in column
+/// order.
 fn encode_columns(
     writers: Vec<ArrowColumnWriter>,
     leaves: Vec<Vec<ArrowLeafColumn>>,
 ) -> std::result::Result<Vec<ArrowColumnChunk>, ParquetError> {
     fn one(
-        mut w: ArrowColumnWriter,
-        pieces: Vec<ArrowLeafColumn>,
+        (mut w, pieces): (ArrowColumnWriter, Vec<ArrowLeafColumn>),
     ) -> std::result::Result<ArrowColumnChunk, ParquetError> {
         for p in &pieces {
             w.write(p)?;
         }
         w.close()
     }
-    let n = writers.len();
-    let threads = std::thread::available_parallelism()
-        .map_or(1, std::num::NonZero::get)
-        .min(n);
-    if threads <= 1 {
-        return writers
-            .into_iter()
-            .zip(leaves)
-            .map(|(w, l)| one(w, l))
-            .collect();
+    if rayon::current_num_threads() <= 1 || writers.len() <= 1 {
+        return writers.into_iter().zip(leaves).map(one).collect();
     }
-    type Job = Mutex<Option<(ArrowColumnWriter, Vec<ArrowLeafColumn>)>>;
-    type Done = Mutex<Option<std::result::Result<ArrowColumnChunk, ParquetError>>>;
-    let jobs: Vec<Job> = writers
-        .into_iter()
+    // One column per task (with_max_len(1)): the columns of a row group are few and uneven.
+    writers
+        .into_par_iter()
         .zip(leaves)
-        .map(|j| Mutex::new(Some(j)))
-        .collect();
-    let done: Vec<Done> = (0..n).map(|_| Mutex::new(None)).collect();
-    let next = AtomicUsize::new(0);
-    std::thread::scope(|s| {
-        for _ in 0..threads {
-            s.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    if i >= n {
-                        break;
-                    }
-                    let job = jobs[i]
-                        .lock()
-                        .unwrap_or_else(PoisonError::into_inner)
-                        .take();
-                    if let Some((w, l)) = job {
-                        let r = one(w, l);
-                        *done[i].lock().unwrap_or_else(PoisonError::into_inner) = Some(r);
-                    }
-                }
-            });
-        }
-    });
-    done.into_iter()
-        .map(|m| {
-            m.into_inner()
-                .unwrap_or_else(PoisonError::into_inner)
-                .unwrap_or_else(|| Err(ParquetError::General("a column was not encoded".into())))
-        })
+        .with_max_len(1)
+        .map(one)
         .collect()
 }
 
