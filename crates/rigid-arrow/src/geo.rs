@@ -554,8 +554,8 @@ fn only_points(entry: &Value) -> bool {
 ///
 /// A `covering` bbox column is dropped too (its per-row boxes are stale). Every `bbox` is
 /// removed from the metadata (the Parquet writer writes the recomputed one); the `geo` key is
-/// removed when its primary column is dropped. Without a `geo` key (or with one that does not
-/// parse) the plan changes nothing.
+/// removed when its primary column is dropped. Without a `geo` key the plan changes nothing; a
+/// `geo` key that does not parse (not a JSON object with `columns`) is dropped, with a warning.
 #[must_use]
 pub fn refresh_geo(schema: &Schema, points: &[usize]) -> GeoPlan {
     let identity = || GeoPlan {
@@ -567,7 +567,22 @@ pub fn refresh_geo(schema: &Schema, points: &[usize]) -> GeoPlan {
         warning: None,
     };
     let Some(mut geo) = geo_object(schema) else {
-        return identity();
+        if !schema.metadata().contains_key(GEO_KEY) {
+            return identity();
+        }
+        // A `geo` that does not parse says nothing rigid can keep true: dropped, never left
+        // stale beside the moved points.
+        let mut metadata = schema.metadata().clone();
+        metadata.remove(GEO_KEY);
+        return GeoPlan {
+            schema: Arc::new(Schema::new_with_metadata(schema.fields().clone(), metadata)),
+            warning: Some(
+                "dropped the 'geo' metadata: it is not GeoParquet metadata rigid can \
+                 read (a JSON object with 'columns'), so it could not follow the moved points"
+                    .to_owned(),
+            ),
+            ..identity()
+        };
     };
     let point_name = match points {
         [one] => schema.fields().get(*one).map(|f| f.name().clone()),
@@ -665,7 +680,7 @@ pub fn refresh_geo(schema: &Schema, points: &[usize]) -> GeoPlan {
     };
     let warning = (!dropped.is_empty()).then(|| {
         format!(
-            "warning: dropped the geometry column{} {} of the GeoParquet metadata: {} not \
+            "dropped the geometry column{} {} of the GeoParquet metadata: {} not \
              follow the moved points{}",
             if dropped.len() == 1 { "" } else { "s" },
             dropped.join(", "),

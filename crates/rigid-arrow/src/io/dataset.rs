@@ -26,6 +26,11 @@ use super::{InputBatch, InputFormat, OutputFormat, WriteOptions, Writer, io_err}
 struct Dataset {
     dir: String,
     files: Vec<String>,
+    /// The first file's schema, which every file's columns must match.
+    columns: SchemaRef,
+    /// The schema of the batches handed out: [`Dataset::columns`], or after a projection the
+    /// first file's projected schema (the kept fields as they are, the others as its reader
+    /// hands them out).
     schema: SchemaRef,
     format: InputFormat,
     current: Option<(usize, Reader)>,
@@ -87,6 +92,7 @@ pub(crate) fn open(dir: &str) -> Result<Box<dyn BatchSource>> {
     }
     Ok(Box::new(Dataset {
         dir: dir.to_owned(),
+        columns: first.schema(),
         schema: first.schema(),
         format: first.format(),
         current: Some((0, first)),
@@ -118,7 +124,7 @@ impl Dataset {
         let k = self.next_file;
         self.next_file += 1;
         let mut r = Reader::open(&self.files[k])?;
-        if !same_columns(&r.schema(), &self.schema) {
+        if !same_columns(&r.schema(), &self.columns) {
             return Err(Error::Malformed {
                 file: self.files[k].clone(),
                 reason: format!(
@@ -194,6 +200,7 @@ impl BatchSource for Dataset {
     fn project(&mut self, keep: &[usize]) -> Result<()> {
         if let Some((_, r)) = self.current.as_mut() {
             r.project(keep)?;
+            self.schema = r.schema();
         }
         self.keep = Some(keep.to_vec());
         Ok(())

@@ -305,3 +305,27 @@ fn a_plan_that_only_drops_the_stale_bbox_gives_batches_of_its_schema() {
     );
     assert_eq!(out.column(0).to_data(), b.column(0).to_data());
 }
+
+#[test]
+fn a_geo_value_that_does_not_parse_is_dropped_with_a_warning() {
+    for bad in ["{not json", "[1, 2]", "{\"version\": \"1.1.0\"}"] {
+        let b = RecordBatch::try_from_iter([
+            ("x", f64s(&[1.0])),
+            ("y", f64s(&[2.0])),
+            ("z", f64s(&[3.0])),
+        ])
+        .unwrap();
+        let b = with_meta(b, &[(GEO_KEY, bad), ("other", "kept")]);
+        let plan = refresh_geo(&b.schema(), &[0, 1, 2]);
+        let w = plan.warning().expect("a warning");
+        assert!(w.contains("'geo'") && !w.starts_with("warning"), "{w}");
+        assert!(plan.schema().metadata().get(GEO_KEY).is_none(), "{bad}");
+        assert_eq!(plan.schema().metadata().get("other").unwrap(), "kept");
+        let out = plan.apply(&b, "in.parquet", 0).unwrap();
+        assert!(out.schema().metadata().get(GEO_KEY).is_none());
+        assert_eq!(out.column(0).to_data(), b.column(0).to_data());
+    }
+    // A plan over a schema without `geo` changes nothing.
+    let b = RecordBatch::try_from_iter([("x", f64s(&[1.0]))]).unwrap();
+    assert!(refresh_geo(&b.schema(), &[0]).is_identity());
+}

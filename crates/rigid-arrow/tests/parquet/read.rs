@@ -9,7 +9,7 @@ use parquet::arrow::arrow_writer::ArrowWriterOptions;
 use parquet::basic::Compression as Codec;
 use parquet::file::properties::WriterProperties;
 use rigid_arrow::arrow_array::{Array, ArrayRef, Int64Array, RecordBatch};
-use rigid_arrow::arrow_schema::DataType;
+use rigid_arrow::arrow_schema::{DataType, Field, Schema};
 use rigid_arrow::{InputFormat, Reader};
 
 use super::{Dir, col, f32s, f64s, fsl, read_all};
@@ -159,4 +159,36 @@ fn an_empty_file_has_the_schema_and_no_batch() {
     assert_eq!(r.total_rows(), Some(0));
     assert_eq!(r.schema().fields(), b.schema().fields());
     assert!(r.next_batch().unwrap().is_none());
+}
+
+#[test]
+fn a_projection_keeps_the_kept_fields_non_nullable_in_files_and_datasets() {
+    let d = Dir::new();
+    std::fs::create_dir_all(d.path("set")).unwrap();
+    let b = points(100);
+    let fields: Vec<Field> = b
+        .schema()
+        .fields()
+        .iter()
+        .map(|f| f.as_ref().clone().with_nullable(false))
+        .collect();
+    let b = RecordBatch::try_new(Arc::new(Schema::new(fields)), b.columns().to_vec()).unwrap();
+    for name in ["one.parquet", "set/a.parquet", "set/b.parquet"] {
+        write_raw(&d.path(name), &b, 40, Codec::SNAPPY, false);
+    }
+    for input in ["one.parquet", "set"] {
+        let mut r = Reader::open(&d.path(input)).unwrap();
+        r.project(&[0, 2]).unwrap();
+        let schema = r.schema();
+        let nullable: Vec<bool> = schema.fields().iter().map(|f| f.is_nullable()).collect();
+        // The kept x and z as the file has them; y and id come back all null.
+        assert_eq!(nullable, [false, true, false, true], "{input}");
+        let mut rows = 0;
+        for item in r {
+            let got = item.unwrap().batch;
+            assert_eq!(got.schema().fields(), schema.fields(), "{input}");
+            rows += got.num_rows();
+        }
+        assert_eq!(rows, if input == "set" { 200 } else { 100 });
+    }
 }
