@@ -3,6 +3,8 @@
 
 #[path = "las/dataset.rs"]
 mod dataset;
+#[path = "las/timing.rs"]
+mod timing;
 #[path = "las/util.rs"]
 mod util;
 

@@ -118,3 +118,45 @@ fn laspy_files_through_rigid() {
     };
     laspy::run(&py);
 }
+
+#[test]
+fn a_las_dataset_transformed_keeps_each_file_s_own_header() {
+    // Two surveys 300 km apart: rigid picks each file's offset from its own points.
+    let t = Tmp::new();
+    std::fs::create_dir_all(t.path("in")).unwrap();
+    for (name, x0) in [("a", 1000.0), ("b", 3.0e5)] {
+        let x: Vec<f64> = (0..100).map(|i| x0 + f64::from(i)).collect();
+        t.write1(
+            &format!("{name}.arrow"),
+            &batch(vec![
+                ("X", f64s(&x)),
+                ("Y", f64s(&[4.0e6; 100])),
+                ("Z", f64s(&[10.0; 100])),
+            ]),
+        );
+        ok(&t.run(
+            "convert",
+            &[&format!("{name}.arrow"), &format!("in/{name}.las")],
+            &["--quiet"],
+        ));
+    }
+    ok(&t.run(
+        "transform",
+        &["in", "out"],
+        &["--pose", "0,0,1,1,0,0,0", "--quiet"],
+    ));
+    let offset = |p: &str| {
+        let r = rigid_arrow::Reader::open(&t.path(p)).unwrap();
+        let h: serde_json::Value =
+            serde_json::from_str(r.schema().metadata().get("rigid:las_header").unwrap()).unwrap();
+        h["offset"].clone()
+    };
+    for name in ["a", "b"] {
+        let (i, o) = (
+            offset(&format!("in/{name}.las")),
+            offset(&format!("out/{name}.las")),
+        );
+        assert_eq!(i, o, "{name}");
+    }
+    assert_ne!(offset("in/a.las"), offset("in/b.las"));
+}

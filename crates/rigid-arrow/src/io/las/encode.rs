@@ -51,6 +51,17 @@ pub(super) fn floats(a: &dyn Array) -> Option<Vec<f64>> {
     })
 }
 
+/// The values of a coordinate column (Float64 borrowed, Float32 widened); `None` for another
+/// type.
+pub(super) fn coordinates(a: &dyn Array) -> Option<std::borrow::Cow<'_, [f64]>> {
+    match a.data_type() {
+        DataType::Float64 => Some(std::borrow::Cow::Borrowed(
+            a.as_primitive::<Float64Type>().values(),
+        )),
+        _ => floats(a).map(std::borrow::Cow::Owned),
+    }
+}
+
 /// Why a column cannot go into a field: the message of a [`crate::Error::Unrepresentable`].
 pub(super) type Refusal = String;
 
@@ -144,7 +155,7 @@ pub(super) fn encode(
     len: usize,
     first_row: u64,
 ) -> Result<(), Refusal> {
-    if let Some(i) = (0..a.len()).find(|&i| a.is_null(i)) {
+    if let Some(i) = first_null(a) {
         return Err(format!(
             "column '{}' is null at row {}; a LAS point has no nulls",
             col.name,
@@ -291,10 +302,42 @@ pub(super) fn encode(
     Ok(())
 }
 
+/// The row of the first null of `a`, if it has one (read from its validity bitmap, not row
+/// by row).
+pub(super) fn first_null(a: &dyn Array) -> Option<usize> {
+    if a.null_count() == 0 {
+        return None;
+    }
+    a.logical_nulls()?.iter().position(|valid| !valid)
+}
+
+/// Beyond this many steps either side of the offset a coordinate is off the i32 grid whatever
+/// its rounding (`2³¹ + 1`).
+const OFF_GRID: f64 = 2_147_483_649.0;
+
 /// The i32 grid value of coordinate `v` at `scale` and `offset`, or `None` when it is not
-/// finite or falls off the grid.
+/// finite or falls off the grid: `(v − offset) / scale` rounded half away from zero (as
+/// `f64::round`), without a call into libm's `round`.
 #[inline]
 pub(super) fn grid(v: f64, scale: f64, offset: f64) -> Option<i32> {
-    let r = ((v - offset) / scale).round();
-    (r >= f64::from(i32::MIN) && r <= f64::from(i32::MAX)).then_some(r as i32)
+    let r = (v - offset) / scale;
+    // NaN and the infinities are off the grid too.
+    if r.is_nan() || r.abs() >= OFF_GRID {
+        return None;
+    }
+    // |r| < 2³² : the truncation is exact as an f64, and so is the fraction left.
+    let t = r as i64;
+    let frac = r - t as f64;
+    let rounded = if frac >= 0.5 {
+        t + 1
+    } else if frac <= -0.5 {
+        t - 1
+    } else {
+        t
+    };
+    i32::try_from(rounded).ok()
 }
+
+#[cfg(test)]
+#[path = "encode/tests.rs"]
+mod tests;

@@ -2,6 +2,7 @@
 //! columns), then the records encoded batch by batch and written through the `las` crate
 //! (LAZ compressed in parallel by `laz`), into an [`OutputFile`].
 
+use std::borrow::Cow;
 use std::fs::File;
 use std::io::BufWriter;
 use std::mem::ManuallyDrop;
@@ -10,7 +11,7 @@ use ::las::{Builder, Header, PointDataBuilder, Version, Vlr, Writer as LasWriter
 use arrow_array::RecordBatch;
 use arrow_schema::{DataType, Schema};
 
-use super::encode::{encode, floats, grid};
+use super::encode::{coordinates, encode, first_null, grid};
 use super::layout::{
     Col, DESCRIPTOR_LEN, Kind, Prim, base_columns, base_len, descriptor, parse_extra_bytes,
 };
@@ -387,6 +388,10 @@ fn las_err(out: &str, e: ::las::Error) -> Error {
     }
 }
 
+/// Rows encoded at a time: their records (4096 × at most a few hundred bytes) stay in cache
+/// while every field is written into them.
+const ENCODE_BLOCK: usize = 4096;
+
 /// Points handed to the LAZ compressor at a time (8 chunks of the default 50 000 points).
 const LAZ_FLUSH_POINTS: usize = 400_000;
 
@@ -456,7 +461,7 @@ impl LasSink {
 
     /// The offset for the first batch's coordinates: the carried one when they all fit it,
     /// else the middle of their range, rounded.
-    fn choose_offset(&self, xyz: &[Vec<f64>; 3]) -> [f64; 3] {
+    fn choose_offset(&self, xyz: &[Cow<'_, [f64]>; 3]) -> [f64; 3] {
         let mut o = [0.0; 3];
         for a in 0..3 {
             let s = self.plan.scale[a];
@@ -494,15 +499,15 @@ impl BatchSink for LasSink {
             return Ok(());
         }
         let first_row = self.rows;
-        let xyz: [Vec<f64>; 3] = std::array::from_fn(|a| {
-            floats(batch.column(self.plan.coords[a]).as_ref()).unwrap_or_default()
+        let xyz: [Cow<'_, [f64]>; 3] = std::array::from_fn(|a| {
+            coordinates(batch.column(self.plan.coords[a]).as_ref()).unwrap_or_default()
         });
         for (a, vals) in xyz.iter().enumerate() {
             let c = batch.column(self.plan.coords[a]);
             if vals.len() != n {
                 return Err(cannot_hold(&self.out, "coordinate column of a wrong type"));
             }
-            if let Some(i) = (0..n).find(|&i| c.is_null(i)) {
+            if let Some(i) = first_null(c.as_ref()) {
                 return Err(cannot_hold(
                     &self.out,
                     format!(
@@ -523,38 +528,48 @@ impl BatchSink for LasSink {
         let writer = self.writer.as_mut().expect("started");
         let t = writer.header().transforms();
         let tr = [t.x, t.y, t.z];
-        for a in 0..3 {
-            let (s, o) = (tr[a].scale, tr[a].offset);
-            for (i, (r, &v)) in self.records.chunks_exact_mut(len).zip(&xyz[a]).enumerate() {
-                let Some(g) = grid(v, s, o) else {
-                    let schema = batch.schema();
-                    let name = schema.field(self.plan.coords[a]).name();
-                    return Err(cannot_hold(
-                        &self.out,
-                        format!(
-                            "row {}: {name} = {v} cannot be stored at scale {s} and offset {o} \
-                             (LAS keeps coordinates as i32 steps of the scale: {} to {}) \
-                             (CONVENTIONS.md, \"Files\")",
-                            first_row + i as u64,
-                            f64::from(i32::MIN) * s + o,
-                            f64::from(i32::MAX) * s + o
-                        ),
-                    ));
-                };
-                r[4 * a..4 * a + 4].copy_from_slice(&g.to_le_bytes());
-                self.grid_min[a] = self.grid_min[a].min(g);
-                self.grid_max[a] = self.grid_max[a].max(g);
+        // Block by block of rows, every field of a block while its records are in cache
+        // (field by field over a whole batch streamed the records through memory once per
+        // field).
+        for r0 in (0..n).step_by(ENCODE_BLOCK) {
+            let m = ENCODE_BLOCK.min(n - r0);
+            let recs = &mut self.records[r0 * len..(r0 + m) * len];
+            for a in 0..3 {
+                let (s, o) = (tr[a].scale, tr[a].offset);
+                let (mut lo, mut hi) = (self.grid_min[a], self.grid_max[a]);
+                for (i, (r, &v)) in recs
+                    .chunks_exact_mut(len)
+                    .zip(&xyz[a][r0..r0 + m])
+                    .enumerate()
+                {
+                    let Some(g) = grid(v, s, o) else {
+                        let schema = batch.schema();
+                        let name = schema.field(self.plan.coords[a]).name();
+                        return Err(cannot_hold(
+                            &self.out,
+                            format!(
+                                "row {}: {name} = {v} cannot be stored at scale {s} and offset \
+                                 {o} (LAS keeps coordinates as i32 steps of the scale: {} to {}) \
+                                 (CONVENTIONS.md, \"Files\")",
+                                first_row + (r0 + i) as u64,
+                                f64::from(i32::MIN) * s + o,
+                                f64::from(i32::MAX) * s + o
+                            ),
+                        ));
+                    };
+                    r[4 * a..4 * a + 4].copy_from_slice(&g.to_le_bytes());
+                    lo = lo.min(g);
+                    hi = hi.max(g);
+                }
+                self.grid_min[a] = lo;
+                self.grid_max[a] = hi;
             }
-        }
-        for (i, col) in &self.plan.fields {
-            encode(
-                col,
-                batch.column(*i).as_ref(),
-                &mut self.records,
-                len,
-                first_row,
-            )
-            .map_err(|r| cannot_hold(&self.out, r))?;
+            for (i, col) in &self.plan.fields {
+                let c = batch.column(*i);
+                let c = if m == n { c.clone() } else { c.slice(r0, m) };
+                encode(col, c.as_ref(), recs, len, first_row + r0 as u64)
+                    .map_err(|r| cannot_hold(&self.out, r))?;
+            }
         }
         if self.laz {
             // Whole LAZ chunks are compressed in parallel: hand several at once.
