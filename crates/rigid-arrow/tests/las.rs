@@ -372,3 +372,51 @@ fn a_laz_of_several_slabs_reads_back_in_batches_of_64_ki_points() {
     assert_eq!(u16s(&batches, "Intensity"), u16s(&b, "Intensity"));
     assert_eq!(f64s(&batches, "height"), f64s(&b, "height"));
 }
+
+#[test]
+fn a_refusal_deep_in_a_batch_names_its_row_over_the_whole_input() {
+    // The records are encoded block by block: the row named is still the input's.
+    let t = Tmp::new();
+    let out = t.path("deep.las");
+    let n = 10_000;
+    let first = batch(vec![
+        ("X", f64a(&[0.0, 1.0])),
+        ("Y", f64a(&[0.0, 0.0])),
+        ("Z", f64a(&[0.0, 0.0])),
+    ]);
+    let mut x = vec![5.0; n];
+    x[9_000] = -1.0e8;
+    let flags: Vec<u8> = (0..n).map(|i| u8::from(i == 7_000) * 2).collect();
+    let second = batch(vec![
+        ("X", f64a(&x)),
+        ("Y", f64a(&vec![0.0; n])),
+        ("Z", f64a(&vec![0.0; n])),
+    ]);
+    let m = write(&out, &[first.clone(), second.clone()])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        m.contains("row 9002") && m.contains("X = -100000000"),
+        "{m}"
+    );
+    // A field's value that does not fit, in a later block than the first.
+    x[9_000] = 5.0;
+    let third = batch(vec![
+        ("X", f64a(&x)),
+        ("Y", f64a(&vec![0.0; n])),
+        ("Z", f64a(&vec![0.0; n])),
+        ("Synthetic", std::sync::Arc::new(UInt8Array::from(flags))),
+    ]);
+    let first = batch(vec![
+        ("X", f64a(&[0.0, 1.0])),
+        ("Y", f64a(&[0.0, 0.0])),
+        ("Z", f64a(&[0.0, 0.0])),
+        (
+            "Synthetic",
+            std::sync::Arc::new(UInt8Array::from(vec![0u8, 1])),
+        ),
+    ]);
+    let m = write(&out, &[first, third]).unwrap_err().to_string();
+    assert!(m.contains("'Synthetic' row 7002"), "{m}");
+    assert!(t.files().is_empty(), "left behind: {:?}", t.files());
+}
