@@ -23,10 +23,10 @@ pip=("$py" -m pip install --quiet --disable-pip-version-check)
 "$py" -c 'import maturin' 2>/dev/null || "${pip[@]}" 'maturin>=1.9.4,<2'
 # The engine tests (test_spark.py, test_ray.py): PySpark 4 (Java 17 on the machine) and Ray Data,
 # with pyarrow; installed once into the .venv, the time printed.
-if ! "$py" -c 'import pyarrow, pyspark, ray.data' 2>/dev/null; then
+if ! "$py" -c 'import pyarrow, polars, pyspark, ray.data' 2>/dev/null; then
     t0=$(date +%s)
-    "${pip[@]}" pyarrow 'pyspark>=4,<5' 'ray[data]>=2.40'
-    echo "== pyarrow, pyspark and ray[data] installed in $(($(date +%s) - t0)) s"
+    "${pip[@]}" pyarrow polars 'pyspark>=4,<5' 'ray[data]>=2.40'
+    echo "== pyarrow, polars, pyspark and ray[data] installed in $(($(date +%s) - t0)) s"
 fi
 
 start=$(date +%s)
@@ -39,11 +39,14 @@ rm -rf "$wheels"
 built=$(date +%s)
 echo "== rigid-py built and installed in $((built - start)) s"
 
-# The CLI the engine tests compare with (debug build, shared with `cargo test`).
-t0=$(date +%s)
-cargo build --quiet -p rigid-cli
-export RIGID_TEST_CLI="${RIGID_TEST_CLI:-$PWD/target/debug/rigid}"
-echo "== rigid (CLI) built in $(($(date +%s) - t0)) s"
+# The `rigid` binary the rigid.arrow and engine tests compare with: the one scripts/test.sh's
+# `cargo test` just built (it sets RIGID_TEST_CLI), else a debug build of it.
+if [[ -z "${RIGID_TEST_CLI:-}" ]]; then
+    t0=$(date +%s)
+    cargo build --quiet -p rigid-cli --bin rigid
+    export RIGID_TEST_CLI="$PWD/target/debug/rigid"
+    echo "== rigid (CLI) built in $(($(date +%s) - t0)) s"
+fi
 
 status=0
 "$py" -m pytest -q --durations=15 crates/rigid-py/tests "$@" || status=$?

@@ -48,7 +48,8 @@ cargo test --workspace --all-targets "$@"
 cargo test --workspace --doc "$@"
 # The Python package (crates/rigid-py): built with maturin into .venv, then its pytest suite.
 if command -v python3 >/dev/null 2>&1 || [[ -x "$venv/bin/python" ]]; then
-    scripts/py_test.sh
+    # The binary the CLI tests ran (target/debug/rigid) is the one the Python tests compare with.
+    RIGID_TEST_CLI="${RIGID_TEST_CLI:-$(pwd)/target/debug/rigid}" scripts/py_test.sh
 else
     echo "== python3 not found; the Python package tests are skipped"
 fi

@@ -48,11 +48,10 @@ def make_table(n, seed, dtype=np.float64):
 
 @pytest.fixture(scope="session")
 def cli():
-    """The `rigid` command (RIGID_TEST_CLI); also the engines' fallback for rigid.arrow."""
+    """The `rigid` command (RIGID_TEST_CLI) the engines' outputs are compared with."""
     path = os.environ.get("RIGID_TEST_CLI")
     if not path or not os.access(path, os.X_OK):
         pytest.fail(f"RIGID_TEST_CLI={path!r} is not an executable rigid (run scripts/py_test.sh)")
-    os.environ.setdefault("RIGID_CLI", path)
     return path
 
 
@@ -124,7 +123,6 @@ def spark(cli):
             .config("spark.default.parallelism", "2")
             .config("spark.sql.execution.arrow.maxRecordsPerBatch", "1000")
             .config("spark.sql.files.maxPartitionBytes", str(256 * 1024))
-            .config("spark.executorEnv.RIGID_CLI", os.environ["RIGID_CLI"])
             .getOrCreate()
         )
         s.range(1).collect()
@@ -147,7 +145,6 @@ def ray_data(cli):
             object_store_memory=200 * 1024 * 1024,
             include_dashboard=False,
             log_to_driver=False,
-            runtime_env={"env_vars": {"RIGID_CLI": os.environ["RIGID_CLI"]}},
         )
         import ray.data
 

@@ -4,7 +4,7 @@ Each comparison writes the input with pyarrow to an Arrow IPC file, runs the `ri
 it, reads its output back with pyarrow and compares it with the function's result (schema, and
 every value by its bits, so NaN rows count too).
 
-The binary: $RIGID_BIN when set, else `cargo build -p rigid-cli --bin rigid` (the dev profile,
+The binary: $RIGID_TEST_CLI when set (scripts/py_test.sh sets it), else `cargo build -p rigid-cli --bin rigid` (the dev profile,
 the one `cargo test` shares) in this repository and the `rigid` of Cargo's target directory
 (`cargo metadata`). A missing binary fails the tests that need it, saying how to get one.
 """
@@ -21,8 +21,8 @@ import time
 import numpy as np
 import pytest
 
-pa = pytest.importorskip("pyarrow", reason="rigid.arrow's tests need pyarrow (pip install pyarrow)")
-ipc = pytest.importorskip("pyarrow.ipc")
+import pyarrow as pa  # scripts/py_test.sh installs it: these tests never skip
+import pyarrow.ipc as ipc
 
 import rigid
 import rigid.arrow as ra
@@ -32,14 +32,14 @@ REPO = pathlib.Path(__file__).resolve().parents[3]
 
 @pytest.fixture(scope="session")
 def rigid_bin():
-    env = os.environ.get("RIGID_BIN")
+    env = os.environ.get("RIGID_TEST_CLI")
     if env:
         if not os.access(env, os.X_OK):
-            pytest.fail(f"RIGID_BIN={env} is not an executable")
+            pytest.fail(f"RIGID_TEST_CLI={env} is not an executable")
         return env
     cargo = shutil.which("cargo")
     if cargo is None:
-        pytest.fail("no `rigid` binary: set RIGID_BIN, or put cargo on PATH to build it")
+        pytest.fail("no `rigid` binary: set RIGID_TEST_CLI, or put cargo on PATH to build it")
     built = subprocess.run(
         [cargo, "build", "-q", "-p", "rigid-cli", "--bin", "rigid"],
         cwd=REPO,

@@ -37,76 +37,11 @@ __all__ = [
 ]
 
 
-class _CliCommands:
-    """The ``rigid.arrow`` calls made through the ``rigid`` command (``RIGID_CLI``, else
-    ``rigid`` on PATH) over an Arrow IPC stream on its stdin/stdout: the CLI's own output, bit
-    for bit, at the cost of one process per batch. Used only when ``rigid.arrow`` is missing."""
-
-    def __init__(self, cli: str):
-        self.cli = cli
-
-    @staticmethod
-    def args(flags: dict) -> list[str]:
-        out = []
-        for k, v in flags.items():
-            flag = "--" + k.replace("_", "-")
-            if v is True:
-                out.append(flag)
-            elif v is False or v is None:
-                continue
-            elif isinstance(v, (list, tuple)):
-                out += [flag, ",".join(map(str, v))]
-            else:
-                out += [flag, str(v)]
-        return out
-
-    def run(self, command: str, data: Any, threads: int | None, flags: dict) -> Any:
-        import io
-        import subprocess
-
-        import pyarrow as pa
-
-        if isinstance(data, pa.RecordBatch):
-            data = pa.Table.from_batches([data])
-        buf = io.BytesIO()
-        with pa.ipc.new_stream(buf, data.schema) as w:
-            w.write_table(data)
-        cmd = [self.cli, "--quiet"]
-        if threads is not None:
-            cmd += ["--threads", str(threads)]
-        cmd += [command, "-", "-", *self.args(flags)]
-        r = subprocess.run(cmd, input=buf.getvalue(), capture_output=True)
-        if r.returncode != 0:
-            raise ValueError(r.stderr.decode(errors="replace").strip())
-        return pa.ipc.open_stream(r.stdout).read_all()
-
-    def __getattr__(self, command: str) -> Callable:
-        if command.startswith("_"):
-            raise AttributeError(command)
-        return lambda data, threads=None, **flags: self.run(command, data, threads, flags)
-
-    def output_schema(self, command: str, schema: Any, **flags: Any) -> Any:
-        return self.run(command, schema.empty_table(), 1, flags).schema
-
-
 def _arrow_module():
-    """``rigid.arrow``, else the CLI through ``_CliCommands``; neither is an ImportError."""
-    try:
-        from . import arrow  # type: ignore[attr-defined]
+    """``rigid.arrow``: the CLI's commands over Arrow batches, in process."""
+    from . import arrow
 
-        return arrow
-    except ImportError as e:
-        import os
-        import shutil
-
-        cli = os.environ.get("RIGID_CLI") or shutil.which("rigid")
-        if cli:
-            return _CliCommands(cli)
-        raise ImportError(
-            "rigid.spark/rigid.ray commands need rigid.arrow (the CLI's commands over Arrow "
-            f"data), which this build of rigid does not have ({e}), or the rigid command "
-            "(RIGID_CLI or on PATH)"
-        ) from e
+    return arrow
 
 
 def _partition() -> int:
