@@ -605,9 +605,8 @@ pub fn geo_plan(ctx: &Ctx, schema: &Schema, rc: &RoleColumns) -> rigid_arrow::Ge
             .collect()
     };
     let plan = rigid_arrow::refresh_geo(schema, &positions);
-    // The plan's warning starts with `warning: ` already.
     if let Some(w) = plan.warning() {
-        note(ctx, w);
+        note(ctx, format!("warning: {w}"));
     }
     plan
 }
