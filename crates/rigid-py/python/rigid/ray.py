@@ -28,14 +28,13 @@ def map_fn(command: str, *, threads: int | None = 1, **flags: Any) -> Callable:
     """A function for ``ds.map_batches(fn, batch_format="pyarrow")`` running
     ``rigid.arrow.<command>`` with the CLI's ``flags`` on every batch (``threads`` per worker,
     default 1)."""
-    from .spark import _arrow_module, _flat
+    from .spark import _command, _flat
 
-    arrow = _arrow_module()
-    run = getattr(arrow, command, None)
-    if run is None:
-        raise ValueError(f"rigid.arrow has no command {command!r}")
+    _command(command)
 
     def fn(batch: Any) -> Any:
+        # Looked up on the worker: the extension's functions are not picklable by reference.
+        run = _command(command)
         try:
             return _flat(run(batch, threads=threads, **flags))
         except Exception as e:

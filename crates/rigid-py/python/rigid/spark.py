@@ -44,6 +44,14 @@ def _arrow_module():
     return arrow
 
 
+def _command(command: str) -> Callable:
+    """``rigid.arrow.<command>``; a ValueError for a name that is no command."""
+    run = getattr(_arrow_module(), command, None)
+    if run is None or command.startswith("_") or command == "output_schema":
+        raise ValueError(f"rigid.arrow has no command {command!r}")
+    return run
+
+
 def _partition() -> int:
     from pyspark import TaskContext
 
@@ -70,12 +78,11 @@ def map_fn(command: str, *, threads: int | None = 1, **flags: Any) -> Callable:
     """A function for ``df.mapInArrow(fn, output_schema(df.schema, command, **flags))`` running
     ``rigid.arrow.<command>`` with the CLI's ``flags`` on every batch, ``threads`` threads per
     worker (default 1). Errors name the partition and the batch."""
-    arrow = _arrow_module()
-    run = getattr(arrow, command, None)
-    if run is None:
-        raise ValueError(f"rigid.arrow has no command {command!r}")
+    _command(command)
 
     def fn(batches: Iterator[Any]) -> Iterator[Any]:
+        # Looked up on the worker: the extension's functions are not picklable by reference.
+        run = _command(command)
         first = 0
         for i, batch in enumerate(batches):
             try:
