@@ -396,22 +396,7 @@ impl AverageDriver {
         start: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let (dt, m) = moment_from_dict(moment)?;
-        let method = match method {
-            "geodesic" => rigid_core::AverageMethod::Geodesic,
-            "chordal" => rigid_core::AverageMethod::Chordal,
-            m => {
-                return Err(PyValueError::new_err(format!(
-                    "method {m:?}: expected \"geodesic\" or \"chordal\""
-                )));
-            }
-        };
-        if let Some(t) = tolerance
-            && !(t.is_finite() && t > 0.0)
-        {
-            return Err(PyValueError::new_err(format!(
-                "tolerance {t}: expected a finite positive number (radians)"
-            )));
-        }
+        let method = crate::stats::average_method(method, tolerance)?;
         // start: None/"chordal", "first", or a quaternion (w, x, y, z).
         let given: Option<Option<[f64; 4]>> = match start {
             None => None,

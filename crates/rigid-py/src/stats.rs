@@ -18,6 +18,32 @@ pub(crate) const REGISTRATION_DOC: &str = "Point-set registration \
 scale the similarity) minimising sum w_i |b_i - (s R a_i + t)|^2, by Kabsch with the reflection \
 fix and Umeyama's scale; sums and solve in f64.";
 
+/// The average's `method=` (`"geodesic"` or `"chordal"`), with `tolerance=` checked (finite
+/// and positive, radians): a `ValueError` otherwise. Shared by `rigid.average` and
+/// `rigid.distributed`.
+pub(crate) fn average_method(
+    method: &str,
+    tolerance: Option<f64>,
+) -> PyResult<rigid_core::AverageMethod> {
+    let method = match method {
+        "geodesic" => rigid_core::AverageMethod::Geodesic,
+        "chordal" => rigid_core::AverageMethod::Chordal,
+        m => {
+            return Err(PyValueError::new_err(format!(
+                "method {m:?}: expected \"geodesic\" or \"chordal\""
+            )));
+        }
+    };
+    if let Some(t) = tolerance
+        && !(t.is_finite() && t > 0.0)
+    {
+        return Err(PyValueError::new_err(format!(
+            "tolerance {t}: expected a finite positive number (radians)"
+        )));
+    }
+    Ok(method)
+}
+
 /// The optional weights `(N,)` of `rows` rows, of the dtype of the data.
 fn weights<'py>(w: Option<&Bound<'py, PyAny>>, data: &Arr<'py>) -> PyResult<Option<Arr<'py>>> {
     let Some(w) = w else { return Ok(None) };
@@ -51,22 +77,7 @@ pub fn average<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let q = array(quats, "quats", Kind::V(4), false)?;
     let w = self::weights(weights, &q)?;
-    let method = match method {
-        "geodesic" => rigid_core::AverageMethod::Geodesic,
-        "chordal" => rigid_core::AverageMethod::Chordal,
-        m => {
-            return Err(PyValueError::new_err(format!(
-                "method {m:?}: expected \"geodesic\" or \"chordal\""
-            )));
-        }
-    };
-    if let Some(t) = tolerance
-        && !(t.is_finite() && t > 0.0)
-    {
-        return Err(PyValueError::new_err(format!(
-            "tolerance {t}: expected a finite positive number (radians)"
-        )));
-    }
+    let method = average_method(method, tolerance)?;
     widths!(q.dtype, T, rb, rc, {
         let mut opts = rb::average::AverageOptions {
             method,
