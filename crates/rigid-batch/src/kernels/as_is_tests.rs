@@ -119,227 +119,68 @@ fn g0() -> super::super::core_width::Se3 {
     .unwrap()
 }
 
+/// A [`Kernel`]: `check!(name, reach, |a, b| o = init; call)` runs `call` with `o` bound to the
+/// output `init` and returns its rows.
+macro_rules! check {
+    ($name:literal, $reach:ident, |$a:ident, $b:tt| $o:ident = $init:expr; $($call:tt)*) => {
+        Kernel {
+            name: $name,
+            run: |$a, $b| {
+                let mut $o = $init;
+                $($call)*
+                rows_of!($o, $a.len())
+            },
+            reach: $reach,
+        }
+    };
+}
+
 fn kernels() -> Vec<Kernel> {
     vec![
-        Kernel {
-            name: "se3::compose (a)",
-            run: |a, b| {
-                let mut o = Poses::zeros(a.len());
-                se3::compose(
-                    poses_of(a).as_ref(),
-                    poses_of(b).as_ref(),
-                    o.as_mut(),
-                    Par::Seq,
-                )
-                .unwrap();
-                rows_of!(o, a.len())
-            },
-            reach: own,
-        },
-        Kernel {
-            name: "se3::compose (b)",
-            run: |a, b| {
-                let mut o = Poses::zeros(a.len());
-                se3::compose(
-                    poses_of(b).as_ref(),
-                    poses_of(a).as_ref(),
-                    o.as_mut(),
-                    Par::Seq,
-                )
-                .unwrap();
-                rows_of!(o, a.len())
-            },
-            reach: own,
-        },
-        Kernel {
-            name: "se3::compose_in_place",
-            run: |a, b| {
-                let mut o = poses_of(b);
-                se3::compose_in_place(o.as_mut(), poses_of(a).as_ref(), Par::Seq).unwrap();
-                rows_of!(o, a.len())
-            },
-            reach: own,
-        },
-        Kernel {
-            name: "se3::compose_one_left",
-            run: |a, _| {
-                let mut o = Poses::zeros(a.len());
-                se3::compose_one_left(g0(), poses_of(a).as_ref(), o.as_mut(), Par::Seq).unwrap();
-                rows_of!(o, a.len())
-            },
-            reach: own,
-        },
-        Kernel {
-            name: "se3::compose_one_right",
-            run: |a, _| {
-                let mut o = Poses::zeros(a.len());
-                se3::compose_one_right(poses_of(a).as_ref(), g0(), o.as_mut(), Par::Seq).unwrap();
-                rows_of!(o, a.len())
-            },
-            reach: own,
-        },
-        Kernel {
-            name: "se3::inverse",
-            run: |a, _| {
-                let mut o = Poses::zeros(a.len());
-                se3::inverse(poses_of(a).as_ref(), o.as_mut(), Par::Seq).unwrap();
-                rows_of!(o, a.len())
-            },
-            reach: own,
-        },
-        Kernel {
-            name: "se3::inverse_in_place",
-            run: |a, _| {
-                let mut o = poses_of(a);
-                se3::inverse_in_place(o.as_mut(), Par::Seq);
-                rows_of!(o, a.len())
-            },
-            reach: own,
-        },
-        Kernel {
-            name: "se3::ominus",
-            run: |a, b| {
-                let mut o = Poses::zeros(a.len());
-                se3::ominus(
-                    poses_of(b).as_ref(),
-                    poses_of(a).as_ref(),
-                    o.as_mut(),
-                    Par::Seq,
-                )
-                .unwrap();
-                rows_of!(o, a.len())
-            },
-            reach: own,
-        },
-        Kernel {
-            name: "se3::log",
-            run: |a, _| {
-                let mut o = Twists::zeros(a.len());
-                se3::log(poses_of(a).as_ref(), o.as_mut(), Par::Seq).unwrap();
-                rows_of!(o, a.len())
-            },
-            reach: own,
-        },
-        Kernel {
-            name: "se3::adjoint_act",
-            run: |a, _| {
-                let mut o = Twists::zeros(a.len());
-                let z = fixed_twists(a.len());
-                se3::adjoint_act(poses_of(a).as_ref(), z.as_ref(), o.as_mut(), Par::Seq).unwrap();
-                rows_of!(o, a.len())
-            },
-            reach: own,
-        },
-        Kernel {
-            name: "se3::act",
-            run: |a, _| {
-                let mut o = Points::zeros(a.len());
-                let p = fixed_points(a.len());
-                se3::act(poses_of(a).as_ref(), p.as_ref(), o.as_mut(), Par::Seq).unwrap();
-                rows_of!(o, a.len())
-            },
-            reach: own,
-        },
-        Kernel {
-            name: "se3::inverse_act",
-            run: |a, _| {
-                let mut o = Points::zeros(a.len());
-                let p = fixed_points(a.len());
-                se3::inverse_act(poses_of(a).as_ref(), p.as_ref(), o.as_mut(), Par::Seq).unwrap();
-                rows_of!(o, a.len())
-            },
-            reach: own,
-        },
-        Kernel {
-            name: "se3::interpolate",
-            run: |a, b| {
-                let mut o = Poses::zeros(a.len());
-                let t = (0..a.len())
-                    .map(|i| (i % 7) as Real / 6.0)
-                    .collect::<Vec<_>>();
-                se3::interpolate(
-                    poses_of(a).as_ref(),
-                    poses_of(b).as_ref(),
-                    &t,
-                    o.as_mut(),
-                    Par::Seq,
-                )
-                .unwrap();
-                rows_of!(o, a.len())
-            },
-            reach: own,
-        },
-        Kernel {
-            name: "quat::compose",
-            run: |a, b| {
-                let mut o = Quats::zeros(a.len());
-                quat::compose(
-                    quats_of(a).as_ref(),
-                    quats_of(b).as_ref(),
-                    o.as_mut(),
-                    Par::Seq,
-                )
-                .unwrap();
-                rows_of!(o, a.len())
-            },
-            reach: own,
-        },
-        Kernel {
-            name: "quat::inverse",
-            run: |a, _| {
-                let mut o = Quats::zeros(a.len());
-                quat::inverse(quats_of(a).as_ref(), o.as_mut(), Par::Seq).unwrap();
-                rows_of!(o, a.len())
-            },
-            reach: own,
-        },
-        Kernel {
-            name: "quat::act",
-            run: |a, _| {
-                let mut o = Points::zeros(a.len());
-                let p = fixed_points(a.len());
-                quat::act(quats_of(a).as_ref(), p.as_ref(), o.as_mut(), Par::Seq).unwrap();
-                rows_of!(o, a.len())
-            },
-            reach: own,
-        },
-        Kernel {
-            name: "quat::slerp",
-            run: |a, b| {
-                let mut o = Quats::zeros(a.len());
-                let t = (0..a.len())
-                    .map(|i| (i % 5) as Real / 4.0)
-                    .collect::<Vec<_>>();
-                quat::slerp(
-                    quats_of(a).as_ref(),
-                    quats_of(b).as_ref(),
-                    &t,
-                    o.as_mut(),
-                    Par::Seq,
-                )
-                .unwrap();
-                rows_of!(o, a.len())
-            },
-            reach: own,
-        },
-        Kernel {
-            name: "trajectory::relative",
-            run: |a, _| {
-                let mut o = Poses::zeros(a.len());
-                trajectory::relative(poses_of(a).as_ref(), o.as_mut(), Par::Seq).unwrap();
-                rows_of!(o, a.len())
-            },
-            reach: own_and_next,
-        },
-        Kernel {
-            name: "trajectory::accumulate",
-            run: |a, _| {
-                let mut o = Poses::zeros(a.len());
-                trajectory::accumulate(poses_of(a).as_ref(), o.as_mut(), Par::Seq).unwrap();
-                rows_of!(o, a.len())
-            },
-            reach: suffix,
-        },
+        check!("se3::compose (a)", own, |a, b| o = Poses::zeros(a.len());
+            se3::compose(poses_of(a).as_ref(), poses_of(b).as_ref(), o.as_mut(), Par::Seq).unwrap();),
+        check!("se3::compose (b)", own, |a, b| o = Poses::zeros(a.len());
+            se3::compose(poses_of(b).as_ref(), poses_of(a).as_ref(), o.as_mut(), Par::Seq).unwrap();),
+        check!("se3::compose_in_place", own, |a, b| o = poses_of(b);
+            se3::compose_in_place(o.as_mut(), poses_of(a).as_ref(), Par::Seq).unwrap();),
+        check!("se3::compose_one_left", own, |a, _| o = Poses::zeros(a.len());
+            se3::compose_one_left(g0(), poses_of(a).as_ref(), o.as_mut(), Par::Seq).unwrap();),
+        check!("se3::compose_one_right", own, |a, _| o = Poses::zeros(a.len());
+            se3::compose_one_right(poses_of(a).as_ref(), g0(), o.as_mut(), Par::Seq).unwrap();),
+        check!("se3::inverse", own, |a, _| o = Poses::zeros(a.len());
+            se3::inverse(poses_of(a).as_ref(), o.as_mut(), Par::Seq).unwrap();),
+        check!("se3::inverse_in_place", own, |a, _| o = poses_of(a);
+            se3::inverse_in_place(o.as_mut(), Par::Seq);),
+        check!("se3::ominus", own, |a, b| o = Poses::zeros(a.len());
+            se3::ominus(poses_of(b).as_ref(), poses_of(a).as_ref(), o.as_mut(), Par::Seq).unwrap();),
+        check!("se3::log", own, |a, _| o = Twists::zeros(a.len());
+            se3::log(poses_of(a).as_ref(), o.as_mut(), Par::Seq).unwrap();),
+        check!("se3::adjoint_act", own, |a, _| o = Twists::zeros(a.len());
+            let z = fixed_twists(a.len());
+            se3::adjoint_act(poses_of(a).as_ref(), z.as_ref(), o.as_mut(), Par::Seq).unwrap();),
+        check!("se3::act", own, |a, _| o = Points::zeros(a.len());
+            let p = fixed_points(a.len());
+            se3::act(poses_of(a).as_ref(), p.as_ref(), o.as_mut(), Par::Seq).unwrap();),
+        check!("se3::inverse_act", own, |a, _| o = Points::zeros(a.len());
+            let p = fixed_points(a.len());
+            se3::inverse_act(poses_of(a).as_ref(), p.as_ref(), o.as_mut(), Par::Seq).unwrap();),
+        check!("se3::interpolate", own, |a, b| o = Poses::zeros(a.len());
+            let t = (0..a.len()).map(|i| (i % 7) as Real / 6.0).collect::<Vec<_>>();
+            se3::interpolate(poses_of(a).as_ref(), poses_of(b).as_ref(), &t, o.as_mut(), Par::Seq).unwrap();),
+        check!("quat::compose", own, |a, b| o = Quats::zeros(a.len());
+            quat::compose(quats_of(a).as_ref(), quats_of(b).as_ref(), o.as_mut(), Par::Seq).unwrap();),
+        check!("quat::inverse", own, |a, _| o = Quats::zeros(a.len());
+            quat::inverse(quats_of(a).as_ref(), o.as_mut(), Par::Seq).unwrap();),
+        check!("quat::act", own, |a, _| o = Points::zeros(a.len());
+            let p = fixed_points(a.len());
+            quat::act(quats_of(a).as_ref(), p.as_ref(), o.as_mut(), Par::Seq).unwrap();),
+        check!("quat::slerp", own, |a, b| o = Quats::zeros(a.len());
+            let t = (0..a.len()).map(|i| (i % 5) as Real / 4.0).collect::<Vec<_>>();
+            quat::slerp(quats_of(a).as_ref(), quats_of(b).as_ref(), &t, o.as_mut(), Par::Seq).unwrap();),
+        check!("trajectory::relative", own_and_next, |a, _| o = Poses::zeros(a.len());
+            trajectory::relative(poses_of(a).as_ref(), o.as_mut(), Par::Seq).unwrap();),
+        check!("trajectory::accumulate", suffix, |a, _| o = Poses::zeros(a.len());
+            trajectory::accumulate(poses_of(a).as_ref(), o.as_mut(), Par::Seq).unwrap();),
     ]
 }
 
