@@ -243,8 +243,8 @@ pub struct DatasetWriter {
     names: Vec<PathBuf>,
     /// The input files.
     parts: Vec<String>,
-    /// The schema metadata of the first input file (read when a later part is opened).
-    first_meta: Option<arrow_schema::Metadata>,
+    /// The schema of the first input file (read when a later part is opened).
+    first_meta: Option<SchemaRef>,
     schema: SchemaRef,
     format: OutputFormat,
     compression: Option<super::Compression>,
@@ -353,13 +353,26 @@ impl DatasetWriter {
             Some(m) => m,
             None => self
                 .first_meta
-                .insert(Reader::open(&self.parts[0])?.schema().metadata().clone()),
+                .insert(Reader::open(&self.parts[0])?.schema()),
         };
-        let own = Reader::open(&self.parts[k])?.schema().metadata().clone();
+        let own = Reader::open(&self.parts[k])?.schema();
+        // The output's fields carry the first file's field metadata: a part whose own differs
+        // cannot be written faithfully.
+        for f in own.fields() {
+            if let Ok(f0) = first.field_with_name(f.name())
+                && f0.metadata() != f.metadata()
+            {
+                return Err(meta::field_differs(
+                    f.name(),
+                    &self.parts[0],
+                    &self.parts[k],
+                ));
+            }
+        }
         let metadata = meta::part_metadata(
             self.schema.metadata(),
-            first,
-            &own,
+            first.metadata(),
+            own.metadata(),
             &self.parts[0],
             &self.parts[k],
         )?;

@@ -144,3 +144,29 @@ fn a_rewrite_of_the_first_file_s_metadata_carries_over_only_where_it_holds() {
     );
     assert_eq!(d.files(), ["in", "out"]);
 }
+
+/// The output's columns carry the first file's field metadata: a later part whose column has
+/// other field metadata is refused naming both files, nothing is left.
+#[test]
+fn a_part_whose_column_metadata_differs_is_refused_naming_both_files() {
+    use rigid_arrow::arrow_schema::{DataType, Field, Schema};
+    use std::sync::Arc;
+    let d = Dir::new();
+    std::fs::create_dir_all(d.path("in")).unwrap();
+    for (name, unit) in [("a", "m"), ("b", "ft")] {
+        let meta: std::collections::HashMap<String, String> =
+            [("unit".to_owned(), unit.to_owned())].into();
+        let schema = Schema::new(vec![
+            Field::new("x", DataType::Float64, false).with_metadata(meta),
+        ]);
+        let b = RecordBatch::try_new(Arc::new(schema), vec![f64s(&[1.0, 2.0])]).unwrap();
+        write_parquet(&d.path(&format!("in/{name}.parquet")), &[b], None);
+    }
+    let e = copy_dataset(&d.path("in"), &d.path("out")).unwrap_err();
+    let m = e.to_string();
+    assert!(
+        m.contains("b.parquet") && m.contains("a.parquet") && m.contains("'x'"),
+        "{m}"
+    );
+    assert_eq!(d.files(), ["in"]);
+}

@@ -120,3 +120,15 @@ fn differs(key: &str, first: &str, file: &str) -> Error {
         ),
     }
 }
+
+/// The error for a part whose column `name` carries other field metadata than in `first`.
+pub(crate) fn field_differs(name: &str, first: &str, file: &str) -> Error {
+    Error::Malformed {
+        file: file.to_owned(),
+        reason: format!(
+            "the metadata of its column '{name}' differs from that of {first} (the dataset's \
+             first file), which the output's column carries, so its output cannot be written \
+             faithfully; process the files one by one (CONVENTIONS.md, \"Files\")"
+        ),
+    }
+}
