@@ -209,33 +209,45 @@ impl<'b, O: Monoid, V: RowsMut<Row = O::Row>> Body<(V, &'b mut O::Row)> for Loca
             *total = O::ID;
             return;
         }
-        // Rows read as they are (the common case, tested first over the block) skip the
-        // normalisation: the same bits either way.
-        let mut as_is = true;
-        for j in 0..n {
-            as_is &= O::reads_as_is::<M>(v.get(j));
+        // Rows read as they are (the common case, tested first over each stretch of
+        // `AS_IS_BLOCK` rows, while it is in L1) skip the normalisation: the same bits either way.
+        let mut acc = O::ID;
+        let mut start = 0;
+        while start < n {
+            let end = (start + crate::exec::AS_IS_BLOCK).min(n);
+            let mut as_is = true;
+            for j in start..end {
+                as_is &= O::reads_as_is::<M>(v.get(j));
+            }
+            acc = if as_is {
+                scan_rows::<M, O, _>(self.0, &mut v, acc, start..end, |r| r)
+            } else {
+                scan_rows::<M, O, _>(self.0, &mut v, acc, start..end, O::read::<M>)
+            };
+            start = end;
         }
-        let acc = if as_is {
-            scan_rows::<M, O, _>(self.0, &mut v, n, |r| r)
-        } else {
-            scan_rows::<M, O, _>(self.0, &mut v, n, O::read::<M>)
-        };
         *total = O::normalize::<M>(acc);
     }
 }
 
-/// The inclusive prefix of the first `n` rows of `v` in place, each row taken through `read`;
-/// returns the last product.
+/// The inclusive prefix of rows `rows` of `v` in place, continuing from `acc` (the product of
+/// the rows before them; ignored for row 0), each row taken through `read`; returns the last
+/// product.
 #[inline(always)]
 fn scan_rows<M: Madd, O: Monoid, V: RowsMut<Row = O::Row>>(
     op: O,
     v: &mut V,
-    n: usize,
+    mut acc: O::Row,
+    rows: core::ops::Range<usize>,
     read: impl Fn(O::Row) -> O::Row,
 ) -> O::Row {
-    let mut acc = read(v.get(0));
-    v.set(0, acc);
-    for j in 1..n {
+    let mut first = rows.start;
+    if first == 0 && rows.end > 0 {
+        acc = read(v.get(0));
+        v.set(0, acc);
+        first = 1;
+    }
+    for j in first..rows.end {
         acc = op.op::<M>(acc, read(v.get(j)));
         // Index-scheduled (not data-dependent) lazy renormalisation.
         if j % RENORM_EVERY == 0 {
