@@ -2,11 +2,13 @@
 # Builds the Python package `rigid` (crates/rigid-py, distribution rigid-motion) with maturin,
 # installs it into the repository's .venv and runs its pytest suite (crates/rigid-py/tests).
 #
-# The extension is built with Cargo's `dev` profile (the workspace's: its third-party crates at
-# opt-level 2, shared with the `cargo test` build in target/debug, so CI's 2 cores compile
-# little more than the binding), or the profile in RIGID_PY_PROFILE (`py-test`: release without
-# LTO; `release` for timing), into the workspace's target/, so repeated runs rebuild only what
-# changed. Prints how long the build and the tests took.
+# The extension is built with Cargo's `dev` profile, the one `cargo test` builds with, and with
+# rigid-py's `workspace-features` (the features the workspace's test build turns on in shared
+# dependencies), into the workspace's target/: Cargo then resolves it exactly as scripts/test.sh's
+# `cargo test` did and compiles nothing but the extension itself (otherwise the whole Arrow and
+# Parquet stack a second time: minutes on 2 cores). RIGID_PY_PROFILE picks another profile
+# (`py-test`: release without LTO; `release` for timing). Prints how long the build and the tests
+# took.
 # Usage: scripts/py_test.sh [extra pytest args]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -31,10 +33,12 @@ fi
 
 start=$(date +%s)
 profile="${RIGID_PY_PROFILE:-dev}"
+features=()
+[[ "$profile" == dev ]] && features=(--features workspace-features)
 wheels="target/wheels/$profile"
 rm -rf "$wheels"
 "$venv/bin/maturin" build --quiet --manifest-path crates/rigid-py/Cargo.toml \
-    --profile "$profile" --interpreter "$py" --out "$wheels"
+    --profile "$profile" "${features[@]}" --interpreter "$py" --out "$wheels"
 "${pip[@]}" --force-reinstall --no-deps "$wheels"/*.whl
 built=$(date +%s)
 echo "== rigid-py built and installed in $((built - start)) s"
