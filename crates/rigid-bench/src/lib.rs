@@ -20,8 +20,9 @@
 //! - `impl`: `rigid` (the batch kernel over SoA buffers), `glam` (a scalar glam loop over an
 //!   array of glam values, what a user writes today), `scalar` (the loop over the scalar
 //!   `rigid_core` reference functions) and `copy` (a `memcpy` of `(bytes read + bytes written)/2`
-//!   bytes per element, i.e. the same memory traffic as the op: the bandwidth bound), see
-//!   [`Impl`];
+//!   bytes per element, i.e. the same memory traffic as the op: the bandwidth bound, timed half
+//!   before and half after the op's other entries and marked [`Entry::unstable`] when the halves
+//!   disagree), see [`Impl`];
 //! - `dtype`: `f32` or `f64`; `N`: the number of elements.
 //!
 //! ## How it is timed
@@ -91,9 +92,10 @@
 //!
 //! ## Run time
 //! `quick` (sizes 1024, 16384, 131072; 3 repetitions; 504 entries) takes a few seconds (4.9 s
-//! measured in the test profile, opt-level 2, on a loaded 2-core machine);
-//! the defaults (8192, 1M, 50M; 7 repetitions) take minutes and need about 8.5 GB of memory for
-//! the largest case (f64 `compose_poses`). A case that needs more than 90% of the available
+//! measured in the test profile, opt-level 2, on a loaded 2-core machine); the defaults
+//! ([`DEFAULT_SIZES`]: 8192 and 8M; 7 repetitions; `scalar` only up to [`SCALAR_MAX`]) a few
+//! minutes; `full` ([`FULL_SIZES`], every implementation at every size) about half an hour on two
+//! cores, with about 8.5 GB of memory for the largest case (f64 `compose_poses`). A case that needs more than 90% of the available
 //! memory (`MemAvailable` of `/proc/meminfo`) is skipped and listed in [`BenchRun::skipped`].
 #![warn(missing_docs)]
 // f32.rs and f64.rs include the same suite file on purpose (one source, two widths).
@@ -103,6 +105,7 @@ mod f32;
 mod f64;
 mod meta;
 mod report;
+mod summary;
 mod svg;
 mod timing;
 
@@ -136,8 +139,22 @@ pub const OPS: [&str; 21] = [
     "chordal_average",
 ];
 
-/// The default sizes: cache-resident (8 Ki, 1 M) and memory-bound (50 M).
-pub const DEFAULT_SIZES: [usize; 3] = [8192, 1_000_000, 50_000_000];
+/// The default sizes: one cache-resident (8 Ki) and one memory-bound (8 M: 190–540 MB per case,
+/// several times a server L3), so the default run takes minutes, not half an hour.
+pub const DEFAULT_SIZES: [usize; 2] = [8192, 8_000_000];
+
+/// The sizes of `full` mode: 8 Ki, 1 M (L3-resident for the smaller ops) and 50 M (every case
+/// memory-bound; about 8.5 GB for the largest).
+pub const FULL_SIZES: [usize; 3] = [8192, 1_000_000, 50_000_000];
+
+/// The largest size at which the `scalar` entries run unless `full` is set: the scalar core is
+/// the reference, not a baseline anyone runs over millions of elements, and its loops would take
+/// most of a default run.
+pub const SCALAR_MAX: usize = 1_000_000;
+
+/// The ratio to the `copy` entry below which an element-wise kernel counts as at the memory
+/// bound in [`BenchRun::summary`] (rigid ns ≤ this × copy ns, at a memory-bound size).
+pub const COPY_GOAL: f64 = 1.25;
 
 /// The sizes of `quick` mode: from L1 to L2-resident, a few seconds in all.
 pub const QUICK_SIZES: [usize; 3] = [1024, 16384, 131_072];
@@ -244,6 +261,8 @@ pub struct BenchConfig {
     pub threads: Option<usize>,
     /// A few small sizes and repetitions: a few seconds.
     pub quick: bool,
+    /// The whole matrix: [`FULL_SIZES`], and the `scalar` entries at every size.
+    pub full: bool,
     /// Repetitions per entry (default 7, 3 with `quick`).
     pub repetitions: Option<usize>,
     /// The git revision to record; `None` reads the env var `RIGID_GIT_REV` (else "unknown").
@@ -265,6 +284,8 @@ impl BenchConfig {
             v
         } else if self.quick {
             QUICK_SIZES.to_vec()
+        } else if self.full {
+            FULL_SIZES.to_vec()
         } else {
             DEFAULT_SIZES.to_vec()
         }
@@ -275,6 +296,14 @@ impl BenchConfig {
     #[must_use]
     pub fn effective_repetitions(&self) -> usize {
         self.repetitions.unwrap_or(if self.quick { 3 } else { 7 })
+    }
+
+    /// Whether the `imp` entry runs at `n` elements: the `scalar` ones only up to [`SCALAR_MAX`]
+    /// unless `full`.
+    #[inline]
+    #[must_use]
+    pub fn runs_impl(&self, imp: Impl, n: usize) -> bool {
+        imp != Impl::Scalar || self.full || n <= SCALAR_MAX
     }
 
     /// Whether the entry `name` passes the filter.
@@ -429,6 +458,11 @@ pub struct Entry {
     pub bytes_per_element: f64,
     /// Repetitions (samples) taken.
     pub repetitions: usize,
+    /// For a `copy` entry: its samples, taken half before and half after the op's other
+    /// entries, disagree (the two halves' medians differ by more than 25 %, or the range exceeds
+    /// half the median): the host's bandwidth changed during the case, so no ratio to it is
+    /// reported. Always `false` for the other implementations.
+    pub unstable: bool,
 }
 
 impl Entry {
@@ -508,6 +542,7 @@ impl BenchRun {
     #[must_use]
     pub fn copy_fraction(&self, e: &Entry) -> Option<f64> {
         self.find(e.op, Impl::Copy, e.dtype, e.n)
+            .filter(|c| !c.unstable)
             .map(|c| c.ns_per_element.value / e.ns_per_element.value)
     }
 
@@ -517,6 +552,17 @@ impl BenchRun {
     pub fn glam_speedup(&self, e: &Entry) -> Option<f64> {
         self.find(e.op, Impl::Glam, e.dtype, e.n)
             .map(|g| g.ns_per_element.value / e.ns_per_element.value)
+    }
+
+    /// Per op and width: rigid's ns per element at each size, its ratio to the copy and glam's
+    /// to it at the largest size, and whether the performance goals are met (element-wise
+    /// kernels ≤ [`COPY_GOAL`] × the copy at a memory-bound size; the pose scan ≥ 1.7× glam's
+    /// serial loop on two or more threads; the average's iteration ≤ 1.5× and the chordal
+    /// average ≤ 2× one batch `so3_log`), ending in a newline. What `rigid bench` prints.
+    #[inline]
+    #[must_use]
+    pub fn summary(&self) -> String {
+        summary::render(self)
     }
 
     /// The human-readable table (see the crate docs for the columns), ending in a newline.

@@ -132,8 +132,17 @@ fn opt_ratio(r: Option<f64>) -> String {
     r.map_or_else(|| "-".to_owned(), |r| format!("{r:.2}"))
 }
 
+/// The "of copy bw" cell: the fraction, `unstable` when the copy entry's halves disagree, `-`
+/// when it did not run.
+fn copy_cell(run: &BenchRun, e: &Entry) -> String {
+    match run.find(e.op, crate::Impl::Copy, e.dtype, e.n) {
+        Some(c) if c.unstable => "unstable".to_owned(),
+        _ => opt_ratio(run.copy_fraction(e)),
+    }
+}
+
 /// Engineering formatting for ns per element: 3 significant digits.
-fn sig3(x: f64) -> String {
+pub(crate) fn sig3(x: f64) -> String {
     if x >= 100.0 {
         format!("{x:.0}")
     } else if x >= 10.0 {
@@ -165,7 +174,7 @@ pub(crate) fn table(run: &BenchRun) -> String {
                 sig3(e.ns_per_element.value),
                 sig3(e.throughput().value / 1e9),
                 sig3(e.gbytes_per_second()),
-                opt_ratio(run.copy_fraction(e)),
+                copy_cell(run, e),
                 opt_ratio(run.glam_speedup(e)),
             ]
         })
@@ -239,6 +248,7 @@ mod tests {
                 },
                 bytes_per_element: 8.0,
                 repetitions: 3,
+                unstable: false,
             }],
             skipped: Vec::new(),
             metadata,

@@ -2,7 +2,8 @@
 //! ops and the runner here, the input generators in `suite/inputs.rs`, and the op bodies by
 //! family (`suite/rotations.rs`, `suite/poses.rs`, `suite/averages.rs`, each with the glam
 //! baselines a user would write for it). Each body times its `rigid`, `glam` and `scalar`
-//! implementations at one size (the `copy` entry is timed by the frame around it).
+//! implementations at one size (the `copy` entry is timed by the frame around it, half before
+//! and half after).
 //!
 //! Buffers live only as long as their implementation's phase: the SoA input and output of
 //! `rigid`, then the arrays of glam values shared by `glam` and `scalar`, then the copy buffers.
@@ -12,7 +13,7 @@
 
 use super::{DTYPE, Real};
 use crate::Impl;
-use crate::timing::{Ctx, map_into, map2_into};
+use crate::timing::{CopyHalf, Ctx, map_into, map2_into};
 use rigid_batch::Par;
 use std::fmt::Debug;
 use std::hint::black_box;
@@ -66,13 +67,16 @@ const SUITE: [Op; crate::OPS.len()] = [
     },
 ];
 
-/// Runs every op at `n` elements: the op's body (its `rigid`, `glam` and `scalar` entries),
-/// then its `copy` entry, if the case passes the filter and fits in memory.
+/// Runs every op at `n` elements: half its `copy` samples, the op's body (its `rigid`, `glam` and
+/// `scalar` entries), the other half of the copy, if the case passes the filter and fits in
+/// memory.
 pub(crate) fn run_all(ctx: &mut Ctx<'_>, n: usize) {
     for op in &SUITE {
         if !ctx.begin(op.name, DTYPE, n, needed(n, op.held)) {
             continue;
         }
+        let rw = (op.read, op.write);
+        ctx.copy(op.name, DTYPE, n, rw, CopyHalf::Before);
         let mut case = Case {
             op: op.name,
             n,
@@ -82,7 +86,7 @@ pub(crate) fn run_all(ctx: &mut Ctx<'_>, n: usize) {
             ctx: &mut *ctx,
         };
         (op.body)(&mut case);
-        ctx.copy(op.name, DTYPE, n, op.read, op.write);
+        ctx.copy(op.name, DTYPE, n, rw, CopyHalf::After);
     }
 }
 

@@ -24,6 +24,8 @@ pub(crate) struct Ctx<'c> {
     progress: Sender<String>,
     entries: Vec<Entry>,
     skipped: Vec<Skipped>,
+    /// The first half of the current case's copy samples and its calls per sample.
+    copy_first: Option<(Vec<f64>, usize)>,
 }
 
 impl<'c> Ctx<'c> {
@@ -47,6 +49,7 @@ impl<'c> Ctx<'c> {
             progress,
             entries: Vec::new(),
             skipped: Vec::new(),
+            copy_first: None,
         }
     }
 
@@ -61,7 +64,7 @@ impl<'c> Ctx<'c> {
 
     /// Whether the entry passes the filter.
     pub(crate) fn wants(&self, op: &str, imp: Impl, dtype: Dtype, n: usize) -> bool {
-        self.config.matches(&entry_name(op, imp, dtype, n))
+        self.config.runs_impl(imp, n) && self.config.matches(&entry_name(op, imp, dtype, n))
     }
 
     /// Whether the case runs at all: some impl passes the filter and `needed_bytes` fit in
@@ -104,21 +107,10 @@ impl<'c> Ctx<'c> {
         dtype: Dtype,
         n: usize,
         bytes: f64,
-        mut samples: Vec<f64>,
+        samples: Vec<f64>,
     ) {
-        samples.sort_by(f64::total_cmp);
-        let m = samples.len();
-        let median = if m % 2 == 1 {
-            samples[m / 2]
-        } else {
-            0.5 * (samples[m / 2 - 1] + samples[m / 2])
-        };
-        let stat = Stat {
-            value: median,
-            lower: samples[0],
-            upper: samples[m - 1],
-        };
-        self.push(op, imp, dtype, n, bytes, stat, m);
+        let (stat, m) = stat_of(samples);
+        self.push(op, imp, dtype, n, bytes, stat, m, false);
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -131,6 +123,7 @@ impl<'c> Ctx<'c> {
         bytes: f64,
         stat: Stat,
         m: usize,
+        unstable: bool,
     ) {
         let e = Entry {
             op,
@@ -140,6 +133,7 @@ impl<'c> Ctx<'c> {
             ns_per_element: stat,
             bytes_per_element: bytes,
             repetitions: m,
+            unstable,
         };
         self.say(format!(
             "{:<44} {:>10.3} ns/elem  [{:.3} .. {:.3}]",
@@ -235,31 +229,33 @@ impl<'c> Ctx<'c> {
             lower: samples[0].min(value),
             upper: samples[samples.len() - 1].max(value),
         };
-        self.push(op, imp, dtype, n, bytes, stat, samples.len());
+        self.push(op, imp, dtype, n, bytes, stat, samples.len(), false);
     }
 
-    /// The `copy` entry of an op reading `read` and writing `write` scalars of `dtype` per
-    /// element: a copy of `(read + write)/2` scalars' bytes per element.
+    /// Times the `copy` entry of a case in two halves: `CopyHalf::Before` the op's other
+    /// entries takes the first ⌈R/2⌉ samples, `CopyHalf::After` the rest and records the entry,
+    /// [`Entry::unstable`] when the halves disagree. Each half allocates and pre-faults its own
+    /// buffers (non-zero bytes, so every page is really written; a zeroed allocation may map the
+    /// zero page), so neither holds memory while the op runs.
     pub(crate) fn copy(
         &mut self,
         op: &'static str,
         dtype: Dtype,
         n: usize,
-        read: usize,
-        write: usize,
+        (read, write): (usize, usize),
+        half: CopyHalf,
     ) {
         if !self.wants(op, Impl::Copy, dtype, n) {
             return;
         }
         let per = (read + write) * dtype.size() / 2;
         let len = n * per;
-        // Non-zero, so every page is really written (a zeroed allocation may map the zero page).
         let src = vec![0x5Au8; len];
-        let mut dst = vec![0u8; len];
+        let mut dst = vec![0xA5u8; len];
         let parallel = self.parallel && n >= PARALLEL_THRESHOLD;
         let chunk = CHUNK * per;
         let bytes = ((read + write) * dtype.size()) as f64;
-        self.bench(op, Impl::Copy, dtype, n, bytes, || {
+        let mut f = || {
             let s = black_box(&src[..]);
             if parallel {
                 dst.par_chunks_mut(chunk)
@@ -269,8 +265,85 @@ impl<'c> Ctx<'c> {
                 dst.copy_from_slice(s);
             }
             black_box(&mut dst);
-        });
+        };
+        match half {
+            CopyHalf::Before => {
+                let t = Instant::now();
+                f();
+                let k = calls_per_sample(t.elapsed(), self.target);
+                let samples = self.samples(n, k, self.reps.div_ceil(2), &mut f);
+                self.copy_first = Some((samples, k));
+            }
+            CopyHalf::After => {
+                let Some((first, k)) = self.copy_first.take() else {
+                    return;
+                };
+                f();
+                let second = self.samples(n, k, self.reps - first.len(), &mut f);
+                let unstable = halves_disagree(&first, &second);
+                let (stat, m) = stat_of(first.into_iter().chain(second).collect());
+                let unstable = unstable || stat.upper - stat.lower > 0.5 * stat.value;
+                self.push(op, Impl::Copy, dtype, n, bytes, stat, m, unstable);
+                if unstable {
+                    self.say(format!(
+                        "{}: the copy's halves disagree; no ratio to it is reported",
+                        entry_name(op, Impl::Copy, dtype, n)
+                    ));
+                }
+            }
+        }
     }
+
+    /// `count` samples of `k` calls of `f` each (ns per element).
+    fn samples(&self, n: usize, k: usize, count: usize, f: &mut impl FnMut()) -> Vec<f64> {
+        (0..count)
+            .map(|_| {
+                let t = Instant::now();
+                for _ in 0..k {
+                    f();
+                }
+                ns_per(t.elapsed(), k, n)
+            })
+            .collect()
+    }
+}
+
+/// Which half of a copy entry's samples [`Ctx::copy`] takes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum CopyHalf {
+    /// Before the op's other entries.
+    Before,
+    /// After them; records the entry.
+    After,
+}
+
+/// The median and range of `samples` (not empty), and their count.
+fn stat_of(mut samples: Vec<f64>) -> (Stat, usize) {
+    samples.sort_by(f64::total_cmp);
+    let m = samples.len();
+    let median = if m % 2 == 1 {
+        samples[m / 2]
+    } else {
+        0.5 * (samples[m / 2 - 1] + samples[m / 2])
+    };
+    (
+        Stat {
+            value: median,
+            lower: samples[0],
+            upper: samples[m - 1],
+        },
+        m,
+    )
+}
+
+/// Whether two sample sets' medians differ by more than 25 % of the smaller (an empty set
+/// agrees with anything).
+fn halves_disagree(a: &[f64], b: &[f64]) -> bool {
+    if a.is_empty() || b.is_empty() {
+        return false;
+    }
+    let (ma, mb) = (stat_of(a.to_vec()).0.value, stat_of(b.to_vec()).0.value);
+    (ma - mb).abs() > 0.25 * ma.min(mb)
 }
 
 fn calls_per_sample(one: Duration, target: Duration) -> usize {
@@ -371,5 +444,21 @@ impl Rng {
     pub(crate) fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
         let u = (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
         lo + (hi - lo) * u
+    }
+}
+
+#[cfg(test)]
+mod copy_tests {
+    use super::*;
+
+    /// Halves within 25 % of each other agree; 30 % apart they do not; an empty half agrees.
+    #[test]
+    fn copy_halves_disagree_beyond_a_quarter() {
+        assert!(!halves_disagree(&[1.0, 1.1, 0.9], &[1.2, 1.2]));
+        assert!(halves_disagree(&[1.0, 1.0, 1.0], &[1.3, 1.3]));
+        assert!(halves_disagree(&[1.3, 1.3], &[1.0, 1.0, 1.0]));
+        assert!(!halves_disagree(&[1.0], &[]));
+        let (s, m) = stat_of(vec![3.0, 1.0, 2.0, 4.0]);
+        assert_eq!((s.value, s.lower, s.upper, m), (2.5, 1.0, 4.0, 4));
     }
 }

@@ -35,7 +35,17 @@ fn quick_mode_finishes_in_seconds() {
     );
     // About a second in release; a few in the test profile; generous for a loaded machine.
     assert!(*took < Duration::from_secs(60), "quick mode took {took:?}");
-    assert_eq!(lines.len(), run.entries.len() + run.skipped.len());
+    // One line per entry and skipped case, and one more per copy whose halves disagreed.
+    let unstable = run.entries.iter().filter(|e| e.unstable).count();
+    assert_eq!(
+        lines.len(),
+        run.entries.len() + run.skipped.len() + unstable
+    );
+    assert!(
+        run.entries
+            .iter()
+            .all(|e| !e.unstable || e.imp == Impl::Copy)
+    );
 }
 
 fn parse_name(name: &str) -> (String, String, String, usize) {
@@ -327,7 +337,9 @@ fn table_has_the_columns_and_ratios() {
     let e = run.find("so3_exp", Impl::Glam, Dtype::F32, 1024).unwrap();
     assert_eq!(run.glam_speedup(e), Some(1.0));
     let c = run.find("so3_exp", Impl::Copy, Dtype::F32, 1024).unwrap();
-    assert_eq!(run.copy_fraction(c), Some(1.0));
+    // No ratio to a copy whose two halves disagreed.
+    let expected = (!c.unstable).then_some(1.0);
+    assert_eq!(run.copy_fraction(c), expected);
     assert_eq!(c.bytes_per_element, e.bytes_per_element);
     assert_eq!(e.bytes_per_element, 28.0);
 }

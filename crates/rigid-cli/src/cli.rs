@@ -679,19 +679,26 @@ pub enum Command {
         out: OutputArgs,
     },
     /// Benchmark every batch kernel against glam, the scalar core and a memory copy; print a
-    /// table, write dashboard JSON and an SVG roofline.
-    #[command(after_help = "Example:\n  rigid bench --quick\n  \
+    /// summary with the performance goals checked, write dashboard JSON and an SVG roofline.
+    #[command(after_help = "Example:\n  rigid bench\n  rigid bench --quick\n  \
+                            rigid bench --full --json bench.json --table\n  \
                             rigid bench --sizes 8192,1000000 --filter so3_exp --json bench.json\n  \
                             rigid bench --quick --json gab.json --format gab --plot roofline.svg\n  \
                             rigid bench --threads 1 --filter '*/rigid/f32/*'\n\n\
                             Entries are named <op>/<impl>/<dtype>/n=<N> (impl rigid, glam, scalar, \
-                            copy). --format bmf (Bencher Metric Format: ns_per_element and \
+                            copy). Default sizes 8192,8000000 (one in cache, one memory-bound; a \
+                            few minutes), scalar entries only up to n = 1000000; --full: sizes \
+                            8192,1000000,50000000 and every entry (about half an hour on 2 cores); \
+                            --quick: 1024,16384,131072 (seconds). stdout gets the summary (per op: \
+                            rigid's ns per element, rigid/copy, glam/rigid, the goals met), with \
+                            --table the whole table before it; progress goes to stderr when it is a \
+                            terminal. The copy is timed half before and half after each op's other \
+                            entries; when the halves disagree it is marked unstable and no ratio to \
+                            it is given. --format bmf (Bencher Metric Format: ns_per_element and \
                             throughput with value/lower_value/upper_value) writes FILE and the \
                             metadata (git revision, CPU, threads, rustc) to FILE.meta.json; \
                             --format gab writes the github-action-benchmark array with the \
-                            metadata in `extra`. Default sizes 8192,1000000,50000000 (--quick: \
-                            1024,16384,131072). Progress goes to stderr. Build with --release \
-                            for meaningful figures.")]
+                            metadata in `extra`. Build with --release for meaningful figures.")]
     Bench {
         /// Element counts, comma-separated (suffixes k, Ki, M, Mi).
         #[arg(long, value_name = "N,N,…")]
@@ -706,8 +713,14 @@ pub enum Command {
         #[arg(long, default_value = "bmf")]
         format: String,
         /// A few small sizes and repetitions (seconds in all).
-        #[arg(long)]
+        #[arg(long, conflicts_with = "full")]
         quick: bool,
+        /// The whole matrix: sizes 8192,1000000,50000000 and the scalar entries at every size.
+        #[arg(long)]
+        full: bool,
+        /// Print the whole table of entries before the summary.
+        #[arg(long)]
+        table: bool,
         /// Draw throughput against n per op as an SVG file.
         #[arg(long, value_name = "FILE.svg")]
         plot: Option<String>,

@@ -451,6 +451,8 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
             json,
             format,
             quick,
+            full,
+            table,
             plot,
         } => {
             let o = bench::Options {
@@ -459,6 +461,8 @@ pub fn run(ctx: &Ctx, command: Command) -> Res<Option<String>> {
                 json,
                 format,
                 quick,
+                full,
+                table,
                 plot,
                 threads: ctx.threads,
             };

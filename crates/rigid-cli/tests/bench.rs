@@ -40,7 +40,14 @@ fn bmf_with_meta() {
     let f = t.path("b.json");
     let o = rigid(&args(&["--json", &f, "--format", "bmf", "--threads", "1"]));
     ok(&o);
-    assert!(String::from_utf8_lossy(&o.stdout).contains("so3_exp/rigid/f32"));
+    // stdout is the summary: one row per op and width, the goals line; no progress on a
+    // redirected stderr.
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("| so3_exp | f32 "), "{out}");
+    assert!(out.contains("| so3_exp | f64 "), "{out}");
+    assert!(out.contains("goals met:"), "{out}");
+    assert!(!out.contains("so3_exp/rigid/f32"), "{out}");
+    assert!(!stderr(&o).contains("ns/elem"), "{}", stderr(&o));
     let v = parse(&f);
     let m = v.as_object().unwrap();
     assert!(!m.is_empty());
@@ -131,6 +138,23 @@ fn filter_limits_and_usage_errors() {
         assert_eq!(o.status.code(), Some(2), "{bad:?}: {}", stderr(&o));
     }
     assert!(!exists(&t.path("x.json")));
+}
+
+#[test]
+fn table_prints_every_entry_before_the_summary() {
+    let o = rigid(&args(&["--table", "--threads", "1"]));
+    ok(&o);
+    let out = String::from_utf8_lossy(&o.stdout);
+    let table = out.find("so3_exp/rigid/f32").expect("the table");
+    let summary = out.find("| so3_exp | f32 ").expect("the summary");
+    assert!(table < summary, "{out}");
+    assert!(out.contains("so3_exp/copy/f64"), "{out}");
+}
+
+#[test]
+fn quick_and_full_conflict() {
+    let o = rigid(&["bench", "--quick", "--full"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
 
 #[test]

@@ -1,6 +1,8 @@
-//! `rigid bench`: the built-in benchmark suite (crate `rigid-bench`): a table on stdout,
-//! progress on stderr, JSON for dashboards (BMF or github-action-benchmark) and an SVG roofline.
+//! `rigid bench`: the built-in benchmark suite (crate `rigid-bench`): the summary (and with
+//! `--table` the whole table) on stdout, progress on stderr when it is a terminal, JSON for
+//! dashboards (BMF or github-action-benchmark) and an SVG roofline.
 
+use std::io::IsTerminal;
 use std::path::Path;
 
 use rigid_bench::{BenchConfig, BenchError, Format};
@@ -20,6 +22,10 @@ pub struct Options {
     pub format: String,
     /// `--quick`.
     pub quick: bool,
+    /// `--full`.
+    pub full: bool,
+    /// `--table`.
+    pub table: bool,
     /// `--plot FILE.svg`.
     pub plot: Option<String>,
     /// The global `--threads`.
@@ -56,12 +62,26 @@ pub fn bench(ctx: &Ctx, o: Options) -> Res {
         filter: o.filter,
         threads: o.threads,
         quick: o.quick,
+        full: o.full,
         git_revision: Some(env!("RIGID_GIT_REV").to_owned()),
         ..Default::default()
     };
-    let run = rigid_bench::run(&config, &mut |l| note(ctx, l)).map_err(bench_error)?;
+    // Progress lines (one per entry) only for a person watching: a redirected run (a dashboard
+    // job, a log) gets the summary alone.
+    let watching = std::io::stderr().is_terminal();
+    let run = rigid_bench::run(&config, &mut |l| {
+        if watching {
+            note(ctx, l);
+        }
+    })
+    .map_err(bench_error)?;
+    let text = if o.table {
+        format!("{}\n{}", run.table(), run.summary())
+    } else {
+        run.summary()
+    };
     // The files asked for are written even when the reader of the table went away.
-    let printed = print_out(&run.table());
+    let printed = print_out(&text);
     if let Err(e) = &printed
         && !e.is_closed_stdout()
     {

@@ -1,0 +1,272 @@
+//! The summary `rigid bench` prints: one row per op and width, the goals checked.
+
+use crate::report::sig3;
+use crate::{BenchRun, COPY_GOAL, Dtype, Entry, Impl, OPS};
+use std::fmt::Write;
+
+/// The working set from which a size counts as memory-bound when the L3 size is unknown.
+const MEMORY_BOUND_FALLBACK: f64 = 64.0 * 1024.0 * 1024.0;
+/// The pose scan on two or more threads against glam's serial loop.
+const SCAN_GOAL: f64 = 1.7;
+/// The geodesic average's iteration, and the chordal average, against one batch `so3_log`.
+const ITERATION_GOAL: f64 = 1.5;
+const CHORDAL_GOAL: f64 = 2.0;
+/// The smallest size at which the averages are held to their goals.
+const AVERAGE_GOAL_MIN_N: usize = 1_000_000;
+
+/// Whether `n` elements of `e`'s op fill at least twice the L3 (or 64 MiB when it is unknown).
+fn memory_bound(run: &BenchRun, e: &Entry) -> bool {
+    let l3 = run
+        .metadata
+        .l3_bytes
+        .map_or(MEMORY_BOUND_FALLBACK, |b| 2.0 * b as f64);
+    e.bytes_per_element * e.n as f64 >= l3
+}
+
+/// The goal cell of `e` (the op's rigid entry at the largest size) and whether it was judged
+/// (`Some(met)`) or not (`None`).
+fn goal(run: &BenchRun, e: &Entry) -> (String, Option<bool>) {
+    let vs_log = |limit: f64| {
+        if e.n < AVERAGE_GOAL_MIN_N {
+            return (format!("- (≤ {limit}× so3_log from n = 1M)"), None);
+        }
+        match run.find("so3_log", Impl::Rigid, e.dtype, e.n) {
+            Some(l) => {
+                let r = e.ns_per_element.value / l.ns_per_element.value;
+                let met = r <= limit;
+                (
+                    format!("{} {r:.2}× so3_log (≤ {limit})", mark(met)),
+                    Some(met),
+                )
+            }
+            None => (format!("- (so3_log not run; goal ≤ {limit}×)"), None),
+        }
+    };
+    match e.op {
+        "average_iteration" => vs_log(ITERATION_GOAL),
+        "chordal_average" => vs_log(CHORDAL_GOAL),
+        "accumulate_poses" => {
+            if run.metadata.threads < 2 {
+                return ("- (≥ 1.7× glam on 2+ threads)".to_owned(), None);
+            }
+            match run.glam_speedup(e) {
+                Some(s) => {
+                    let met = s >= SCAN_GOAL;
+                    (
+                        format!("{} {s:.2}× glam (≥ {SCAN_GOAL})", mark(met)),
+                        Some(met),
+                    )
+                }
+                None => ("- (glam not run)".to_owned(), None),
+            }
+        }
+        _ => {
+            if !memory_bound(run, e) {
+                return ("- (in cache)".to_owned(), None);
+            }
+            match run.find(e.op, Impl::Copy, e.dtype, e.n) {
+                None => ("- (copy not run)".to_owned(), None),
+                Some(c) if c.unstable => ("- (copy unstable)".to_owned(), None),
+                Some(c) => {
+                    let r = e.ns_per_element.value / c.ns_per_element.value;
+                    let met = r <= COPY_GOAL;
+                    (format!("{} ≤ {COPY_GOAL}× copy", mark(met)), Some(met))
+                }
+            }
+        }
+    }
+}
+
+fn mark(met: bool) -> &'static str {
+    if met { "✓" } else { "✗" }
+}
+
+pub(crate) fn render(run: &BenchRun) -> String {
+    let mut sizes: Vec<usize> = run
+        .entries
+        .iter()
+        .filter(|e| e.imp == Impl::Rigid)
+        .map(|e| e.n)
+        .collect();
+    sizes.sort_unstable();
+    sizes.dedup();
+    let mut head: Vec<String> = vec!["op".into(), "dtype".into()];
+    head.extend(sizes.iter().map(|n| format!("ns n={n}")));
+    head.extend(["rigid/copy".into(), "glam/rigid".into(), "goal".into()]);
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    let (mut judged, mut met) = (0usize, 0usize);
+    for dtype in Dtype::ALL {
+        for op in OPS {
+            let mine: Vec<&Entry> = run
+                .entries
+                .iter()
+                .filter(|e| e.op == op && e.dtype == dtype && e.imp == Impl::Rigid)
+                .collect();
+            let Some(last) = mine.iter().max_by_key(|e| e.n) else {
+                continue;
+            };
+            let mut row = vec![op.to_owned(), dtype.name().to_owned()];
+            for &n in &sizes {
+                row.push(
+                    mine.iter()
+                        .find(|e| e.n == n)
+                        .map_or_else(|| "-".to_owned(), |e| sig3(e.ns_per_element.value)),
+                );
+            }
+            row.push(
+                match run.find(op, Impl::Copy, dtype, last.n) {
+                    Some(c) if c.unstable => None,
+                    c => c.map(|c| last.ns_per_element.value / c.ns_per_element.value),
+                }
+                .map_or_else(|| "-".to_owned(), |r| format!("{r:.2}")),
+            );
+            row.push(
+                run.glam_speedup(last)
+                    .map_or_else(|| "-".to_owned(), |r| format!("{r:.2}")),
+            );
+            let (cell, verdict) = goal(run, last);
+            if let Some(v) = verdict {
+                judged += 1;
+                met += usize::from(v);
+            }
+            row.push(cell);
+            rows.push(row);
+        }
+    }
+    let mut w: Vec<usize> = head.iter().map(|h| h.chars().count()).collect();
+    for r in &rows {
+        for (wi, c) in w.iter_mut().zip(r) {
+            *wi = (*wi).max(c.chars().count());
+        }
+    }
+    let mut o = format!("rigid bench: {}\n\n", run.metadata.summary());
+    let line = |o: &mut String, cells: &[String]| {
+        o.push('|');
+        for (i, (c, &wi)) in cells.iter().zip(&w).enumerate() {
+            let pad = wi.saturating_sub(c.chars().count());
+            if i < 2 || i == cells.len() - 1 {
+                let _ = write!(o, " {c}{} |", " ".repeat(pad));
+            } else {
+                let _ = write!(o, " {}{c} |", " ".repeat(pad));
+            }
+        }
+        o.push('\n');
+    };
+    line(&mut o, &head);
+    let rule: Vec<String> = w
+        .iter()
+        .enumerate()
+        .map(|(i, &wi)| {
+            if i < 2 || i == w.len() - 1 {
+                "-".repeat(wi)
+            } else {
+                format!("{}:", "-".repeat(wi.saturating_sub(1)))
+            }
+        })
+        .collect();
+    line(&mut o, &rule);
+    for r in &rows {
+        line(&mut o, r);
+    }
+    let _ = writeln!(
+        o,
+        "\nns: rigid's nanoseconds per element (median); rigid/copy and glam/rigid at the largest \
+         size; goals met: {met} of {judged} judged."
+    );
+    for s in &run.skipped {
+        let _ = writeln!(
+            o,
+            "skipped {}/*/{}/n={}: needs {:.1} GB, {:.1} GB available",
+            s.op,
+            s.dtype.name(),
+            s.n,
+            s.needed_bytes as f64 / 1e9,
+            s.available_bytes as f64 / 1e9
+        );
+    }
+    o
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Metadata, Stat};
+
+    fn entry(op: &'static str, imp: Impl, n: usize, ns: f64, unstable: bool) -> Entry {
+        Entry {
+            op,
+            imp,
+            dtype: Dtype::F32,
+            n,
+            ns_per_element: Stat {
+                value: ns,
+                lower: ns,
+                upper: ns,
+            },
+            bytes_per_element: 28.0,
+            repetitions: 3,
+            unstable,
+        }
+    }
+
+    fn run(entries: Vec<Entry>, threads: usize) -> BenchRun {
+        let mut metadata = Metadata::collect(None, threads);
+        metadata.l3_bytes = Some(32 << 20);
+        BenchRun {
+            entries,
+            skipped: Vec::new(),
+            metadata,
+        }
+    }
+
+    /// A kernel at 1.2× the copy at a memory-bound size meets its goal, one at 1.3× misses it,
+    /// an unstable copy is not judged, an in-cache size is not judged.
+    #[test]
+    fn the_copy_goal_is_judged_only_at_a_memory_bound_size_with_a_stable_copy() {
+        let big = 8_000_000;
+        let r = run(
+            vec![
+                entry("so3_exp", Impl::Rigid, big, 1.2, false),
+                entry("so3_exp", Impl::Copy, big, 1.0, false),
+                entry("so3_log", Impl::Rigid, big, 1.3, false),
+                entry("so3_log", Impl::Copy, big, 1.0, false),
+                entry("quat_to_matrix", Impl::Rigid, big, 1.0, false),
+                entry("quat_to_matrix", Impl::Copy, big, 1.0, true),
+                entry("matrix_to_quat", Impl::Rigid, 8192, 1.0, false),
+                entry("matrix_to_quat", Impl::Copy, 8192, 0.5, false),
+            ],
+            2,
+        );
+        let s = r.summary();
+        let row = |op: &str| {
+            s.lines()
+                .find(|l| l.starts_with(&format!("| {op} ")))
+                .unwrap_or_else(|| panic!("no row {op}: {s}"))
+                .to_owned()
+        };
+        assert!(row("so3_exp").contains("✓ ≤ 1.25× copy"), "{s}");
+        assert!(row("so3_log").contains("✗ ≤ 1.25× copy"), "{s}");
+        assert!(row("quat_to_matrix").contains("copy unstable"), "{s}");
+        assert!(row("matrix_to_quat").contains("in cache"), "{s}");
+        assert!(s.contains("goals met: 1 of 2 judged"), "{s}");
+    }
+
+    /// The scan is held to glam only on two or more threads; the averages to so3_log.
+    #[test]
+    fn the_scan_and_average_goals() {
+        let n = 8_000_000;
+        let entries = vec![
+            entry("accumulate_poses", Impl::Rigid, n, 1.0, false),
+            entry("accumulate_poses", Impl::Glam, n, 1.8, false),
+            entry("so3_log", Impl::Rigid, n, 1.0, false),
+            entry("average_iteration", Impl::Rigid, n, 1.6, false),
+            entry("chordal_average", Impl::Rigid, n, 1.9, false),
+        ];
+        let s = run(entries.clone(), 2).summary();
+        assert!(s.contains("✓ 1.80× glam (≥ 1.7)"), "{s}");
+        assert!(s.contains("✗ 1.60× so3_log (≤ 1.5)"), "{s}");
+        assert!(s.contains("✓ 1.90× so3_log (≤ 2)"), "{s}");
+        let one = run(entries, 1).summary();
+        assert!(one.contains("- (≥ 1.7× glam on 2+ threads)"), "{one}");
+    }
+}
