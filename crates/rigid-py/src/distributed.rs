@@ -1,5 +1,6 @@
 //! `rigid._rigid.distributed`: the one-set quaternion average as map-reduce passes
-//! (`rigid_batch::{f32,f64}::average::partial`), for engines that hold a set in partitions.
+//! (`rigid_batch::{f32,f64}::average::partial`), for engines that hold a set in partitions (the
+//! angle mean's passes are in `distributed_angle`).
 //!
 //! Partials are plain dicts (picklable, JSON-able: floats are f64, exact for both widths) so that
 //! an engine can ship them from its workers to the driver; the pure-Python driver
@@ -15,16 +16,20 @@ use rigid_batch::BatchAverageError;
 pub(crate) const DOC: &str = "The one-set quaternion average as map-reduce passes over \
 partitions (rigid_batch::{f32,f64}::average::partial): a moment pass, one error pass per \
 iteration and a residual pass, each a sum of per-partition partials (dicts) on the driver. \
-Equal to rigid.average.average over the whole set to rounding, with the same iterations.";
+Equal to rigid.average.average over the whole set to rounding, with the same iterations. The \
+angle mean likewise: an angle pass, then one angle step pass per evaluation of the step \
+(AngleDriver), equal to rigid.average.angle_mean.";
 
-fn dtype_name(d: Dtype) -> &'static str {
+/// The numpy name of a width, as partials carry it.
+pub(crate) fn dtype_name(d: Dtype) -> &'static str {
     match d {
         Dtype::F64 => "float64",
         Dtype::F32 => "float32",
     }
 }
 
-fn dtype_of(d: &Bound<'_, PyDict>) -> PyResult<Dtype> {
+/// The width a partial or pass dict names in its `dtype` entry.
+pub(crate) fn dtype_of(d: &Bound<'_, PyDict>) -> PyResult<Dtype> {
     let s: String = get(d, "dtype")?;
     match s.as_str() {
         "float64" => Ok(Dtype::F64),
@@ -35,7 +40,9 @@ fn dtype_of(d: &Bound<'_, PyDict>) -> PyResult<Dtype> {
     }
 }
 
-fn get<'py, T>(d: &Bound<'py, PyDict>, k: &str) -> PyResult<T>
+/// Entry `k` of a partial or pass dict: a `ValueError` when missing, a `TypeError` when of
+/// another type.
+pub(crate) fn get<'py, T>(d: &Bound<'py, PyDict>, k: &str) -> PyResult<T>
 where
     T: for<'a> FromPyObject<'a, 'py>,
     for<'a> <T as FromPyObject<'a, 'py>>::Error: Into<PyErr>,
@@ -570,5 +577,6 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(error_pass, m)?)?;
     m.add_function(wrap_pyfunction!(merge_moment, m)?)?;
     m.add_function(wrap_pyfunction!(merge_error, m)?)?;
-    m.add_class::<AverageDriver>()
+    m.add_class::<AverageDriver>()?;
+    crate::distributed_angle::register(m)
 }

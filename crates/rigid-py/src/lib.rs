@@ -23,6 +23,7 @@ mod arrow;
 mod bench;
 mod chunked;
 mod distributed;
+mod distributed_angle;
 mod euler;
 mod func;
 mod points;

@@ -1,5 +1,6 @@
 //! `rigid.average` and `rigid.registration`: reductions over a whole set
-//! (`rigid_batch::{f32,f64}::{average, registration}`).
+//! (`rigid_batch::{f32,f64}::{average, registration}`): the quaternion average, the angle mean
+//! and point-set registration.
 
 use crate::array::{Arr, Kind, array, reduce, same_dtype, same_rows, widths};
 use numpy::PyArray1;
@@ -10,7 +11,8 @@ use pyo3::types::PyDict;
 /// The docstring of `rigid.average`.
 pub(crate) const AVERAGE_DOC: &str = "Averages of rotations (rigid_batch::{f32,f64}::average; \
 CONVENTIONS.md \"Averages\"): the geodesic (Karcher) mean of the lecture's Algorithm 1 from the \
-chordal start, or the chordal (Markley) average. Sums run in f64 for both widths.";
+chordal start, or the chordal (Markley) average; the lecture's angle mean from the circular \
+mean (angle_mean). Sums run in f64 for both widths.";
 
 /// The docstring of `rigid.registration`.
 pub(crate) const REGISTRATION_DOC: &str = "Point-set registration \
@@ -42,6 +44,54 @@ pub(crate) fn average_method(
         )));
     }
     Ok(method)
+}
+
+/// `tolerance=` of an angle mean checked (finite and positive, radians) and `start=` (finite
+/// radians in the width `T`, any value: it is wrapped): a `ValueError` otherwise. Shared by
+/// `rigid.average.angle_mean` and `rigid.distributed.AngleDriver`.
+pub(crate) fn angle_options(tolerance: Option<f64>, start: Option<f64>) -> PyResult<()> {
+    average_method("geodesic", tolerance)?;
+    if let Some(s) = start
+        && !s.is_finite()
+    {
+        return Err(PyValueError::new_err(format!(
+            "start {s:?}: expected a finite angle (radians)"
+        )));
+    }
+    Ok(())
+}
+
+/// A start angle in the width `T`: a `ValueError` when it overflows it (a float64 start beyond
+/// float32's range for float32 angles).
+pub(crate) fn start_in<T: Copy + Into<f64> + num_like::FromF64>(s: f64) -> PyResult<T> {
+    let t = T::from_f64(s);
+    if t.into().is_finite() {
+        Ok(t)
+    } else {
+        Err(PyValueError::new_err(format!(
+            "start {s:?}: out of the range of the angles' dtype"
+        )))
+    }
+}
+
+/// `f64 as T` for the two widths.
+pub(crate) mod num_like {
+    /// The conversion `f64 as Self` (rounding to nearest).
+    pub(crate) trait FromF64 {
+        /// `x as Self`.
+        fn from_f64(x: f64) -> Self;
+    }
+    impl FromF64 for f64 {
+        fn from_f64(x: f64) -> Self {
+            x
+        }
+    }
+    impl FromF64 for f32 {
+        #[allow(clippy::cast_possible_truncation)]
+        fn from_f64(x: f64) -> Self {
+            x as f32
+        }
+    }
 }
 
 /// The optional weights `(N,)` of `rows` rows, of the dtype of the data.
@@ -107,6 +157,61 @@ pub fn average<'py>(
     })
 }
 
+/// The lecture's angle mean of a set of angles (`average::angle_mean`; CONVENTIONS.md
+/// "Averages", "Angles").
+///
+/// angles: (N,) radians (any finite value), float32 or float64 (computed in that width, sums in
+/// f64). weights: optional (N,) of the same dtype, each finite and ≥ 0, not all zero (normalised
+/// to sum 1). start: the first β̃ (radians, wrapped; default the circular mean, or the first angle
+/// when the resultant is zero); tolerance: stop when |step| < tolerance (radians; default 1e-12
+/// f64, 1e-6 f32); max_iterations: default 100.
+///
+/// Returns a dict: `mean` (in [−π, π)), `start` (wrapped), `iterations`, `residual` (|Σ αⱼ
+/// r(βⱼ − β̃)| at the mean), `converged`; numbers as Python floats (an f32 result widened
+/// exactly). Raises ValueError for an empty set, a NaN or infinite angle or a bad weight (naming
+/// its row), all-zero weights, a bad tolerance or start.
+#[pyfunction]
+#[pyo3(signature = (angles, weights=None, *, start=None, tolerance=None, max_iterations=None, threads=None))]
+pub fn angle_mean<'py>(
+    py: Python<'py>,
+    angles: &Bound<'py, PyAny>,
+    weights: Option<&Bound<'py, PyAny>>,
+    start: Option<f64>,
+    tolerance: Option<f64>,
+    max_iterations: Option<usize>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let a = array(angles, "angles", Kind::S, false)?;
+    let w = self::weights(weights, &a)?;
+    angle_options(tolerance, start)?;
+    widths!(a.dtype, T, rb, rc, {
+        let mut opts = rb::average::AngleMeanOptions::default();
+        if let Some(s) = start {
+            opts.start = rb::average::AngleMeanStart::Given(start_in::<T>(s)?);
+        }
+        if let Some(t) = tolerance {
+            opts.tol = t as T;
+        }
+        if let Some(m) = max_iterations {
+            opts.max_iterations = m;
+        }
+        let ins: Vec<&Arr<'_>> = std::iter::once(&a).chain(w.as_ref()).collect();
+        let has_w = w.is_some();
+        let r = reduce::<T, _>(py, &ins, threads, |i, par| {
+            let xs = i.next()?;
+            let ws = if has_w { Some(i.next()?) } else { None };
+            rb::average::angle_mean(xs, ws, &opts, par).map_err(|e| e.to_string())
+        })?;
+        let d = PyDict::new(py);
+        d.set_item("mean", wide(r.mean))?;
+        d.set_item("start", wide(r.start))?;
+        d.set_item("iterations", r.iterations)?;
+        d.set_item("residual", wide(r.residual))?;
+        d.set_item("converged", r.converged)?;
+        Ok(d)
+    })
+}
+
 /// The transform B-from-A that best maps points `a` onto points `b`: `b_i ≈ s R a_i + t`
 /// (`registration::register`; Kabsch with the reflection fix, Umeyama's scale with
 /// `scale=True`).
@@ -156,7 +261,7 @@ pub fn register<'py>(
 
 /// Registers the functions of `rigid.average`.
 pub(crate) fn register_average(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    crate::func::register!(m, [average])
+    crate::func::register!(m, [average, angle_mean])
 }
 
 /// Registers the functions of `rigid.registration`.

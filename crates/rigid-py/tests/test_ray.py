@@ -81,3 +81,22 @@ def test_worker_errors_name_block_and_row(ray_data, dataset, tmp_path):
     ds = ray_data.data.read_parquet(str(tmp_path / "bad.parquet")).repartition(3)
     with pytest.raises(ValueError, match=r"quaternion at row 2500 \(Ray block \d+, row \d+ of the block\)"):
         rr.average(ds)
+
+
+def test_distributed_angle_mean_equals_the_local_mean(ray_data, dataset):
+    t0 = time.monotonic()
+    import rigid
+
+    d, whole = dataset
+    passes = rr.RayAnglePasses(read(ray_data, d).repartition(5), "x", "w", threads=1)
+    assert len(passes.refs) >= 2
+    r = rr.distributed.angle_mean(passes, start=2.0)
+    local = rigid.average.angle_mean(
+        whole.column("x").to_numpy(), whole.column("w").to_numpy(), start=2.0
+    )
+    assert abs(np.angle(np.exp(1j * (r["mean"] - local["mean"])))) <= 1e-12
+    assert r["iterations"] == local["iterations"] >= 2
+    assert abs(r["residual"] - local["residual"]) <= 1e-12
+    assert r["converged"] == local["converged"]
+    assert r["passes"] == passes.count == 1 + r["iterations"] + 1
+    stage(f"ray distributed angle mean ({r['passes']} passes)", t0)

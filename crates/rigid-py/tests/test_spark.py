@@ -101,3 +101,31 @@ def test_worker_errors_name_partition_and_row(spark, dataset, tmp_path):
     df = spark.read.parquet(str(tmp_path / "nulls.parquet"))
     with pytest.raises(Exception, match=r"(?s)Spark partition \d+, batch \d+ \(first row \d+ of the partition\):.*null"):
         rs.transform(df, pose=POSE).collect()
+
+
+def test_distributed_angle_mean_equals_the_local_mean(spark, dataset):
+    t0 = time.monotonic()
+    from pyspark.sql import functions as F
+
+    import rigid
+
+    d, whole = dataset
+    # Angles spread over several turns (x · 3 radians): the mean needs several iterations.
+    df = spark.read.parquet(str(d)).withColumn("a", F.col("x") * 3.0)
+    assert df.rdd.getNumPartitions() >= 2
+    passes = rs.SparkAnglePasses(df, "a", "w", threads=1)
+    r = rs.distributed.angle_mean(passes)
+    a = whole.column("x").to_numpy() * 3.0
+    local = rigid.average.angle_mean(a, whole.column("w").to_numpy())
+    assert abs(np.angle(np.exp(1j * (r["mean"] - local["mean"])))) <= 1e-12
+    assert r["iterations"] == local["iterations"] >= 2
+    assert abs(r["residual"] - local["residual"]) <= 1e-12
+    assert r["converged"] == local["converged"]
+    assert r["passes"] == passes.count == 1 + r["iterations"] + 1
+    assert rs.angle_mean(df, "a", "w")["mean"] == r["mean"]
+    # The row of the DataFrame in partition order (Spark packs files by size, not by name).
+    row = df.select("id").toArrow().column("id").to_pylist().index(5000)
+    bad = df.withColumn("a", F.when(F.col("id") == 5000, float("nan")).otherwise(F.col("a")))
+    with pytest.raises(ValueError, match=rf"angle at row {row} \(Spark partition \d+, row \d+ of the partition\) is NaN"):
+        rs.angle_mean(bad, "a")
+    stage(f"spark distributed angle mean ({r['passes']} passes)", t0)

@@ -23,6 +23,13 @@ Row keys: each partition passes the key of its first row as ``offset`` (its rows
 i``); a global row number, or ``row_key(partition, row_in_partition)`` when the engine does not
 know global rows. The first invalid weight / quaternion is the one of the smallest key, as the
 local average reports the smallest row.
+
+The angle mean (``rigid.average.angle_mean``, CONVENTIONS.md "Averages", "Angles") runs the same
+way: an **angle pass** ``angle_pass(angles, weights, offset=key)`` (validation, total, circular
+sums), then one **angle step pass** ``angle_step_pass(angles, weights, params=p)`` per evaluation
+of the step, ``1 + iterations + 1`` passes in all. ``angle_mean(passes)`` drives it over any
+object with ``angle()`` and ``angle_step(params)`` (the sibling of ``moment``/``error``; the same
+optional ``locate``). ``LocalPasses`` has both pairs.
 """
 
 from __future__ import annotations
@@ -41,22 +48,35 @@ error_pass = _d.error_pass
 merge_moment = _d.merge_moment
 merge_error = _d.merge_error
 AverageDriver = _d.AverageDriver
+angle_pass = _d.angle_pass
+angle_step_pass = _d.angle_step_pass
+merge_angle = _d.merge_angle
+merge_angle_step = _d.merge_angle_step
+AngleDriver = _d.AngleDriver
 
 #: Bits of a row key below the partition index (``row_key``).
 ROW_BITS = 32
 QUAT_COLUMNS = ("qw", "qx", "qy", "qz")
 
 __all__ = [
+    "AngleDriver",
+    "AnglePasses",
     "AverageDriver",
     "LocalPasses",
     "Passes",
     "QUAT_COLUMNS",
+    "angle_mean",
+    "angle_pass",
+    "angle_step_pass",
+    "arrow_angles",
     "arrow_quats",
     "average",
     "dumps",
     "error_pass",
     "loads",
     "merge",
+    "merge_angle",
+    "merge_angle_step",
     "moment_pass",
     "row_key",
     "split_key",
@@ -76,13 +96,19 @@ def split_key(key: int) -> tuple[int, int]:
 
 
 def merge(partials: Iterable[dict]) -> dict:
-    """The sum of moment or error partials (all of one kind and dtype; order-independent up to
-    f64 rounding). An empty iterable is an error (no partition gave rows)."""
+    """The sum of moment, error, angle or angle step partials (all of one kind and dtype;
+    order-independent up to f64 rounding). An empty iterable is an error (no partition gave
+    rows)."""
     parts = list(partials)
     if not parts:
         raise ValueError("cannot average an empty set (no partition gave a partial)")
     kind = parts[0].get("kind")
-    f = {"moment": merge_moment, "error": merge_error}.get(kind)
+    f = {
+        "moment": merge_moment,
+        "error": merge_error,
+        "angle": merge_angle,
+        "angle_step": merge_angle_step,
+    }.get(kind)
     if f is None:
         raise ValueError(f"partial of unknown kind {kind!r}")
     return functools.reduce(f, parts)
@@ -94,7 +120,8 @@ def dumps(partial: dict) -> str:
 
 
 def loads(text: str) -> dict:
-    """A partial from ``dumps`` (the ``first`` entry back to the tuple the merge reads)."""
+    """A partial from ``dumps`` (the ``first`` entry back to the tuple the merge reads; angle
+    partials too)."""
     p = json.loads(text)
     if p.get("first") is not None:
         row, q = p["first"]
@@ -108,6 +135,27 @@ class Passes(Protocol):
     def moment(self) -> Iterable[dict]: ...
 
     def error(self, params: dict) -> Iterable[dict]: ...
+
+
+class AnglePasses(Protocol):
+    """What ``angle_mean`` drives: the angle pass and the step pass over every partition."""
+
+    def angle(self) -> Iterable[dict]: ...
+
+    def angle_step(self, params: dict) -> Iterable[dict]: ...
+
+
+def _driver(passes: Any, make: Any) -> Any:
+    """``make()`` (a driver's constructor); a ``ValueError`` naming a row is re-raised with the
+    row located by ``passes.locate`` when it has one."""
+    try:
+        return make()
+    except ValueError as e:
+        row = getattr(e, "row", None)
+        locate = getattr(passes, "locate", None)
+        if row is not None and locate is not None:
+            raise ValueError(str(e).replace(f"at row {row}", f"at {locate(row)}")) from None
+        raise
 
 
 def average(
@@ -132,16 +180,12 @@ def average(
     """
     moment = merge(passes.moment())
     count = 1
-    try:
-        driver = AverageDriver(
+    driver = _driver(
+        passes,
+        lambda: AverageDriver(
             moment, method=method, tolerance=tolerance, max_iterations=max_iterations, start=start
-        )
-    except ValueError as e:
-        row = getattr(e, "row", None)
-        locate = getattr(passes, "locate", None)
-        if row is not None and locate is not None:
-            raise ValueError(str(e).replace(f"at row {row}", f"at {locate(row)}")) from None
-        raise
+        ),
+    )
     while (params := driver.next_pass()) is not None:
         driver.step(merge(passes.error(params)))
         count += 1
@@ -153,9 +197,45 @@ def average(
     return report
 
 
+def angle_mean(
+    passes: AnglePasses,
+    *,
+    start: float | None = None,
+    tolerance: float | None = None,
+    max_iterations: int | None = None,
+) -> dict:
+    """Drives a distributed angle mean over ``passes`` (``angle()``, ``angle_step(params)``,
+    optional ``locate``; see the module docs).
+
+    start, tolerance, max_iterations: as ``rigid.average.angle_mean`` (start: radians, default the
+    circular mean, or the angle of the smallest row key when the resultant is zero).
+
+    Returns the report of ``rigid.average.angle_mean`` (``mean``, ``start``, ``iterations``,
+    ``residual``, ``converged``) plus ``passes`` (``1 + iterations + 1``). Raises ``ValueError``
+    with the angle mean's message (an empty set, a NaN or infinite angle or a bad weight naming
+    its row and, when ``passes`` has ``locate``, where that row is; all weights zero).
+    """
+    sums = merge(passes.angle())
+    count = 1
+    driver = _driver(
+        passes,
+        lambda: AngleDriver(
+            sums, start=start, tolerance=tolerance, max_iterations=max_iterations
+        ),
+    )
+    while (params := driver.next_pass()) is not None:
+        driver.step(merge(passes.angle_step(params)))
+        count += 1
+    report = driver.finish()
+    report.pop("dtype")
+    report["passes"] = count
+    return report
+
+
 class LocalPasses:
-    """Passes over in-memory partitions: a sequence of ``(quats (N, 4), weights (N,) or None)``;
-    row keys are global rows (the partitions in order). Counts the passes it ran (``count``)."""
+    """Passes over in-memory partitions: a sequence of ``(quats (N, 4), weights (N,) or None)``
+    for ``average``, or of ``(angles (N,), weights (N,) or None)`` for ``angle_mean``; row keys
+    are global rows (the partitions in order). Counts the passes it ran (``count``)."""
 
     def __init__(self, partitions: Sequence[tuple[Any, Any]], *, threads: int | None = 1):
         self.partitions = list(partitions)
@@ -174,6 +254,19 @@ class LocalPasses:
         self.count += 1
         return [error_pass(q, w, params=params, threads=self.threads) for q, w in self.partitions]
 
+    def angle(self) -> list[dict]:
+        self.count += 1
+        return [
+            angle_pass(a, w, offset=o, threads=self.threads)
+            for (a, w), o in zip(self.partitions, self.offsets)
+        ]
+
+    def angle_step(self, params: dict) -> list[dict]:
+        self.count += 1
+        return [
+            angle_step_pass(a, w, params=params, threads=self.threads) for a, w in self.partitions
+        ]
+
     def locate(self, key: int) -> str:
         return f"row {key}"
 
@@ -188,6 +281,34 @@ def arrow_quats(
     import pyarrow as pa
 
     names = list(columns) + ([weight] if weight is not None else [])
+    arrays = _arrow_columns(batch, names)
+    dtype = np.float32 if arrays[0].type == pa.float32() else np.float64
+    n = len(arrays[0])
+    q = np.empty((n, 4), dtype=dtype)
+    for k in range(4):
+        q[:, k] = arrays[k].to_numpy(zero_copy_only=False)
+    w = arrays[4].to_numpy(zero_copy_only=False).astype(dtype, copy=False) if weight else None
+    return q, w
+
+
+def arrow_angles(
+    batch: Any, column: str, weight: str | None = None
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """The angle column ``column`` (radians, float32 or float64) and the optional weight column
+    of a ``pyarrow.RecordBatch``/``Table`` as numpy ``(N,)`` arrays of that width, with the checks
+    of ``arrow_quats`` (a missing column, another type, mixed widths or a null is a
+    ``ValueError`` naming the column and the row of the first null)."""
+    arrays = _arrow_columns(batch, [column] + ([weight] if weight is not None else []))
+    a = arrays[0].to_numpy(zero_copy_only=False)
+    w = arrays[1].to_numpy(zero_copy_only=False) if weight else None
+    return a, w
+
+
+def _arrow_columns(batch: Any, names: Sequence[str]) -> list:
+    """The columns ``names`` of a batch or table as single Arrow arrays, all float32 or all
+    float64 and without nulls (a ``ValueError`` naming the column otherwise)."""
+    import pyarrow as pa
+
     arrays = []
     for name in names:
         if name not in batch.schema.names:
@@ -204,10 +325,4 @@ def arrow_quats(
     types = {a.type for a in arrays}
     if len(types) != 1:
         raise ValueError(f"columns {', '.join(names)}: mixed widths {sorted(map(str, types))}")
-    dtype = np.float32 if arrays[0].type == pa.float32() else np.float64
-    n = len(arrays[0])
-    q = np.empty((n, 4), dtype=dtype)
-    for k in range(4):
-        q[:, k] = arrays[k].to_numpy(zero_copy_only=False)
-    w = arrays[4].to_numpy(zero_copy_only=False).astype(dtype, copy=False) if weight else None
-    return q, w
+    return arrays

@@ -8,6 +8,7 @@
 - ``average(ds, ...)``: the one-set average over the whole Dataset as passes
   (``rigid.distributed``): the Dataset's blocks are materialised once in the object store
   (``Dataset.to_arrow_refs``), then every pass is one Ray task per block, summed on the driver.
+  ``angle_mean(ds, column, ...)``: the angle mean of one angle column the same way.
 
 Workers run rigid on one thread by default (``threads=1``). Errors raised in a worker carry
 rigid's message and where: the batch (``map_batches``), the group, or the block and row.
@@ -21,7 +22,15 @@ from typing import Any
 from . import distributed
 from .distributed import QUAT_COLUMNS, arrow_quats
 
-__all__ = ["average", "convert", "grouped_average", "map_fn", "transform", "transform_fn"]
+__all__ = [
+    "angle_mean",
+    "average",
+    "convert",
+    "grouped_average",
+    "map_fn",
+    "transform",
+    "transform_fn",
+]
 
 
 def map_fn(command: str, *, threads: int | None = 1, **flags: Any) -> Callable:
@@ -79,21 +88,19 @@ def grouped_average(
 
 
 def _block_pass(kind, table, index, columns, weight, threads, params):
+    from .spark import _read_pass, _run_pass
+
     try:
-        q, w = arrow_quats(table, columns, weight)
-        if kind == "moment":
-            return distributed.moment_pass(
-                q, w, offset=distributed.row_key(index, 0), threads=threads
-            )
-        return distributed.error_pass(q, w, params=params, threads=threads)
+        x, w = _read_pass(kind, table, columns, weight)
+        return _run_pass(kind, x, w, distributed.row_key(index, 0), params, threads)
     except Exception as e:
         raise type(e)(f"Ray block {index}: {e}") from e
 
 
-class RayPasses:
-    """The passes of a distributed average over a Ray Dataset: its blocks (the selected columns)
-    materialised once as Arrow tables in the object store, then one task per block and pass.
-    Row keys are ``row_key(block, row in block)``; ``locate`` gives the Dataset row."""
+class _RayJobs:
+    """Passes over a Ray Dataset: its blocks (the selected columns) materialised once as Arrow
+    tables in the object store, then one task per block and pass. Row keys are ``row_key(block,
+    row in block)``; ``locate`` gives the Dataset row once the first pass has counted the rows."""
 
     def __init__(self, ds: Any, columns: Sequence[str], weight: str | None, threads: int | None):
         import ray
@@ -115,19 +122,41 @@ class RayPasses:
             self.task.remote(kind, ref, i, self.columns, self.weight, self.threads, params)
             for i, ref in enumerate(self.refs)
         ]
-        return ray.get(futures)
-
-    def moment(self) -> list[dict]:
-        out = self._run("moment", None)
-        self.counts = [p["rows"] for p in out]
+        out = ray.get(futures)
+        if kind in ("moment", "angle"):
+            self.counts = [p["rows"] for p in out]
         return out
-
-    def error(self, params: dict) -> list[dict]:
-        return self._run("error", params)
 
     def locate(self, key: int) -> str:
         block, row = distributed.split_key(key)
         return f"row {sum(self.counts[:block]) + row} (Ray block {block}, row {row} of the block)"
+
+
+class RayPasses(_RayJobs):
+    """The passes of a distributed average over a Ray Dataset: its blocks (the selected columns)
+    materialised once as Arrow tables in the object store, then one task per block and pass.
+    Row keys are ``row_key(block, row in block)``; ``locate`` gives the Dataset row."""
+
+    def moment(self) -> list[dict]:
+        return self._run("moment", None)
+
+    def error(self, params: dict) -> list[dict]:
+        return self._run("error", params)
+
+
+class RayAnglePasses(_RayJobs):
+    """The passes of a distributed angle mean over the angle column ``column`` (radians) of a Ray
+    Dataset (``rigid.distributed.angle_mean``), held and run as ``RayPasses`` holds and runs the
+    average's."""
+
+    def __init__(self, ds: Any, column: str, weight: str | None, threads: int | None):
+        super().__init__(ds, [column], weight, threads)
+
+    def angle(self) -> list[dict]:
+        return self._run("angle", None)
+
+    def angle_step(self, params: dict) -> list[dict]:
+        return self._run("angle_step", params)
 
 
 def average(
@@ -146,4 +175,23 @@ def average(
     passes = RayPasses(ds, columns, weight, threads)
     return distributed.average(
         passes, method=method, tolerance=tolerance, max_iterations=max_iterations, start=start
+    )
+
+
+def angle_mean(
+    ds: Any,
+    column: str,
+    weight: str | None = None,
+    *,
+    start: float | None = None,
+    tolerance: float | None = None,
+    max_iterations: int | None = None,
+    threads: int | None = 1,
+) -> dict:
+    """The angle mean of the angle column ``column`` (radians) over the whole Dataset as passes
+    (1 angle pass, one per iteration, 1 residual; the report includes ``passes``); see
+    ``rigid.spark.angle_mean``."""
+    passes = RayAnglePasses(ds, column, weight, threads)
+    return distributed.angle_mean(
+        passes, start=start, tolerance=tolerance, max_iterations=max_iterations
     )

@@ -11,7 +11,8 @@
   ``groupBy(key).applyInArrow``: every group is averaged on one worker.
 - ``average(df, ...)``: the one-set average over the whole DataFrame as passes
   (``rigid.distributed``): one Spark job for the moment, one per iteration, one for the residual,
-  the partials summed on the driver.
+  the partials summed on the driver. ``angle_mean(df, column, ...)``: the angle mean of one angle
+  column the same way.
 
 Each worker runs rigid on one thread by default (``threads=1``; Spark runs one task per core);
 pass ``threads=`` to override. An error raised in a worker carries rigid's message (as the CLI
@@ -27,6 +28,7 @@ from . import distributed
 from .distributed import QUAT_COLUMNS, arrow_quats
 
 __all__ = [
+    "angle_mean",
     "average",
     "convert",
     "grouped_average",
@@ -220,13 +222,66 @@ def _group_fn(key, weight, columns, method, tolerance, max_iterations, threads) 
     return fn
 
 
-class SparkPasses:
-    """The passes of a distributed average over a Spark DataFrame (``rigid.distributed``): each
-    pass is one ``mapInArrow`` job returning one partial per partition, collected on the driver.
-    Row keys are ``row_key(partition, row in partition)``; ``locate`` turns them into the row of
-    the DataFrame (partition order) once the moment pass has counted every partition."""
+_PARTIAL_SCHEMA = "partition int, rows long, partial string"
 
-    SCHEMA = "partition int, rows long, partial string"
+
+def _read_pass(kind: str, batch: Any, columns: Sequence[str], weight: str | None):
+    """The rows of one batch for a pass of ``kind``: quaternions for the average's passes
+    (``moment``, ``error``), one angle column for the angle mean's (``angle``, ``angle_step``)."""
+    if kind in ("angle", "angle_step"):
+        return distributed.arrow_angles(batch, columns[0], weight)
+    return arrow_quats(batch, columns, weight)
+
+
+def _run_pass(kind: str, x: Any, w: Any, offset: int, params: Any, threads: Any) -> dict:
+    """One pass of ``kind`` over the rows ``x`` (first row key ``offset``) and weights ``w``."""
+    if kind == "moment":
+        return distributed.moment_pass(x, w, offset=offset, threads=threads)
+    if kind == "error":
+        return distributed.error_pass(x, w, params=params, threads=threads)
+    if kind == "angle":
+        return distributed.angle_pass(x, w, offset=offset, threads=threads)
+    return distributed.angle_step_pass(x, w, params=params, threads=threads)
+
+
+def _pass_fn(kind, columns, weight, threads, params) -> Callable:
+    """The ``mapInArrow`` function of one pass: the partition's batches summed into one partial,
+    yielded as one row (partition, rows, partial as JSON); nothing for an empty partition."""
+
+    def fn(batches: Iterator[Any]) -> Iterator[Any]:
+        import pyarrow as pa
+
+        pid = _partition()
+        acc, first = None, 0
+        for i, b in enumerate(batches):
+            try:
+                x, w = _read_pass(kind, b, columns, weight)
+                p = _run_pass(kind, x, w, distributed.row_key(pid, first), params, threads)
+            except Exception as e:
+                raise type(e)(
+                    f"Spark partition {pid}, batch {i} (first row {first} of the "
+                    f"partition): {e}"
+                ) from e
+            acc = p if acc is None else distributed.merge([acc, p])
+            first += b.num_rows
+        if acc is not None:
+            yield pa.RecordBatch.from_pydict(
+                {"partition": [pid], "rows": [first], "partial": [distributed.dumps(acc)]},
+                schema=pa.schema(
+                    [("partition", pa.int32()), ("rows", pa.int64()), ("partial", pa.string())]
+                ),
+            )
+
+    return fn
+
+
+class _SparkJobs:
+    """One ``mapInArrow`` job per pass over the selected columns of a DataFrame, one partial per
+    partition collected on the driver; row keys ``row_key(partition, row in partition)``, which
+    ``locate`` turns into the row of the DataFrame (partition order) once the first pass has
+    counted every partition."""
+
+    SCHEMA = _PARTIAL_SCHEMA
 
     def __init__(self, df: Any, columns: Sequence[str], weight: str | None, threads: int | None):
         self.df = df.select(*columns, *([weight] if weight else []))
@@ -236,73 +291,46 @@ class SparkPasses:
         self.counts: dict[int, int] = {}
         self.count = 0
 
-    def _run(self, fn: Callable) -> list[dict]:
+    def _run(self, kind: str, params: dict | None = None) -> list[dict]:
         self.count += 1
+        fn = _pass_fn(kind, self.columns, self.weight, self.threads, params)
         rows = self.df.mapInArrow(fn, self.SCHEMA).collect()
-        return [(r["partition"], r["rows"], distributed.loads(r["partial"])) for r in rows]
-
-    def moment(self) -> list[dict]:
-        columns, weight, threads = self.columns, self.weight, self.threads
-
-        def fn(batches: Iterator[Any]) -> Iterator[Any]:
-            import pyarrow as pa
-
-            pid = _partition()
-            acc, first = None, 0
-            for i, b in enumerate(batches):
-                try:
-                    q, w = arrow_quats(b, columns, weight)
-                    p = distributed.moment_pass(
-                        q, w, offset=distributed.row_key(pid, first), threads=threads
-                    )
-                except Exception as e:
-                    raise type(e)(
-                        f"Spark partition {pid}, batch {i} (first row {first} of the "
-                        f"partition): {e}"
-                    ) from e
-                acc = p if acc is None else distributed.merge_moment(acc, p)
-                first += b.num_rows
-            if acc is not None:
-                yield pa.RecordBatch.from_pydict(
-                    {"partition": [pid], "rows": [first], "partial": [distributed.dumps(acc)]},
-                    schema=pa.schema(
-                        [("partition", pa.int32()), ("rows", pa.int64()), ("partial", pa.string())]
-                    ),
-                )
-
-        out = self._run(fn)
-        self.counts = {pid: n for pid, n, _ in out}
+        out = [(r["partition"], r["rows"], distributed.loads(r["partial"])) for r in rows]
+        if kind in ("moment", "angle"):
+            self.counts = {pid: n for pid, n, _ in out}
         return [p for _, _, p in out]
-
-    def error(self, params: dict) -> list[dict]:
-        columns, weight, threads = self.columns, self.weight, self.threads
-
-        def fn(batches: Iterator[Any]) -> Iterator[Any]:
-            import pyarrow as pa
-
-            pid = _partition()
-            acc = None
-            for i, b in enumerate(batches):
-                try:
-                    q, w = arrow_quats(b, columns, weight)
-                    p = distributed.error_pass(q, w, params=params, threads=threads)
-                except Exception as e:
-                    raise type(e)(f"Spark partition {pid}, batch {i}: {e}") from e
-                acc = p if acc is None else distributed.merge_error(acc, p)
-            if acc is not None:
-                yield pa.RecordBatch.from_pydict(
-                    {"partition": [pid], "rows": [acc["rows"]], "partial": [distributed.dumps(acc)]},
-                    schema=pa.schema(
-                        [("partition", pa.int32()), ("rows", pa.int64()), ("partial", pa.string())]
-                    ),
-                )
-
-        return [p for _, _, p in self._run(fn)]
 
     def locate(self, key: int) -> str:
         pid, row = distributed.split_key(key)
         before = sum(n for p, n in self.counts.items() if p < pid)
         return f"row {before + row} (Spark partition {pid}, row {row} of the partition)"
+
+
+class SparkPasses(_SparkJobs):
+    """The passes of a distributed average over a Spark DataFrame (``rigid.distributed``): each
+    pass is one ``mapInArrow`` job returning one partial per partition, collected on the driver.
+    Row keys are ``row_key(partition, row in partition)``; ``locate`` turns them into the row of
+    the DataFrame (partition order) once the moment pass has counted every partition."""
+
+    def moment(self) -> list[dict]:
+        return self._run("moment")
+
+    def error(self, params: dict) -> list[dict]:
+        return self._run("error", params)
+
+
+class SparkAnglePasses(_SparkJobs):
+    """The passes of a distributed angle mean over the angle column ``column`` (radians) of a
+    Spark DataFrame (``rigid.distributed.angle_mean``), as ``SparkPasses`` runs the average's."""
+
+    def __init__(self, df: Any, column: str, weight: str | None, threads: int | None):
+        super().__init__(df, [column], weight, threads)
+
+    def angle(self) -> list[dict]:
+        return self._run("angle")
+
+    def angle_step(self, params: dict) -> list[dict]:
+        return self._run("angle_step", params)
 
 
 def average(
@@ -323,4 +351,25 @@ def average(
     passes = SparkPasses(df, columns, weight, threads)
     return distributed.average(
         passes, method=method, tolerance=tolerance, max_iterations=max_iterations, start=start
+    )
+
+
+def angle_mean(
+    df: Any,
+    column: str,
+    weight: str | None = None,
+    *,
+    start: float | None = None,
+    tolerance: float | None = None,
+    max_iterations: int | None = None,
+    threads: int | None = 1,
+) -> dict:
+    """The lecture's angle mean (``rigid.average.angle_mean``; CONVENTIONS.md "Averages") of the
+    angle column ``column`` (radians, float32 or float64) over the whole DataFrame, with the
+    optional ``weight`` column (same float type, finite and ≥ 0), as passes: 1 angle job, one job
+    per iteration, 1 residual job (``rigid.distributed.angle_mean``; the report includes
+    ``passes``). A bad row is named by its row in the DataFrame (partition order)."""
+    passes = SparkAnglePasses(df, column, weight, threads)
+    return distributed.angle_mean(
+        passes, start=start, tolerance=tolerance, max_iterations=max_iterations
     )
