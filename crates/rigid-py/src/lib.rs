@@ -15,8 +15,8 @@
 //! as CONVENTIONS.md says. Nothing panics on user input.
 //!
 //! `rigid.arrow` runs the `rigid` command's commands over Arrow tables (the `rigid_cli` library,
-//! the same columns, flags and messages); `rigid.distributed` exposes the average's map-reduce
-//! passes that `rigid.spark` and `rigid.ray` drive.
+//! the same columns, flags and messages); `rigid.distributed` exposes the map-reduce passes of
+//! the quaternion average and of the angle mean that `rigid.spark` and `rigid.ray` drive.
 
 mod array;
 mod arrow;

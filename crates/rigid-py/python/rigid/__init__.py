@@ -15,7 +15,8 @@ Modules: ``rigid.quat``, ``rigid.so3``, ``rigid.se3``, ``rigid.so2``, ``rigid.se
 ``rigid.euler`` (Z-Y-X and the 24 scipy sequences), ``rigid.points``, ``rigid.trajectory``,
 ``rigid.average``, ``rigid.registration``; ``rigid.arrow`` (the ``rigid`` command's commands
 over Arrow tables: pyarrow, polars, anything with ``__arrow_c_stream__``); ``rigid.distributed``,
-``rigid.spark`` and ``rigid.ray`` (rigid inside Spark and Ray Data, imported on demand).
+``rigid.spark`` and ``rigid.ray`` (rigid inside Spark and Ray Data, imported on demand; the
+quaternion average and the angle mean over a whole dataset as map-reduce passes).
 """
 
 import sys as _sys
