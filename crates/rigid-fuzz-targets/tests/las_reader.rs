@@ -50,3 +50,16 @@ fn regressions_never_panic() {
         las_reader(&r);
     }
 }
+
+/// The input on which a failed LAS write used to keep its writer (its 1 MiB buffer and its
+/// open file) forever: run alone, so a leak checker (`valgrind --leak-check=full` on this test
+/// binary with this test's name) sees only it.
+#[test]
+fn a_failed_las_write_frees_its_writer() {
+    let d = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fuzz/regressions/las_reader/leak-failed-write-abandons-the-writer");
+    let input = std::fs::read(d).unwrap();
+    for _ in 0..3 {
+        las_reader(&input);
+    }
+}

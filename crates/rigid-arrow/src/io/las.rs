@@ -63,6 +63,7 @@
 //! ([`Error::Unrepresentable`](crate::Error::Unrepresentable) naming the row and coordinate),
 //! and no file is left.
 
+mod abandon;
 mod encode;
 mod layout;
 mod meta;

@@ -5,12 +5,12 @@
 use std::borrow::Cow;
 use std::fs::File;
 use std::io::BufWriter;
-use std::mem::ManuallyDrop;
 
 use ::las::{Builder, Header, PointDataBuilder, Version, Vlr, Writer as LasWriter, WriterOptions};
 use arrow_array::RecordBatch;
 use arrow_schema::{DataType, Schema};
 
+use super::abandon::{Abandon, SinkFile};
 use super::encode::{coordinates, encode, first_null, grid};
 use super::layout::{
     Col, DESCRIPTOR_LEN, Kind, Prim, base_columns, base_len, descriptor, parse_extra_bytes,
@@ -353,7 +353,7 @@ fn today() -> (u16, u16) {
     }
 }
 
-type Inner = LasWriter<BufWriter<File>>;
+type Inner = LasWriter<BufWriter<SinkFile>>;
 
 /// A LAS/LAZ OUT being written.
 pub(super) struct LasSink {
@@ -363,9 +363,12 @@ pub(super) struct LasSink {
     handle: Option<OutputFile>,
     /// The file until the writer takes it (at the first point, when the offset is chosen).
     file: Option<File>,
-    /// Never dropped: `las::Writer` closes itself on drop and panics when that fails; a failed
-    /// output is abandoned (its temporary file removed by the [`OutputFile`]).
-    writer: Option<ManuallyDrop<Inner>>,
+    /// `las::Writer` closes itself on drop and panics when that fails: a failed output is
+    /// abandoned instead ([`LasSink::abandon`]: its file closed and written to no more, the
+    /// temporary file removed by the [`OutputFile`]).
+    writer: Option<Inner>,
+    /// The switch of the [`SinkFile`] under `writer`.
+    abandon: Abandon,
     rows: u64,
     /// The records of the batch being encoded.
     records: Vec<u8>,
@@ -418,7 +421,7 @@ impl LasSink {
             .map_err(|r| cannot_hold(&self.out, format!("cannot make a LAS header: {r}")))?;
         let file = self.file.take().expect("the file until the writer starts");
         let w = LasWriter::with_options(
-            BufWriter::with_capacity(1 << 20, file),
+            BufWriter::with_capacity(1 << 20, SinkFile::new(file, self.abandon.clone())),
             header,
             WriterOptions::default(),
         )
@@ -429,7 +432,7 @@ impl LasSink {
             (t.y.scale, t.y.offset),
             (t.z.scale, t.z.offset),
         ];
-        self.writer = Some(ManuallyDrop::new(w));
+        self.writer = Some(w);
         Ok(())
     }
 
@@ -591,21 +594,45 @@ impl BatchSink for LasSink {
             self.start(o)?;
         }
         self.flush()?;
-        let mut w = self.writer.take().expect("started");
+        let w = self.writer.as_mut().expect("started");
         if let Err(e) = w.close() {
-            // Abandoned, never dropped (see `LasSink::writer`).
+            // Abandoned when `self` drops (see `LasSink::writer`).
             return Err(las_err(&self.out, e));
         }
-        let inner = ManuallyDrop::into_inner(w)
-            .into_inner()
-            .map_err(|e| las_err(&self.out, e))?;
-        let mut file = inner.into_inner().map_err(|e| Error::Write {
+        let w = self.writer.take().expect("started");
+        let inner = w.into_inner().map_err(|e| las_err(&self.out, e))?;
+        let sink = inner.into_inner().map_err(|e| Error::Write {
             file: self.out.clone(),
             source: e.into_error(),
         })?;
+        let Some(mut file) = sink.into_file() else {
+            return Err(cannot_hold(
+                &self.out,
+                "the output was abandoned".to_owned(),
+            ));
+        };
         self.write_bounds(&mut file)?;
         let handle = self.handle.take().expect("the output file");
         handle.commit(file)
+    }
+}
+
+impl LasSink {
+    /// Drops a writer that did not finish: its file closed, its closing a no-op on I/O. The
+    /// header it would still build cannot fail for a header the writer took at the start; should
+    /// it fail all the same, the writer's panic is caught here (a failed output is an error
+    /// already, never a crash).
+    fn abandon(&mut self) {
+        self.abandon.set();
+        if let Some(w) = self.writer.take() {
+            let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(move || drop(w)));
+        }
+    }
+}
+
+impl Drop for LasSink {
+    fn drop(&mut self) {
+        self.abandon();
     }
 }
 
@@ -628,6 +655,7 @@ pub(super) fn create(
         handle: Some(handle),
         file: Some(file),
         writer: None,
+        abandon: Abandon::default(),
         rows: 0,
         records: Vec::new(),
         pending: Vec::new(),
