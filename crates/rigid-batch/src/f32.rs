@@ -12,7 +12,7 @@ pub(crate) use rigid_core::f32::rodrigues;
 #[path = "lanemath/coeffs_f32.rs"]
 pub(crate) mod coeffs;
 #[path = "kernels/interleaved.rs"]
-pub(crate) mod interleaved;
+pub mod interleaved;
 #[path = "lanemath/mod.rs"]
 pub mod lanemath;
 #[path = "soa.rs"]

@@ -19,6 +19,14 @@
 //! the loop runs at every SIMD level through the crate's dispatch, the common strides (3, 4, 6,
 //! 8, at any offset) with constant indices, so LLVM vectorises their de-interleaving. Serial and parallel calls give bit-identical results: a
 //! record is computed by the same operations wherever the chunk cuts fall.
+//!
+//! The element-wise kernels over packed records (`quat_exp`, `quat_log`, `quat_from_mats`,
+//! `quat_to_mats`, `quat_compose`, `quat_act`, `se3_act`: the layout of a C-ordered `(N, k)`
+//! array) run the SoA kernels over L1-sized blocks; see [`ROWS`].
+
+#[path = "interleaved/rows.rs"]
+mod rows;
+pub use rows::*;
 
 use super::core_width::{Se3, UnitQuat};
 use super::{GlamQuat, Real, Vec3, rodrigues};
