@@ -26,16 +26,21 @@ use crate::simd::Madd;
 /// 26 KB of f64 columns, inside a 32 KB L1 with the records streaming through.
 pub const ROWS: usize = 256;
 
-/// `K` columns of [`ROWS`] values, 64-byte aligned (so the SoA kernel runs without a head).
+/// The values between the starts of two columns of a [`Block`]: [`ROWS`] and two cache lines,
+/// so that columns do not map to the same L1 sets (nor 4K-alias each other's stores).
+const COL: usize = ROWS + 128 / size_of::<Real>();
+
+/// `K` columns of [`ROWS`] values (at [`COL`] apart), 64-byte aligned (so the SoA kernel runs
+/// without a head).
 #[repr(C, align(64))]
-struct Block<const K: usize>([[Real; ROWS]; K]);
+struct Block<const K: usize>([[Real; COL]; K]);
 
 // The transposes index the record and the column by the same k.
 #[allow(clippy::needless_range_loop)]
 impl<const K: usize> Block<K> {
     #[inline(always)]
     fn new() -> Self {
-        Block([[0.0; ROWS]; K])
+        Block([[0.0; COL]; K])
     }
 
     /// Moves `recs` (at most [`ROWS`]) into the first `recs.len()` rows of the columns.
