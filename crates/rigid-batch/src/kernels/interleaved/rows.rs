@@ -21,6 +21,10 @@ use super::super::{Real, quat, se3, so3};
 use crate::error::{LengthMismatch, check_len};
 use crate::exec::{Body, Par, execute};
 use crate::simd::Madd;
+use transpose::Tiles;
+
+#[path = "transpose.rs"]
+mod transpose;
 
 /// The records of one block: 256 rows of at most 13 columns (a matrix in, a quaternion out) is
 /// 26 KB of f64 columns, inside a 32 KB L1 with the records streaming through.
@@ -47,6 +51,9 @@ impl<const K: usize> Block<K> {
     #[inline(always)]
     fn load(&mut self, recs: &[[Real; K]]) {
         if let Ok(recs) = <&[[Real; K]; ROWS]>::try_from(recs) {
+            if Real::load_block(&mut self.0, recs) {
+                return;
+            }
             // A whole block: constant bounds, so LLVM vectorises the transpose.
             for (i, r) in recs.iter().enumerate() {
                 for k in 0..K {
@@ -66,6 +73,9 @@ impl<const K: usize> Block<K> {
     #[inline(always)]
     fn store(&self, recs: &mut [[Real; K]]) {
         if let Ok(recs) = <&mut [[Real; K]; ROWS]>::try_from(&mut *recs) {
+            if Real::store_block(&self.0, recs) {
+                return;
+            }
             for (i, r) in recs.iter_mut().enumerate() {
                 for k in 0..K {
                     r[k] = self.0[k][i];
