@@ -35,8 +35,11 @@ fn median(reps: usize, mut f: impl FnMut() -> Result<(), String>) -> Result<f64,
 }
 
 /// The median time in seconds of the f64 kernel `op` over `n` SoA rows on one thread
-/// (`Par::Seq`), outputs preallocated: "quat.log", "quat.exp", "quat.from_mats", "so3.exp",
-/// "quat.act_one" (SoA points) or "quat.act_one_interleaved" (an (n, 3) C-ordered buffer).
+/// (`Par::Seq`), outputs preallocated: "quat.log", "quat.exp", "quat.from_mats",
+/// "quat.to_mats" (`so3::from_quats`), "quat.compose", "quat.act" (N rotations), "se3.act" (N
+/// poses), "quat.act_one" (SoA points); or, with the suffix "_interleaved", the same kernel
+/// over packed C-ordered records (`rigid_batch::f64::interleaved`; "quat.act_one_interleaved"
+/// is `quat::act_one_interleaved` over an (n, 3) buffer).
 #[pyfunction]
 #[pyo3(signature = (op, n, reps=7))]
 pub fn _time_kernel(py: Python<'_>, op: &str, n: usize, reps: usize) -> PyResult<f64> {
@@ -72,6 +75,37 @@ pub fn _time_kernel(py: Python<'_>, op: &str, n: usize, reps: usize) -> PyResult
                 let d = rb::PointsMut::new(o0, o1, o2).map_err(e)?;
                 rb::quat::act_one(g, p, d, Par::Seq).map_err(e)
             }),
+            "quat.to_mats" => {
+                let mut m: [Vec<f64>; 9] = std::array::from_fn(|_| vec![0.0; n]);
+                median(reps, || {
+                    let q = rb::QuatsRef::new(&c[0], &c[1], &c[2], &c[3]).map_err(e)?;
+                    let [a, b, cc, d, ee, f, gg, h, i] = m.each_mut().map(|c| &mut c[..]);
+                    let m = rb::MatsMut::new(a, b, cc, d, ee, f, gg, h, i).map_err(e)?;
+                    rb::so3::from_quats(q, m, Par::Seq).map_err(e)
+                })
+            }
+            "quat.compose" => median(reps, || {
+                let a = rb::QuatsRef::new(&c[0], &c[1], &c[2], &c[3]).map_err(e)?;
+                let b = rb::QuatsRef::new(&c[4], &c[5], &c[6], &c[7]).map_err(e)?;
+                let q = rb::QuatsMut::new(o0, o1, o2, o3).map_err(e)?;
+                rb::quat::compose(a, b, q, Par::Seq).map_err(e)
+            }),
+            "quat.act" => median(reps, || {
+                let q = rb::QuatsRef::new(&c[0], &c[1], &c[2], &c[3]).map_err(e)?;
+                let p = rb::PointsRef::new(&c[4], &c[5], &c[6]).map_err(e)?;
+                let d = rb::PointsMut::new(o0, o1, o2).map_err(e)?;
+                rb::quat::act(q, p, d, Par::Seq).map_err(e)
+            }),
+            "se3.act" => median(reps, || {
+                let [a, b, cc, d, ee, f, gg] = [0, 1, 2, 3, 4, 5, 6].map(|j| &c[j][..]);
+                let g = rb::PosesRef::new(a, b, cc, d, ee, f, gg).map_err(e)?;
+                let p = rb::PointsRef::new(&c[6], &c[7], &c[8]).map_err(e)?;
+                let d = rb::PointsMut::new(o0, o1, o2).map_err(e)?;
+                rb::se3::act(g, p, d, Par::Seq).map_err(e)
+            }),
+            op if op.ends_with("_interleaved") && op != "quat.act_one_interleaved" => {
+                interleaved(&op[..op.len() - "_interleaved".len()], n, reps)
+            }
             "quat.act_one_interleaved" => {
                 let src = values(3 * n, 11);
                 let mut dst = vec![0.0; 3 * n];
@@ -84,4 +118,45 @@ pub fn _time_kernel(py: Python<'_>, op: &str, n: usize, reps: usize) -> PyResult
         }
     })
     .map_err(PyValueError::new_err)
+}
+
+/// The median time in seconds of the interleaved kernel of `op` (as [`_time_kernel`] names
+/// them) over `n` packed f64 records, output preallocated.
+fn interleaved(op: &str, n: usize, reps: usize) -> Result<f64, String> {
+    use rb::interleaved as il;
+    let e = |e: rigid_batch::LengthMismatch| e.to_string();
+    let buf = |k: usize, seed: u64| values(k * n, seed);
+    match op {
+        "quat.log" => {
+            let (s, mut d) = (buf(4, 1), buf(3, 0));
+            median(reps, || il::quat_log(&s, &mut d, Par::Seq).map_err(e))
+        }
+        "quat.exp" => {
+            let (s, mut d) = (buf(3, 1), buf(4, 0));
+            median(reps, || il::quat_exp(&s, &mut d, Par::Seq).map_err(e))
+        }
+        "quat.from_mats" => {
+            let (s, mut d) = (buf(9, 1), buf(4, 0));
+            median(reps, || il::quat_from_mats(&s, &mut d, Par::Seq).map_err(e))
+        }
+        "quat.to_mats" => {
+            let (s, mut d) = (buf(4, 1), buf(9, 0));
+            median(reps, || il::quat_to_mats(&s, &mut d, Par::Seq).map_err(e))
+        }
+        "quat.compose" => {
+            let (a, b, mut d) = (buf(4, 1), buf(4, 2), buf(4, 0));
+            median(reps, || {
+                il::quat_compose(&a, &b, &mut d, Par::Seq).map_err(e)
+            })
+        }
+        "quat.act" => {
+            let (q, p, mut d) = (buf(4, 1), buf(3, 2), buf(3, 0));
+            median(reps, || il::quat_act(&q, &p, &mut d, Par::Seq).map_err(e))
+        }
+        "se3.act" => {
+            let (g, p, mut d) = (buf(7, 1), buf(3, 2), buf(3, 0));
+            median(reps, || il::se3_act(&g, &p, &mut d, Par::Seq).map_err(e))
+        }
+        other => Err(format!("unknown op {other:?}_interleaved")),
+    }
 }

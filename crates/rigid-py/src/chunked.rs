@@ -11,11 +11,59 @@
 //!
 //! Each element is computed by the same operations wherever its piece starts (the batch
 //! kernels' guarantee), so results do not depend on the thread count.
+//!
+//! Where the batch crate has an interleaved kernel (`rigid_batch::{f32,f64}::interleaved`) and
+//! every operand is a C-ordered batch, [`direct`] hands the arrays' memory to it as it is: the
+//! kernel transposes L1-sized blocks itself, and this module copies nothing.
 
-use crate::array::Elem;
+use crate::array::{Arr, Elem, Job, output, run, write};
 use crate::views::{In, Out};
+use numpy::PyUntypedArrayMethods;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
 use rayon::prelude::*;
 use rigid_batch::Par;
+
+/// Runs the interleaved kernel `inter` (the inputs' records in argument order, the output's
+/// records, the parallelism) straight over the arrays' memory when the call is element-wise,
+/// every input is a C-ordered batch of the call's rows (none broadcast) and the output (`out=`
+/// or a new array) is C-ordered: no copy at all. `Ok(None)`, with nothing read or written,
+/// when the call does not qualify; the caller then runs the SoA kernel through [`drive`].
+pub(crate) fn direct<'py, T: Elem>(
+    py: Python<'py>,
+    inputs: &[&Arr<'py>],
+    job: &Job<'_, 'py>,
+    inter: impl FnOnce(&[&[T]], &mut [T], Par) -> Result<(), String> + Send,
+) -> PyResult<Option<Bound<'py, PyAny>>> {
+    let s = &job.shape;
+    if job.mode != Mode::Rows || s.fortran || inputs.iter().any(|a| a.fortran || a.n != s.n) {
+        return Ok(None);
+    }
+    let o = output::<T>(py, job.out, s.kind, s.n, s.single, s.fortran)?;
+    if !o.is_c_contiguous() {
+        return Ok(None);
+    }
+    let reads = inputs
+        .iter()
+        .map(|a| a.read::<T>())
+        .collect::<PyResult<Vec<_>>>()?;
+    let srcs = reads
+        .iter()
+        .zip(inputs)
+        .map(|(r, a)| {
+            r.as_slice()
+                .map_err(|e| PyValueError::new_err(format!("{} is not contiguous: {e}", a.name)))
+        })
+        .collect::<PyResult<Vec<&[T]>>>()?;
+    {
+        let mut w = write(&o)?;
+        let dst = w
+            .as_slice_mut()
+            .map_err(|e| PyValueError::new_err(format!("out is not contiguous: {e}")))?;
+        run(py, job.threads, s.n, move |par| inter(&srcs, dst, par))?;
+    }
+    Ok(Some(o.into_any()))
+}
 
 /// The rows of one piece of an element-wise run over C-ordered operands: 2048 rows of at most
 /// 21 columns (two poses in, one out) is 344 KB of f64 scratch, inside a 512 KB L2.
