@@ -1,5 +1,7 @@
 """rigid vs scipy's Rotation at 1M elements (f64, one thread, C and F order), the call overhead
-against the same kernel called from Rust, the fixed cost of a call at 100 elements, and
+against the same kernel called from Rust (on SoA columns, and on interleaved records: the
+ratio C/il is a C-ordered call with out= over the interleaved kernel on the same layout), the
+fixed cost of a call at 100 elements, and
 `points.transform` at 10M points against numpy and Open3D.
 
 Usage: python crates/rigid-py/bench/compare.py [--n 1000000] [--repeat 7] [--points 10000000]
@@ -55,6 +57,10 @@ def data(n):
     return rv, r, r.as_quat(scalar_first=True), r.as_matrix(), rng.normal(size=(n, 3))
 
 
+def rng_points(n):
+    return np.random.default_rng(5).normal(size=(n, 3))
+
+
 def scipy_table(n, repeat):
     rv, r, q, m, pts = data(n)
     one, q0 = r[0], q[0].copy()
@@ -83,33 +89,59 @@ def overhead_table(n, repeat):
     rv, r, q, m, pts = data(n)
     q0 = np.array([0.9, 0.1, -0.3, 0.2])
     q0 /= np.linalg.norm(q0)
+    q2 = Rotation.random(n, random_state=4).as_quat(scalar_first=True)
+    poses = np.column_stack([rng_points(n), q2])
     F = np.asfortranarray
+
+    fs = {id(q2): F(q2), id(poses): F(poses)}
+
+    def like(x, a):
+        """The second operand `a` in the memory order of the first, `x` (F copies made once)."""
+        return a if x.flags.c_contiguous else fs[id(a)]
+
+    # (name, kernel timed from Rust on SoA columns, binding (x, out), its first input, output
+    # element shape, the interleaved kernel timed from Rust)
     rows = [
-        ("quat.log", "quat.log", lambda x, o=None: rigid.quat.log(x, out=o, threads=1), q, 3),
-        ("quat.exp", "quat.exp", lambda x, o=None: rigid.quat.exp(x, out=o, threads=1), rv, 4),
+        ("quat.log", "quat.log", lambda x, o=None: rigid.quat.log(x, out=o, threads=1), q, (3,),
+         "quat.log_interleaved"),
+        ("quat.exp", "quat.exp", lambda x, o=None: rigid.quat.exp(x, out=o, threads=1), rv, (4,),
+         "quat.exp_interleaved"),
         ("quat.from_mats", "quat.from_mats",
-         lambda x, o=None: rigid.quat.from_mats(x, out=o, threads=1), m, 4),
+         lambda x, o=None: rigid.quat.from_mats(x, out=o, threads=1), m, (4,),
+         "quat.from_mats_interleaved"),
+        ("so3.from_quats (to_mats)", "quat.to_mats",
+         lambda x, o=None: rigid.so3.from_quats(x, out=o, threads=1), q, (3, 3),
+         "quat.to_mats_interleaved"),
+        ("quat.compose", "quat.compose",
+         lambda x, o=None: rigid.quat.compose(x, like(x, q2), out=o, threads=1), q, (4,),
+         "quat.compose_interleaved"),
         ("points.rotate (one quat)", "quat.act_one",
-         lambda x, o=None: rigid.points.rotate(q0, x, out=o, threads=1), pts, 3),
+         lambda x, o=None: rigid.points.rotate(q0, x, out=o, threads=1), pts, (3,),
+         "quat.act_one_interleaved"),
+        ("points.rotate (N quats)", "quat.act",
+         lambda x, o=None: rigid.points.rotate(like(x, q2), x, out=o, threads=1), pts, (3,),
+         "quat.act_interleaved"),
+        ("points.transform (N poses)", "se3.act",
+         lambda x, o=None: rigid.points.transform(like(x, poses), x, out=o, threads=1), pts,
+         (3,), "se3.act_interleaved"),
     ]
     print(f"\nCall overhead at N = {n}: the binding vs the same f64 kernel called from Rust on one "
-          f"thread on SoA columns (median of {repeat}, ms; ×: binding / Rust)")
+          f"thread on SoA columns and on interleaved records (median of {repeat}, ms; ×: binding "
+          f"/ Rust SoA; C/il: binding C, out= / Rust interleaved)")
     print("| kernel | Rust SoA | binding F | × | binding F, out= | × | binding C | × | "
-          "binding C, out= | × | Rust interleaved |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
-    for name, op, g, x, k in rows:
+          "binding C, out= | × | Rust interleaved | C/il |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for name, op, g, x, k, il in rows:
         rust = 1e3 * _rigid._time_kernel(op, n, repeat)
         fx = F(x)
-        of, oc = np.empty((n, k), order="F"), np.empty((n, k))
+        of, oc = np.empty((n, *k), order="F"), np.empty((n, *k))
         tf = median_ms(lambda: g(fx), repeat)
         tfo = median_ms(lambda: g(fx, of), repeat)
         tc = median_ms(lambda: g(x), repeat)
         tco = median_ms(lambda: g(x, oc), repeat)
-        inter = ""
-        if op == "quat.act_one":
-            inter = f"{1e3 * _rigid._time_kernel('quat.act_one_interleaved', n, repeat):.2f}"
+        ti = 1e3 * _rigid._time_kernel(il, n, repeat)
         cells = " | ".join(f"{t:.2f} | {t / rust:.2f}" for t in (tf, tfo, tc, tco))
-        print(f"| {name} | {rust:.2f} | {cells} | {inter} |")
+        print(f"| {name} | {rust:.2f} | {cells} | {ti:.2f} | {tco / ti:.2f} |")
     print(f"\nFixed cost per call at N = 100 (µs, mean of 2000 calls, median of {repeat} batches)")
     print("| call | rigid C | rigid F | Rust kernel | scipy |")
     print("|---|---:|---:|---:|---:|")

@@ -21,6 +21,28 @@ fn values(n: usize, seed: u64) -> Vec<f64> {
         .collect()
 }
 
+/// `n` unit quaternions (w, x, y, z) from [`values`] (seeds `seed..seed + 4`), as four columns:
+/// the rows the binding is timed on are unit quaternions too, which the kernels read as they
+/// are (other rows are normalised first, a slower path).
+fn unit_quats(n: usize, seed: u64) -> [Vec<f64>; 4] {
+    let mut c: [Vec<f64>; 4] = std::array::from_fn(|j| values(n, seed + j as u64));
+    for i in 0..n {
+        let s = (c[0][i].powi(2) + c[1][i].powi(2) + c[2][i].powi(2) + c[3][i].powi(2)).sqrt();
+        for col in &mut c {
+            col[i] /= s;
+        }
+    }
+    c
+}
+
+/// Columns as packed records.
+fn packed(cols: &[&[f64]]) -> Vec<f64> {
+    let n = cols.first().map_or(0, |c| c.len());
+    (0..n)
+        .flat_map(|i| cols.iter().map(move |c| c[i]))
+        .collect()
+}
+
 /// The median of `reps` timings of `f` (after one warm-up), in seconds.
 fn median(reps: usize, mut f: impl FnMut() -> Result<(), String>) -> Result<f64, String> {
     f()?;
@@ -39,13 +61,16 @@ fn median(reps: usize, mut f: impl FnMut() -> Result<(), String>) -> Result<f64,
 /// "quat.to_mats" (`so3::from_quats`), "quat.compose", "quat.act" (N rotations), "se3.act" (N
 /// poses), "quat.act_one" (SoA points); or, with the suffix "_interleaved", the same kernel
 /// over packed C-ordered records (`rigid_batch::f64::interleaved`; "quat.act_one_interleaved"
-/// is `quat::act_one_interleaved` over an (n, 3) buffer).
+/// is `quat::act_one_interleaved` over an (n, 3) buffer). The quaternions of compose, act,
+/// se3.act and to_mats are unit (as the binding is timed on); the other inputs are values in
+/// [−1, 1).
 #[pyfunction]
 #[pyo3(signature = (op, n, reps=7))]
 pub fn _time_kernel(py: Python<'_>, op: &str, n: usize, reps: usize) -> PyResult<f64> {
     let op = op.to_string();
     py.detach(move || {
         let c: Vec<Vec<f64>> = (0..9).map(|j| values(n, j + 1)).collect();
+        let (u, u2) = (unit_quats(n, 21), unit_quats(n, 31));
         let mut o: Vec<Vec<f64>> = (0..9).map(|_| vec![0.0; n]).collect();
         let e = |e: rigid_batch::LengthMismatch| e.to_string();
         let g = rigid_core::f64::quat::UnitQuat::try_from_wxyz(0.9, 0.1, -0.3, 0.2)
@@ -78,27 +103,27 @@ pub fn _time_kernel(py: Python<'_>, op: &str, n: usize, reps: usize) -> PyResult
             "quat.to_mats" => {
                 let mut m: [Vec<f64>; 9] = std::array::from_fn(|_| vec![0.0; n]);
                 median(reps, || {
-                    let q = rb::QuatsRef::new(&c[0], &c[1], &c[2], &c[3]).map_err(e)?;
+                    let q = rb::QuatsRef::new(&u[0], &u[1], &u[2], &u[3]).map_err(e)?;
                     let [a, b, cc, d, ee, f, gg, h, i] = m.each_mut().map(|c| &mut c[..]);
                     let m = rb::MatsMut::new(a, b, cc, d, ee, f, gg, h, i).map_err(e)?;
                     rb::so3::from_quats(q, m, Par::Seq).map_err(e)
                 })
             }
             "quat.compose" => median(reps, || {
-                let a = rb::QuatsRef::new(&c[0], &c[1], &c[2], &c[3]).map_err(e)?;
-                let b = rb::QuatsRef::new(&c[4], &c[5], &c[6], &c[7]).map_err(e)?;
+                let a = rb::QuatsRef::new(&u[0], &u[1], &u[2], &u[3]).map_err(e)?;
+                let b = rb::QuatsRef::new(&u2[0], &u2[1], &u2[2], &u2[3]).map_err(e)?;
                 let q = rb::QuatsMut::new(o0, o1, o2, o3).map_err(e)?;
                 rb::quat::compose(a, b, q, Par::Seq).map_err(e)
             }),
             "quat.act" => median(reps, || {
-                let q = rb::QuatsRef::new(&c[0], &c[1], &c[2], &c[3]).map_err(e)?;
+                let q = rb::QuatsRef::new(&u[0], &u[1], &u[2], &u[3]).map_err(e)?;
                 let p = rb::PointsRef::new(&c[4], &c[5], &c[6]).map_err(e)?;
                 let d = rb::PointsMut::new(o0, o1, o2).map_err(e)?;
                 rb::quat::act(q, p, d, Par::Seq).map_err(e)
             }),
             "se3.act" => median(reps, || {
-                let [a, b, cc, d, ee, f, gg] = [0, 1, 2, 3, 4, 5, 6].map(|j| &c[j][..]);
-                let g = rb::PosesRef::new(a, b, cc, d, ee, f, gg).map_err(e)?;
+                let [w, x, y, z] = [0, 1, 2, 3].map(|j| &u[j][..]);
+                let g = rb::PosesRef::new(&c[0], &c[1], &c[2], w, x, y, z).map_err(e)?;
                 let p = rb::PointsRef::new(&c[6], &c[7], &c[8]).map_err(e)?;
                 let d = rb::PointsMut::new(o0, o1, o2).map_err(e)?;
                 rb::se3::act(g, p, d, Par::Seq).map_err(e)
@@ -126,6 +151,10 @@ fn interleaved(op: &str, n: usize, reps: usize) -> Result<f64, String> {
     use rb::interleaved as il;
     let e = |e: rigid_batch::LengthMismatch| e.to_string();
     let buf = |k: usize, seed: u64| values(k * n, seed);
+    let uq = |seed: u64| {
+        let u = unit_quats(n, seed);
+        packed(&[&u[0], &u[1], &u[2], &u[3]])
+    };
     match op {
         "quat.log" => {
             let (s, mut d) = (buf(4, 1), buf(3, 0));
@@ -140,21 +169,24 @@ fn interleaved(op: &str, n: usize, reps: usize) -> Result<f64, String> {
             median(reps, || il::quat_from_mats(&s, &mut d, Par::Seq).map_err(e))
         }
         "quat.to_mats" => {
-            let (s, mut d) = (buf(4, 1), buf(9, 0));
+            let (s, mut d) = (uq(21), buf(9, 0));
             median(reps, || il::quat_to_mats(&s, &mut d, Par::Seq).map_err(e))
         }
         "quat.compose" => {
-            let (a, b, mut d) = (buf(4, 1), buf(4, 2), buf(4, 0));
+            let (a, b, mut d) = (uq(21), uq(31), buf(4, 0));
             median(reps, || {
                 il::quat_compose(&a, &b, &mut d, Par::Seq).map_err(e)
             })
         }
         "quat.act" => {
-            let (q, p, mut d) = (buf(4, 1), buf(3, 2), buf(3, 0));
+            let (q, p, mut d) = (uq(21), buf(3, 2), buf(3, 0));
             median(reps, || il::quat_act(&q, &p, &mut d, Par::Seq).map_err(e))
         }
         "se3.act" => {
-            let (g, p, mut d) = (buf(7, 1), buf(3, 2), buf(3, 0));
+            let t = [values(n, 1), values(n, 2), values(n, 3)];
+            let u = unit_quats(n, 21);
+            let g = packed(&[&t[0], &t[1], &t[2], &u[0], &u[1], &u[2], &u[3]]);
+            let (p, mut d) = (buf(3, 2), buf(3, 0));
             median(reps, || il::se3_act(&g, &p, &mut d, Par::Seq).map_err(e))
         }
         other => Err(format!("unknown op {other:?}_interleaved")),
