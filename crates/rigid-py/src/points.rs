@@ -87,8 +87,9 @@ binding! {
     /// ((N, 3), (N, 4)) tuple, pose i applied to point i (`se3::act`; a bad pose row gives a NaN
     /// row). points: (N, 3) or (3,), the dtype of the pose. Returns (N, 3) in the memory order of
     /// `points`, or into `out`. Copies: a C-ordered `points` with a C-ordered output under one pose
-    /// goes through `se3::act_one_interleaved` (no copy); F-ordered points are three contiguous
-    /// columns (no copy); otherwise C-ordered arrays are de-interleaved piece by piece.
+    /// goes through `se3::act_one_interleaved` (no copy), N poses as a C-ordered (N, 7) array
+    /// through `interleaved::se3_act` (no copy); F-ordered points are three contiguous columns
+    /// (no copy); otherwise C-ordered arrays are de-interleaved piece by piece.
     fn transform[py, out, threads](pose, points) -> Bound<'py, PyAny> {
         let p = self::pose(pose, "pose")?;
         let pts = array(points, "points", Kind::V(3), true)?;
@@ -113,7 +114,18 @@ binding! {
             let mut ins: Vec<&Arr<'_>> = p.arrs.iter().collect();
             ins.push(&pts);
             crate::array::same_rows(&ins)?;
-            map::<T>(py, &ins, out, Kind::V(3), threads, |i, o, _, par| {
+            let job = rows_job(&ins, out, threads)?;
+            if ins.len() == 2 {
+                // Poses as one (N, 7) array: its records are the interleaved kernel's.
+                let inter = |s: &[&[T]], d: &mut [T], par: rigid_batch::Par| match s {
+                    [gs, ps] => rb::interleaved::se3_act(gs, ps, d, par).map_err(|e| e.to_string()),
+                    _ => Err("internal error: operand count".to_string()),
+                };
+                if let Some(o) = crate::chunked::direct::<T>(py, &ins, &job, inter)? {
+                    return Ok(o);
+                }
+            }
+            crate::array::call::<T>(py, &ins, job, None, |i, o, _, par| {
                 rb::se3::act(i.next()?, i.next()?, o.next()?, par).map_err(|e| e.to_string())
             })
         })
@@ -129,7 +141,8 @@ binding! {
     /// quaternions, quaternion i applied to point i (`quat::act`; a bad row gives a NaN row).
     /// points: (N, 3) or (3,), the dtype of the rotation. Returns (N, 3) in the memory order of
     /// `points`, or into `out`. Copies: one quaternion over C-ordered points and output goes
-    /// through `quat::act_one_interleaved` (no copy); F-ordered points are three contiguous
+    /// through `quat::act_one_interleaved` (no copy), N quaternions with C-ordered points and
+    /// output through `interleaved::quat_act` (no copy); F-ordered points are three contiguous
     /// columns (no copy); otherwise C-ordered arrays are de-interleaved piece by piece.
     fn rotate[py, out, threads](rotation, points) -> Bound<'py, PyAny> {
         let pts = array(points, "points", Kind::V(3), true)?;
@@ -175,11 +188,34 @@ binding! {
                 return one_act!(py, pts, out, threads, g, rb::quat);
             }
             crate::array::same_rows(&[&q, &pts])?;
-            map::<T>(py, &[&q, &pts], out, Kind::V(3), threads, |i, o, _, par| {
+            let ins = [&q, &pts];
+            let job = rows_job(&ins, out, threads)?;
+            let inter = |s: &[&[T]], d: &mut [T], par: rigid_batch::Par| match s {
+                [qs, ps] => rb::interleaved::quat_act(qs, ps, d, par).map_err(|e| e.to_string()),
+                _ => Err("internal error: operand count".to_string()),
+            };
+            if let Some(o) = crate::chunked::direct::<T>(py, &ins, &job, inter)? {
+                return Ok(o);
+            }
+            crate::array::call::<T>(py, &ins, job, None, |i, o, _, par| {
                 rb::quat::act(i.next()?, i.next()?, o.next()?, par).map_err(|e| e.to_string())
             })
         })
     }
+}
+
+/// The element-wise job of a call giving points `(N, 3)` from `inputs`.
+fn rows_job<'a, 'py>(
+    inputs: &[&Arr<'py>],
+    out: Option<&'a Bound<'py, PyAny>>,
+    threads: Option<usize>,
+) -> PyResult<crate::array::Job<'a, 'py>> {
+    Ok(crate::array::Job {
+        out,
+        shape: crate::array::shape_of(inputs, Kind::V(3))?,
+        threads,
+        mode: crate::chunked::Mode::Rows,
+    })
 }
 
 /// Registers the functions of `rigid.points`.

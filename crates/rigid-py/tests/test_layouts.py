@@ -144,3 +144,35 @@ def test_gil_released_on_the_piecewise_path():
         lambda: rigid.quat.from_mats(rigid.so3.exp(rv, threads=2), threads=2))
     assert took > 0.03, took
     assert len(inside) > 1000, (len(inside), took)
+
+
+@pytest.mark.parametrize("n", [1, 7, 2049, 70_001])
+def test_per_point_rotations_and_poses_equal_in_every_layout(n):
+    # C-ordered quaternions or (N, 7) poses with C-ordered points run the interleaved kernels
+    # straight over the arrays; F-ordered ones the SoA kernels; a (t, q) tuple the piecewise
+    # path: the same bits in all, bad rows included (a zero and a NaN quaternion row: NaN).
+    rng = np.random.default_rng(n)
+    pts = rng.normal(size=(n, 3))
+    q = Rotation.random(n, random_state=n).as_quat(scalar_first=True) * 1.5
+    q[n // 2] = 0.0
+    q[-1, 2] = np.nan
+    poses = np.column_stack([rng.normal(size=(n, 3)), q])
+    for dt in (np.float32, np.float64):
+        p32, q32, g32 = pts.astype(dt), q.astype(dt), poses.astype(dt)
+        r_c = rigid.points.rotate(q32, p32)
+        r_f = rigid.points.rotate(np.asfortranarray(q32), np.asfortranarray(p32))
+        assert r_c.dtype == dt and np.array_equal(r_c, r_f, equal_nan=True)
+        o = np.empty((n, 3), dtype=dt)
+        rigid.points.rotate(q32, p32, out=o)
+        assert np.array_equal(o, r_c, equal_nan=True)
+        t_c = rigid.points.transform(g32, p32)
+        t_f = rigid.points.transform(np.asfortranarray(g32), np.asfortranarray(p32))
+        t_tuple = rigid.points.transform((g32[:, :3].copy(), g32[:, 3:].copy()), p32)
+        assert np.array_equal(t_c, t_f, equal_nan=True)
+        assert np.array_equal(t_c, t_tuple, equal_nan=True)
+        assert np.isnan(t_c[n // 2]).all() and np.isnan(r_c[-1]).all()
+    good = np.ones(n, dtype=bool)
+    good[[n // 2, n - 1]] = False
+    if good.any():
+        r = Rotation.from_quat(q[good], scalar_first=True)
+        np.testing.assert_allclose(rigid.points.rotate(q, pts)[good], r.apply(pts[good]), atol=1e-12)
