@@ -401,7 +401,8 @@ pub enum BenchError {
     ZeroRepetitions,
     /// The rayon pool could not be built.
     ThreadPool(String),
-    /// The filter matches no entry.
+    /// The filter matches no entry that runs at the sizes asked for (the `scalar` entries run
+    /// only up to [`SCALAR_MAX`] without `full`).
     NothingMatched {
         /// The filter as given.
         filter: String,
@@ -418,7 +419,11 @@ impl fmt::Display for BenchError {
             BenchError::ZeroRepetitions => write!(f, "the repetition count must be at least 1"),
             BenchError::ThreadPool(e) => write!(f, "could not start the thread pool: {e}"),
             BenchError::NothingMatched { filter } => {
-                write!(f, "the filter `{filter}` matches no benchmark entry")
+                write!(
+                    f,
+                    "the filter `{filter}` matches no benchmark entry that runs at these sizes \
+                     (scalar entries run only up to n = {SCALAR_MAX} without --full)"
+                )
             }
             BenchError::UnknownFormat(s) => {
                 write!(f, "unknown format `{s}` (expected `bmf` or `gab`)")
@@ -640,7 +645,7 @@ pub fn run(config: &BenchConfig, progress: &mut dyn FnMut(&str)) -> Result<Bench
             sizes.iter().any(|&n| {
                 Impl::ALL
                     .iter()
-                    .any(|&i| config.matches(&entry_name(op, i, d, n)))
+                    .any(|&i| config.runs_impl(i, n) && config.matches(&entry_name(op, i, d, n)))
             })
         })
     });

@@ -212,6 +212,12 @@ pub(crate) fn table(run: &BenchRun) -> String {
         let cells: Vec<&str> = r.iter().map(String::as_str).collect();
         line(&mut o, &cells);
     }
+    skipped_lines(run, &mut o);
+    o
+}
+
+/// One line per case skipped for lack of memory (the table's and the summary's last lines).
+pub(crate) fn skipped_lines(run: &BenchRun, o: &mut String) {
     for s in &run.skipped {
         let _ = writeln!(
             o,
@@ -223,7 +229,6 @@ pub(crate) fn table(run: &BenchRun) -> String {
             s.available_bytes as f64 / 1e9
         );
     }
-    o
 }
 
 #[cfg(test)]

@@ -168,22 +168,21 @@ pub(crate) fn render(run: &BenchRun) -> String {
     for r in &rows {
         line(&mut o, r);
     }
+    if rows.is_empty() {
+        let _ = writeln!(
+            o,
+            "\nNo rigid entry ran (the filter kept baselines only): nothing to judge; the \
+             entries are in --table and the JSON."
+        );
+        crate::report::skipped_lines(run, &mut o);
+        return o;
+    }
     let _ = writeln!(
         o,
         "\nns: rigid's nanoseconds per element (median); rigid/copy and glam/rigid at the largest \
          size; goals met: {met} of {judged} judged."
     );
-    for s in &run.skipped {
-        let _ = writeln!(
-            o,
-            "skipped {}/*/{}/n={}: needs {:.1} GB, {:.1} GB available",
-            s.op,
-            s.dtype.name(),
-            s.n,
-            s.needed_bytes as f64 / 1e9,
-            s.available_bytes as f64 / 1e9
-        );
-    }
+    crate::report::skipped_lines(run, &mut o);
     o
 }
 
@@ -249,6 +248,14 @@ mod tests {
         assert!(row("quat_to_matrix").contains("copy unstable"), "{s}");
         assert!(row("matrix_to_quat").contains("in cache"), "{s}");
         assert!(s.contains("goals met: 1 of 2 judged"), "{s}");
+    }
+
+    /// A run with no rigid entry says there is nothing to judge, not "0 of 0".
+    #[test]
+    fn a_run_without_rigid_entries_judges_nothing() {
+        let s = run(vec![entry("so3_exp", Impl::Glam, 8192, 1.0, false)], 2).summary();
+        assert!(s.contains("No rigid entry ran"), "{s}");
+        assert!(!s.contains("goals met"), "{s}");
     }
 
     /// The scan is held to glam only on two or more threads; the averages to so3_log.

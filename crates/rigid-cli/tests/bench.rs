@@ -132,6 +132,8 @@ fn filter_limits_and_usage_errors() {
         vec!["bench", "--quick", "--sizes", "0"],
         vec!["bench", "--quick", "--sizes", "abc"],
         vec!["bench", "--quick", "--filter", "no_such_op"],
+        // The scalar entries run only up to 1M without --full: this selects nothing.
+        vec!["bench", "--filter", "*/scalar/*", "--sizes", "2000000"],
         vec!["bench", "--quick", "--threads", "0"],
     ] {
         let o = rigid(&bad);
