@@ -101,6 +101,7 @@
 // f32.rs and f64.rs include the same suite file on purpose (one source, two widths).
 #![allow(clippy::duplicate_mod)]
 
+mod commands;
 mod f32;
 mod f64;
 mod meta;
@@ -109,6 +110,9 @@ mod summary;
 mod svg;
 mod timing;
 
+pub use commands::{
+    COMMAND_GOAL, COMMAND_OPS, COMMAND_SIZES, CommandCase, CommandRunner, QUICK_COMMAND_SIZES,
+};
 pub use meta::Metadata;
 
 use std::fmt;
@@ -627,6 +631,20 @@ impl BenchRun {
 /// nothing (checked before anything runs), [`BenchError::ThreadPool`].
 #[inline]
 pub fn run(config: &BenchConfig, progress: &mut dyn FnMut(&str)) -> Result<BenchRun, BenchError> {
+    run_with(config, None, progress)
+}
+
+/// [`run`], and with `commands` the command entries too ([`COMMAND_OPS`], at
+/// [`BenchConfig::command_sizes`]): each command run end to end over files by the
+/// [`CommandRunner`], against its baseline, after the kernel entries.
+///
+/// # Errors
+/// As [`run`]; the filter may select command entries only when `commands` is given.
+pub fn run_with(
+    config: &BenchConfig,
+    commands: Option<&dyn CommandRunner>,
+    progress: &mut dyn FnMut(&str),
+) -> Result<BenchRun, BenchError> {
     let sizes = config.effective_sizes();
     if sizes.contains(&0) {
         return Err(BenchError::InvalidSize("0".to_owned()));
@@ -649,7 +667,8 @@ pub fn run(config: &BenchConfig, progress: &mut dyn FnMut(&str)) -> Result<Bench
             })
         })
     });
-    if !any {
+    let any_command = commands.is_some() && config.wants_commands();
+    if !any && !any_command {
         return Err(BenchError::NothingMatched {
             filter: config.filter.clone().unwrap_or_default(),
         });
@@ -664,6 +683,7 @@ pub fn run(config: &BenchConfig, progress: &mut dyn FnMut(&str)) -> Result<Bench
     let (tx, rx) = std::sync::mpsc::channel::<String>();
     let (entries, skipped) = std::thread::scope(|s| {
         let worker = s.spawn(|| {
+            let say = tx.clone();
             let mut ctx = timing::Ctx::new(config, threads, reps, tx);
             pool.install(|| {
                 for &n in &sizes {
@@ -673,7 +693,16 @@ pub fn run(config: &BenchConfig, progress: &mut dyn FnMut(&str)) -> Result<Bench
                     f64::suite::run_all(&mut ctx, n);
                 }
             });
-            ctx.finish()
+            let (mut entries, skipped) = ctx.finish();
+            if let Some(runner) = commands.filter(|_| any_command) {
+                entries.extend(pool.install(|| {
+                    commands::run_commands(config, runner, reps, &mut |l| {
+                        let _ = say.send(l);
+                    })
+                }));
+            }
+            drop(say);
+            (entries, skipped)
         });
         for line in rx {
             progress(&line);
@@ -695,5 +724,8 @@ pub fn run(config: &BenchConfig, progress: &mut dyn FnMut(&str)) -> Result<Bench
 }
 
 fn op_index(op: &str) -> usize {
-    OPS.iter().position(|o| *o == op).unwrap_or(OPS.len())
+    OPS.iter()
+        .chain(&COMMAND_OPS)
+        .position(|o| *o == op)
+        .unwrap_or(OPS.len() + COMMAND_OPS.len())
 }

@@ -15,7 +15,7 @@ const CHORDAL_GOAL: f64 = 2.0;
 const AVERAGE_GOAL_MIN_N: usize = 1_000_000;
 
 /// Whether `n` elements of `e`'s op fill at least twice the L3 (or 64 MiB when it is unknown).
-fn memory_bound(run: &BenchRun, e: &Entry) -> bool {
+pub(crate) fn memory_bound(run: &BenchRun, e: &Entry) -> bool {
     let l3 = run
         .metadata
         .l3_bytes
@@ -75,6 +75,11 @@ fn goal(run: &BenchRun, e: &Entry) -> (String, Option<bool>) {
             }
         }
     }
+}
+
+/// Whether `e` is a command entry (its op one of [`crate::COMMAND_OPS`]).
+fn is_command(e: &Entry) -> bool {
+    e.imp == Impl::Rigid && crate::COMMAND_OPS.contains(&e.op)
 }
 
 fn mark(met: bool) -> &'static str {
@@ -152,23 +157,30 @@ pub(crate) fn render(run: &BenchRun) -> String {
         }
         o.push('\n');
     };
-    line(&mut o, &head);
-    let rule: Vec<String> = w
-        .iter()
-        .enumerate()
-        .map(|(i, &wi)| {
-            if i < 2 || i == w.len() - 1 {
-                "-".repeat(wi)
-            } else {
-                format!("{}:", "-".repeat(wi.saturating_sub(1)))
-            }
-        })
-        .collect();
-    line(&mut o, &rule);
-    for r in &rows {
-        line(&mut o, r);
+    // The kernel table (none when only command entries ran).
+    if !rows.is_empty() {
+        line(&mut o, &head);
+        let rule: Vec<String> = w
+            .iter()
+            .enumerate()
+            .map(|(i, &wi)| {
+                if i < 2 || i == w.len() - 1 {
+                    "-".repeat(wi)
+                } else {
+                    format!("{}:", "-".repeat(wi.saturating_sub(1)))
+                }
+            })
+            .collect();
+        line(&mut o, &rule);
+        for r in &rows {
+            line(&mut o, r);
+        }
     }
-    if rows.is_empty() {
+    // The command entries (their own columns: ns per row, the baseline's fraction).
+    let (cmd_judged, cmd_met) = crate::commands::summary_section(run, &mut o);
+    judged += cmd_judged;
+    met += cmd_met;
+    if rows.is_empty() && cmd_judged == 0 && !run.entries.iter().any(is_command) {
         let _ = writeln!(
             o,
             "\nNo rigid entry ran (the filter kept baselines only): nothing to judge; the \
