@@ -5,6 +5,7 @@ mod common;
 
 use common::*;
 use serde_json::Value;
+use std::process::Command;
 
 const FAST: [&str; 6] = [
     "bench",
@@ -185,4 +186,43 @@ fn the_whole_quick_suite_runs_in_seconds() {
         }
     }
     assert!(std::fs::read_to_string(&svg).unwrap().contains("</svg>"));
+}
+
+/// `--filter cli_` runs only the command entries: every command over IPC and Parquet, run in
+/// the process on a generated file, with its baseline, in the JSON and judged in the summary;
+/// their temporary directories (in TMPDIR) are gone afterwards.
+#[test]
+fn command_entries_run_over_files_and_are_judged() {
+    let t = Tmp::new();
+    let tmp = t.path("tmpdir");
+    std::fs::create_dir(&tmp).unwrap();
+    let f = t.path("c.json");
+    let o = Command::new(BIN)
+        .args([
+            "bench", "--quick", "--filter", "cli_", "--sizes", "3000", "--json", &f,
+        ])
+        .env("TMPDIR", &tmp)
+        .output()
+        .unwrap();
+    ok(&o);
+    let out = String::from_utf8_lossy(&o.stdout);
+    for op in [
+        "cli_transform/ipc",
+        "cli_convert/ipc",
+        "cli_transform/parquet",
+        "cli_convert/parquet",
+    ] {
+        assert!(out.contains(&format!("| {op} ")), "{out}");
+        let v = parse(&f);
+        for imp in ["rigid", "copy"] {
+            let name = format!("{op}/{imp}/f32/n=3000");
+            let ns = v[&name]["ns_per_element"]["value"].as_f64();
+            assert!(ns.is_some_and(|x| x > 0.0), "{name}: {v}");
+        }
+    }
+    // 3000 rows are in cache: shown, not judged; no kernel entry ran.
+    assert!(out.contains("- (in cache)"), "{out}");
+    assert!(!out.contains("| so3_exp "), "{out}");
+    assert!(out.contains("goals met: 0 of 0 judged"), "{out}");
+    assert_eq!(std::fs::read_dir(&tmp).unwrap().count(), 0);
 }
