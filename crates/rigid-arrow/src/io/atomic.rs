@@ -249,6 +249,95 @@ impl OutputFile {
     }
 }
 
+/// Bytes written between two starts of writeback in [`Writeback`]: large enough that the
+/// system call is rare (one per 8 MiB), small enough that the disk starts early.
+pub(crate) const WRITEBACK_STEP: u64 = 8 << 20;
+
+/// The temporary file of an atomic OUT, written through: every [`WRITEBACK_STEP`] bytes it asks
+/// the kernel to start writing what was written since the last start to the disk (on Linux
+/// `sync_file_range(SYNC_FILE_RANGE_WRITE)`, which queues the pages and does not wait), so the
+/// disk works while the command still reads and computes and the fsync of
+/// [`OutputFile::commit`] waits only for the last pages. Durability is unchanged: the commit's
+/// fsync is still what makes OUT durable, and reports any write error (the writeback start is a
+/// hint, its own failure is not an error). Elsewhere than Linux a plain file.
+#[derive(Debug)]
+pub(crate) struct Writeback {
+    file: File,
+    /// Bytes written.
+    written: u64,
+    /// Bytes whose writeback was started.
+    started: u64,
+    /// Whether writeback is started at all (not for a FIFO or device written directly).
+    enabled: bool,
+}
+
+impl Writeback {
+    /// `file` (a regular file just created, written from its start), its writeback started
+    /// every [`WRITEBACK_STEP`] bytes when `enabled` (the temporary file of an atomic OUT;
+    /// not a FIFO or device, where it means nothing).
+    pub(crate) fn new(file: File, enabled: bool) -> Self {
+        Self {
+            file,
+            written: 0,
+            started: 0,
+            enabled,
+        }
+    }
+
+    /// The file, to commit.
+    pub(crate) fn into_inner(self) -> File {
+        self.file
+    }
+
+    /// Bytes whose writeback was started so far.
+    #[cfg(test)]
+    pub(crate) fn started(&self) -> u64 {
+        self.started
+    }
+
+    /// Start writing back the bytes from `started` to `written`.
+    fn start_writeback(&mut self) {
+        #[cfg(target_os = "linux")]
+        {
+            use std::os::fd::AsRawFd;
+            let (Ok(offset), Ok(len)) = (
+                i64::try_from(self.started),
+                i64::try_from(self.written - self.started),
+            ) else {
+                return;
+            };
+            // SAFETY: sync_file_range takes a file descriptor and two integers and touches no
+            // memory of this process; the descriptor is `self.file`'s, open for writing for as
+            // long as `self` lives. Its result is ignored on purpose: it only starts writeback
+            // early, and any I/O error is reported by the fsync of `OutputFile::commit`.
+            let _ = unsafe {
+                libc::sync_file_range(
+                    self.file.as_raw_fd(),
+                    offset,
+                    len,
+                    libc::SYNC_FILE_RANGE_WRITE,
+                )
+            };
+        }
+        self.started = self.written;
+    }
+}
+
+impl Write for Writeback {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.file.write(buf)?;
+        self.written += n as u64;
+        if self.enabled && self.written - self.started >= WRITEBACK_STEP {
+            self.start_writeback();
+        }
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.flush()
+    }
+}
+
 impl Drop for OutputFile {
     fn drop(&mut self) {
         if let Some(temp) = self.temp.take() {
@@ -256,5 +345,41 @@ impl Drop for OutputFile {
             let _ = std::fs::remove_file(&temp);
             unregister(&mut live, &temp);
         }
+    }
+}
+
+#[cfg(test)]
+mod writeback_tests {
+    use super::*;
+
+    /// The writeback of an atomic OUT's temporary file is started every `WRITEBACK_STEP` bytes
+    /// (not for a file written directly), and what is written is the file's content.
+    #[test]
+    fn writeback_starts_every_step_and_keeps_the_bytes() {
+        let dir = std::env::temp_dir().join(format!("rigid-writeback-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let chunk: Vec<u8> = (0..1 << 20).map(|i| (i % 251) as u8).collect();
+        let steps = WRITEBACK_STEP / (1 << 20);
+        for enabled in [true, false] {
+            let path = dir.join(format!("out-{enabled}"));
+            let mut w = Writeback::new(File::create(&path).unwrap(), enabled);
+            for i in 0..2 * steps + 3 {
+                w.write_all(&chunk).unwrap();
+                let want = if enabled {
+                    (i + 1) / steps * WRITEBACK_STEP
+                } else {
+                    0
+                };
+                assert_eq!(w.started(), want, "after {} MiB", i + 1);
+            }
+            w.flush().unwrap();
+            let f = w.into_inner();
+            f.sync_all().unwrap();
+            drop(f);
+            let back = std::fs::read(&path).unwrap();
+            assert_eq!(back.len() as u64, (2 * steps + 3) << 20);
+            assert!(back.chunks(1 << 20).all(|c| c == &chunk[..]));
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

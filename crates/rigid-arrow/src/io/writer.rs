@@ -1,6 +1,5 @@
 //! Atomic IPC output: [`IpcWriter`], over an [`OutputFile`].
 
-use std::fs::File;
 use std::io::{BufWriter, IsTerminal, Write};
 use std::path::Path;
 
@@ -10,7 +9,7 @@ use arrow_schema::Schema;
 
 use crate::Result;
 
-use super::atomic::OutputFile;
+use super::atomic::{OutputFile, Writeback};
 use super::output::{
     Compression, OutputFormat, directory_out, output_err, stdout_for_file_format, write_err,
     write_io_err,
@@ -19,8 +18,8 @@ use super::output::{
 type Sink = BufWriter<Box<dyn Write + Send>>;
 
 enum WInner {
-    File(FileWriter<BufWriter<File>>),
-    StreamFile(StreamWriter<BufWriter<File>>),
+    File(FileWriter<BufWriter<Writeback>>),
+    StreamFile(StreamWriter<BufWriter<Writeback>>),
     Stream(StreamWriter<Sink>),
     Done,
 }
@@ -133,7 +132,8 @@ impl IpcWriter {
             if format == OutputFormat::Stream {
                 return Self::to_writer("-", Box::new(std::io::stdout()), schema, compression);
             }
-            let buf = BufWriter::with_capacity(1 << 16, stdout_for_file_format()?);
+            let buf =
+                BufWriter::with_capacity(1 << 16, Writeback::new(stdout_for_file_format()?, false));
             return Ok(Self {
                 inner: WInner::File(
                     FileWriter::try_new_with_options(buf, schema, options)
@@ -144,6 +144,8 @@ impl IpcWriter {
             });
         }
         let (file, handle) = OutputFile::create(out, inputs)?;
+        // The temporary file's writeback starts as it is written (not a FIFO's or device's).
+        let file = Writeback::new(file, handle.is_atomic());
         let mut w = Self {
             inner: WInner::Done,
             name: out.to_owned(),
@@ -233,7 +235,8 @@ impl IpcWriter {
         };
         let f = buf
             .into_inner()
-            .map_err(|e| write_io_err(&name)(e.into_error()))?;
+            .map_err(|e| write_io_err(&name)(e.into_error()))?
+            .into_inner();
         match self.out.take() {
             Some(handle) => handle.commit(f),
             None => Ok(()),
