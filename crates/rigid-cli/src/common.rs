@@ -16,6 +16,7 @@ use rigid_arrow::{
     OutputFormat, Reader, RecognizeOptions, RoleColumns, WriteOptions, Writer,
 };
 
+pub use crate::commands::bench::Commands as BenchCommands;
 pub use crate::ops::{Invalid, RowErr};
 
 /// Options shared by every command (the global flags).

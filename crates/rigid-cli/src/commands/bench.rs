@@ -190,12 +190,13 @@ fn parquet_round_trip(input: &str, output: &str) -> Result<(), String> {
     w.close().map(|_| ()).map_err(|e| err(&e))
 }
 
-/// The command entries of `rigid bench`: each case generates `rigid generate points --float
+/// The command entries of `rigid bench` (and of the criterion bench `benches/commands.rs`,
+/// as [`crate::common::BenchCommands`]): each case generates `rigid generate points --float
 /// f32` of its rows in a temporary directory (converted to Parquet for the Parquet ops), then
 /// runs the command in this process as the binary would (`--quiet`), over that file to another
 /// in the same directory; the baseline is `std::fs::copy` of the input (IPC) or
 /// [`parquet_round_trip`] (Parquet).
-pub(crate) struct Commands;
+pub struct Commands;
 
 impl rigid_bench::CommandRunner for Commands {
     fn prepare(
