@@ -400,10 +400,29 @@ pub fn inverse_act(
     )
 }
 
+/// One table row as the columns `[R e₀, R e₁, R e₂, p]`, each padded to four lanes: the map
+/// of a point is the multiply-add chain `c₀ x + c₁ y + c₂ z + p` on four lanes at once (the
+/// association of [`affine_lane`], so the same bits), one aligned load per column.
+#[derive(Clone, Copy)]
+#[repr(C, align(64))]
+struct Columns([[Real; 4]; 4]);
+
+impl Columns {
+    /// The columns of an affine map (row-major `R`, then `p`); the padding lane is 0.
+    fn of(m: Affine) -> Self {
+        Columns([
+            [m[0], m[3], m[6], 0.0],
+            [m[1], m[4], m[7], 0.0],
+            [m[2], m[5], m[8], 0.0],
+            [m[9], m[10], m[11], 0.0],
+        ])
+    }
+}
+
 /// A table of affine maps, padded to a power of two so `index & mask` is provably in bounds.
 #[derive(Clone, Copy)]
 struct Indexed<'t> {
-    table: &'t [Affine],
+    table: &'t [Columns],
     mask: usize,
 }
 
@@ -417,10 +436,36 @@ impl<'a, 'b, 'c> Body<(&'a [u32], PointsRef<'b>, PointsMut<'c>)> for Indexed<'_>
         let table = &self.table[..self.mask + 1];
         for i in 0..n {
             // Indices were checked against the table length; the mask only removes the bounds check.
-            let m = table[idx[i] as usize & self.mask];
-            [ox[i], oy[i], oz[i]] = affine_lane::<M>(m, [x[i], y[i], z[i]]);
+            let m = &table[idx[i] as usize & self.mask].0;
+            let (px, py, pz) = (x[i], y[i], z[i]);
+            let r: [Real; 4] = core::array::from_fn(|j| {
+                M::madd(
+                    m[0][j],
+                    px,
+                    M::madd(m[1][j], py, M::madd(m[2][j], pz, m[3][j])),
+                )
+            });
+            [ox[i], oy[i], oz[i]] = [r[0], r[1], r[2]];
         }
     }
+}
+
+/// The first row of `index` that is not below `t`, if any: a vectorized maximum first (in
+/// parallel over chunks with `par`), the scan for the row only when it fails.
+fn first_out_of_range(index: &[u32], t: usize, par: Par) -> Option<usize> {
+    use rayon::prelude::*;
+    let max = if crate::exec::task_count(par, index.len()) > 1 {
+        index
+            .par_chunks(crate::exec::CHUNK)
+            .map(|c| c.iter().copied().max().unwrap_or(0))
+            .max()
+    } else {
+        index.iter().copied().max()
+    };
+    if max.is_none_or(|m| (m as usize) < t) {
+        return None;
+    }
+    index.iter().position(|&k| k as usize >= t)
 }
 
 /// The affine map of one table row (its quaternion normalised; NaN for a bad row).
@@ -449,7 +494,7 @@ fn indexed(
 ) -> Result<(), IndexedError> {
     crate::exec::Members::check(&(src, index, out.as_ref()), &["src", "index", "out"])?;
     let t = table.len();
-    if let Some(row) = index.iter().position(|&k| k as usize >= t) {
+    if let Some(row) = first_out_of_range(index, t, par) {
         return Err(IndexedError::IndexOutOfRange {
             row,
             index: index[row] as usize,
@@ -460,9 +505,9 @@ fn indexed(
         return Ok(());
     }
     let size = t.next_power_of_two();
-    let mut maps = vec![[0.0; 12]; size];
+    let mut maps = vec![Columns([[0.0; 4]; 4]); size];
     for (k, m) in maps.iter_mut().enumerate().take(t) {
-        *m = row_affine(table.row(k).unwrap_or([Real::NAN; 7]), inverse);
+        *m = Columns::of(row_affine(table.row(k).unwrap_or([Real::NAN; 7]), inverse));
     }
     let body = Indexed {
         table: &maps,
