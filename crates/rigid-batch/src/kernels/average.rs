@@ -17,7 +17,9 @@
 //! count ([`Par`]); it differs between SIMD levels only by rounding (FMA).
 //!
 //! Input quaternions need not be unit: each row is normalised on the fly (the moment uses
-//! `qqᵀ/|q|²`, and the log is scale-invariant). A row whose squared norm is zero, NaN or
+//! `qqᵀ/|q|²`, and the log is scale-invariant). In the unweighted moment a block of 128 rows
+//! that are all unit to rounding is taken as it is (`qqᵀ`, CONVENTIONS.md's policy for a unit
+//! row), its terms added straight into the lane accumulators: no square root, no division. A row whose squared norm is zero, NaN or
 //! infinite (e.g. a component of 1e20 in f32) is rejected with its 0-based row.
 //!
 //! ## Groups

@@ -115,7 +115,8 @@ fn pass_weights(n: usize, w: Option<&[Real]>, scale: Option<[Real; 2]>) -> Optio
 /// One partition's (or several merged partitions') share of the moment pass.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct MomentSums {
-    /// `Σ αᵢ qᵢqᵢᵀ/|qᵢ|²` (upper triangle: ww wx wy wz xx xy xz yy yz zz), weights × `2^−scale_exp`.
+    /// `Σ αᵢ qᵢqᵢᵀ/|qᵢ|²` (upper triangle: ww wx wy wz xx xy xz yy yz zz), weights × `2^−scale_exp`;
+    /// unweighted rows that are unit to rounding enter as they are, `qᵢqᵢᵀ`.
     pub m: [f64; 10],
     /// `Σ αᵢ` (× `2^−scale_exp`; the row count when unweighted).
     pub total: f64,

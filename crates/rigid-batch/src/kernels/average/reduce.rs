@@ -1,6 +1,7 @@
 //! The reduction machinery of the averages over one set: chunked f64 lane sums, the moment
 //! and error-vector bodies, and the row checks (see the module docs of `average`).
 
+use super::super::lanemath::quat::quat_reads_as_is;
 #[allow(clippy::wildcard_imports)]
 use super::*;
 
@@ -192,6 +193,11 @@ impl<'a, 'c, const W: bool> Body<(QuatsRef<'a>, &'a [Real], &'c mut MomentPartia
                 &qz[base..base + m],
             );
             let cwt = if W { &wts[base..base + m] } else { wts };
+            if !W && block_as_is::<M>(cw, cx, cy, cz) {
+                moment_as_is(&mut acc, cw, cx, cy, cz);
+                base += m;
+                continue;
+            }
             let [b0, b1, b2, b3, b4, b5, b6, b7, b8, b9, bt] = &mut buf;
             let (b0, b1, b2, b3, b4) = (
                 &mut b0[..m],
@@ -246,6 +252,60 @@ impl<'a, 'c, const W: bool> Body<(QuatsRef<'a>, &'a [Real], &'c mut MomentPartia
         out.total = lanes_sum(&acc[10]);
         out.bad = bad;
         out.odd = odd;
+    }
+}
+
+/// Whether every row of a block is unit to rounding (CONVENTIONS.md: such a row is taken as
+/// it is), so it is finite, not zero and within [`SAFE_NORM2`].
+#[inline(always)]
+fn block_as_is<M: Madd>(w: &[Real], x: &[Real], y: &[Real], z: &[Real]) -> bool {
+    let m = w.len();
+    let (x, y, z) = (&x[..m], &y[..m], &z[..m]);
+    let mut ok = true;
+    for i in 0..m {
+        ok &= quat_reads_as_is::<M>(w[i], x[i], y[i], z[i]);
+    }
+    ok
+}
+
+/// The unweighted moment terms of a block of unit rows, `qqᵀ` in f64 (and the count of rows, the
+/// unweighted total), added straight into the
+/// lane accumulators (`acc[k][i % LANES]`, the order of [`lane_add`]; blocks start at multiples
+/// of `LANES`): no normalisation, no buffer.
+#[inline(always)]
+fn moment_as_is(acc: &mut [[f64; LANES]; 11], w: &[Real], x: &[Real], y: &[Real], z: &[Real]) {
+    let m = w.len();
+    let (x, y, z) = (&x[..m], &y[..m], &z[..m]);
+    #[inline(always)]
+    fn add(acc: &mut [[f64; LANES]; 11], j: usize, q: [f64; 4]) {
+        let [w, x, y, z] = q;
+        acc[0][j] += w * w;
+        acc[1][j] += w * x;
+        acc[2][j] += w * y;
+        acc[3][j] += w * z;
+        acc[4][j] += x * x;
+        acc[5][j] += x * y;
+        acc[6][j] += x * z;
+        acc[7][j] += y * y;
+        acc[8][j] += y * z;
+        acc[9][j] += z * z;
+        acc[10][j] += 1.0;
+    }
+    let full = m - m % LANES;
+    for o in (0..full).step_by(LANES) {
+        let (cw, cx, cy, cz) = (
+            &w[o..o + LANES],
+            &x[o..o + LANES],
+            &y[o..o + LANES],
+            &z[o..o + LANES],
+        );
+        for j in 0..LANES {
+            add(acc, j, [wide(cw[j]), wide(cx[j]), wide(cy[j]), wide(cz[j])]);
+        }
+    }
+    for j in 0..m - full {
+        let i = full + j;
+        add(acc, j, [wide(w[i]), wide(x[i]), wide(y[i]), wide(z[i])]);
     }
 }
 

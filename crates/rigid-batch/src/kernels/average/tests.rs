@@ -539,3 +539,58 @@ fn grouped_equals_scalar_reference() {
     assert!(r.iterations.is_empty() && r.keys.is_empty());
     assert_eq!(GroupIndex::from_strs(&[]).groups(), 0);
 }
+
+/// The unweighted moment takes a block of rows that are all unit to rounding as they are
+/// (CONVENTIONS.md): its sums are the lane sums of `qqᵀ` in f64 (rows `i ≡ j mod LANES` in row
+/// order, then the lanes in order), no normalisation; a block holding a row of norm 2 is
+/// normalised, so scaling that row changes nothing.
+#[test]
+fn the_moment_takes_unit_rows_as_they_are() {
+    each_level(|_| {
+        let n = 1000;
+        let mut rng = StdRng::seed_from_u64(91);
+        let v = cluster(&mut rng, n, rv(0.3, -0.2, 0.1), 0.5);
+        let q = Quats::from_glam(&v);
+        let s = partial::moment_sums(q.as_ref(), None, 0, Par::Seq).unwrap();
+        let mut acc = [[0.0f64; LANES]; 10];
+        for (i, g) in v.iter().enumerate() {
+            let [w, x, y, z] = [g.w, g.x, g.y, g.z].map(wide);
+            let t = [
+                w * w,
+                w * x,
+                w * y,
+                w * z,
+                x * x,
+                x * y,
+                x * z,
+                y * y,
+                y * z,
+                z * z,
+            ];
+            for (a, t) in acc.iter_mut().zip(t) {
+                a[i % LANES] += t;
+            }
+        }
+        for (k, a) in acc.iter().enumerate() {
+            let want = a.iter().fold(0.0, |s, v| s + v);
+            assert_eq!(
+                s.m[k].to_bits(),
+                want.to_bits(),
+                "term {k}: {} {want}",
+                s.m[k]
+            );
+        }
+        assert_eq!(s.total, n as f64);
+        // One row of norm 2 in the first block: that block is normalised, the others are not.
+        let mut scaled = v.clone();
+        scaled[5] = scaled[5] * 2.0;
+        let t =
+            partial::moment_sums(Quats::from_glam(&scaled).as_ref(), None, 0, Par::Seq).unwrap();
+        // Each of the block's 128 rows moves by rounding when normalised.
+        let bound = 128.0 * 4.0 * wide(Real::EPSILON);
+        for k in 0..10 {
+            assert!((t.m[k] - s.m[k]).abs() <= bound, "term {k}");
+        }
+        assert_eq!(t.odd, 0);
+    });
+}
