@@ -11,7 +11,8 @@
 //!   `matrix_to_quat`, the Euler Z-Y-X conversions `quat_to_euler`, `euler_to_quat`,
 //!   `matrix_to_euler`, `euler_to_matrix` (glam: `to_euler`/`from_euler` with `EulerRot::ZYX`),
 //!   `compose_poses`, `invert_poses`, `se3_exp`, `se3_log`, `transform_by_poses` (pose i applied
-//!   to point i), `relative_poses` (`x_(k−1)⁻¹ x_k`), `accumulate_poses` (the prefix product of
+//!   to point i), `transform_indexed` (point i by the pose of a 100-row table its index picks;
+//!   the glam and scalar loops run on one thread), `relative_poses` (`x_(k−1)⁻¹ x_k`), `accumulate_poses` (the prefix product of
 //!   relative motions, a parallel scan in rigid; the glam and scalar loops are a serial chain
 //!   and run on one thread whatever the thread count), `se2_compose`, `se2_exp`,
 //!   `average_iteration` (one geodesic iteration of the rotation average, per quaternion) and
@@ -115,7 +116,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 /// The ops of the suite, in the order they run and are reported.
-pub const OPS: [&str; 21] = [
+pub const OPS: [&str; 22] = [
     "transform_points",
     "rotate_points",
     "so3_exp",
@@ -131,6 +132,7 @@ pub const OPS: [&str; 21] = [
     "se3_exp",
     "se3_log",
     "transform_by_poses",
+    "transform_indexed",
     "relative_poses",
     "accumulate_poses",
     "se2_compose",

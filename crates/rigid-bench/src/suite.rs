@@ -51,6 +51,9 @@ const SUITE: [Op; crate::OPS.len()] = [
     Op::new("se3_exp", 6, 7, se3_exp),
     Op::new("se3_log", 7, 6, se3_log),
     Op::new("transform_by_poses", 10, 3, transform_by_poses),
+    // The point and its u32 index (counted as one scalar in f32, none in f64: the copy is never
+    // slower than the bytes the kernel moves).
+    Op::new("transform_indexed", 3 + 4 / SIZE, 3, transform_indexed),
     Op::new("relative_poses", 7, 7, relative_poses),
     Op::new("accumulate_poses", 7, 7, accumulate_poses),
     Op::new("se2_compose", 6, 3, se2_compose),

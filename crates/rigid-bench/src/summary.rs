@@ -8,6 +8,8 @@ use std::fmt::Write;
 const MEMORY_BOUND_FALLBACK: f64 = 64.0 * 1024.0 * 1024.0;
 /// The pose scan on two or more threads against glam's serial loop.
 const SCAN_GOAL: f64 = 1.7;
+/// The indexed transform on two or more threads against glam's serial loop.
+const INDEXED_GOAL: f64 = 2.0;
 /// The geodesic average's iteration, and the chordal average, against one batch `so3_log`.
 const ITERATION_GOAL: f64 = 1.5;
 const CHORDAL_GOAL: f64 = 2.0;
@@ -42,24 +44,24 @@ fn goal(run: &BenchRun, e: &Entry) -> (String, Option<bool>) {
             None => (format!("- (so3_log not run; goal ≤ {limit}×)"), None),
         }
     };
+    // Against glam's loop on one thread (a serial chain, or the loop a user writes).
+    let vs_glam = |limit: f64| {
+        if run.metadata.threads < 2 {
+            return (format!("- (≥ {limit}× glam on 2+ threads)"), None);
+        }
+        match run.glam_speedup(e) {
+            Some(s) => {
+                let met = s >= limit;
+                (format!("{} {s:.2}× glam (≥ {limit})", mark(met)), Some(met))
+            }
+            None => ("- (glam not run)".to_owned(), None),
+        }
+    };
     match e.op {
         "average_iteration" => vs_log(ITERATION_GOAL),
         "chordal_average" => vs_log(CHORDAL_GOAL),
-        "accumulate_poses" => {
-            if run.metadata.threads < 2 {
-                return ("- (≥ 1.7× glam on 2+ threads)".to_owned(), None);
-            }
-            match run.glam_speedup(e) {
-                Some(s) => {
-                    let met = s >= SCAN_GOAL;
-                    (
-                        format!("{} {s:.2}× glam (≥ {SCAN_GOAL})", mark(met)),
-                        Some(met),
-                    )
-                }
-                None => ("- (glam not run)".to_owned(), None),
-            }
-        }
+        "accumulate_poses" => vs_glam(SCAN_GOAL),
+        "transform_indexed" => vs_glam(INDEXED_GOAL),
         _ => {
             if !memory_bound(run, e) {
                 return ("- (in cache)".to_owned(), None);
@@ -275,5 +277,27 @@ mod tests {
         assert!(s.contains("✓ 1.90× so3_log (≤ 2)"), "{s}");
         let one = run(entries, 1).summary();
         assert!(one.contains("- (≥ 1.7× glam on 2+ threads)"), "{one}");
+    }
+
+    /// The indexed transform is held to 2× glam's serial loop, on two or more threads only.
+    #[test]
+    fn the_indexed_transform_goal() {
+        let n = 8_000_000;
+        let at = |glam: f64, threads: usize| {
+            run(
+                vec![
+                    entry("transform_indexed", Impl::Rigid, n, 1.0, false),
+                    entry("transform_indexed", Impl::Glam, n, glam, false),
+                ],
+                threads,
+            )
+            .summary()
+        };
+        let s = at(1.9, 2);
+        assert!(s.contains("✗ 1.90× glam (≥ 2)"), "{s}");
+        let s = at(2.1, 2);
+        assert!(s.contains("✓ 2.10× glam (≥ 2)"), "{s}");
+        let s = at(2.1, 1);
+        assert!(s.contains("- (≥ 2× glam on 2+ threads)"), "{s}");
     }
 }

@@ -1,12 +1,13 @@
 //! The bodies of the pose and trajectory ops: SE(3) `compose_poses`, `invert_poses`, `se3_exp`,
-//! `se3_log`, `transform_by_poses`, `relative_poses`, `accumulate_poses`, and SE(2)
+//! `se3_log`, `transform_by_poses`, `transform_indexed`, `relative_poses`, `accumulate_poses`,
+//! and SE(2)
 //! `se2_compose`, `se2_exp`; with the glam baselines they need that glam has no function for.
 
 use super::super::{GlamQuat, Real, Vec2, Vec3, batch, core_w};
 use super::inputs::*;
 use super::{Case, SEED};
 use crate::Impl;
-use crate::timing::map2_into;
+use crate::timing::{Rng, map2_into};
 use std::hint::black_box;
 
 // ---------------------------------------------------------------------------------------------
@@ -174,6 +175,62 @@ pub(super) fn transform_by_poses(c: &mut Case<'_, '_>) {
         |(t, q), p| *q * *p + *t,
         |(t, q), p| core_w::Se3::new(*t, uq(*q)).act(*p),
     );
+}
+
+/// The number of poses in the table of `transform_indexed` (the frames of a sweep).
+const INDEXED_TABLE: usize = 100;
+
+/// `n` indices into the table of `transform_indexed`, uniform and independent.
+fn gen_index(n: usize, seed: u64) -> Vec<u32> {
+    let mut rng = Rng::new(seed);
+    (0..n)
+        .map(|_| (rng.next_u64() % INDEXED_TABLE as u64) as u32)
+        .collect()
+}
+
+pub(super) fn transform_indexed(c: &mut Case<'_, '_>) {
+    let (n, par) = (c.n, c.par);
+    c.rigid(
+        || {
+            let table = batch::Poses::from_glam(&core_poses(&gen_poses(INDEXED_TABLE, SEED)));
+            let src = batch::Points::from_glam(&gen_vec3(n, SEED + 1, 10.0));
+            (table, gen_index(n, SEED + 2), src)
+        },
+        batch::Points::zeros,
+        |(table, index, src), dst| {
+            batch::se3::act_indexed(
+                black_box(table.as_ref()),
+                black_box(index),
+                black_box(src.as_ref()),
+                dst.as_mut(),
+                par,
+            )
+        },
+    );
+    // The loops a user writes: per point, the pose its index picks, applied; one thread (the
+    // goal is rigid on two threads against this loop, as for the scan).
+    if c.wants_baselines() {
+        let table = gen_poses(INDEXED_TABLE, SEED);
+        let index = gen_index(n, SEED + 2);
+        let src = gen_vec3(n, SEED + 1, 10.0);
+        let mut dst = vec![Vec3::ZERO; n];
+        c.bench(Impl::Glam, || {
+            let table = black_box(&table);
+            for ((o, &k), p) in dst.iter_mut().zip(black_box(&index)).zip(black_box(&src)) {
+                let (t, q) = table[k as usize];
+                *o = q * *p + t;
+            }
+            black_box(&mut dst);
+        });
+        let core_table = core_poses(&table);
+        c.bench(Impl::Scalar, || {
+            let table = black_box(&core_table);
+            for ((o, &k), p) in dst.iter_mut().zip(black_box(&index)).zip(black_box(&src)) {
+                *o = table[k as usize].act(*p);
+            }
+            black_box(&mut dst);
+        });
+    }
 }
 
 pub(super) fn relative_poses(c: &mut Case<'_, '_>) {
