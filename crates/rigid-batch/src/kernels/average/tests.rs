@@ -583,7 +583,7 @@ fn the_moment_takes_unit_rows_as_they_are() {
         assert_eq!(s.total, n as f64);
         // One row of norm 2 in the first block: that block is normalised, the others are not.
         let mut scaled = v.clone();
-        scaled[5] = scaled[5] * 2.0;
+        scaled[5] *= 2.0;
         let t =
             partial::moment_sums(Quats::from_glam(&scaled).as_ref(), None, 0, Par::Seq).unwrap();
         // Each of the block's 128 rows moves by rounding when normalised.

@@ -9,6 +9,10 @@
 //! first read once contiguously (the as-is test of its rows), which also brings it into cache
 //! for the gathers.
 
+// The lane loops index several component-major arrays (`acc[c][l]`, `tile[t][c][l]`) by the same
+// lane and component: that indexed form is the one LLVM vectorizes over the lanes.
+#![allow(clippy::needless_range_loop)]
+
 use super::super::Real;
 use super::super::lanemath::pose::{
     Pose, Q, compose_lane, join_pose, pose_reads_as_is, qmul, split_pose, unit_pose,
