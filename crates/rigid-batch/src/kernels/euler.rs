@@ -22,11 +22,13 @@
 //! within 1e-12 rad (f64) / 2e-6 rad (f32), also at and near gimbal lock.
 
 use super::Real;
-use super::lanemath::quat::{matrix_poison, quat_to_matrix_any_lane};
-use super::lanemath::{atan2_m, sin_cos_m};
+use super::lanemath::quat::{
+    matrix_poison, quat_reads_as_is, quat_to_matrix_any_lane, quat_to_matrix_lane,
+};
+use super::lanemath::{GUARD_NAN, GUARD_WIDE, GUARD_ZERO, atan2_guarded_m, sin_cos_m};
 use super::soa::{MatsMut, MatsRef, QuatsMut, QuatsRef};
 use crate::error::LengthMismatch;
-use crate::exec::{Body, Par, map};
+use crate::exec::{AS_IS_BLOCK, Body, Par, map};
 use crate::simd::Madd;
 
 /// Gimbal flag: not locked, all three angles determined (`GimbalLock::None`).
@@ -45,10 +47,16 @@ pub const GIMBAL_LOCK_TOL: Real = 16.0 * Real::EPSILON;
 // ---------------------------------------------------------------------------------------------
 
 /// `([roll, pitch, yaw], flag)` of a rotation matrix given by the seven entries the rule reads
-/// (= `EulerZyx::from_matrix`; see the module docs).
+/// (= `EulerZyx::from_matrix`; see the module docs). `G` is the guards of [`atan2_guarded_m`]:
+/// the entries of a matrix made from a quaternion are bounded (no [`GUARD_WIDE`]), a matrix row
+/// is poisoned by its caller (no [`GUARD_NAN`]), and a block of unit quaternions needs neither;
+/// the bits are the same whichever guards a row goes through. A rotation (to rounding) never
+/// needs [`GUARD_ZERO`]: the arguments of the pitch and of the yaw have length ≈ 1 or
+/// `cos θ > 16 ε`, and those of the roll length ≈ `cos θ`, both zero only at lock, where the
+/// roll is discarded. A matrix that is merely finite with det > 0 keeps the guard.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn euler_from_matrix_lane<M: Madd>(
+pub(crate) fn euler_from_matrix_lane<M: Madd, const G: u8>(
     r00: Real,
     r01: Real,
     r02: Real,
@@ -57,14 +65,15 @@ pub(crate) fn euler_from_matrix_lane<M: Madd>(
     r12: Real,
     r20: Real,
 ) -> ([Real; 3], u8) {
+    let atan2 = atan2_guarded_m::<M, G>;
     let cp = M::madd(r00, r00, r10 * r10).sqrt();
-    let pitch = atan2_m::<M>(-r20, cp);
+    let pitch = atan2(-r20, cp);
     let locked = cp <= GIMBAL_LOCK_TOL;
     let (ys, yc) = if locked { (-r01, r11) } else { (r10, r00) };
-    let yaw = atan2_m::<M>(ys, yc);
+    let yaw = atan2(ys, yc);
     let rs = M::madd(r10, r02, -(r00 * r12));
     let rc = M::madd(r00, r11, -(r10 * r01));
-    let roll = atan2_m::<M>(rs, rc);
+    let roll = atan2(rs, rc);
     let roll = if locked { 0.0 } else { roll };
     let end = if r20 < 0.0 {
         GIMBAL_PITCH_UP
@@ -80,16 +89,56 @@ pub(crate) fn euler_from_matrix_lane<M: Madd>(
 /// same angles. A zero or non-finite quaternion gives NaN angles and [`GIMBAL_NONE`].
 #[inline(always)]
 pub(crate) fn euler_from_quat_lane<M: Madd>(w: Real, x: Real, y: Real, z: Real) -> ([Real; 3], u8) {
+    // The entries of R(q/|q|) are at most 3 in magnitude, or NaN: no overflow guard.
     let [r00, r01, r02, r10, r11, r12, r20, _, _] = quat_to_matrix_any_lane::<M>(w, x, y, z);
-    euler_from_matrix_lane::<M>(r00, r01, r02, r10, r11, r12, r20)
+    euler_from_matrix_lane::<M, GUARD_NAN>(r00, r01, r02, r10, r11, r12, r20)
+}
+
+/// [`euler_from_quat_lane`] of a row that [`quat_reads_as_is`] passes (unit to rounding, so
+/// finite): the matrix without the normalisation and atan2 without its guards, the same bits.
+#[inline(always)]
+pub(crate) fn euler_from_unit_quat_lane<M: Madd>(
+    w: Real,
+    x: Real,
+    y: Real,
+    z: Real,
+) -> ([Real; 3], u8) {
+    let ([[rs, rc], [ps, pc], [ys, yc]], flag) = unit_quat_atan2_args::<M>(w, x, y, z);
+    let atan2 = atan2_guarded_m::<M, 0>;
+    ([atan2(rs, rc), atan2(ps, pc), atan2(ys, yc)], flag)
+}
+
+/// The first half of [`euler_from_unit_quat_lane`]: the arguments `[y, x]` of the three atan2
+/// calls (roll, pitch, yaw) and the flag. At lock the roll's arguments are `(0, 1)`, whose
+/// atan2 is the rule's `+0` (one select of the arguments instead of one of the result).
+#[inline(always)]
+fn unit_quat_atan2_args<M: Madd>(w: Real, x: Real, y: Real, z: Real) -> ([[Real; 2]; 3], u8) {
+    let [r00, r01, r02, r10, r11, r12, r20, _, _] = quat_to_matrix_lane::<M>(w, x, y, z);
+    let cp = M::madd(r00, r00, r10 * r10).sqrt();
+    let locked = cp <= GIMBAL_LOCK_TOL;
+    let (ys, yc) = if locked { (-r01, r11) } else { (r10, r00) };
+    let rs = M::madd(r10, r02, -(r00 * r12));
+    let rc = M::madd(r00, r11, -(r10 * r01));
+    let (rs, rc) = if locked { (0.0, 1.0) } else { (rs, rc) };
+    let end = if r20 < 0.0 {
+        GIMBAL_PITCH_UP
+    } else {
+        GIMBAL_PITCH_DOWN
+    };
+    let flag = if locked { end } else { GIMBAL_NONE };
+    ([[rs, rc], [-r20, cp], [ys, yc]], flag)
 }
 
 /// `([roll, pitch, yaw], flag)` of a full matrix: [`euler_from_matrix_lane`], NaN angles and
-/// [`GIMBAL_NONE`] for a matrix that is not finite or has det ≤ 0.
+/// [`GIMBAL_NONE`] for a matrix that is not finite or has det ≤ 0 (the poison added to the
+/// angles makes atan2's own NaN guard unnecessary; the entries are unbounded, so the other two
+/// guards stay).
 #[inline(always)]
 fn euler_from_checked_matrix_lane<M: Madd>(r: [Real; 9]) -> ([Real; 3], u8) {
     let p = matrix_poison::<M>(r);
-    let ([a, b, c], f) = euler_from_matrix_lane::<M>(r[0], r[1], r[2], r[3], r[4], r[5], r[6]);
+    let ([a, b, c], f) = euler_from_matrix_lane::<M, { GUARD_WIDE | GUARD_ZERO }>(
+        r[0], r[1], r[2], r[3], r[4], r[5], r[6],
+    );
     let f = if p == 0.0 { f } else { GIMBAL_NONE };
     ([a + p, b + p, c + p], f)
 }
@@ -151,17 +200,31 @@ struct ToEuler<const Q: bool>;
 
 impl<'a, 'b> Body<Extract<'b, QuatsRef<'a>>> for ToEuler<true> {
     const OUT: usize = 1;
+    /// In blocks of [`AS_IS_BLOCK`] rows: the unit-row lane and the test in one pass; a block
+    /// with a row that fails the test is written again by the full lane (the same bits on the
+    /// rows that pass, so the result does not depend on where blocks fall).
     #[inline(always)]
     fn run<M: Madd>(self, (q, ro, po, yo, fl): Extract<'b, QuatsRef<'a>>) {
         let n = q.len();
         let (w, x, y, z) = (&q.w[..n], &q.x[..n], &q.y[..n], &q.z[..n]);
         let (ro, po, yo, fl) = (&mut ro[..n], &mut po[..n], &mut yo[..n], &mut fl[..n]);
-        for i in 0..n {
-            let ([r, p, yw], f) = euler_from_quat_lane::<M>(w[i], x[i], y[i], z[i]);
-            ro[i] = r;
-            po[i] = p;
-            yo[i] = yw;
-            fl[i] = f;
+        let mut start = 0;
+        while start < n {
+            let end = (start + AS_IS_BLOCK).min(n);
+            let mut as_is = true;
+            for i in start..end {
+                let (qw, qx, qy, qz) = (w[i], x[i], y[i], z[i]);
+                as_is &= quat_reads_as_is::<M>(qw, qx, qy, qz);
+                let ([r, p, yw], f) = euler_from_unit_quat_lane::<M>(qw, qx, qy, qz);
+                (ro[i], po[i], yo[i], fl[i]) = (r, p, yw, f);
+            }
+            if !as_is {
+                for i in start..end {
+                    let ([r, p, yw], f) = euler_from_quat_lane::<M>(w[i], x[i], y[i], z[i]);
+                    (ro[i], po[i], yo[i], fl[i]) = (r, p, yw, f);
+                }
+            }
+            start = end;
         }
     }
 }
@@ -314,423 +377,5 @@ pub fn to_mats(
 pub mod sequence;
 
 #[cfg(test)]
-#[allow(clippy::needless_range_loop, clippy::unnecessary_cast)] // shared by both widths
-mod tests {
-    use super::super::soa::{Mats, Quats};
-    use super::super::{GlamQuat, Mat3, consts};
-    use super::*;
-    use crate::testutil::{LENGTHS, each_level};
-    use rand::{Rng, SeedableRng, rngs::StdRng};
-
-    const F32: bool = Real::EPSILON > 1e-10;
-    /// The accuracy bound of the kernels against the scalar reference, in radians.
-    const TOL: f64 = if F32 { 2e-6 } else { 1e-12 };
-
-    /// The width's scalar reference `EulerZyx::from_quat` (both branches compile in both widths;
-    /// the casts are identities in the matching one).
-    fn scalar_from_quat(q: [Real; 4]) -> ([Real; 3], u8) {
-        let [w, x, y, z] = q;
-        if F32 {
-            use rigid_core::f32 as c;
-            let u = c::UnitQuat::from_wxyz_unchecked(w as f32, x as f32, y as f32, z as f32);
-            let (e, l) = c::EulerZyx::from_quat(u);
-            (e.to_array().map(|a| a as Real), l as u8)
-        } else {
-            use rigid_core::f64 as c;
-            let u = c::UnitQuat::from_wxyz_unchecked(w as f64, x as f64, y as f64, z as f64);
-            let (e, l) = c::EulerZyx::from_quat(u);
-            (e.to_array().map(|a| a as Real), l as u8)
-        }
-    }
-
-    /// The width's scalar `EulerZyx::from_matrix` of row-major entries.
-    fn scalar_from_matrix(m: [Real; 9]) -> ([Real; 3], u8) {
-        if F32 {
-            use rigid_core::f32 as c;
-            let r = m.map(|v| v as f32);
-            let s = c::So3::from_rows_unchecked([
-                [r[0], r[1], r[2]],
-                [r[3], r[4], r[5]],
-                [r[6], r[7], r[8]],
-            ]);
-            let (e, l) = c::EulerZyx::from_matrix(s);
-            (e.to_array().map(|a| a as Real), l as u8)
-        } else {
-            use rigid_core::f64 as c;
-            let r = m.map(|v| v as f64);
-            let s = c::So3::from_rows_unchecked([
-                [r[0], r[1], r[2]],
-                [r[3], r[4], r[5]],
-                [r[6], r[7], r[8]],
-            ]);
-            let (e, l) = c::EulerZyx::from_matrix(s);
-            (e.to_array().map(|a| a as Real), l as u8)
-        }
-    }
-
-    /// The width's scalar `EulerZyx::to_quat` `[w, x, y, z]` and `to_matrix` (row-major).
-    fn scalar_to(a: [Real; 3]) -> ([Real; 4], [Real; 9]) {
-        if F32 {
-            use rigid_core::f32 as c;
-            let e = c::EulerZyx::new(a[0] as f32, a[1] as f32, a[2] as f32);
-            let q = e.to_quat().as_glam();
-            let r = e.to_matrix().to_rows();
-            (
-                [q.w, q.x, q.y, q.z].map(|v| v as Real),
-                core::array::from_fn(|k| r[k / 3][k % 3] as Real),
-            )
-        } else {
-            use rigid_core::f64 as c;
-            let e = c::EulerZyx::new(a[0] as f64, a[1] as f64, a[2] as f64);
-            let q = e.to_quat().as_glam();
-            let r = e.to_matrix().to_rows();
-            (
-                [q.w, q.x, q.y, q.z].map(|v| v as Real),
-                core::array::from_fn(|k| r[k / 3][k % 3] as Real),
-            )
-        }
-    }
-
-    /// The rotation angle (f64) between the rotation of the angles `a` (evaluated in f64) and
-    /// the unit quaternion `q`.
-    fn reproduce_err(a: [Real; 3], q: [Real; 4]) -> f64 {
-        use rigid_core::f64 as c;
-        let e = c::EulerZyx::new(a[0] as f64, a[1] as f64, a[2] as f64)
-            .to_quat()
-            .as_glam();
-        let q =
-            glam::DQuat::from_xyzw(q[1] as f64, q[2] as f64, q[3] as f64, q[0] as f64).normalize();
-        let d = e.conjugate() * q;
-        2.0 * d.xyz().length().atan2(d.w.abs())
-    }
-
-    /// Curated angles first (pitch at and near ±π/2, 0, roll/yaw at 0 and ±π, ±π/2), then
-    /// random ones; returns `(roll, pitch, yaw)` triples.
-    fn angles(n: usize, seed: u64) -> Vec<[Real; 3]> {
-        let mut rng = StdRng::seed_from_u64(seed);
-        let h = consts::FRAC_PI_2;
-        let pitches = [
-            h,
-            -h,
-            h - 1e-7,
-            -(h - 1e-7),
-            h - 1e-4,
-            -(h - 1e-4),
-            0.0,
-            0.3,
-            -1.2,
-        ];
-        let others = [0.0, consts::PI, -consts::PI, h, -h, 1.0, -2.5, 1e-7];
-        let mut v = Vec::new();
-        for &p in &pitches {
-            for &r in &others {
-                for &y in &[0.0, 0.7, -consts::PI, 3.0] {
-                    v.push([r, p, y]);
-                }
-            }
-        }
-        while v.len() < n {
-            let p = if rng.random_bool(0.1) {
-                // close to lock
-                (h - 10f64.powf(rng.random_range(-9.0..-1.0)) as Real)
-                    * if rng.random_bool(0.5) { 1.0 } else { -1.0 }
-            } else {
-                rng.random_range(-h..h)
-            };
-            v.push([
-                rng.random_range(-consts::PI..consts::PI),
-                p,
-                rng.random_range(-consts::PI..consts::PI),
-            ]);
-        }
-        v.truncate(n);
-        v
-    }
-
-    /// Runs `f(par)` for Seq and Rayon(0) and asserts bit-identical outputs.
-    fn seq_par_euler(
-        n: usize,
-        f: impl Fn(&mut [Real], &mut [Real], &mut [Real], &mut [u8], Par),
-    ) -> (Vec<[Real; 3]>, Vec<u8>) {
-        let mut out = Vec::new();
-        for par in [Par::Seq, Par::Rayon(0)] {
-            let (mut r, mut p, mut y, mut l) =
-                (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![9u8; n]);
-            f(&mut r, &mut p, &mut y, &mut l, par);
-            out.push(((0..n).map(|i| [r[i], p[i], y[i]]).collect::<Vec<_>>(), l));
-        }
-        let b = out.pop().unwrap();
-        let a = out.pop().unwrap();
-        for i in 0..n {
-            assert_eq!(
-                a.0[i].map(Real::to_bits),
-                b.0[i].map(Real::to_bits),
-                "serial/parallel at {i}"
-            );
-        }
-        assert_eq!(a.1, b.1);
-        a
-    }
-
-    /// `|a − b|` of two angles, modulo 2π.
-    fn ang_diff(a: Real, b: Real) -> f64 {
-        let d = (a as f64 - b as f64).rem_euclid(std::f64::consts::TAU);
-        d.min(std::f64::consts::TAU - d)
-    }
-
-    fn check_all(n: usize) -> [f64; 3] {
-        let e = angles(n, 300 + n as u64);
-        let (roll, pitch, yaw): (Vec<Real>, Vec<Real>, Vec<Real>) = (
-            e.iter().map(|a| a[0]).collect(),
-            e.iter().map(|a| a[1]).collect(),
-            e.iter().map(|a| a[2]).collect(),
-        );
-        // angles → quats, mats (against the scalar, componentwise)
-        let mut q = Quats::zeros(n);
-        let mut qp = Quats::zeros(n);
-        to_quats(&roll, &pitch, &yaw, q.as_mut(), Par::Seq).unwrap();
-        to_quats(&roll, &pitch, &yaw, qp.as_mut(), Par::Rayon(0)).unwrap();
-        let mut m = Mats::zeros(n);
-        let mut mp = Mats::zeros(n);
-        to_mats(&roll, &pitch, &yaw, m.as_mut(), Par::Seq).unwrap();
-        to_mats(&roll, &pitch, &yaw, mp.as_mut(), Par::Rayon(0)).unwrap();
-        let comp_tol = if F32 { 1e-6 } else { 2e-15 };
-        for i in 0..n {
-            assert_eq!(q.row(i), qp.row(i));
-            assert_eq!(m.row(i), mp.row(i));
-            let (sq, sm) = scalar_to(e[i]);
-            let gq = q.row(i).unwrap();
-            let gm = m.row(i).unwrap();
-            for k in 0..4 {
-                assert!(
-                    (gq[k] as f64 - sq[k] as f64).abs() <= comp_tol,
-                    "to_quat {i} {:?}: {gq:?} vs {sq:?}",
-                    e[i]
-                );
-            }
-            for k in 0..9 {
-                assert!(
-                    (gm[k] as f64 - sm[k] as f64).abs() <= comp_tol,
-                    "to_matrix {i} {:?}: {gm:?} vs {sm:?}",
-                    e[i]
-                );
-            }
-        }
-        // quats → angles
-        let (qa, ql) = seq_par_euler(n, |r, p, y, l, par| {
-            from_quats(q.as_ref(), r, p, y, l, par).unwrap()
-        });
-        let (ma, ml) = seq_par_euler(n, |r, p, y, l, par| {
-            from_mats(m.as_ref(), r, p, y, l, par).unwrap()
-        });
-        let (mut worst_q, mut worst_m, mut worst_lock) = (0.0f64, 0.0f64, 0.0f64);
-        for i in 0..n {
-            let qi = q.row(i).unwrap();
-            let mi = m.row(i).unwrap();
-            for (got, flag, (sref, sflag), cp_of, label) in [
-                (qa[i], ql[i], scalar_from_quat(qi), cp_quat(qi), "quat"),
-                (ma[i], ml[i], scalar_from_matrix(mi), cp_mat(mi), "matrix"),
-            ] {
-                assert!(got.iter().all(|a| a.is_finite()), "{label} {i}: {got:?}");
-                assert!(flag <= 2);
-                // the reproduced rotation: of the quaternion (both paths describe R(q) up to
-                // the conversion's rounding)
-                let err = reproduce_err(got, qi);
-                // Inside the lock band (cos θ ≤ 16 ε, not exactly 0) the rule's roll = 0 costs
-                // up to 2 cos θ: 3.8e-6 rad in f32 (7e-15 in f64), by the rule's design.
-                let bound = if flag == GIMBAL_NONE {
-                    TOL
-                } else {
-                    TOL + 2.0 * GIMBAL_LOCK_TOL as f64
-                };
-                assert!(err <= bound, "{label} {i} {:?} -> {got:?}: {err:e}", e[i]);
-                let worst = match (label, flag) {
-                    (_, f) if f != GIMBAL_NONE => &mut worst_lock,
-                    ("quat", _) => &mut worst_q,
-                    _ => &mut worst_m,
-                };
-                *worst = worst.max(err);
-                let tol16 = GIMBAL_LOCK_TOL as f64;
-                let clear = (cp_of - tol16).abs() > 8.0 * Real::EPSILON as f64;
-                if clear {
-                    assert_eq!(flag, sflag, "{label} flag {i} {:?} cp {cp_of:e}", e[i]);
-                    if flag != GIMBAL_NONE {
-                        assert_eq!(got[0], 0.0);
-                    }
-                    // the angles themselves, away from the lock where they are determined
-                    // (roll and yaw alone carry an error ~ε/cos θ near the lock)
-                    if flag == GIMBAL_NONE {
-                        let tol = TOL + 16.0 * Real::EPSILON as f64 / cp_of;
-                        for k in 0..3 {
-                            let d = ang_diff(got[k], sref[k]);
-                            assert!(d <= tol, "{label} angle {k} at {i}: {got:?} vs {sref:?}");
-                        }
-                    }
-                }
-                assert!(got[1].abs() <= consts::FRAC_PI_2 * (1.0 + Real::EPSILON));
-                assert!(got[0].abs() <= consts::PI && got[2].abs() <= consts::PI);
-            }
-        }
-        [worst_q, worst_m, worst_lock]
-    }
-
-    /// `√(r00² + r10²)` of `R(q)` in f64 (to tell clear lock decisions from borderline ones).
-    fn cp_quat(q: [Real; 4]) -> f64 {
-        let [w, x, y, z] = q.map(|v| v as f64);
-        let r00 = 1.0 - 2.0 * (y * y + z * z);
-        let r10 = 2.0 * (x * y + w * z);
-        r00.hypot(r10)
-    }
-
-    fn cp_mat(m: [Real; 9]) -> f64 {
-        (m[0] as f64).hypot(m[3] as f64)
-    }
-
-    #[test]
-    fn kernels_match_scalar_reference_at_every_level() {
-        each_level(|level| {
-            let mut w = [0.0f64; 3];
-            for &n in LENGTHS {
-                let a = check_all(n);
-                for k in 0..3 {
-                    w[k] = w[k].max(a[k]);
-                }
-            }
-            println!(
-                "{level:?}: euler reproduced rotation: from quats {:e} rad, from matrices {:e} rad, \
-                 in the lock band {:e} rad",
-                w[0], w[1], w[2]
-            );
-        });
-    }
-
-    #[test]
-    fn gimbal_lock_exact() {
-        // pitch exactly ±π/2 from the matrix: flags, roll 0, yaw takes everything.
-        each_level(|_| {
-            let h = consts::FRAC_PI_2 as f64;
-            let mut rows = Vec::new();
-            let mut expect = Vec::new();
-            for (sgn, flag) in [(1.0f64, GIMBAL_PITCH_UP), (-1.0, GIMBAL_PITCH_DOWN)] {
-                for (roll, yaw) in [(0.0f64, 0.0f64), (0.5, -1.0), (-2.0, 3.0), (3.1, 3.1)] {
-                    // R = Rz(yaw) Ry(±π/2) Rx(roll), exact zeros where they belong
-                    let (sr, cr) = roll.sin_cos();
-                    let (sy, cy) = yaw.sin_cos();
-                    let sp = sgn;
-                    let r = [
-                        0.0,
-                        cy * sp * sr - sy * cr,
-                        cy * sp * cr + sy * sr,
-                        0.0,
-                        sy * sp * sr + cy * cr,
-                        sy * sp * cr - cy * sr,
-                        -sp,
-                        0.0,
-                        0.0,
-                    ];
-                    rows.push(r.map(|v| v as Real));
-                    // yaw − roll (up) or yaw + roll (down), wrapped
-                    let comb = if sgn > 0.0 { yaw - roll } else { yaw + roll };
-                    expect.push((flag, sgn * h, comb));
-                }
-            }
-            let n = rows.len();
-            let mats = Mats::from_glam(
-                &rows
-                    .iter()
-                    .map(|r| Mat3::from_cols_array(r).transpose())
-                    .collect::<Vec<_>>(),
-            );
-            let (a, l) = seq_par_euler(n, |r, p, y, f, par| {
-                from_mats(mats.as_ref(), r, p, y, f, par).unwrap()
-            });
-            for i in 0..n {
-                let (flag, pitch, comb) = expect[i];
-                assert_eq!(l[i], flag, "{i}");
-                assert_eq!(l[i], scalar_from_matrix(rows[i]).1);
-                assert_eq!(a[i][0], 0.0);
-                assert!((a[i][1] as f64 - pitch).abs() <= 4.0 * Real::EPSILON as f64);
-                assert!(
-                    ang_diff(a[i][2], comb as Real) <= 8.0 * Real::EPSILON as f64,
-                    "{i}: {:?} {comb}",
-                    a[i]
-                );
-            }
-        });
-    }
-
-    #[test]
-    fn entries_past_one_give_no_nan() {
-        // f32 (and f64) entries one ulp outside [−1, 1], and slightly non-unit quaternions.
-        let up = 1.0 as Real + Real::EPSILON;
-        let rows: Vec<[Real; 9]> = vec![
-            [0.0, 0.0, 1.0, 0.0, 1.0, 0.0, -up, 0.0, 0.0],
-            [0.0, 0.0, -1.0, 0.0, 1.0, 0.0, up, 0.0, 0.0],
-            [up, 0.0, 0.0, 0.0, up, 0.0, 0.0, 0.0, up],
-            [-up, 0.0, 0.0, 0.0, -up, 0.0, 0.0, 0.0, up],
-            [1e-9, 0.0, 1.0, 0.0, 1.0, 0.0, -up, 0.0, 1e-9],
-        ];
-        let s = consts::FRAC_1_SQRT_2 * (1.0 + 2.0 * Real::EPSILON);
-        let quats = [
-            GlamQuat::from_xyzw(0.0, s, 0.0, s),
-            GlamQuat::from_xyzw(0.0, -s, 0.0, s),
-            GlamQuat::from_xyzw(s, 0.0, s, 0.0),
-            GlamQuat::from_xyzw(0.0, 0.0, 0.0, up),
-        ];
-        each_level(|_| {
-            let mats = Mats::from_glam(
-                &rows
-                    .iter()
-                    .map(|r| Mat3::from_cols_array(r).transpose())
-                    .collect::<Vec<_>>(),
-            );
-            let (a, l) = seq_par_euler(rows.len(), |r, p, y, f, par| {
-                from_mats(mats.as_ref(), r, p, y, f, par).unwrap()
-            });
-            for i in 0..rows.len() {
-                assert!(a[i].iter().all(|v| v.is_finite()), "matrix {i}: {:?}", a[i]);
-                assert_eq!(l[i], scalar_from_matrix(rows[i]).1, "matrix {i}");
-            }
-            let q = Quats::from_glam(&quats);
-            let (a, _) = seq_par_euler(quats.len(), |r, p, y, f, par| {
-                from_quats(q.as_ref(), r, p, y, f, par).unwrap()
-            });
-            for i in 0..quats.len() {
-                assert!(a[i].iter().all(|v| v.is_finite()), "quat {i}: {:?}", a[i]);
-                let qi = q.row(i).unwrap();
-                assert!(reproduce_err(a[i], qi) <= TOL, "quat {i}");
-            }
-        });
-    }
-
-    #[test]
-    fn lengths_are_checked() {
-        let q = Quats::zeros(3);
-        let (mut r, mut p, mut y, mut l) = (vec![0.0; 3], vec![0.0; 3], vec![0.0; 2], vec![0u8; 3]);
-        let e = from_quats(q.as_ref(), &mut r, &mut p, &mut y, &mut l, Par::Seq).unwrap_err();
-        assert_eq!(e.to_string(), "slice `yaw` has 2 elements, expected 3");
-        let mut l4 = vec![0u8; 4];
-        y.push(0.0);
-        let e = from_quats(q.as_ref(), &mut r, &mut p, &mut y, &mut l4, Par::Seq).unwrap_err();
-        assert_eq!(e.slice, "lock");
-        let mut out = Quats::zeros(2);
-        let e = to_quats(&r, &p, &y, out.as_mut(), Par::Seq).unwrap_err();
-        assert_eq!(e.slice, "out");
-    }
-
-    #[test]
-    fn flag_codes_match_core() {
-        use rigid_core::f64::GimbalLock;
-        assert_eq!(GimbalLock::None as u8, GIMBAL_NONE);
-        assert_eq!(GimbalLock::PitchUp as u8, GIMBAL_PITCH_UP);
-        assert_eq!(GimbalLock::PitchDown as u8, GIMBAL_PITCH_DOWN);
-        assert_eq!(
-            GIMBAL_LOCK_TOL,
-            if F32 {
-                rigid_core::f32::euler::GIMBAL_LOCK_TOL as Real
-            } else {
-                rigid_core::f64::euler::GIMBAL_LOCK_TOL as Real
-            }
-        );
-    }
-}
+#[path = "euler_tests.rs"]
+mod tests;

@@ -21,7 +21,7 @@ use super::super::lanemath::pose::qmul;
 use super::super::lanemath::quat::{
     canonical_lane, matrix_to_quat_checked_lane, quat_to_matrix_lane, read_unit_lane,
 };
-use super::super::lanemath::{atan2_m, sin_cos_m};
+use super::super::lanemath::{GUARD_NAN, atan2_guarded_m, sin_cos_m};
 use super::super::soa::{MatsMut, MatsRef, QuatsMut, QuatsRef};
 use super::super::{Real, consts};
 use super::{GIMBAL_LOCK_TOL, GIMBAL_NONE, GIMBAL_PITCH_DOWN, GIMBAL_PITCH_UP};
@@ -97,13 +97,17 @@ fn angles_lane<M: Madd>(p: &Extraction, q: [Real; 4]) -> ([Real; 3], u8) {
     } else {
         (w - qj, qi + qk, qj + w, qk - qi)
     };
+    // The components of a unit quaternion (or NaN): atan2 needs no overflow guard, and no zero
+    // guard either: (hcd, hab) has length ≈ √2, (b, a) is zero only where hab is (at lock with
+    // the middle angle at its upper end, where the half sum is not used) and (d, c) likewise.
+    let atan2_m = atan2_guarded_m::<M, GUARD_NAN>;
     let hab = M::madd(a, a, b * b).sqrt();
     let hcd = M::madd(c, c, d * d).sqrt();
-    let middle = 2.0 * atan2_m::<M>(hcd, hab);
+    let middle = 2.0 * atan2_m(hcd, hab);
     let n2 = M::madd(a, a, M::madd(b, b, M::madd(c, c, d * d)));
     let locked = 2.0 * hab * hcd <= GIMBAL_LOCK_TOL * n2;
-    let half_sum = atan2_m::<M>(b, a);
-    let half_diff = atan2_m::<M>(d, c);
+    let half_sum = atan2_m(b, a);
+    let half_diff = atan2_m(d, c);
     let near_zero = hcd <= hab;
     let free = if near_zero {
         2.0 * half_sum

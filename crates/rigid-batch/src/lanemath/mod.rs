@@ -85,24 +85,47 @@ pub(crate) fn sinc_small_m<M: Madd>(z: Real) -> Real {
 /// Above this magnitude `num` and `den` are scaled by 1/4 first, so `num + den` cannot overflow.
 const ATAN_SCALE_ABOVE: Real = Real::MAX * 0.25;
 
-/// `atan(num/den)` ∈ [0, π/4] for `0 ≤ num ≤ den` (0 when both are 0), with ONE division and a
-/// polynomial: for `t = num/den > tan(π/8)`, `atan t = π/4 + atan u` with
-/// `u = (t − 1)/(t + 1) = (num − den)/(num + den)` ∈ [−tan(π/8), 0], the reduction applied to
-/// numerator and denominator before dividing, so the polynomial always runs on
+/// Guard of [`atan2_guarded_m`]: arguments above `MAX/4` in magnitude are scaled by 1/4 first
+/// (so `num + den` cannot overflow). Needed unless both arguments are at most `MAX/4`.
+pub(crate) const GUARD_WIDE: u8 = 1;
+/// Guard of [`atan2_guarded_m`]: a NaN argument gives NaN. Needed unless both arguments are
+/// finite or the caller makes such rows NaN itself (without it a NaN argument gives an
+/// unspecified value).
+pub(crate) const GUARD_NAN: u8 = 2;
+/// Guard of [`atan2_guarded_m`]: `atan2(±0, ±0)` is `±0` or `±π`, not NaN. Needed unless the
+/// arguments are never both zero, or the caller discards the result where they are.
+pub(crate) const GUARD_ZERO: u8 = 4;
+/// Every guard: [`atan2_m`].
+pub(crate) const GUARD_ALL: u8 = GUARD_WIDE | GUARD_NAN | GUARD_ZERO;
+
+/// `atan(num/den)` ∈ [0, π/4] for `0 ≤ num ≤ den` (0 when both are 0 with [`GUARD_ZERO`]),
+/// with ONE division and a polynomial: for `t = num/den > tan(π/8)`, `atan t = π/4 + atan u`
+/// with `u = (t − 1)/(t + 1) = (num − den)/(num + den)` ∈ [−tan(π/8), 0], the reduction applied
+/// to numerator and denominator before dividing, so the polynomial always runs on
 /// `|u| ≤ tan(π/8)`. (fdlibm's third interval around `atan(1/2)` would make the numerator exact
 /// and gain one ulp on [π/8, 0.46]; it measured 8 % slower in the f64 log, and the absolute error
 /// is within the bound either way.)
 #[inline(always)]
-fn atan_ratio_m<M: Madd>(num: Real, den: Real) -> Real {
-    let scale = den > ATAN_SCALE_ABOVE;
-    let num = if scale { 0.25 * num } else { num };
-    let den = if scale { 0.25 * den } else { den };
+fn atan_ratio_m<M: Madd, const G: u8>(num: Real, den: Real) -> Real {
+    let (num, den) = if G & GUARD_WIDE != 0 {
+        let scale = den > ATAN_SCALE_ABOVE;
+        (
+            if scale { 0.25 * num } else { num },
+            if scale { 0.25 * den } else { den },
+        )
+    } else {
+        (num, den)
+    };
     let big = num > coeffs::ATAN_SPLIT * den;
     let a = if big { num - den } else { num };
     let b = if big { num + den } else { den };
-    // b = 0 only when both are zero; the quotient is then 0 (not 0/0).
     let u = a / b;
-    let u = if den > 0.0 { u } else { 0.0 };
+    // b = 0 only when both are zero; the quotient is then 0 (not 0/0).
+    let u = if G & GUARD_ZERO == 0 || den > 0.0 {
+        u
+    } else {
+        0.0
+    };
     let p = coeffs::atan_poly::<M>(u);
     if big {
         consts::FRAC_PI_4 + (p + PIO4_LO)
@@ -114,14 +137,22 @@ fn atan_ratio_m<M: Madd>(num: Real, den: Real) -> Real {
 /// `atan2(y, x)` ∈ [−π, π] for one lane, generic over the multiply-add (see the module table).
 #[inline(always)]
 pub(crate) fn atan2_m<M: Madd>(y: Real, x: Real) -> Real {
+    atan2_guarded_m::<M, GUARD_ALL>(y, x)
+}
+
+/// [`atan2_m`] with only the guards in `G` ([`GUARD_WIDE`], [`GUARD_NAN`], [`GUARD_ZERO`]; the
+/// caller proves the others unnecessary). Where a guard is not needed the result is bit for bit
+/// that of [`atan2_m`], so a kernel may drop a guard on the rows or blocks it has tested.
+#[inline(always)]
+pub(crate) fn atan2_guarded_m<M: Madd, const G: u8>(y: Real, x: Real) -> Real {
     let ax = x.abs();
     let ay = y.abs();
     let swap = ay > ax;
-    // min/max rather than selects on `swap`: with selects LLVM computes the whole reduction
-    // twice, once per order of the arguments (two divisions). NaN is restored at the end.
-    let num = ax.min(ay);
-    let den = ax.max(ay);
-    let a = atan_ratio_m::<M>(num, den);
+    // The comparisons as written are one `min`/`max` instruction each (`Real::min`/`max` add a
+    // NaN fix-up to each; NaN is restored once at the end instead).
+    let num = if ax < ay { ax } else { ay };
+    let den = if ax > ay { ax } else { ay };
+    let a = atan_ratio_m::<M, G>(num, den);
     let a = if swap {
         consts::FRAC_PI_2 - a + PIO2_LO
     } else {
@@ -132,9 +163,15 @@ pub(crate) fn atan2_m<M: Madd>(y: Real, x: Real) -> Real {
     } else {
         a
     };
-    let a = a.copysign(y);
-    let any_nan = (ax + ay).is_nan();
-    if any_nan { ax + ay } else { a }
+    // `a` has a clear sign bit (or is NaN): `copysign` is one `or`.
+    let sign = y.to_bits() & ((1 as Bits) << (coeffs::BITS - 1));
+    let a = Real::from_bits(a.to_bits() | sign);
+    if G & GUARD_NAN != 0 {
+        let any_nan = (ax + ay).is_nan();
+        if any_nan { ax + ay } else { a }
+    } else {
+        a
+    }
 }
 
 /// `(sin x, cos x)`, branch-free (the function the batch kernels use; see the module table for
