@@ -47,11 +47,11 @@ pub(crate) fn atan_poly<M: Madd>(u: Real) -> Real {
 }
 
 /// `(u − atan u)/u` as a polynomial in `z = u²` (the part [`atan_poly`] subtracts), for
-/// `|u| ≤ tan(π/8)`: Cephes `atanf`'s `−z·P(z)`.
+/// `|u| ≤ tan(π/8)`: Cephes `atanf`'s `−z·P(z)`, in Estrin's scheme (two multiply-adds deep
+/// instead of three; the batch loops are bound by the latency of one iteration).
 #[inline(always)]
 pub(crate) fn atan_tail<M: Madd>(z: Real) -> Real {
-    let p = M::madd(-8.053_744_495_38e-2, z, 1.387_768_560_32e-1);
-    let p = M::madd(p, z, -1.997_771_064_78e-1);
-    let p = M::madd(p, z, 3.333_294_915_39e-1);
-    p * z
+    let lo = M::madd(-1.997_771_064_78e-1, z, 3.333_294_915_39e-1);
+    let hi = M::madd(-8.053_744_495_38e-2, z, 1.387_768_560_32e-1);
+    M::madd(hi, z * z, lo) * z
 }
