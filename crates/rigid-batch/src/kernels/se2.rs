@@ -16,7 +16,8 @@
 use super::Real;
 use super::core_width::Se2;
 use super::lanemath::planar::{
-    act2, se2_compose_lane, se2_exp_lane, se2_inverse_lane, se2_log_lane, se2_ominus_lane,
+    act2, angle_in_range, se2_compose_lane, se2_exp_lane, se2_exp_wrapped_lane, se2_inverse_lane,
+    se2_log_lane, se2_ominus_lane,
 };
 use super::lanemath::sin_cos_m;
 use super::soa::{
@@ -31,7 +32,9 @@ body!(ComposeInPlace: (b: PlanarPosesRef) => inplace a: PlanarPosesMut, <M> |s| 
 body!(Inverse: (a: PlanarPosesRef) => o: PlanarPosesMut, <M> |s| se2_inverse_lane::<M>(a));
 body!(InverseInPlace: () => inplace a: PlanarPosesMut, <M> |s| se2_inverse_lane::<M>(a));
 body!(Ominus: (b: PlanarPosesRef, a: PlanarPosesRef) => o: PlanarPosesMut, <M> |s| se2_ominus_lane::<M>(b, a));
-body!(Exp: (z: PlanarTwistsRef) => o: PlanarPosesMut, <M> |s| se2_exp_lane::<M>(z));
+// Blocks whose every ω is already in [−π, π) skip the wrap (it returns such an ω unchanged).
+body!(Exp: (z: PlanarTwistsRef) => o: PlanarPosesMut, <M> |s| as_is(angle_in_range(z[2]))
+    => se2_exp_wrapped_lane::<M>(z), else se2_exp_lane::<M>(z));
 body!(Log: (g: PlanarPosesRef) => o: PlanarTwistsMut, <M> |s| se2_log_lane::<M>(g));
 body!(ActOne { sc: [Real; 4] }: (p: Points2Ref) => o: Points2Mut, <M> |s| act2::<M>(s.sc[0], s.sc[1], p, [s.sc[2], s.sc[3]]));
 body!(ActOneInPlace { sc: [Real; 4] }: () => inplace p: Points2Mut, <M> |s| act2::<M>(s.sc[0], s.sc[1], p, [s.sc[2], s.sc[3]]));

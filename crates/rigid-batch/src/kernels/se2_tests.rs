@@ -347,3 +347,113 @@ fn wrap_edges() {
     let _ = PlanarPoses::zeros(0);
     let _ = Angles::zeros(0);
 }
+
+/// Twists with ω in [−π, π) (both ends, 0, ±π/2, tiny ω, the edges of sin_cos's quadrant 0).
+fn wrapped_twists(n: usize, seed: u64) -> P {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let q = consts::FRAC_PI_2;
+    let curated = [
+        -consts::PI,
+        0.0,
+        -0.0,
+        1e-30,
+        q,
+        -q,
+        q * (1.0 - Real::EPSILON),
+        q * (1.0 + Real::EPSILON),
+        consts::PI * (1.0 - Real::EPSILON),
+    ];
+    let t = (0..n)
+        .map(|i| {
+            curated
+                .get(i)
+                .copied()
+                .unwrap_or_else(|| rng.random_range(-consts::PI..consts::PI))
+        })
+        .collect();
+    P {
+        x: (0..n).map(|_| rng.random_range(-10.0..10.0)).collect(),
+        y: (0..n).map(|_| rng.random_range(-10.0..10.0)).collect(),
+        t,
+    }
+}
+
+/// The exp lane without the wrap gives the bits of the full lane wherever ω is in [−π, π),
+/// with and without fused multiply-adds.
+#[test]
+fn exp_without_the_wrap_is_the_full_lane_for_wrapped_angles() {
+    use super::super::lanemath::planar::{angle_in_range, se2_exp_lane, se2_exp_wrapped_lane};
+    use crate::simd::{Fused, Plain};
+    let p = wrapped_twists(200_000, 77);
+    for i in 0..p.t.len() {
+        let z = [p.x[i], p.y[i], p.t[i]];
+        assert!(angle_in_range(z[2]), "{z:?}");
+        let bits = |v: [Real; 3]| v.map(Real::to_bits);
+        assert_eq!(
+            bits(se2_exp_wrapped_lane::<Plain>(z)),
+            bits(se2_exp_lane::<Plain>(z)),
+            "{z:?}"
+        );
+        assert_eq!(
+            bits(se2_exp_wrapped_lane::<Fused>(z)),
+            bits(se2_exp_lane::<Fused>(z)),
+            "fused {z:?}"
+        );
+    }
+    for w in [consts::PI, 7.0, -3.5, Real::NAN, Real::INFINITY] {
+        assert!(!angle_in_range(w), "{w}");
+    }
+}
+
+/// `exp` runs blocks whose every ω is wrapped without the wrap, any other block with it: an
+/// unwrapped ω (π, 7, −3.5, 100) first, in the middle, last or at a block edge changes its own
+/// output only, and that row is what the kernel gives for it alone.
+#[test]
+fn exp_gives_the_same_bits_whichever_lane_a_block_takes() {
+    use crate::exec::AS_IS_BLOCK;
+    let run = |p: &P| {
+        let n = p.t.len();
+        let tan = PlanarTwistsRef::new(&p.x, &p.y, &p.t).unwrap();
+        seq_par::<3>(n, |[x, y, t], par| {
+            exp(tan, PlanarPosesMut::new(x, y, t).unwrap(), par).unwrap()
+        })
+    };
+    each_level(|level| {
+        for &n in &[1usize, 9, AS_IS_BLOCK + 5, 2 * AS_IS_BLOCK + 3] {
+            let p = wrapped_twists(n, n as u64);
+            let clean = run(&p);
+            let mut at = vec![0, n / 2, n - 1];
+            at.extend(
+                [AS_IS_BLOCK - 1, AS_IS_BLOCK]
+                    .into_iter()
+                    .filter(|&k| k < n),
+            );
+            for &row in &at {
+                for w in [consts::PI, 7.0, -3.5, 100.0] {
+                    let mut spoiled = P {
+                        x: p.x.clone(),
+                        y: p.y.clone(),
+                        t: p.t.clone(),
+                    };
+                    spoiled.t[row] = w;
+                    let got = run(&spoiled);
+                    let alone = run(&P {
+                        x: vec![p.x[row]],
+                        y: vec![p.y[row]],
+                        t: vec![w],
+                    });
+                    for k in 0..3 {
+                        for i in 0..n {
+                            let want = if i == row { alone[k][0] } else { clean[k][i] };
+                            assert_eq!(
+                                got[k][i].to_bits(),
+                                want.to_bits(),
+                                "{level:?} n {n}, ω {w} at {row}: column {k} row {i}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    });
+}

@@ -56,6 +56,24 @@ fn flip_sign(v: Real, neg: bool) -> Real {
 /// error and domain).
 #[inline(always)]
 pub(crate) fn sin_cos_m<M: Madd>(x: Real) -> (Real, Real) {
+    let (sin, cos, _, _) = sin_cos_parts_m::<M>(x);
+    (sin, cos)
+}
+
+/// `(sin x, cos x, sin x / x)` for one lane: [`sin_cos_m`], and `sin x / x` from the same
+/// polynomial where the argument needs no reduction (`x` rounds to quadrant 0, `|x| ≲ π/4`: no
+/// division; `1` at `x = 0`), the quotient `sin x / x` elsewhere.
+#[inline(always)]
+pub(crate) fn sin_cos_sinc_m<M: Madd>(x: Real) -> (Real, Real, Real) {
+    let (sin, cos, unreduced, sinc) = sin_cos_parts_m::<M>(x);
+    (sin, cos, if unreduced { sinc } else { sin / x })
+}
+
+/// `(sin x, cos x, k = 0, 1 + z·tail(z))`: the reduction `r = x − k·π/2` and the shared
+/// polynomials; the last value is `sin r / r`, which is `sin x / x` where `k = 0` (`r = x`
+/// exactly).
+#[inline(always)]
+fn sin_cos_parts_m<M: Madd>(x: Real) -> (Real, Real, bool, Real) {
     // k = round(x · 2/π); r = x − k·π/2 in three exact-product steps.
     let shifted = M::madd(x, consts::FRAC_2_PI, coeffs::ROUND_MAGIC);
     let k = shifted - coeffs::ROUND_MAGIC;
@@ -64,7 +82,8 @@ pub(crate) fn sin_cos_m<M: Madd>(x: Real) -> (Real, Real) {
     let r = M::madd(-k, coeffs::PIO2_2, r);
     let r = M::madd(-k, coeffs::PIO2_3, r);
     let z = r * r;
-    let s = M::madd(r * z, coeffs::sin_tail::<M>(z), r);
+    let tail = coeffs::sin_tail::<M>(z);
+    let s = M::madd(r * z, tail, r);
     // cos r = w + ((1 − w) − z/2 + z² tail), w = 1 − z/2 (fdlibm's split keeps the last bit).
     let hz = 0.5 * z;
     let w = 1.0 - hz;
@@ -73,7 +92,7 @@ pub(crate) fn sin_cos_m<M: Madd>(x: Real) -> (Real, Real) {
     let (sv, cv) = if swap { (c, s) } else { (s, c) };
     let sin = flip_sign(sv, quadrant & 2 != 0);
     let cos = flip_sign(cv, (quadrant.wrapping_add(1)) & 2 != 0);
-    (sin, cos)
+    (sin, cos, k == 0.0, M::madd(z, tail, 1.0))
 }
 
 /// `sin h / h` for `|h| ≤ π/4` from its polynomial (no division; 1 at h = 0), given `z = h²`.

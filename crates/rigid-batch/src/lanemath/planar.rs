@@ -3,7 +3,7 @@
 //! kernels for the accuracy).
 
 use super::super::{Real, coeffs, consts};
-use super::{sin_cos_m, sinc_small_m};
+use super::{sin_cos_m, sin_cos_sinc_m};
 use crate::simd::Madd;
 
 /// The high part of the width's `TAU` constant (`4 · PIO2_1`: few bits, so `k · TAU_HI` is exact
@@ -17,7 +17,7 @@ const TAU_LO: Real = consts::TAU - TAU_HI;
 /// which is a libm call without SSE4.1), off-by-one corrected by two selects.
 #[inline(always)]
 pub(crate) fn wrap_lane<M: Madd>(theta: Real) -> Real {
-    let in_range = (-consts::PI..consts::PI).contains(&theta);
+    let in_range = angle_in_range(theta);
     let y = theta + consts::PI;
     let q = M::madd(y, 1.0 / consts::TAU, -0.5);
     let k = (q + coeffs::ROUND_MAGIC) - coeffs::ROUND_MAGIC;
@@ -28,16 +28,6 @@ pub(crate) fn wrap_lane<M: Madd>(theta: Real) -> Real {
     let r = r - consts::PI;
     let r = if r >= consts::PI { -consts::PI } else { r };
     if in_range { theta } else { r }
-}
-
-/// `sin h / h` for `|h| ≤ π/2`: its polynomial up to π/4, the quotient above (`s = sin h`).
-#[inline(always)]
-pub(crate) fn sinc_half<M: Madd>(h: Real, s: Real) -> Real {
-    if h.abs() <= consts::FRAC_PI_4 {
-        sinc_small_m::<M>(h * h)
-    } else {
-        s / h
-    }
 }
 
 /// `R(θ) p + t` given `(s, c) = sin_cos θ`.
@@ -85,18 +75,34 @@ pub(crate) fn se2_ominus_lane<M: Madd>(b: [Real; 3], a: [Real; 3]) -> [Real; 3] 
 /// (`Se2::exp`; any ω).
 #[inline(always)]
 pub(crate) fn se2_exp_lane<M: Madd>(z: [Real; 3]) -> [Real; 3] {
+    let [x, y] = se2_exp_translation::<M>(z);
+    [x, y, wrap_lane::<M>(z[2])]
+}
+
+/// [`se2_exp_lane`] of a twist whose ω is in `[−π, π)`, where the wrap returns it unchanged:
+/// the same bits without the wrap.
+#[inline(always)]
+pub(crate) fn se2_exp_wrapped_lane<M: Madd>(z: [Real; 3]) -> [Real; 3] {
+    let [x, y] = se2_exp_translation::<M>(z);
+    [x, y, z[2]]
+}
+
+/// Whether [`se2_exp_wrapped_lane`] applies: ω ∈ `[−π, π)` (false for NaN).
+#[inline(always)]
+pub(crate) fn angle_in_range(w: Real) -> bool {
+    (-consts::PI..consts::PI).contains(&w)
+}
+
+/// The translation `A v + B J v` of [`se2_exp_lane`]; `sinc(ω/2)` from `sin_cos`'s own
+/// polynomial where `ω/2` needs no reduction (any ω: the quotient elsewhere is exact too).
+#[inline(always)]
+fn se2_exp_translation<M: Madd>(z: [Real; 3]) -> [Real; 2] {
     let w = z[2];
     let h = 0.5 * w;
-    let (s, c) = sin_cos_m::<M>(h);
-    // |h| may exceed π/2 here: sinc_half's quotient branch is exact there too.
-    let sh = sinc_half::<M>(h, s);
+    let (_, c, sh) = sin_cos_sinc_m::<M>(h);
     let a = sh * c;
     let b = w * 0.5 * sh * sh;
-    [
-        M::madd(a, z[0], -(b * z[1])),
-        M::madd(a, z[1], b * z[0]),
-        wrap_lane::<M>(w),
-    ]
+    [M::madd(a, z[0], -(b * z[1])), M::madd(a, z[1], b * z[0])]
 }
 
 /// `Log(p, θ) = (a p − (ω/2) J p, ω)` with `ω = r(θ)`, `a = cos(ω/2)/sinc(ω/2)` (`Se2::log`).
@@ -104,8 +110,8 @@ pub(crate) fn se2_exp_lane<M: Madd>(z: [Real; 3]) -> [Real; 3] {
 pub(crate) fn se2_log_lane<M: Madd>(g: [Real; 3]) -> [Real; 3] {
     let w = wrap_lane::<M>(g[2]);
     let h = 0.5 * w;
-    let (s, c) = sin_cos_m::<M>(h);
-    let a = c / sinc_half::<M>(h, s);
+    let (_, c, sinc) = sin_cos_sinc_m::<M>(h);
+    let a = c / sinc;
     let (x, y) = (g[0], g[1]);
     [M::madd(a, x, h * y), M::madd(a, y, -(h * x)), w]
 }
