@@ -25,6 +25,17 @@
 //!   disagree), see [`Impl`];
 //! - `dtype`: `f32` or `f64`; `N`: the number of elements.
 //!
+//! ## Command entries
+//! With a [`CommandRunner`] ([`run_with`]; `rigid bench` passes the CLI's), the row-wise
+//! commands run end to end over files too, after the kernels: [`COMMAND_OPS`]
+//! (`cli_transform/ipc`, `cli_convert/ipc`, `cli_transform/parquet`, `cli_convert/parquet`) at
+//! [`BenchConfig::command_sizes`] rows, each named `<op>/rigid/f32/n=<rows>` (the command, run
+//! in the process on a generated file in a temporary directory, fsync included) and
+//! `<op>/copy/f32/n=<rows>` (its baseline: `cp` of the same file for IPC, arrow-rs parquet's
+//! decode + encode of it for Parquet), one sample of each in turn. The summary lists them in a
+//! table of their own and judges each at its memory-bound size: the command at ≥
+//! [`COMMAND_GOAL`] of its baseline's throughput. rigid-bench itself knows no Arrow.
+//!
 //! ## How it is timed
 //! Inputs are generated from fixed seeds; the buffers of an (op, dtype, n) case are allocated
 //! once (per implementation, and freed before the next so a 50M-element case does not hold every
