@@ -38,6 +38,15 @@ pub const QUICK_COMMAND_SIZES: [usize; 1] = [16384];
 /// (baseline ns / command ns ≥ this, at a memory-bound size).
 pub const COMMAND_GOAL: f64 = 0.5;
 
+/// The rows from which a command entry is held to [`COMMAND_GOAL`]: 20 B per row in and out
+/// of decoded columns pass a desktop L3, and a file's bytes go through the page cache and
+/// system calls whatever the CPU's caches (so no machine-dependent L3 rule).
+pub const COMMAND_GOAL_MIN_ROWS: usize = 1_000_000;
+
+/// Most samples of a command entry (of the command and of its baseline each): a run of a
+/// memory-bound command takes a good part of a second.
+const MAX_COMMAND_REPS: usize = 5;
+
 /// Least time one sample of a command entry lasts (several calls when one is shorter).
 const SAMPLE_TARGET: Duration = Duration::from_millis(20);
 /// [`SAMPLE_TARGET`] with `quick`.
@@ -118,7 +127,7 @@ fn sample(f: &mut dyn FnMut() -> Result<(), String>, k: usize, rows: usize) -> R
 }
 
 /// Times every command entry the filter selects, through `runner`: per op and size, one
-/// warm-up call of each, then `reps` samples of the baseline and of the command alternately
+/// warm-up call of each, then `reps` (at most 5) samples of the baseline and of the command alternately
 /// (each sample `k` calls, `k` from the warm-up so a sample lasts the target). The baseline is
 /// [`Entry::unstable`] when the medians of its first and second halves differ by more than
 /// 25 %. Progress lines go to `say`.
@@ -133,6 +142,7 @@ pub(crate) fn run_commands(
     } else {
         SAMPLE_TARGET
     };
+    let reps = reps.min(MAX_COMMAND_REPS);
     let mut out = Vec::new();
     for op in COMMAND_OPS {
         for n in config.command_sizes() {
@@ -224,9 +234,10 @@ fn time_case(
     Ok(entries)
 }
 
-/// The goal cell of a command's entry at its largest size, and its verdict when judged.
+/// The goal cell of a command's entry at its largest size, and its verdict when judged (from
+/// [`COMMAND_GOAL_MIN_ROWS`] rows on, with a stable baseline).
 fn goal(run: &BenchRun, e: &Entry) -> (String, Option<bool>) {
-    if !crate::summary::memory_bound(run, e) {
+    if e.n < COMMAND_GOAL_MIN_ROWS {
         return ("- (in cache)".to_owned(), None);
     }
     match run.find(e.op, Impl::Copy, e.dtype, e.n) {

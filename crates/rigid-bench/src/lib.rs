@@ -33,8 +33,8 @@
 //! in the process on a generated file in a temporary directory, fsync included) and
 //! `<op>/copy/f32/n=<rows>` (its baseline: `cp` of the same file for IPC, arrow-rs parquet's
 //! decode + encode of it for Parquet), one sample of each in turn. The summary lists them in a
-//! table of their own and judges each at its memory-bound size: the command at ≥
-//! [`COMMAND_GOAL`] of its baseline's throughput. rigid-bench itself knows no Arrow.
+//! table of their own and judges each at its largest size from [`COMMAND_GOAL_MIN_ROWS`] rows
+//! on: the command at ≥ [`COMMAND_GOAL`] of its baseline's throughput. rigid-bench itself knows no Arrow.
 //!
 //! ## How it is timed
 //! Inputs are generated from fixed seeds; the buffers of an (op, dtype, n) case are allocated
@@ -122,7 +122,8 @@ mod svg;
 mod timing;
 
 pub use commands::{
-    COMMAND_GOAL, COMMAND_OPS, COMMAND_SIZES, CommandCase, CommandRunner, QUICK_COMMAND_SIZES,
+    COMMAND_GOAL, COMMAND_GOAL_MIN_ROWS, COMMAND_OPS, COMMAND_SIZES, CommandCase, CommandRunner,
+    QUICK_COMMAND_SIZES,
 };
 pub use meta::Metadata;
 

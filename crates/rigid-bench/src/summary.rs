@@ -15,7 +15,7 @@ const CHORDAL_GOAL: f64 = 2.0;
 const AVERAGE_GOAL_MIN_N: usize = 1_000_000;
 
 /// Whether `n` elements of `e`'s op fill at least twice the L3 (or 64 MiB when it is unknown).
-pub(crate) fn memory_bound(run: &BenchRun, e: &Entry) -> bool {
+fn memory_bound(run: &BenchRun, e: &Entry) -> bool {
     let l3 = run
         .metadata
         .l3_bytes

@@ -44,7 +44,6 @@ impl CommandRunner for Fake {
         }
         self.prepared.lock().unwrap().push((op, rows));
         Ok(CommandCase {
-            // Far past any L3: the largest size is memory-bound.
             bytes: 1 << 40,
             command: Box::new(move || {
                 spin(self.cmd);
@@ -60,7 +59,7 @@ impl CommandRunner for Fake {
 
 fn config(filter: &str) -> BenchConfig {
     BenchConfig {
-        sizes: vec![1000],
+        sizes: vec![1_000_000],
         filter: Some(filter.to_owned()),
         quick: true,
         repetitions: Some(3),
@@ -78,8 +77,8 @@ fn the_filter_selects_the_command_entries() {
     let names: Vec<String> = run.entries.iter().map(Entry::name).collect();
     let mut want = Vec::new();
     for op in COMMAND_OPS {
-        want.push(format!("{op}/rigid/f32/n=1000"));
-        want.push(format!("{op}/copy/f32/n=1000"));
+        want.push(format!("{op}/rigid/f32/n=1000000"));
+        want.push(format!("{op}/copy/f32/n=1000000"));
     }
     assert_eq!(names, want);
     assert_eq!(fake.prepared.lock().unwrap().len(), COMMAND_OPS.len());
@@ -88,10 +87,10 @@ fn the_filter_selects_the_command_entries() {
     let run = rigid_bench::run_with(&config("cli_transform/ipc/rigid"), Some(&fake), &mut |_| {})
         .unwrap();
     let names: Vec<String> = run.entries.iter().map(Entry::name).collect();
-    assert_eq!(names, ["cli_transform/ipc/rigid/f32/n=1000"]);
+    assert_eq!(names, ["cli_transform/ipc/rigid/f32/n=1000000"]);
     assert_eq!(
         *fake.prepared.lock().unwrap(),
-        [("cli_transform/ipc", 1000)]
+        [("cli_transform/ipc", 1_000_000)]
     );
 }
 
@@ -152,7 +151,7 @@ fn a_case_that_cannot_be_prepared_is_left_out_and_said() {
     assert!(
         lines
             .iter()
-            .any(|l| l == "cli_convert/ipc/*/f32/n=1000: not run: no disk"),
+            .any(|l| l == "cli_convert/ipc/*/f32/n=1000000: not run: no disk"),
         "{lines:?}"
     );
 }
@@ -174,7 +173,8 @@ fn entry(op: &'static str, imp: Impl, n: usize, ns: f64, unstable: bool) -> Entr
     }
 }
 
-/// Judged only at a memory-bound size with a stable baseline; the row shows every size.
+/// Judged only from `COMMAND_GOAL_MIN_ROWS` rows on, with a stable baseline; the row shows
+/// every size.
 #[test]
 fn command_goals_need_a_memory_bound_size_and_a_stable_baseline() {
     let mut metadata = Metadata::collect(None, 2);
