@@ -22,10 +22,10 @@ use super::super::soa::{PosesMut, PosesRef, QuatsMut};
 use crate::exec::{Body, Par, RowsMut, RowsRef, Split, run_at, task_count};
 use crate::simd::{Madd, Plain, SimdLevel};
 
-/// The block length of the prefix scans (4 Ki rows, a block of poses is 112 KiB in f32 and
-/// 224 KiB in f64, so it stays in L2 between its contiguous read and its gathers; fixed, so
-/// serial and parallel runs cut the batch identically).
-pub const SCAN_BLOCK: usize = 4 * 1024;
+/// The block length of the prefix scans (2 Ki rows: a block of poses is 56 KiB in f32 and
+/// 112 KiB in f64, so a block's input and output stay in L2 together between its contiguous read
+/// and its gathers; fixed, so serial and parallel runs cut the batch identically).
+pub const SCAN_BLOCK: usize = 2 * 1024;
 
 /// The number of chains inside a block: a block of `m` rows is cut into `SCAN_LANES` contiguous
 /// sub-blocks of `⌈m / SCAN_LANES⌉` rows (the last ones shorter or empty), scanned at once.
