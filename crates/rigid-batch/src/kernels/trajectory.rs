@@ -10,45 +10,40 @@
 //!
 //! ## The scan
 //! Composition is associative, so the cumulative product `r_0 r_1 ⋯ r_k` is a prefix scan. The
-//! batch is cut into blocks of [`SCAN_BLOCK`] rows and each block of `m` rows into
-//! [`SCAN_LANES`] contiguous lanes of `⌈m / SCAN_LANES⌉` rows (cuts depend only on the length):
-//! 1. each block computes the product of each of its lanes (blocks in parallel; inside a block
-//!    the lanes run at once, one SIMD lane per chain, so the latency of a product is hidden by
-//!    the other chains), renormalising the running quaternions lazily — one first-order step
-//!    `q ← q (3 − ‖q‖²)/2` after every [`RENORM_EVERY`] products of a lane, which keeps
-//!    `|‖q‖ − 1|` at a few ulps without a square root or a data-dependent branch in the chain;
-//! 2. a serial pass over the lane products gives every lane its carry (the product of
-//!    everything before it, exactly renormalised after each step);
-//! 3. each block runs its lanes again, each from its carry, and writes every running product,
-//!    its quaternion exactly renormalised.
+//! batch is cut into blocks of [`SCAN_BLOCK`] elements (cuts depend only on the length):
+//! 1. each block computes its local inclusive prefix in place (a serial chain inside the block,
+//!    blocks in parallel), renormalising the running quaternion lazily — one first-order step
+//!    `q ← q (3 − ‖q‖²)/2` every [`RENORM_EVERY`] products, which keeps `|‖q‖ − 1|` at a few ulps
+//!    without a square root or a data-dependent branch in the chain;
+//! 2. a serial pass over the block totals gives each block its carry (the product of everything
+//!    before it, exactly renormalised);
+//! 3. each block multiplies its elements by its carry (element-wise, vectorized, in parallel)
+//!    and renormalises each output quaternion exactly.
 //!
-//! The input is read twice (phases 1 and 3) and the output written once; a block is first read
-//! contiguously (the as-is test of its rows, which picks the path without the normalisation of
-//! the rows, CONVENTIONS.md) and stays in cache while its lanes gather it in tiles
-//! (`trajectory/scan.rs`). [`Par::Seq`] runs the same phases on the calling thread, so serial
-//! and parallel results are bit-identical. Row k's product is associated as (carry of its lane)
-//! × (the rows of its lane up to k), so its last bits differ from a left-to-right chain; the
-//! chains are at most `SCAN_BLOCK / SCAN_LANES` products long from an exact carry. The drift
-//! over 1_000_003 steps is measured in the tests: `|‖q‖ − 1|` stays at rounding level; the pose
-//! error grows like any chain of roundings, not from the norm.
+//! [`Par::Seq`] runs the same three phases on the calling thread, so serial and parallel
+//! results are bit-identical. The drift over 1_000_003 steps is measured in the tests (see the
+//! crate's BENCHMARKS/report): `|‖q‖ − 1|` stays at rounding level; the pose error grows like
+//! any chain of roundings, not from the norm.
 
 use super::Real;
 use super::core_width::UnitQuat;
-use super::lanemath::pose::{Slice, add3, axpy, ominus_lane, qconj, qmul, rotate, split_pose};
+use super::lanemath::pose::{
+    Pose, Q, Slice, add3, axpy, compose_lane, join_pose, ominus_lane, qconj, qmul, rotate,
+    split_pose,
+};
 use super::lanemath::pose::{pose_reads_as_is, unit_pose};
-use super::lanemath::quat::{exp_quat_lane, log_quat_lane};
+use super::lanemath::quat::{
+    exp_quat_lane, log_quat_lane, normalize_lane, quat_reads_as_is, read_unit_lane,
+};
 use super::soa::{PointsMut, PointsRef, PosesMut, PosesRef, QuatsMut};
 use crate::error::{LengthMismatch, check_len};
-use crate::exec::{Body, Par, Split, execute_aligned};
+use crate::exec::{Body, Par, Split, execute_aligned, run_at, task_count};
 use crate::exec::{RowsMut, RowsRef};
 use crate::macros::body;
-use crate::simd::{Madd, Plain};
-use scan::normalize_q;
+use crate::simd::{Madd, Plain, SimdLevel};
 
 #[path = "trajectory/sample.rs"]
 mod sample;
-#[path = "trajectory/scan.rs"]
-mod scan;
 #[cfg(test)]
 #[path = "trajectory/tests.rs"]
 mod tests;
@@ -56,7 +51,13 @@ mod tests;
 pub use crate::neutral::{Frame, OutOfRange, SampleError};
 pub use sample::{deskew, deskew_in_place, sample};
 
-pub use scan::{RENORM_EVERY, SCAN_BLOCK, SCAN_LANES};
+/// The block length of the prefix scans (16 Ki elements; fixed, so serial and parallel runs cut
+/// the batch identically).
+pub const SCAN_BLOCK: usize = 16 * 1024;
+
+/// The lazy renormalisation period of the scans' running product (one first-order step every
+/// this many products).
+pub const RENORM_EVERY: usize = 16;
 
 // ---------------------------------------------------------------------------------------------
 // Relative poses
@@ -91,6 +92,279 @@ pub fn relative(x: PosesRef<'_>, mut out: PosesMut<'_>, par: Par) -> Result<(), 
 }
 
 // ---------------------------------------------------------------------------------------------
+// The scan machinery
+// ---------------------------------------------------------------------------------------------
+
+/// An associative product over rows, with the renormalisations of its quaternion part.
+trait Monoid: Copy + Send + Sync + 'static {
+    type Row: Copy + Send + Sync;
+    /// The identity row.
+    const ID: Self::Row;
+    /// `a • b`.
+    fn op<M: Madd>(self, a: Self::Row, b: Self::Row) -> Self::Row;
+    /// One first-order renormalisation step of the quaternion part.
+    fn renorm<M: Madd>(r: Self::Row) -> Self::Row;
+    /// Exact renormalisation of the quaternion part.
+    fn normalize<M: Madd>(r: Self::Row) -> Self::Row;
+    /// An input row as the kernels read it (CONVENTIONS.md, "One policy for bad rotations"):
+    /// a unit quaternion as it is, any other normalised, a row that is no rotation NaN.
+    fn read<M: Madd>(r: Self::Row) -> Self::Row;
+    /// Whether [`Monoid::read`] returns this row unchanged.
+    fn reads_as_is<M: Madd>(r: Self::Row) -> bool;
+}
+
+#[inline(always)]
+fn renorm_q<M: Madd>(q: Q) -> Q {
+    let n2 = M::madd(
+        q[0],
+        q[0],
+        M::madd(q[1], q[1], M::madd(q[2], q[2], q[3] * q[3])),
+    );
+    let k = 0.5 * (3.0 - n2);
+    [q[0] * k, q[1] * k, q[2] * k, q[3] * k]
+}
+
+#[inline(always)]
+fn normalize_q<M: Madd>(q: Q) -> Q {
+    normalize_lane::<M>(q[0], q[1], q[2], q[3])
+}
+
+/// Poses under composition, `a • b = a b`.
+#[derive(Clone, Copy)]
+struct PoseCompose;
+
+impl Monoid for PoseCompose {
+    type Row = Pose;
+    const ID: Pose = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
+    #[inline(always)]
+    fn op<M: Madd>(self, a: Pose, b: Pose) -> Pose {
+        compose_lane::<M>(a, b)
+    }
+    #[inline(always)]
+    fn renorm<M: Madd>(r: Pose) -> Pose {
+        let (t, q) = split_pose(r);
+        join_pose(t, renorm_q::<M>(q))
+    }
+    #[inline(always)]
+    fn normalize<M: Madd>(r: Pose) -> Pose {
+        let (t, q) = split_pose(r);
+        join_pose(t, normalize_q::<M>(q))
+    }
+    #[inline(always)]
+    fn read<M: Madd>(r: Pose) -> Pose {
+        unit_pose::<M>(r)
+    }
+    #[inline(always)]
+    fn reads_as_is<M: Madd>(r: Pose) -> bool {
+        pose_reads_as_is::<M>(r)
+    }
+}
+
+/// Quaternions under the Hamilton product, in order (`a • b = a b`, body frame) or reversed
+/// (`a • b = b a`, world frame).
+#[derive(Clone, Copy)]
+struct QuatCompose {
+    reversed: bool,
+}
+
+impl Monoid for QuatCompose {
+    type Row = Q;
+    const ID: Q = [1.0, 0.0, 0.0, 0.0];
+    #[inline(always)]
+    fn op<M: Madd>(self, a: Q, b: Q) -> Q {
+        if self.reversed {
+            qmul::<M>(b, a)
+        } else {
+            qmul::<M>(a, b)
+        }
+    }
+    #[inline(always)]
+    fn renorm<M: Madd>(r: Q) -> Q {
+        renorm_q::<M>(r)
+    }
+    #[inline(always)]
+    fn normalize<M: Madd>(r: Q) -> Q {
+        normalize_q::<M>(r)
+    }
+    #[inline(always)]
+    fn read<M: Madd>(r: Q) -> Q {
+        read_unit_lane::<M>(r[0], r[1], r[2], r[3])
+    }
+    #[inline(always)]
+    fn reads_as_is<M: Madd>(r: Q) -> bool {
+        quat_reads_as_is::<M>(r[0], r[1], r[2], r[3])
+    }
+}
+
+/// Phase 1: the local inclusive prefix of one block, in place; writes the block total.
+#[derive(Clone, Copy)]
+struct LocalScan<O>(O);
+
+impl<'b, O: Monoid, V: RowsMut<Row = O::Row>> Body<(V, &'b mut O::Row)> for LocalScan<O> {
+    #[inline(always)]
+    fn run<M: Madd>(self, (v, total): (V, &'b mut O::Row)) {
+        let n = v.n();
+        let mut v = v.cut(n);
+        if n == 0 {
+            *total = O::ID;
+            return;
+        }
+        // Rows read as they are (the common case, tested first over each stretch of
+        // `AS_IS_BLOCK` rows, while it is in L1) skip the normalisation: the same bits either way.
+        let mut acc = O::ID;
+        let mut start = 0;
+        while start < n {
+            let end = (start + crate::exec::AS_IS_BLOCK).min(n);
+            let mut as_is = true;
+            for j in start..end {
+                as_is &= O::reads_as_is::<M>(v.get(j));
+            }
+            acc = if as_is {
+                scan_rows::<M, O, _>(self.0, &mut v, acc, start..end, |r| r)
+            } else {
+                scan_rows::<M, O, _>(self.0, &mut v, acc, start..end, O::read::<M>)
+            };
+            start = end;
+        }
+        *total = O::normalize::<M>(acc);
+    }
+}
+
+/// The inclusive prefix of rows `rows` of `v` in place, continuing from `acc` (the product of
+/// the rows before them; ignored for row 0), each row taken through `read`; returns the last
+/// product.
+#[inline(always)]
+fn scan_rows<M: Madd, O: Monoid, V: RowsMut<Row = O::Row>>(
+    op: O,
+    v: &mut V,
+    mut acc: O::Row,
+    rows: core::ops::Range<usize>,
+    read: impl Fn(O::Row) -> O::Row,
+) -> O::Row {
+    let mut first = rows.start;
+    if first == 0 && rows.end > 0 {
+        acc = read(v.get(0));
+        v.set(0, acc);
+        first = 1;
+    }
+    for j in first..rows.end {
+        acc = op.op::<M>(acc, read(v.get(j)));
+        // Index-scheduled (not data-dependent) lazy renormalisation.
+        if j % RENORM_EVERY == 0 {
+            acc = O::renorm::<M>(acc);
+        }
+        v.set(j, acc);
+    }
+    acc
+}
+
+/// Phase 3: `v[j] ← normalize(carry • v[j])` for one block.
+#[derive(Clone, Copy)]
+struct ApplyCarry<O: Monoid>(O, O::Row);
+
+impl<O: Monoid, V: RowsMut<Row = O::Row>> Body<(V,)> for ApplyCarry<O> {
+    #[inline(always)]
+    fn run<M: Madd>(self, (v,): (V,)) {
+        let n = v.n();
+        let mut v = v.cut(n);
+        for j in 0..n {
+            let r = self.0.op::<M>(self.1, v.get(j));
+            v.set(j, O::normalize::<M>(r));
+        }
+    }
+}
+
+/// The blocked scan of `v` in place with `init` as the product before element 0.
+fn scan_in_place<O, V>(op: O, init: O::Row, v: V, par: Par)
+where
+    O: Monoid,
+    V: RowsMut<Row = O::Row> + Split + Reborrow<Row = O::Row>,
+{
+    use rayon::prelude::*;
+    let level = SimdLevel::current();
+    let n = Split::len(&v);
+    if n == 0 {
+        return;
+    }
+    let mut blocks = Vec::with_capacity(n.div_ceil(SCAN_BLOCK));
+    let mut rest = v;
+    while Split::len(&rest) > SCAN_BLOCK {
+        let (head, tail) = rest.split_at(SCAN_BLOCK);
+        blocks.push(head);
+        rest = tail;
+    }
+    blocks.push(rest);
+    let nb = blocks.len();
+    let tasks = task_count(par, n).min(nb);
+    let per_task = nb.div_ceil(tasks.max(1));
+    let mut totals = vec![O::ID; nb];
+    // Phase 1.
+    if tasks <= 1 {
+        for (b, t) in blocks.iter_mut().zip(totals.iter_mut()) {
+            run_at(level, LocalScan(op), (b.reborrow_rows(), t));
+        }
+    } else {
+        blocks
+            .par_iter_mut()
+            .zip(totals.par_iter_mut())
+            .with_min_len(per_task)
+            .for_each(|(b, t)| run_at(level, LocalScan(op), (b.reborrow_rows(), t)));
+    }
+    // Phase 2: carries, serial over the blocks (baseline arithmetic: the same at every `par`).
+    let mut carries = Vec::with_capacity(nb);
+    let mut carry = O::normalize::<Plain>(init);
+    for t in &totals {
+        carries.push(carry);
+        carry = O::normalize::<Plain>(op.op::<Plain>(carry, *t));
+    }
+    // Phase 3.
+    if tasks <= 1 {
+        for (b, c) in blocks.into_iter().zip(carries) {
+            run_at(level, ApplyCarry(op, c), (b,));
+        }
+    } else {
+        blocks
+            .into_par_iter()
+            .zip(carries)
+            .with_min_len(per_task)
+            .for_each(|(b, c)| run_at(level, ApplyCarry(op, c), (b,)));
+    }
+}
+
+/// A shorter-lived mutable view of the same rows (so a block can be scanned, then carried).
+trait Reborrow {
+    type Short<'s>: RowsMut<Row = <Self as Reborrow>::Row>
+    where
+        Self: 's;
+    type Row;
+    fn reborrow_rows(&mut self) -> Self::Short<'_>;
+}
+
+impl Reborrow for PosesMut<'_> {
+    type Short<'s>
+        = PosesMut<'s>
+    where
+        Self: 's;
+    type Row = Pose;
+    #[inline]
+    fn reborrow_rows(&mut self) -> PosesMut<'_> {
+        self.reborrow()
+    }
+}
+
+impl Reborrow for QuatsMut<'_> {
+    type Short<'s>
+        = QuatsMut<'s>
+    where
+        Self: 's;
+    type Row = Q;
+    #[inline]
+    fn reborrow_rows(&mut self) -> QuatsMut<'_> {
+        self.reborrow()
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
 // Cumulative composition
 // ---------------------------------------------------------------------------------------------
 
@@ -101,18 +375,29 @@ pub fn relative(x: PosesRef<'_>, mut out: PosesMut<'_>, par: Par) -> Result<(), 
 /// bit-identical.
 #[inline]
 pub fn accumulate_in_place(r: PosesMut<'_>, par: Par) {
-    scan::scan_poses_in_place(r, par);
+    scan_in_place(PoseCompose, PoseCompose::ID, r, par);
 }
 
-/// [`accumulate_in_place`] into `out` (the same bits; `r` is read twice and `out` written once).
+/// [`accumulate_in_place`] into `out` (copies `r`, then scans in place).
 ///
 /// # Errors
 /// [`LengthMismatch`] (`out`) if `out` differs in length from `r`.
 #[inline]
-pub fn accumulate(r: PosesRef<'_>, out: PosesMut<'_>, par: Par) -> Result<(), LengthMismatch> {
+pub fn accumulate(r: PosesRef<'_>, mut out: PosesMut<'_>, par: Par) -> Result<(), LengthMismatch> {
     check_len("out", out.len(), r.len())?;
-    scan::scan_poses_into(r, out, par);
+    copy_poses(r, &mut out);
+    accumulate_in_place(out, par);
     Ok(())
+}
+
+fn copy_poses(src: PosesRef<'_>, dst: &mut PosesMut<'_>) {
+    dst.tx.copy_from_slice(src.tx);
+    dst.ty.copy_from_slice(src.ty);
+    dst.tz.copy_from_slice(src.tz);
+    dst.qw.copy_from_slice(src.qw);
+    dst.qx.copy_from_slice(src.qx);
+    dst.qy.copy_from_slice(src.qy);
+    dst.qz.copy_from_slice(src.qz);
 }
 
 /// The composition product of a batch of quaternions, in place: `q_k ← q_0 q_1 ⋯ q_k`
@@ -125,8 +410,8 @@ pub fn quat_product_scan_in_place(
     init: Option<UnitQuat>,
     par: Par,
 ) {
-    let init = init.map_or([1.0, 0.0, 0.0, 0.0], UnitQuat::to_wxyz);
-    scan::scan_quats_in_place(q, scan::QuatCompose { reversed }, init, par);
+    let init = init.map_or(QuatCompose::ID, UnitQuat::to_wxyz);
+    scan_in_place(QuatCompose { reversed }, init, q, par);
 }
 
 // ---------------------------------------------------------------------------------------------
