@@ -316,6 +316,73 @@ mod tests {
         assert!(worst <= bound, "atan2 max abs error {worst:e} > {bound:e}");
     }
 
+    /// Without a guard atan2 gives the bits of [`atan2_m`] wherever that guard is not needed:
+    /// no overflow guard for arguments up to `MAX/4`, no NaN guard for finite ones, no zero guard
+    /// unless both are zero; with them, every special case as [`atan2_m`].
+    #[test]
+    fn atan2_without_unneeded_guards_gives_the_same_bits() {
+        fn check<M: Madd>(y: Real, x: Real) {
+            let full = atan2_m::<M>(y, x).to_bits();
+            let bounded = y.abs() <= ATAN_SCALE_ABOVE && x.abs() <= ATAN_SCALE_ABOVE;
+            let finite = y.is_finite() && x.is_finite();
+            let nonzero = y != 0.0 || x != 0.0;
+            let same = |got: Real, what: &str| {
+                assert_eq!(got.to_bits(), full, "atan2({y}, {x}) {what}");
+            };
+            if bounded {
+                same(
+                    atan2_guarded_m::<M, { GUARD_NAN | GUARD_ZERO }>(y, x),
+                    "no WIDE",
+                );
+            }
+            if finite {
+                same(
+                    atan2_guarded_m::<M, { GUARD_WIDE | GUARD_ZERO }>(y, x),
+                    "no NAN",
+                );
+            }
+            if nonzero {
+                same(
+                    atan2_guarded_m::<M, { GUARD_WIDE | GUARD_NAN }>(y, x),
+                    "no ZERO",
+                );
+            }
+            if bounded && finite && nonzero {
+                same(atan2_guarded_m::<M, 0>(y, x), "no guard");
+            }
+        }
+        let mut rng = StdRng::seed_from_u64(14);
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            Real::MIN_POSITIVE,
+            1e-38,
+            0.24 * Real::MAX,
+            -0.3 * Real::MAX,
+            Real::MAX,
+            Real::INFINITY,
+            Real::NEG_INFINITY,
+            Real::NAN,
+        ];
+        for y in specials {
+            for x in specials {
+                check::<Plain>(y, x);
+                check::<Fused>(y, x);
+            }
+        }
+        for _ in 0..200_000 {
+            let r = 10f64.powf(rng.random_range(-30.0..30.0)) as Real;
+            let (y, x) = (
+                r * rng.random_range(-1.0..1.0),
+                r * rng.random_range(-1.0..1.0),
+            );
+            check::<Plain>(y, x);
+            check::<Fused>(y, x);
+        }
+    }
+
     /// The reduced atan on [0, 1] (results in [0, π/4]) in units of the last place of the
     /// result, and the first quadrant in absolute terms, against libm.
     #[test]
