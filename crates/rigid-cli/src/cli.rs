@@ -689,7 +689,13 @@ pub enum Command {
                             copy). Default sizes 8192,8000000 (one in cache, one memory-bound; a \
                             few minutes), scalar entries only up to n = 1000000; --full: sizes \
                             8192,1000000,50000000 and every entry (about half an hour on 2 cores); \
-                            --quick: 1024,16384,131072 (seconds). stdout gets the summary (per op: \
+                            --quick: 1024,16384,131072 (seconds). The row-wise commands run end to \
+                            end as entries of their own (cli_transform/ipc, cli_convert/ipc, \
+                            cli_transform/parquet, cli_convert/parquet: rigid transform and rigid \
+                            convert over a generated f32 point file of 8192 and 2M rows in a \
+                            temporary directory, outputs fsynced), against cp of the same file \
+                            (IPC) or arrow-rs parquet's own decode + encode (Parquet); their goal is \
+                            half the baseline's throughput from 1M rows on. stdout gets the summary (per op: \
                             rigid's ns per element, rigid/copy, glam/rigid, the goals met), with \
                             --table the whole table before it; progress goes to stderr when it is a \
                             terminal. The copy is timed half before and half after each op's other \
