@@ -195,7 +195,7 @@ fn parquet_round_trip(input: &str, output: &str) -> Result<(), String> {
 /// f32` of its rows in a temporary directory (converted to Parquet for the Parquet ops), then
 /// runs the command in this process as the binary would (`--quiet`), over that file to another
 /// in the same directory; the baseline is `std::fs::copy` of the input (IPC) or
-/// [`parquet_round_trip`] (Parquet).
+/// arrow-rs parquet reading the input and writing it back with the same options (Parquet).
 pub struct Commands;
 
 impl rigid_bench::CommandRunner for Commands {
