@@ -1,10 +1,12 @@
 //! The row-wise commands end to end over files (ids `<op>/<impl>/f32/n=<rows>/<T>T`, the
-//! group `<op>` one of `cli_transform/ipc`, `cli_convert/ipc`, `cli_transform/parquet`,
-//! `cli_convert/parquet`, see `rigid_bench::COMMAND_OPS`):
+//! group `<op>` one of `cli_transform/ipc`, `cli_convert/ipc`, `cli_compose/ipc`,
+//! `cli_relative/ipc`, `cli_accumulate/ipc`, `cli_transform/parquet`, `cli_convert/parquet`, see
+//! `rigid_bench::COMMAND_OPS`):
 //!
 //! - impl `rigid`: the command run in this process as the binary runs it (`rigid --quiet
-//!   transform IN OUT --pose 1,2,3,1,0,0,0`, `rigid --quiet convert IN OUT`), over a file of
-//!   `rigid generate points --float f32` in a temporary directory (in the page cache), writing
+//!   transform IN OUT --pose 1,2,3,1,0,0,0`, `rigid --quiet convert IN OUT`, `compose IN ONE
+//!   OUT`, `relative IN OUT`, `accumulate IN OUT`), over a file of `rigid generate points
+//!   --float f32` (`poses` for the pose commands) in a temporary directory (in the page cache), writing
 //!   OUT beside it: read, compute, write, fsync and rename, all of it;
 //! - impl `copy`: the baseline of the same bytes: `std::fs::copy` of the input (`cp`, no
 //!   fsync) for IPC; for Parquet arrow-rs parquet's own decode of the file and encode back with

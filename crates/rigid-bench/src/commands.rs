@@ -16,12 +16,17 @@ use std::time::{Duration, Instant};
 use crate::report::sig3;
 use crate::{BenchConfig, BenchRun, Dtype, Entry, Impl, Stat, entry_name};
 
-/// The command ops, in report order: the command (`cli_transform`: `rigid transform` by one
-/// pose; `cli_convert`: `rigid convert` to the same format, every column as it is) and the
-/// format of its input and output (`ipc`: an Arrow IPC file; `parquet`: Parquet, zstd).
-pub const COMMAND_OPS: [&str; 4] = [
+/// The command ops, in report order: the command (`cli_transform`: `rigid transform` of points
+/// by one pose; `cli_convert`: `rigid convert` to the same format, every column as it is;
+/// `cli_compose`: `rigid compose` of poses with one pose; `cli_relative` / `cli_accumulate`:
+/// `rigid relative` / `rigid accumulate` of a trajectory) and the format of its input and output
+/// (`ipc`: an Arrow IPC file; `parquet`: Parquet, zstd).
+pub const COMMAND_OPS: [&str; 7] = [
     "cli_transform/ipc",
     "cli_convert/ipc",
+    "cli_compose/ipc",
+    "cli_relative/ipc",
+    "cli_accumulate/ipc",
     "cli_transform/parquet",
     "cli_convert/parquet",
 ];

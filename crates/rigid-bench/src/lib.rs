@@ -29,7 +29,8 @@
 //! ## Command entries
 //! With a [`CommandRunner`] ([`run_with`]; `rigid bench` passes the CLI's), the row-wise
 //! commands run end to end over files too, after the kernels: [`COMMAND_OPS`]
-//! (`cli_transform/ipc`, `cli_convert/ipc`, `cli_transform/parquet`, `cli_convert/parquet`) at
+//! (`cli_transform`, `cli_convert`, `cli_compose`, `cli_relative`, `cli_accumulate` over IPC,
+//! `cli_transform` and `cli_convert` over Parquet) at
 //! [`BenchConfig::command_sizes`] rows, each named `<op>/rigid/f32/n=<rows>` (the command, run
 //! in the process on a generated file in a temporary directory, fsync included) and
 //! `<op>/copy/f32/n=<rows>` (its baseline: `cp` of the same file for IPC, arrow-rs parquet's

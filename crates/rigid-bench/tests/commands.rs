@@ -107,13 +107,24 @@ fn without_a_runner_command_filters_match_nothing() {
     assert!(fake.prepared.lock().unwrap().is_empty());
 }
 
+/// `run_with` over `filter` until its baseline is stable (a loaded host can deschedule a
+/// spinning sample and make the halves of the baseline disagree), at most five times.
+fn stable_run(filter: &str, fake: &Fake) -> rigid_bench::BenchRun {
+    for _ in 0..5 {
+        let run = rigid_bench::run_with(&config(filter), Some(fake), &mut |_| {}).unwrap();
+        if run.entries.iter().all(|e| !e.unstable) {
+            return run;
+        }
+    }
+    panic!("{filter}: the baseline was unstable in five runs");
+}
+
 /// A command at a quarter of its baseline's throughput misses the goal, one at its baseline's
 /// meets it; both rows and the count appear in the summary.
 #[test]
 fn the_summary_judges_each_command_against_its_baseline() {
     let slow = Fake::new(2000, 500);
-    let run =
-        rigid_bench::run_with(&config("cli_transform/ipc"), Some(&slow), &mut |_| {}).unwrap();
+    let run = stable_run("cli_transform/ipc", &slow);
     let s = run.summary();
     let row = s
         .lines()
@@ -122,8 +133,7 @@ fn the_summary_judges_each_command_against_its_baseline() {
     assert!(row.contains("✗") && row.contains("× cp (≥ 0.5)"), "{s}");
     assert!(s.contains("goals met: 0 of 1 judged"), "{s}");
     let fast = Fake::new(500, 500);
-    let run =
-        rigid_bench::run_with(&config("cli_convert/parquet"), Some(&fast), &mut |_| {}).unwrap();
+    let run = stable_run("cli_convert/parquet", &fast);
     let s = run.summary();
     let row = s
         .lines()

@@ -690,10 +690,11 @@ pub enum Command {
                             few minutes), scalar entries only up to n = 1000000; --full: sizes \
                             8192,1000000,50000000 and every entry (about half an hour on 2 cores); \
                             --quick: 1024,16384,131072 (seconds). The row-wise commands run end to \
-                            end as entries of their own (cli_transform/ipc, cli_convert/ipc, \
-                            cli_transform/parquet, cli_convert/parquet: rigid transform and rigid \
-                            convert over a generated f32 point file of 8192 and 2M rows in a \
-                            temporary directory, outputs fsynced), against cp of the same file \
+                            end as entries of their own (cli_transform, cli_convert, \
+                            cli_compose, cli_relative, cli_accumulate over IPC; cli_transform and \
+                            cli_convert over Parquet: each command over a generated f32 point or \
+                            pose file of 8192 and 2M rows in a temporary directory, outputs \
+                            fsynced), against cp of the same file \
                             (IPC) or arrow-rs parquet's own decode + encode (Parquet); their goal is \
                             half the baseline's throughput from 1M rows on. stdout gets the summary (per op: \
                             rigid's ns per element, rigid/copy, glam/rigid, the goals met), with \

@@ -209,6 +209,9 @@ fn command_entries_run_over_files_and_are_judged() {
     for op in [
         "cli_transform/ipc",
         "cli_convert/ipc",
+        "cli_compose/ipc",
+        "cli_relative/ipc",
+        "cli_accumulate/ipc",
         "cli_transform/parquet",
         "cli_convert/parquet",
     ] {

@@ -192,7 +192,8 @@ fn parquet_round_trip(input: &str, output: &str) -> Result<(), String> {
 
 /// The command entries of `rigid bench` (and of the criterion bench `benches/commands.rs`,
 /// as [`crate::common::BenchCommands`]): each case generates `rigid generate points --float
-/// f32` of its rows in a temporary directory (converted to Parquet for the Parquet ops), then
+/// f32` (`poses` for compose, relative and accumulate; compose's right factor one generated
+/// pose) of its rows in a temporary directory (converted to Parquet for the Parquet ops), then
 /// runs the command in this process as the binary would (`--quiet`), over that file to another
 /// in the same directory; the baseline is `std::fs::copy` of the input (IPC) or
 /// arrow-rs parquet reading the input and writing it back with the same options (Parquet).
@@ -212,10 +213,15 @@ impl rigid_bench::CommandRunner for Commands {
             "parquet" => "parquet",
             _ => return Err(format!("unknown format of {op}")),
         };
+        // Points for the point commands, a trajectory (t, tx..tz, qw..qz) for the pose ones.
+        let kind = match command {
+            "cli_transform" | "cli_convert" => "points",
+            _ => "poses",
+        };
         let dir = Rc::new(TempDir::new()?);
-        let points = dir.file("points.arrow");
+        let points = dir.file(&format!("{kind}.arrow"));
         let n = rows.to_string();
-        run_args(&["generate", "points", "--n", &n, "--float", "f32", &points])?;
+        run_args(&["generate", kind, "--n", &n, "--float", "f32", &points])?;
         let input = if ext == "arrow" {
             points
         } else {
@@ -230,6 +236,17 @@ impl rigid_bench::CommandRunner for Commands {
                 .map(str::to_owned)
                 .to_vec(),
             "cli_convert" => ["convert", &input, &output].map(str::to_owned).to_vec(),
+            "cli_compose" => {
+                let one = dir.file("one.arrow");
+                run_args(&[
+                    "generate", "poses", "--n", "1", "--float", "f32", "--seed", "1", &one,
+                ])?;
+                ["compose", &input, &one, &output]
+                    .map(str::to_owned)
+                    .to_vec()
+            }
+            "cli_relative" => ["relative", &input, &output].map(str::to_owned).to_vec(),
+            "cli_accumulate" => ["accumulate", &input, &output].map(str::to_owned).to_vec(),
             _ => return Err(format!("unknown command of {op}")),
         };
         let run = move || {
