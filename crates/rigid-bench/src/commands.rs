@@ -318,41 +318,8 @@ pub(crate) fn summary_section(run: &BenchRun, o: &mut String) -> (usize, usize) 
         row.push(cell);
         rows.push(row);
     }
-    let mut w: Vec<usize> = head.iter().map(|h| h.chars().count()).collect();
-    for r in &rows {
-        for (wi, c) in w.iter_mut().zip(r) {
-            *wi = (*wi).max(c.chars().count());
-        }
-    }
-    let line = |o: &mut String, cells: &[String]| {
-        o.push('|');
-        for (i, (c, &wi)) in cells.iter().zip(&w).enumerate() {
-            let pad = " ".repeat(wi.saturating_sub(c.chars().count()));
-            if i == 0 || i == cells.len() - 1 {
-                let _ = write!(o, " {c}{pad} |");
-            } else {
-                let _ = write!(o, " {pad}{c} |");
-            }
-        }
-        o.push('\n');
-    };
     o.push('\n');
-    line(o, &head);
-    let rule: Vec<String> = w
-        .iter()
-        .enumerate()
-        .map(|(i, &wi)| {
-            if i == 0 || i == w.len() - 1 {
-                "-".repeat(wi)
-            } else {
-                format!("{}:", "-".repeat(wi.saturating_sub(1)))
-            }
-        })
-        .collect();
-    line(o, &rule);
-    for r in &rows {
-        line(o, r);
-    }
+    crate::summary::write_table(o, &head, &rows, 1);
     let _ = writeln!(
         o,
         "\ncommands: ns per row of the whole command over files (read, compute, write, fsync); \

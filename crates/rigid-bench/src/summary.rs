@@ -88,6 +88,46 @@ fn mark(met: bool) -> &'static str {
     if met { "✓" } else { "✗" }
 }
 
+/// Writes a Markdown table with its columns padded to their widest cell: the first `left`
+/// columns and the last (the goal) left-aligned, the figures between them right-aligned.
+pub(crate) fn write_table(o: &mut String, head: &[String], rows: &[Vec<String>], left: usize) {
+    let mut w: Vec<usize> = head.iter().map(|h| h.chars().count()).collect();
+    for r in rows {
+        for (wi, c) in w.iter_mut().zip(r) {
+            *wi = (*wi).max(c.chars().count());
+        }
+    }
+    let text = |i: usize| i < left || i == w.len() - 1;
+    let line = |o: &mut String, cells: &[String]| {
+        o.push('|');
+        for (i, (c, &wi)) in cells.iter().zip(&w).enumerate() {
+            let pad = " ".repeat(wi.saturating_sub(c.chars().count()));
+            if text(i) {
+                let _ = write!(o, " {c}{pad} |");
+            } else {
+                let _ = write!(o, " {pad}{c} |");
+            }
+        }
+        o.push('\n');
+    };
+    line(o, head);
+    let rule: Vec<String> = w
+        .iter()
+        .enumerate()
+        .map(|(i, &wi)| {
+            if text(i) {
+                "-".repeat(wi)
+            } else {
+                format!("{}:", "-".repeat(wi.saturating_sub(1)))
+            }
+        })
+        .collect();
+    line(o, &rule);
+    for r in rows {
+        line(o, r);
+    }
+}
+
 pub(crate) fn render(run: &BenchRun) -> String {
     let mut sizes: Vec<usize> = run
         .entries
@@ -140,43 +180,10 @@ pub(crate) fn render(run: &BenchRun) -> String {
             rows.push(row);
         }
     }
-    let mut w: Vec<usize> = head.iter().map(|h| h.chars().count()).collect();
-    for r in &rows {
-        for (wi, c) in w.iter_mut().zip(r) {
-            *wi = (*wi).max(c.chars().count());
-        }
-    }
     let mut o = format!("rigid bench: {}\n\n", run.metadata.summary());
-    let line = |o: &mut String, cells: &[String]| {
-        o.push('|');
-        for (i, (c, &wi)) in cells.iter().zip(&w).enumerate() {
-            let pad = wi.saturating_sub(c.chars().count());
-            if i < 2 || i == cells.len() - 1 {
-                let _ = write!(o, " {c}{} |", " ".repeat(pad));
-            } else {
-                let _ = write!(o, " {}{c} |", " ".repeat(pad));
-            }
-        }
-        o.push('\n');
-    };
     // The kernel table (none when only command entries ran).
     if !rows.is_empty() {
-        line(&mut o, &head);
-        let rule: Vec<String> = w
-            .iter()
-            .enumerate()
-            .map(|(i, &wi)| {
-                if i < 2 || i == w.len() - 1 {
-                    "-".repeat(wi)
-                } else {
-                    format!("{}:", "-".repeat(wi.saturating_sub(1)))
-                }
-            })
-            .collect();
-        line(&mut o, &rule);
-        for r in &rows {
-            line(&mut o, r);
-        }
+        write_table(&mut o, &head, &rows, 2);
     }
     // The command entries (their own columns: ns per row, the baseline's fraction).
     let (cmd_judged, cmd_met) = crate::commands::summary_section(run, &mut o);

@@ -206,15 +206,7 @@ fn command_entries_run_over_files_and_are_judged() {
         .unwrap();
     ok(&o);
     let out = String::from_utf8_lossy(&o.stdout);
-    for op in [
-        "cli_transform/ipc",
-        "cli_convert/ipc",
-        "cli_compose/ipc",
-        "cli_relative/ipc",
-        "cli_accumulate/ipc",
-        "cli_transform/parquet",
-        "cli_convert/parquet",
-    ] {
+    for op in rigid_bench::COMMAND_OPS {
         assert!(out.contains(&format!("| {op} ")), "{out}");
         let v = parse(&f);
         for imp in ["rigid", "copy"] {
